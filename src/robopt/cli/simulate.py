@@ -1,0 +1,115 @@
+"""robopt simulate: the analysis run (thesis ROB) under a torque model."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import analyse, fourier_text, printout, to_csv, to_dict
+from ..errors import InputError
+from ..model import arm_to_dict, load_arm
+from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
+from ..torque import FourierTorque, TabulatedTorque
+from .common import emit_json, parse_floats, to_json
+
+NAME = "simulate"
+HELP = ("Integrate the arm's motion under Fourier or tabulated motor torques and report "
+        "kinematics, torques and pin forces (the thesis's analysis run). Units: the design file's.")
+EXAMPLE = ("robopt simulate examples/thesis-1984.toml "
+           "--fourier 4.15,10.33,16.57,5.94,8.08,12.51,17.10,8.36,6.68,5.09,3.21,7.80 "
+           "--t-end 0.3567 --samples 21")
+
+MAX_TABLE_BYTES = 5_000_000
+
+
+def register(p):
+    p.add_argument("design", help="design file (TOML, see docs/design-file.md)")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--fourier", metavar="X1,X2,...",
+                     help="Fourier torque model: per motor a0 then (a_k, b_k, c_k) per term; "
+                          "lb*ft (or N*m) and rad/s")
+    src.add_argument("--torque-table", metavar="FILE.csv",
+                     help="tabulated torques: CSV with columns t, T12, T23, ... (header optional)")
+    p.add_argument("--interp", choices=("cubic", "linear"), default="cubic",
+                   help="interpolation of a torque table (default cubic)")
+    p.add_argument("--t-end", type=float, default=None, metavar="S",
+                   help="end time in s (default: 1 s, or the table's last time)")
+    p.add_argument("--at", metavar="t1,t2,...", help="sample at these times (s) instead of a grid")
+    p.add_argument("--samples", type=int, default=201, help="grid points on [0, t-end] (default 201)")
+    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL, help=f"relative tolerance (default {DEFAULT_RTOL:g})")
+    p.add_argument("--atol", type=float, default=DEFAULT_ATOL, help=f"absolute tolerance (default {DEFAULT_ATOL:g})")
+    p.add_argument("--out", metavar="DIR", help="write OUTPUT.csv, OUTPUT.json and OUTPUT.txt into DIR")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
+    path = Path(filename)
+    try:
+        if path.stat().st_size > MAX_TABLE_BYTES:
+            raise InputError("torque-table", filename, f"file larger than {MAX_TABLE_BYTES} bytes", filename)
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError("torque-table", filename, f"cannot be read ({exc.strerror})", filename) from None
+    rows = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        parts = [x.strip() for x in line.replace(";", ",").split(",")]
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        try:
+            vals = [float(x) for x in parts]
+        except ValueError:
+            if not rows:
+                continue  # header
+            raise InputError(f"line {lineno}", line, "must be comma-separated numbers", filename) from None
+        if len(vals) != n + 1:
+            raise InputError(f"line {lineno}", line, f"needs {n + 1} columns: t and {n} torques", filename)
+        rows.append(vals)
+    if len(rows) < 2:
+        raise InputError("torque-table", filename, "needs at least 2 rows of numbers", filename)
+    a = np.asarray(rows)
+    return TabulatedTorque(tuple(a[:, 0]), tuple(map(tuple, a[:, 1:])), kind=kind)
+
+
+def run(args) -> int:
+    arm = load_arm(args.design)
+    if args.fourier is not None:
+        model = FourierTorque(tuple(parse_floats(args.fourier, "--fourier")), arm.n)
+        model_text = fourier_text(model.x, arm.n)
+        default_end = 1.0
+        model_json = {"type": "fourier", "x": list(model.x), "terms": model.terms}
+    else:
+        model = read_torque_table(args.torque_table, args.interp, arm.n)
+        model_text = f" tabulated from {args.torque_table} ({args.interp})"
+        default_end = float(model._t[-1])
+        model_json = {"type": "table", "file": args.torque_table, "interp": args.interp}
+    at = parse_floats(args.at, "--at") if args.at is not None else None
+    t_end = args.t_end if args.t_end is not None else default_end
+    sim = simulate(arm, model, t_end=t_end, at=at, samples=args.samples,
+                   rtol=args.rtol, atol=args.atol)
+    result = analyse(arm, sim)
+    extra = {"design": arm_to_dict(arm), "torque_model": model_json,
+             "tolerances": {"rtol": args.rtol, "atol": args.atol}}
+    data = to_dict(result, extra)
+    text = printout(result, model_text)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        _write_atomic(out / "OUTPUT.json", to_json(data) + "\n")
+        _write_atomic(out / "OUTPUT.csv", to_csv(result))
+        _write_atomic(out / "OUTPUT.txt", text)
+    if args.json:
+        emit_json(data)
+    else:
+        sys.stdout.write(text)
+        if args.out:
+            print(f"\nOUTPUT written to {args.out}/OUTPUT.txt, OUTPUT.csv, OUTPUT.json")
+    return 0
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a killed run leaves no half file."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
