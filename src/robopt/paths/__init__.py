@@ -1,0 +1,63 @@
+"""Desired curves for path generation: shapes, imports, arc length.
+
+Every curve is an immutable :class:`Path` ``p(u)``, ``u`` in [0, 1], with
+``point(u) -> (N, 2)`` and analytic ``derivative(u, order) -> (N, 2)``.
+Lengths are in the design file's units (ft in the thesis); angles in files
+and constructor arguments are degrees (``*_deg``).
+
+:class:`ArcLengthTable` and :func:`resample_equal_arc` implement the
+thesis's equal-arc-length matching (§4.2.1, steps i-iii) and give ``p(s)``,
+``p'(s)``, ``p''(s)`` exactly along the path.  :func:`load_path` reads the
+TOML path files described in ``docs/paths.md``.
+"""
+
+from ._checks import MAX_FILE_BYTES, MAX_POINTS
+from .arclength import ArcLengthTable, resample_equal_arc
+from .base import Path
+from .curves import Arc, Circle, Ellipse, EllipticalArc, ExpressionPath, Line
+from .expression import CompiledExpression, compile_expression
+from .io import dumps_path, load_path, path_from_dict, save_path
+from .pointfiles import (
+    points_from_csv_text,
+    points_from_json_data,
+    points_from_json_text,
+    read_points,
+    spline_from_points_file,
+    write_points_csv,
+    write_points_json,
+)
+from .splines import Polyline, SplinePath
+from .svg import parse_svg_path, path_from_svg, read_svg_file, svg_path_points
+
+__all__ = [
+    "Path",
+    "Line",
+    "Arc",
+    "Circle",
+    "EllipticalArc",
+    "Ellipse",
+    "ExpressionPath",
+    "Polyline",
+    "SplinePath",
+    "ArcLengthTable",
+    "resample_equal_arc",
+    "compile_expression",
+    "CompiledExpression",
+    "load_path",
+    "path_from_dict",
+    "dumps_path",
+    "save_path",
+    "read_points",
+    "points_from_csv_text",
+    "points_from_json_text",
+    "points_from_json_data",
+    "spline_from_points_file",
+    "write_points_csv",
+    "write_points_json",
+    "parse_svg_path",
+    "svg_path_points",
+    "path_from_svg",
+    "read_svg_file",
+    "MAX_POINTS",
+    "MAX_FILE_BYTES",
+]

@@ -1,0 +1,208 @@
+"""TOML path files: :func:`load_path`, :func:`path_from_dict`, :func:`dumps_path`.
+
+The format is described in ``docs/paths.md``.  Every problem is an
+:class:`~robopt.errors.InputError` naming the file, the field, the value and
+what is allowed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tomllib
+
+from robopt.errors import InputError
+
+from ._checks import as_float, as_str, as_vector
+from .base import Path
+from .curves import Arc, Circle, Ellipse, EllipticalArc, ExpressionPath, Line
+from .pointfiles import read_text, spline_from_points_file
+from .splines import Polyline, SplinePath
+from .svg import path_from_svg, read_svg_file
+
+_COMMON = ("type", "name", "frame")
+
+# type -> (required fields, optional fields)
+_SCHEMA = {
+    "line": (("start", "end"), ()),
+    "arc": (("center", "radius", "start_deg", "sweep_deg"), ()),
+    "circle": (("center", "radius"), ("start_deg", "sweep_deg")),
+    "elliptical_arc": (("center", "axes", "start_deg", "sweep_deg"), ("rotation_deg",)),
+    "ellipse": (("center", "axes"), ("start_deg", "sweep_deg", "rotation_deg")),
+    "polyline": (("points",), ("closed",)),
+    "spline": (("points",), ("closed", "smoothing")),
+    "expression": (("x", "y"), ("u_range", "closed")),
+    "csv": (("file",), ("scale", "offset", "closed", "smoothing")),
+    "json": (("file",), ("scale", "offset", "closed", "smoothing")),
+    "svg": ((), ("file", "d", "id", "scale", "offset", "closed", "smoothing", "samples")),
+}
+
+_CLASSES = {
+    "line": Line, "arc": Arc, "circle": Circle, "elliptical_arc": EllipticalArc,
+    "ellipse": Ellipse, "polyline": Polyline, "spline": SplinePath, "expression": ExpressionPath,
+}
+
+#: Largest ``samples`` accepted for SVG sampling.
+MAX_SVG_SAMPLES = 50_000
+
+
+def load_path(filename, **options):
+    """Read a TOML path file.
+
+    Parameters
+    ----------
+    filename : str or os.PathLike
+        At most 5 MB.  Files named in it (``file = ...``) are relative to
+        its directory.
+    **options
+        Passed to :func:`path_from_dict`.
+
+    Returns
+    -------
+    Path
+    """
+    name = os.fspath(filename)
+    text = read_text(name, source=name)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("toml", os.path.basename(name), f"valid TOML ({exc})", name) from None
+    return path_from_dict(data, source=name, base_dir=os.path.dirname(os.path.abspath(name)), **options)
+
+
+def path_from_dict(d, *, source=None, base_dir=None, allow_files=True):
+    """Build a path from the fields of a path file.
+
+    Parameters
+    ----------
+    d : dict
+        Parsed TOML (or JSON) fields; see ``docs/paths.md``.
+    source : str or None
+        Named in error messages (the file).
+    base_dir : str or None
+        Directory for relative ``file`` fields (default: the current one).
+    allow_files : bool
+        ``False`` refuses ``file`` fields (for input from the network).
+
+    Raises
+    ------
+    InputError
+        Unknown type or keys, missing or malformed fields, unreadable files.
+    """
+    try:
+        return _build(d, source, base_dir, allow_files)
+    except InputError as exc:
+        if exc.source is None:
+            raise InputError(exc.field, exc.value, exc.allowed, source) from None
+        raise
+
+
+def _build(d, source, base_dir, allow_files):
+    if not isinstance(d, dict):
+        raise InputError("path", type(d).__name__, "a table of fields")
+    kind = _kind(d)
+    required, optional = _SCHEMA[kind]
+    _check_keys(d, kind, required, optional)
+    common = {k: d[k] for k in ("name", "frame") if k in d}
+    fields = {k: d[k] for k in d if k not in _COMMON}
+    if kind in _CLASSES:
+        return _CLASSES[kind](**fields, **common)
+    if not allow_files and "file" in fields:
+        raise InputError("file", fields["file"], "no file references here (send the points instead)")
+    extra = _import_options(fields)
+    if kind == "svg":
+        return _svg(fields, extra, source, base_dir, common)
+    name = _resolve(fields["file"], base_dir)
+    return spline_from_points_file(name, fmt=kind, **extra, **common)
+
+
+def _kind(d):
+    if "type" not in d:
+        raise InputError("type", None, "one of " + ", ".join(sorted(_SCHEMA)))
+    kind = d["type"]
+    key = kind.replace("-", "_").lower() if isinstance(kind, str) else kind
+    if key not in _SCHEMA:
+        raise InputError("type", kind, "one of " + ", ".join(sorted(_SCHEMA)))
+    return key
+
+
+def _check_keys(d, kind, required, optional):
+    allowed = set(_COMMON) | set(required) | set(optional)
+    for key in d:
+        if key not in allowed:
+            raise InputError(key, d[key], f"a known field for type '{kind}': " + ", ".join(sorted(allowed)))
+    for key in required:
+        if key not in d:
+            raise InputError(key, None, f"required for type '{kind}'")
+
+
+def _import_options(fields):
+    """Validated keyword arguments shared by the csv, json and svg imports."""
+    out = {}
+    if "scale" in fields:
+        out["scale"] = as_float(fields["scale"], "scale", positive=True)
+    if "offset" in fields:
+        out["offset"] = as_vector(fields["offset"], "offset")
+    if "closed" in fields:
+        out["closed"] = fields["closed"]
+    if "smoothing" in fields:
+        out["smoothing"] = fields["smoothing"]
+    return out
+
+
+def _resolve(file, base_dir):
+    file = as_str(file, "file", max_len=4096)
+    return file if os.path.isabs(file) else os.path.join(base_dir or os.getcwd(), file)
+
+
+def _svg(fields, extra, source, base_dir, common):
+    if ("file" in fields) == ("d" in fields):
+        raise InputError("d", fields.get("d"), "exactly one of 'file' (an .svg file) or 'd' (path data)")
+    if "id" in fields and "file" not in fields:
+        raise InputError("id", fields["id"], "only with 'file'")
+    if "samples" in fields:
+        n = fields["samples"]
+        if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_SVG_SAMPLES:
+            raise InputError("samples", n, f"an integer from 2 to {MAX_SVG_SAMPLES}")
+        extra["samples"] = n
+    if "file" in fields:
+        element = as_str(fields["id"], "id") if "id" in fields else None
+        d = read_svg_file(_resolve(fields["file"], base_dir), element_id=element)
+    else:
+        d = as_str(fields["d"], "d", max_len=1_000_000)
+    return path_from_svg(d, source=source, **extra, **common)
+
+
+# -- writing --------------------------------------------------------------------------
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        if v and isinstance(v[0], (list, tuple)):
+            return "[\n" + "".join(f"  {_toml_value(p)},\n" for p in v) + "]"
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def dumps_path(path):
+    """TOML text that :func:`path_from_dict` reads back into an equal path.
+
+    Parameters
+    ----------
+    path : Path
+        Any path except file imports, which are written as ``type = "spline"``
+        with their points.
+    """
+    if not isinstance(path, Path):
+        raise InputError("path", type(path).__name__, "a robopt.paths Path")
+    return "".join(f"{k} = {_toml_value(v)}\n" for k, v in path.to_dict().items())
+
+
+def save_path(path, filename):
+    """Write :func:`dumps_path` to ``filename``."""
+    with open(os.fspath(filename), "w", encoding="utf-8") as fh:
+        fh.write(dumps_path(path))

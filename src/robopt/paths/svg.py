@@ -1,0 +1,356 @@
+"""SVG path data (the ``d`` attribute) to points and to a :class:`SplinePath`.
+
+Supported commands, absolute (upper case) and relative (lower case):
+``M L H V C S Q T A Z``.  Arcs are converted from SVG's endpoint form to the
+centre form following the SVG 1.1 specification, appendix F.6.5-F.6.6
+(out-of-range radii are scaled up; a zero radius makes a straight line).
+
+SVG's y axis points down.  :func:`path_from_svg` maps an SVG point
+``(X, Y)`` to ``(scale * X + offset_x, -scale * Y + offset_y)``: y is
+flipped, so a path that looks counter-clockwise on screen stays
+counter-clockwise in the robot's frame.  Transforms (``transform=``) in SVG
+files are not applied; files using them are refused.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from robopt.errors import InputError
+
+from ._checks import MAX_POINTS
+from .pointfiles import read_text
+from .splines import SplinePath
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_SEPARATORS = " \t\r\n\f,"
+_COMMANDS = "MmLlHhVvCcSsQqTtAaZz"
+_ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
+
+
+class _Scanner:
+    """Reads commands, numbers and arc flags from path data."""
+
+    def __init__(self, d, source):
+        self.d, self.i, self.source = d, 0, source
+
+    def error(self, allowed):
+        shown = self.d[max(0, self.i - 10): self.i + 20]
+        raise InputError("d", shown, f"{allowed} at character {self.i}", self.source)
+
+    def skip(self):
+        while self.i < len(self.d) and self.d[self.i] in _SEPARATORS:
+            self.i += 1
+
+    def at_end(self):
+        self.skip()
+        return self.i >= len(self.d)
+
+    def at_number(self):
+        self.skip()
+        return self.i < len(self.d) and self.d[self.i] in "+-.0123456789"
+
+    def command(self):
+        self.skip()
+        c = self.d[self.i]
+        if c not in _COMMANDS:
+            self.error("a path command (one of M L H V C S Q T A Z, or lower case)")
+        self.i += 1
+        return c
+
+    def number(self):
+        self.skip()
+        m = _NUMBER.match(self.d, self.i)
+        if not m:
+            self.error("a number")
+        self.i = m.end()
+        value = float(m.group())
+        if not math.isfinite(value):
+            self.error("a finite number")
+        return value
+
+    def flag(self):
+        self.skip()
+        if self.i >= len(self.d) or self.d[self.i] not in "01":
+            self.error("an arc flag 0 or 1")
+        self.i += 1
+        return float(self.d[self.i - 1])
+
+    def arguments(self, cmd):
+        if cmd.upper() == "A":
+            return [self.number(), self.number(), self.number(), self.flag(), self.flag(),
+                    self.number(), self.number()]
+        return [self.number() for _ in range(_ARGS[cmd.upper()])]
+
+
+# -- segments: callables t (n,) -> points (n, 2) ----------------------------------------
+def _line(p0, p1):
+    def f(t):
+        return p0 + t[:, None] * (p1 - p0)
+    f.straight = True
+    return f
+
+
+def _bezier(*ctrl):
+    ctrl = np.array(ctrl)
+    n = len(ctrl) - 1
+    coef = [math.comb(n, k) for k in range(n + 1)]
+
+    def f(t):
+        t = t[:, None]
+        return sum(c * (1 - t) ** (n - k) * t**k * p for k, (c, p) in enumerate(zip(coef, ctrl)))
+    return f
+
+
+def _angle(ux, uy, vx, vy):
+    return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
+
+
+def _arc(p1, p2, rx, ry, phi_deg, large, sweep):
+    """SVG 1.1 F.6.5: endpoint to centre parameterisation; None if degenerate."""
+    if np.array_equal(p1, p2):
+        return None
+    rx, ry = abs(rx), abs(ry)
+    if rx == 0.0 or ry == 0.0:
+        return _line(p1, p2)
+    phi = math.radians(phi_deg)
+    c, s = math.cos(phi), math.sin(phi)
+    dx, dy = (p1 - p2) / 2.0
+    x1, y1 = c * dx + s * dy, -s * dx + c * dy
+    lam = x1**2 / rx**2 + y1**2 / ry**2
+    if lam > 1.0:  # F.6.6: radii too small, scale them up
+        rx, ry = rx * math.sqrt(lam), ry * math.sqrt(lam)
+    num = rx**2 * ry**2 - rx**2 * y1**2 - ry**2 * x1**2
+    den = rx**2 * y1**2 + ry**2 * x1**2
+    coef = (-1.0 if large == sweep else 1.0) * math.sqrt(max(0.0, num / den))
+    cxp, cyp = coef * rx * y1 / ry, -coef * ry * x1 / rx
+    center = np.array([c * cxp - s * cyp, s * cxp + c * cyp]) + (p1 + p2) / 2.0
+    ux, uy = (x1 - cxp) / rx, (y1 - cyp) / ry
+    theta1 = _angle(1.0, 0.0, ux, uy)
+    dtheta = _angle(ux, uy, (-x1 - cxp) / rx, (-y1 - cyp) / ry)
+    if not sweep and dtheta > 0:
+        dtheta -= 2 * math.pi
+    elif sweep and dtheta < 0:
+        dtheta += 2 * math.pi
+    rot = np.array([[c, -s], [s, c]]) @ np.diag([rx, ry])
+
+    def f(t):
+        th = theta1 + t * dtheta
+        return center + np.column_stack((np.cos(th), np.sin(th))) @ rot.T
+    return f
+
+
+class _Builder:
+    """Turns commands into subpaths: lists of (start point, segments, closed)."""
+
+    def __init__(self):
+        self.subpaths = []
+        self.cur = np.zeros(2)
+        self.start = np.zeros(2)
+        self.last_ctrl = None  # (command kind 'C' or 'Q', control point) for S/T
+        self.segments = None
+
+    def begin(self, p):
+        self.finish()
+        self.cur, self.start, self.segments = p, p, []
+
+    def finish(self, closed=False):
+        if self.segments:
+            self.subpaths.append((self.start, self.segments, closed))
+        self.segments = None
+
+    def add(self, seg, end, ctrl=None):
+        if self.segments is None:  # drawing after Z without M starts at the old start
+            self.segments = []
+        if seg is not None:
+            self.segments.append(seg)
+        self.cur, self.last_ctrl = end, ctrl
+
+    def apply(self, cmd, args):
+        rel = cmd.islower()
+        base = self.cur if rel else np.zeros(2)
+        C = cmd.upper()
+        if C == "M":
+            self.begin(base + args[:2])
+            self.last_ctrl = None
+        elif C in "LHV":
+            end = self._lhv(C, args, rel)
+            self.add(_line(self.cur, end), end)
+        elif C in "CS":
+            self._cubic(C, args, base)
+        elif C in "QT":
+            self._quad(C, args, base)
+        elif C == "A":
+            end = base + args[5:7]
+            self.add(_arc(self.cur, end, *args[:5]), end)
+        elif C == "Z":
+            if not np.array_equal(self.cur, self.start):
+                self.add(_line(self.cur, self.start), self.start)
+            start = self.start
+            self.finish(closed=True)
+            self.cur, self.start, self.last_ctrl = start, start, None
+
+    def _lhv(self, C, args, rel):
+        if C == "L":
+            return (self.cur if rel else 0.0) + np.array(args)
+        x, y = self.cur
+        v = args[0]
+        if C == "H":
+            return np.array([x + v if rel else v, y])
+        return np.array([x, y + v if rel else v])
+
+    def _reflected(self, kind):
+        if self.last_ctrl is not None and self.last_ctrl[0] == kind:
+            return 2.0 * self.cur - self.last_ctrl[1]
+        return self.cur
+
+    def _cubic(self, C, args, base):
+        pts = [base + np.array(args[k:k + 2]) for k in range(0, len(args), 2)]
+        c1 = pts.pop(0) if C == "C" else self._reflected("C")
+        c2, end = pts
+        self.add(_bezier(self.cur, c1, c2, end), end, ("C", c2))
+
+    def _quad(self, C, args, base):
+        pts = [base + np.array(args[k:k + 2]) for k in range(0, len(args), 2)]
+        c1 = pts.pop(0) if C == "Q" else self._reflected("Q")
+        end = pts[0]
+        self.add(_bezier(self.cur, c1, end), end, ("Q", c1))
+
+
+def parse_svg_path(d, *, source=None):
+    """Parse path data into subpaths.
+
+    Parameters
+    ----------
+    d : str
+        SVG path data, e.g. ``"M 0 0 H 1 V 1 H 0 Z"``.
+
+    Returns
+    -------
+    list of (start, segments, closed)
+        ``start`` is a (2,) array; each segment is a callable mapping
+        ``t`` of shape (n,) in [0, 1] to points (n, 2), SVG coordinates.
+    """
+    if not isinstance(d, str):
+        raise InputError("d", d, "SVG path data (a string)", source)
+    sc, b = _Scanner(d, source), _Builder()
+    if sc.at_end():
+        raise InputError("d", d, "non-empty SVG path data", source)
+    cmd = sc.command()
+    if cmd not in "Mm":
+        raise InputError("d", d[:20], "path data starting with M or m", source)
+    while True:
+        b.apply(cmd, np.array(sc.arguments(cmd)))
+        if sc.at_end():
+            break
+        if sc.at_number() and cmd not in "Zz":
+            cmd = {"M": "L", "m": "l"}.get(cmd, cmd)  # implicit repeats
+        else:
+            cmd = sc.command()
+    b.finish()
+    if not b.subpaths:
+        raise InputError("d", d[:40], "path data that draws at least one segment", source)
+    return b.subpaths
+
+
+def svg_path_points(d, *, samples=2000, source=None):
+    """Sample path data into points (SVG coordinates, y down).
+
+    ``d`` may be a list of path data strings (joined in order).  Each segment gets a share of ``samples`` intervals proportional to its
+    length (at least 1 for a line, 8 for a curve), at equal steps of its own
+    parameter; subpaths are joined in order.
+
+    Returns
+    -------
+    points : ndarray, shape (K, 2)
+    closed : bool
+        True if the data is one subpath closed with ``Z``.
+    """
+    if isinstance(d, (list, tuple)):
+        subpaths = [sp for part in d for sp in parse_svg_path(part, source=source)]
+    else:
+        subpaths = parse_svg_path(d, source=source)
+    probe = np.linspace(0.0, 1.0, 33)
+    lengths = [[np.hypot(*np.diff(seg(probe), axis=0).T).sum() for seg in segs] for _, segs, _ in subpaths]
+    total = sum(map(sum, lengths))
+    if not total > 0.0:
+        raise InputError("d", d[:40], "path data of positive length", source)
+    pieces = []
+    for (start, segs, _), lens in zip(subpaths, lengths):
+        pieces.append(start[None, :])
+        for seg, length in zip(segs, lens):
+            n = max(1 if _is_line(seg) else 8, math.ceil(samples * length / total))
+            pieces.append(seg(np.linspace(0.0, 1.0, n + 1)[1:]))
+    points = np.vstack(pieces)
+    if len(points) > MAX_POINTS:
+        raise InputError("samples", samples, f"at most {MAX_POINTS} points in all", source)
+    return points, len(subpaths) == 1 and subpaths[0][2]
+
+
+def _is_line(seg):
+    return getattr(seg, "straight", False)
+
+
+def path_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), samples=2000, smoothing=None,
+                  closed=None, source=None, **common):
+    """A :class:`SplinePath` through the sampled SVG path, y flipped.
+
+    Parameters
+    ----------
+    d : str or list of str
+        SVG path data (a list: several ``<path>`` elements, joined in order).
+    scale : float
+        Length units per SVG user unit, > 0.
+    offset : (float, float)
+        Added after scaling and flipping, length units.
+    samples, smoothing, closed
+        See :func:`svg_path_points` and :class:`SplinePath`; ``closed=None``
+        takes it from a final ``Z``.
+    """
+    pts, z_closed = svg_path_points(d, samples=samples, source=source)
+    mapped = np.column_stack((pts[:, 0], -pts[:, 1])) * float(scale) + np.asarray(offset, dtype=float)
+    return SplinePath(mapped, closed=z_closed if closed is None else closed, smoothing=smoothing, **common)
+
+
+def read_svg_file(filename, *, element_id=None):
+    """The ``d`` data of the ``<path>`` elements of an SVG file, in document order.
+
+    Returns a list of strings, one per element; pass it to :func:`path_from_svg`.
+
+    Parameters
+    ----------
+    filename : str or os.PathLike
+    element_id : str or None
+        Take only the path with this ``id``.
+
+    Raises
+    ------
+    InputError
+        No path, an entity declaration (refused for safety), malformed XML,
+        or ``transform`` attributes (not applied, so refused).
+    """
+    name = os.fspath(filename)
+    text = read_text(name, source=name)
+    if "<!ENTITY" in text:
+        raise InputError("file", name, "an SVG file without <!ENTITY declarations", name)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise InputError("file", name, f"well-formed SVG/XML ({exc})", name) from None
+    found = []
+    for el in root.iter():
+        if el.get("transform") is not None:
+            raise InputError("transform", el.get("transform"),
+                             "no transform attributes (flatten them in the drawing program)", name)
+        if el.tag.rsplit("}", 1)[-1] == "path" and el.get("d") and \
+                (element_id is None or el.get("id") == element_id):
+            found.append(el.get("d"))
+    if not found:
+        what = f"a <path> with id {element_id!r}" if element_id else "at least one <path d=...>"
+        raise InputError("file", name, what, name)
+    return found
