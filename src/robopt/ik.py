@@ -125,6 +125,11 @@ def _fmt(v: float) -> str:
     return f"{float(v):.6g}"
 
 
+def _deg_list(theta_rad) -> str:
+    """'(a, b, ...)' of angles in degrees, 4 significant digits."""
+    return "(" + ", ".join(f"{v:.4g}" for v in np.degrees(theta_rad)) + ")"
+
+
 # --------------------------------------------------------------------------
 # Input helpers
 # --------------------------------------------------------------------------
@@ -153,7 +158,8 @@ def _points(target) -> np.ndarray:
     p = np.asarray(target, dtype=float)
     p = p[None, :] if p.ndim == 1 else p
     if p.ndim != 2 or p.shape[1] != 2 or not np.all(np.isfinite(p)):
-        raise InputError("target", target, "must be (x, y) or an (N, 2) array of finite numbers", "ik")
+        raise InputError("target", target,
+                         "must be (x, y) or an (N, 2) array of finite numbers", "ik")
     return p
 
 
@@ -260,7 +266,8 @@ def newton_fixed_first(lengths_or_arm, target, first_deg=0.0, guess_deg=(-10.0, 
 
     Returns
     -------
-    IKResult with method "newton" and ``free = (n − 2, n − 1)``.
+    IKResult with method "newton" and ``free = (n − 2, n − 1)``; ``theta`` is
+    the last iterate wrapped to (−π, π], the history keeps the raw iterates.
 
     Raises
     ------
@@ -291,16 +298,17 @@ def _newton_loop(fun, x, held, p, tol, max_iter, step) -> IKResult:
     history = []
 
     def finish(ok, msg):
-        theta = np.concatenate([held, x])
+        theta = _wrap(np.concatenate([held, x]))
         return IKResult(theta, tuple(history), ok, msg, "newton", free, p.copy())
 
-    what = (f"Newton-Raphson (forward-difference Jacobian, step {step:.4g} rad) from guess "
-            f"({', '.join(f'{v:.4g}' for v in np.degrees(x))}) deg")
+    what = (f"Newton-Raphson (forward-difference Jacobian, step {step:.4g} rad) "
+            f"from guess {_deg_list(x)} deg")
     for k in range(max_iter + 1):
         f = fun(x)
         history.append((np.degrees(np.concatenate([held, x])), f))
         if np.max(np.abs(f)) <= tol:
-            return finish(True, f"{what}: converged in {k} iterations, max|F| = {np.max(np.abs(f)):.3g}")
+            return finish(True, f"{what}: converged in {k} iterations, "
+                                f"max|F| = {np.max(np.abs(f)):.3g}")
         if k == max_iter:
             break
         J = _fd_jacobian(fun, x, f, step)
@@ -342,7 +350,8 @@ def analytic_two_link(l1, l2, target, elbow=1) -> np.ndarray:
     d2 = np.einsum("ij,ij->i", pts, pts)
     c = np.clip((d2 - L[0] ** 2 - L[1] ** 2) / (2 * L[0] * L[1]), -1.0, 1.0)
     phi = s * np.arccos(c)
-    t1 = np.arctan2(pts[:, 1], pts[:, 0]) - np.arctan2(L[1] * np.sin(phi), L[0] + L[1] * np.cos(phi))
+    t1 = (np.arctan2(pts[:, 1], pts[:, 0])
+          - np.arctan2(L[1] * np.sin(phi), L[0] + L[1] * np.cos(phi)))
     return np.stack([_wrap(t1), _wrap(t1 + phi)], axis=1)
 
 
@@ -452,10 +461,13 @@ class _Limits:
                     hi[i] = math.radians(lk.theta_max_deg)
         return cls(lo, hi)
 
-    def project(self, theta: np.ndarray) -> np.ndarray:
-        """Shift each bounded angle by 2πk nearest its range, then clamp to it."""
+    def project(self, theta: np.ndarray, free) -> np.ndarray:
+        """Wrap the free angles to (−π, π]; shift each bounded one by 2πk nearest
+        its range and clamp it there.  Held angles are left as given."""
         out = theta.copy()
-        for i in np.flatnonzero(np.isfinite(self.lo) | np.isfinite(self.hi)):
+        out[free] = _wrap(out[free])
+        bounded = np.isfinite(self.lo) | np.isfinite(self.hi)
+        for i in (i for i in free if bounded[i]):
             lo, hi = self.lo[i], self.hi[i]
             mid = (lo + hi) / 2 if np.isfinite(lo) and np.isfinite(hi) else (
                 lo + np.pi if np.isfinite(lo) else hi - np.pi)
@@ -472,6 +484,11 @@ def _default_guesses(arm, n: int) -> list[np.ndarray]:
     return starts
 
 
+# Levenberg–Marquardt schedule: λ ×4 after a rejected step (at most 40 times per
+# iteration), ÷3 after an accepted one, never below 1e-12 (Σ L)².
+_LM_UP, _LM_DOWN, _LM_TRIALS, _LM_FLOOR = 4.0, 3.0, 40, 1e-12
+
+
 def _dls_step(J, f, lam, max_step) -> np.ndarray:
     """Minimum-norm damped step −Jᵀ (J Jᵀ + λ I)⁻¹ F for a (2, k) Jacobian.
 
@@ -484,7 +501,7 @@ def _dls_step(J, f, lam, max_step) -> np.ndarray:
 
 def _dls_run(L, arm_like, p, theta, free, limits, damping, tol, max_iter, max_step):
     """One damped least-squares run; returns (theta, history, converged, why)."""
-    theta = limits.project(_wrap(theta))
+    theta = limits.project(theta, free)
     f = _error(L, theta, p)
     history = [(np.degrees(theta), f)]
     scale = float(L.sum()) ** 2
@@ -493,18 +510,19 @@ def _dls_run(L, arm_like, p, theta, free, limits, damping, tol, max_iter, max_st
         if np.max(np.abs(f)) <= tol:
             return theta, history, True, "converged"
         J = jacobian(arm_like, theta)[0][:, free]
-        for _ in range(40):  # raise λ until the error drops
+        for _ in range(_LM_TRIALS):  # raise λ until the error drops
             trial = theta.copy()
             trial[free] += _dls_step(J, f, lam, max_step)
-            trial = limits.project(_wrap(trial))
+            trial = limits.project(trial, free)
             ft = _error(L, trial, p)
             if ft @ ft < f @ f:
                 break
-            lam *= 4.0
+            lam *= _LM_UP
         else:
-            return theta, history, False, "stalled (no step lowers the error: a joint limit or a local minimum)"
+            return theta, history, False, ("stalled (no step lowers the error: "
+                                           "a joint limit or a local minimum)")
         theta, f = trial, ft
-        lam = max(lam / 3.0, 1e-12 * scale)
+        lam = max(lam / _LM_DOWN, _LM_FLOOR * scale)
         history.append((np.degrees(theta), f))
     ok = np.max(np.abs(f)) <= tol
     return theta, history, ok, "converged" if ok else f"max_iter = {max_iter} reached"
@@ -525,11 +543,11 @@ def solve_ik(arm, target, guess=None, *, fixed=None, damping=1e-3, tol=1e-9,
     (:func:`robopt.kinematics.jacobian`) of the free angles; λ starts at
     ``damping · (Σ L)²``, is divided by 3 after a successful step and
     multiplied by 4 until a step lowers |F|; no angle moves more than
-    ``max_step`` per step, and angles are kept in (−π, π].  Joint limits
+    ``max_step`` per step, and free angles are kept in (−π, π].  Joint limits
     (``Link.theta_min_deg`` / ``theta_max_deg``, absolute angles) are enforced
-    by **clamping**: after every step each bounded angle is shifted by a
+    by **clamping**: after every step each bounded free angle is shifted by a
     multiple of 2π toward its range and clipped to it, so every iterate is
-    feasible.  Held angles never change.
+    feasible.  Held angles never change (nor are they checked against limits).
 
     Parameters
     ----------
@@ -564,23 +582,26 @@ def solve_ik(arm, target, guess=None, *, fixed=None, damping=1e-3, tol=1e-9,
     _check_reachable(p, *reachable_annulus(L, fixed), what="the free links")
     limits = _Limits.of(arm, n)
     starts = [np.asarray(guess, dtype=float)] if guess is not None else _default_guesses(arm, n)
-    best = None
-    for k, start in enumerate(starts):
-        start = _guess_vector(start, n, fixed)
-        theta, hist, ok, why = _dls_run(L, _Lengths(L), p, start, list(free), limits,
-                                        damping, tol, max_iter, max_step)
-        what = (f"damped least squares from guess ({', '.join(f'{v:.4g}' for v in np.degrees(start))})"
-                f" deg")
-        res = IKResult(theta, tuple(hist), ok,
-                       f"{what}: {why} after {len(hist) - 1} iterations, "
-                       f"max|F| = {np.max(np.abs(hist[-1][1])):.3g}", "damped", free, p)
-        if ok:
-            return res
-        if best is None or np.max(np.abs(res.error)) < np.max(np.abs(best.error)):
-            best = res
+    settings = (damping, tol, max_iter, max_step)
+    attempts = []
+    for g in starts:
+        attempts.append(_dls_attempt(L, p, _guess_vector(g, n, fixed), free, limits, settings))
+        if attempts[-1].converged:
+            return attempts[-1]
+    best = min(attempts, key=lambda r: float(np.max(np.abs(r.error))))
     msg = f"no start converged to max|F| <= {tol:g} ({len(starts)} tried); best: {best.message}"
     raise IKConvergenceError(msg, IKResult(best.theta, best.iterations, False, msg,
                                            "damped", free, p))
+
+
+def _dls_attempt(L, p, start, free, limits, settings) -> IKResult:
+    """One damped least-squares run from ``start`` (n,), as an IKResult."""
+    damping, tol, max_iter, max_step = settings
+    theta, hist, ok, why = _dls_run(L, _Lengths(L), p, start, list(free), limits,
+                                    damping, tol, max_iter, max_step)
+    msg = (f"damped least squares from guess {_deg_list(start)} deg: {why} after "
+           f"{len(hist) - 1} iterations, max|F| = {np.max(np.abs(hist[-1][1])):.3g}")
+    return IKResult(theta, tuple(hist), ok, msg, "damped", free, p)
 
 
 def _fixed_map(fixed, n: int) -> dict[int, float]:
