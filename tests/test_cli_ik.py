@@ -99,7 +99,8 @@ def test_unreachable_beyond_full_reach(capsys):
                                  ["--target", "2.5,0", "--guess", "1"],
                                  ["--target", "2.5,0", "--elbow", "up"],
                                  ["--target", "2.5,0", "--fix-first", "1,2"],
-                                 ["--target", "2.5,0", "--tol", "-1"]])
+                                 ["--target", "2.5,0", "--tol", "-1"],
+                                 ["--target", "2.5,0", "--method", "analytic", "--tol", "1e-3"]])
 def test_bad_input_exits_2(capsys, bad):
     code, _, err = run(capsys, *bad)
     assert code == 2

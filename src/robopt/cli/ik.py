@@ -81,8 +81,11 @@ def _solver_options(args, n: int) -> dict:
     method = args.method
     if args.elbow is not None and method != "analytic":
         raise InputError("--elbow", args.elbow, "applies only to --method analytic", "command line")
-    if args.guess is not None and method == "analytic":
-        raise InputError("--guess", args.guess, "is not used by --method analytic", "command line")
+    if method == "analytic":
+        for opt, value in (("--guess", args.guess), ("--tol", args.tol),
+                           ("--max-iter", args.max_iter)):
+            if value is not None:
+                raise InputError(opt, value, "is not used by --method analytic", "command line")
     if args.tol is not None and not (math.isfinite(args.tol) and args.tol > 0):
         raise InputError("--tol", args.tol, "must be a finite number > 0", "command line")
     if args.max_iter is not None and not 1 <= args.max_iter <= 100_000:
