@@ -62,7 +62,7 @@ def load_path(filename, **options):
     Path
     """
     name = os.fspath(filename)
-    text = read_text(name, source=name)
+    text = read_text(name)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -63,6 +63,7 @@ class Polyline(Path):
         super().__init__(**common)
         closed = as_bool(closed, "closed")
         pts = _distinct(as_points(points, "points"), closed, 3 if closed else 2)
+        pts.flags.writeable = False
         self._set("_closed", closed)
         self._set("points", pts)
         ring = np.vstack((pts, pts[:1])) if closed else pts
@@ -128,6 +129,7 @@ class SplinePath(Path):
         pts = as_points(points, "points")
         closed = _auto_closed(pts, closed)
         pts = _distinct(pts, closed, 3 if closed else 2)
+        pts.flags.writeable = False
         if smoothing is not None:
             smoothing = as_float(smoothing, "smoothing")
             if smoothing < 0.0:

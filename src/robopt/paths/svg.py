@@ -335,7 +335,7 @@ def read_svg_file(filename, *, element_id=None):
         or ``transform`` attributes (not applied, so refused).
     """
     name = os.fspath(filename)
-    text = read_text(name, source=name)
+    text = read_text(name)
     if "<!ENTITY" in text:
         raise InputError("file", name, "an SVG file without <!ENTITY declarations", name)
     try:
