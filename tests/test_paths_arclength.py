@@ -154,3 +154,19 @@ def test_samples_checked():
         ArcLengthTable(THESIS_ELLIPSE, samples=2)
     with pytest.raises(InputError, match="segments"):
         resample_equal_arc(THESIS_ELLIPSE, 0)
+
+
+def test_zero_length_refused():
+    with pytest.raises(InputError, match="positive finite length"):
+        ArcLengthTable(ExpressionPath("1.0", "2.0"))
+
+
+def test_non_finite_points_of_a_custom_path_refused():
+    class Broken(Line):
+        def _point(self, u):
+            p = super()._point(u)
+            p[u > 0.5] = np.nan
+            return p
+
+    with pytest.raises(InputError, match="finite points"):
+        ArcLengthTable(Broken((0, 0), (1, 0)))
