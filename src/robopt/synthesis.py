@@ -58,7 +58,8 @@ class SynthesisProblem:
     torque_max: np.ndarray | None = None
     theta_min: np.ndarray | None = None
     theta_max: np.ndarray | None = None
-    constraint_samples: int = 61
+    constraint_samples: int = 201
+    margin: float = 1e-3  # constraints are imposed this fraction inside the bounds
 
     @property
     def segments(self) -> int:
@@ -129,7 +130,7 @@ class SynthesisProblem:
         g = []
         if self.torque_max is not None:
             T = FourierTorque(tuple(x), self.arm.n)(ts)
-            g.append((self.torque_max - np.abs(T)).ravel())
+            g.append((self.torque_max * (1 - self.margin) - np.abs(T)).ravel())
         if self.theta_min is not None or self.theta_max is not None:
             sim = simulate(self.arm, FourierTorque(tuple(x), self.arm.n), at=ts, rtol=self.rtol,
                            atol=self.atol)
@@ -142,7 +143,9 @@ class SynthesisProblem:
         return np.concatenate(g) if g else np.zeros(0)
 
     def violations(self, x) -> dict:
-        """Largest violation of each kind of bound (0 where satisfied)."""
+        """Largest violation of each kind of bound (0 where satisfied): ``torque``
+        relative to the bound, ``theta_rad`` in radians; checked on a grid 4x
+        finer than the constraints'."""
         out = {}
         if not self.has_constraints():
             return out
@@ -152,7 +155,7 @@ class SynthesisProblem:
         ts = np.linspace(0.0, max(tf, 1e-6), 4 * self.constraint_samples)
         if self.torque_max is not None:
             T = FourierTorque(tuple(x), self.arm.n)(ts)
-            out["torque"] = float(max(0.0, (np.abs(T) - self.torque_max).max()))
+            out["torque"] = float(max(0.0, ((np.abs(T) - self.torque_max) / self.torque_max).max()))
         if self.theta_min is not None or self.theta_max is not None:
             from .simulate import simulate
             th = simulate(self.arm, FourierTorque(tuple(x), self.arm.n), at=ts).theta

@@ -1,0 +1,119 @@
+"""Synthesis of Fourier torque models: the four thesis curves, exactness, constraints."""
+
+import json
+
+import numpy as np
+import pytest
+
+from robopt.cli import main
+from robopt.errors import InfeasibleError, InputError
+from robopt.kinematics import end_effector
+from robopt.model import thesis_arm
+from robopt.paths import Ellipse, Line, SplinePath, load_path
+from robopt.simulate import simulate
+from robopt.synthesis import SynthesisProblem, synthesize, thesis_guess
+from robopt.torque import FourierTorque
+
+from reference import EXAMPLES, THESIS, X_THESIS
+
+PATHS = EXAMPLES / "paths"
+
+
+def _printed_error(curve):
+    """Σ |desired − generated|² from the thesis's printed points (figs. 20–22)."""
+    c = THESIS["figs20_22_paths"]["curves"][curve]
+    d, g = np.array(c["desired"]), np.array(c["generated"])
+    return float(((d - g) ** 2).sum())
+
+
+@pytest.mark.parametrize("name, segments, bound", [
+    # thesis table 5: structural error 0.000771 for the ellipse (20 segments)
+    ("ellipse", 20, THESIS["thesis_ellipse"]["final_error"]),
+    # figs. 20–22 (10 segments): the error of the thesis's own printed points
+    ("half-circle", 10, _printed_error("fig20_half_circle")),
+    ("line", 10, _printed_error("fig21_horizontal_line")),
+    ("elliptical-arc", 10, _printed_error("fig22_elliptical_arc")),
+])
+def test_thesis_curves_from_the_thesis_guess(name, segments, bound):
+    r = synthesize(thesis_arm(), load_path(PATHS / f"{name}.toml"), segments=segments,
+                   guess=thesis_guess(3))
+    assert r.converged
+    assert r.structural_error <= bound
+    # the reported error is the error of the reported points
+    assert r.structural_error == pytest.approx(((r.desired - r.generated) ** 2).sum(), rel=1e-9)
+    assert r.start_ik  # the fig. 19 arm at θ = 0 is at (3.503, 0), not on the path's start
+    assert np.all(np.diff(r.times) > 0) and r.times[0] == 0.0
+
+
+def test_printed_errors_match_the_issue():
+    # The issue quotes 6.8e-4, 2.1e-3, 2.3e-3 for figs. 20–22 (2 significant digits).
+    for curve, v in (("fig20_half_circle", 6.8e-4), ("fig21_horizontal_line", 2.1e-3),
+                     ("fig22_elliptical_arc", 2.3e-3)):
+        assert _printed_error(curve) == pytest.approx(v, rel=0.05)
+
+
+def test_thesis_guess_pattern():
+    assert list(thesis_guess(3)) == THESIS["thesis_ellipse"]["initial_guess"]
+
+
+def test_error_is_zero_when_the_generated_path_is_the_desired_one():
+    # Take the path the published X generates as the desired one: F(X) = 0.
+    arm = thesis_arm()
+    sim = simulate(arm, FourierTorque(X_THESIS, 3), t_end=0.3567, samples=801)
+    path = SplinePath(end_effector(arm, sim.theta))
+    from robopt.paths import ArcLengthTable
+    table = ArcLengthTable(path)
+    desired, _, _ = table.equal_arc(20)
+    # the spline through 801 samples approximates the motion to ~1e-9 ft
+    prob = SynthesisProblem(arm=arm, desired=desired, length=table.total, rtol=1e-11, atol=1e-13)
+    assert prob.error(np.array(X_THESIS)) < 1e-12
+    # and a perturbed design is measurably worse
+    assert prob.error(np.array(X_THESIS) + 0.05) > 1e-6
+
+
+def test_torque_bounds_are_constraints_and_violations_are_reported():
+    arm = thesis_arm()
+    path = load_path(PATHS / "ellipse.toml")
+    free = synthesize(arm, path, segments=20, guess=thesis_guess(3))
+    T_free = FourierTorque(tuple(free.x), 3)(np.linspace(0, free.times[-1], 2000))
+    assert np.abs(T_free).max() > 25  # unconstrained, the motors exceed 20 lb*ft ...
+    r = synthesize(arm, path, segments=20, torque_max=[20.0, 20.0, 20.0])
+    assert r.converged and r.violations == {"torque": 0.0}
+    T = FourierTorque(tuple(r.x), 3)(np.linspace(0, r.times[-1], 8000))
+    assert np.abs(T).max() <= 20.0  # ... constrained, never, checked on a fine grid
+    assert r.structural_error <= THESIS["thesis_ellipse"]["final_error"]
+    # an impossible bound is reported, not hidden
+    weak = synthesize(arm, path, segments=20, torque_max=[0.5, 0.5, 0.5], starts=1)
+    assert not weak.converged
+
+
+def test_unreachable_and_degenerate_paths():
+    arm = thesis_arm()
+    with pytest.raises(InfeasibleError, match="workspace"):
+        synthesize(arm, Line((3.0, 0.0), (5.0, 0.0)), segments=10)
+    with pytest.raises(InputError):
+        synthesize(arm, Ellipse(center=(2.0, 0.0), axes=(0.0, 0.5)), segments=10)
+    with pytest.raises(InputError, match="segments"):
+        synthesize(arm, load_path(PATHS / "line.toml"), segments=1)
+
+
+def test_cli_json_keys(capsys):
+    rc = main(["synthesize", str(EXAMPLES / "thesis-1984.toml"), "--path", str(PATHS / "elliptical-arc.toml"),
+               "--segments", "10", "--guess", ",".join(str(v) for v in thesis_guess(3)), "--json"])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("x", "structural_error", "desired", "generated", "times", "seconds", "converged"):
+        assert key in data
+    assert np.shape(data["desired"]) == (11, 2) == np.shape(data["generated"])
+    assert np.all(np.diff(data["times"]) > 0) and data["times"][0] == 0
+    assert data["converged"] is True and len(data["x"]) == 12
+
+
+def test_cli_bad_input(capsys, tmp_path):
+    design = str(EXAMPLES / "thesis-1984.toml")
+    assert main(["synthesize", design, "--path", str(PATHS / "line.toml"), "--guess", "1,2,3"]) == 2
+    assert "guess" in capsys.readouterr().err
+    far = tmp_path / "far.toml"
+    far.write_text('type = "line"\nstart = [3.0, 0.0]\nend = [9.0, 0.0]\n')
+    assert main(["synthesize", design, "--path", str(far)]) == 1
+    assert "workspace" in capsys.readouterr().err
