@@ -357,7 +357,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
                speed: float | None = None, speed_weight: float = 1.0, starts: int = 3,
                seed: int = 0, torque_max=None, use_angle_bounds: bool = True,
                accept: float = 0.01, progress=None, t_max: float | None = None,
-               rtol: float = 1e-8, polish: bool = False) -> SynthesisResult:
+               rtol: float = 1e-8, polish: bool = False, _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
     Parameters
@@ -417,5 +417,21 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
     target = (accept * table.total / segments) ** 2 * (segments + 1)
     result = synthesize_problem(problem, guesses, progress=progress, target=target,
                                 ftol=1e-8 if polish else 1e-2)
+    if result.structural_error > target and segments < 40 and _continue:
+        # Continuation: a finer matching (2m segments) constrains the motion
+        # more and often converges where m does not; its design is a start here.
+        finer = synthesize(arm, path, segments=2 * segments, terms=terms, guess=guess,
+                           speed=speed, speed_weight=speed_weight, starts=starts, seed=seed,
+                           torque_max=torque_max, use_angle_bounds=use_angle_bounds,
+                           accept=accept, progress=progress, t_max=t_max, rtol=rtol,
+                           polish=polish, _continue=False)
+        again = synthesize_problem(problem, [(f"from {2 * segments} segments", finer.x)],
+                                   progress=progress, ftol=1e-8 if polish else 1e-2)
+        if again.structural_error < result.structural_error:
+            again.starts = result.starts + again.starts
+            again.initial_error = result.initial_error
+            again.seconds += result.seconds + finer.seconds
+            again.nfev += result.nfev + finer.nfev
+            result = again
     result.start_ik = moved
     return result
