@@ -82,9 +82,14 @@ def test_torque_bounds_are_constraints_and_violations_are_reported():
     T = FourierTorque(tuple(r.x), 3)(np.linspace(0, r.times[-1], 8000))
     assert np.abs(T).max() <= 20.0  # ... constrained, never, checked on a fine grid
     assert r.structural_error <= THESIS["thesis_ellipse"]["final_error"]
-    # an impossible bound is reported, not hidden
-    weak = synthesize(arm, path, segments=20, torque_max=[0.5, 0.5, 0.5], starts=1)
-    assert not weak.converged
+    # a violated bound is reported, relative to the bound: closed form, the
+    # published X's T23 peaks at a0 + sqrt(a^2 + c^2) = 8.08 + 15.046 lb*ft at
+    # t = atan2(8.36, 12.51) / 17.10 = 0.034 s (between table 4's rows)
+    from robopt.paths import ArcLengthTable
+    prob = SynthesisProblem(arm=thesis_arm(), desired=free.desired, length=ArcLengthTable(path).total,
+                            torque_max=np.array([20.0, 20.0, 20.0]))
+    v = prob.violations(np.array(X_THESIS))["torque"]
+    assert v == pytest.approx((8.08 + np.hypot(12.51, 8.36) - 20.0) / 20.0, rel=1e-6)
 
 
 def test_unreachable_and_degenerate_paths():
