@@ -89,7 +89,9 @@ def test_torque_bounds_are_constraints_and_violations_are_reported():
     prob = SynthesisProblem(arm=thesis_arm(), desired=free.desired, length=ArcLengthTable(path).total,
                             torque_max=np.array([20.0, 20.0, 20.0]))
     v = prob.violations(np.array(X_THESIS))["torque"]
-    assert v == pytest.approx((8.08 + np.hypot(12.51, 8.36) - 20.0) / 20.0, rel=1e-6)
+    # checked on a grid of 804 samples over ~0.36 s: the sampled peak can fall
+    # short by R (1 - cos(b dt / 2)) = 15.05 (1 - cos(0.0038)) = 1.1e-4 lb*ft
+    assert v == pytest.approx((8.08 + np.hypot(12.51, 8.36) - 20.0) / 20.0, abs=1.1e-4 / 20)
 
 
 def test_unreachable_and_degenerate_paths():
