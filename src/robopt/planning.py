@@ -1,0 +1,573 @@
+"""Exact path planning: inverse kinematics along a path, timing, torques, top speed.
+
+The modern replacement of the thesis's torque-model synthesis (SPEC §3, last
+paragraph): the desired path ``p(s)`` is inverted kinematically sample by
+sample, timed at constant speed, and the motor torques follow from inverse
+dynamics.  With no gravity, no web motion and no load the torques scale
+exactly as V², so the fastest admissible speed is a closed form.
+
+Conventions
+-----------
+* Angles are **absolute** (each link's angle from +x), rad; relative joint
+  angles are ``φ_i = θ_i − θ_{i−1}`` (``φ_0 = θ_0``), as the motors see them.
+* Lengths, speeds and torques are in the design file's units (``Arm.units``):
+  ft, ft/s, lb·ft for the thesis.  Nothing is converted.
+* ``s`` is arc length along the desired path (length unit); primes are
+  derivatives with respect to ``s``, dots with respect to time.
+* The arm is redundant (n links, 2 task coordinates): n − 2 absolute angles
+  are held constant and the remaining pair is solved in closed form.
+  ``redundancy="first"`` holds links 0..n−3 (default: their initial angles
+  ``arm.theta0``), ``redundancy="tool"`` holds links 2..n−1 (the tool
+  orientation; default: their initial angles).
+* Timing law: ``s(t) = V t`` relative to the web.  If the path's frame is
+  ``"web"`` the absolute target is ``p(s) + (0, v0 t)`` with
+  ``v0 = arm.web_speed`` (along +y), so the absolute velocity is
+  ``V p'(s) + (0, v0)`` and the acceleration ``V² p''(s)``.
+
+Public API
+----------
+:func:`path_ik`, :class:`PathIK`, :func:`timed_motion`, :class:`Motion`,
+:func:`path_torques`, :func:`max_speed`, :class:`MaxSpeed`,
+:func:`actuator_sizing`, :class:`Motor`, :func:`check_motors`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamics import inverse_dynamics, newton_euler
+from .errors import InfeasibleError, InputError
+from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last
+from .kinematics import end_effector, jacobian, jacobian_dot
+from .model import Arm
+from .paths import ArcLengthTable, Path
+
+#: |sin(relative angle of the solved pair)| below this is a singularity.
+SINGULAR_SIN = 1e-3
+#: Default number of samples along the path.
+DEFAULT_SAMPLES = 1001
+#: Relative tolerance of the bisection on V.
+BISECT_RTOL = 1e-10
+
+REDUNDANCY = ("first", "tool")
+
+
+class SingularPathError(InfeasibleError):
+    """The path drives the solved two-link pair through a stretched/folded pose."""
+
+
+def motor_names(n: int) -> list[str]:
+    """Thesis names of the n motors: T12, T23, T34, ... (body 1 is the ground)."""
+    return [f"T{i + 1}{i + 2}" for i in range(n)]
+
+
+def _fmt(x) -> str:
+    return f"{float(x):.6g}"
+
+
+def _table(path, samples=2001) -> ArcLengthTable:
+    if isinstance(path, ArcLengthTable):
+        return path
+    if isinstance(path, Path):
+        return ArcLengthTable(path, samples=samples)
+    raise InputError("path", type(path).__name__, "must be a robopt.paths Path or ArcLengthTable",
+                     "planning")
+
+
+def _samples(samples) -> int:
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (
+            2 <= samples <= 1_000_000):
+        raise InputError("samples", samples, "must be an integer from 2 to 1000000", "planning")
+    return int(samples)
+
+
+def _free_pair(n: int, redundancy: str) -> tuple[int, int]:
+    if redundancy not in REDUNDANCY:
+        raise InputError("redundancy", redundancy, "must be 'first' or 'tool'", "planning")
+    return (n - 2, n - 1) if redundancy == "first" else (0, 1)
+
+
+def _held(arm: Arm, redundancy: str, hold) -> np.ndarray:
+    """(n − 2,) held absolute angles, rad."""
+    n = arm.n
+    idx = list(range(n - 2)) if redundancy == "first" else list(range(2, n))
+    if hold is None:
+        return np.asarray(arm.theta0, dtype=float)[idx]
+    h = np.atleast_1d(np.asarray(hold, dtype=float))
+    if h.size == 1:
+        h = np.full(n - 2, float(h[0]))
+    if h.shape != (n - 2,) or not np.all(np.isfinite(h)):
+        raise InputError("hold", hold, f"must be one or {n - 2} finite angles (rad)", "planning")
+    return h
+
+
+@dataclass(frozen=True, eq=False)
+class PathIK:
+    """Inverse kinematics along sampled points.
+
+    Attributes
+    ----------
+    s : (N,) arc length of each sample, length unit.
+    points : (N, 2) end-effector targets (absolute frame), length unit.
+    theta : (N, n) absolute angles, rad, continuous (unwrapped) along the path.
+    dtheta, ddtheta : (N, n) dθ/ds (rad/length) and d²θ/ds² (rad/length²) for
+        :func:`path_ik`; for :func:`timed_motion` these are ω and α instead.
+    free : (2,) indices of the solved links; the others are held.
+    elbow : +1 or −1, the branch used (sign of sin of the pair's relative angle).
+    redundancy : "first" or "tool".
+    hold : (n − 2,) held absolute angles, rad.
+    min_sin : smallest |sin(relative angle of the pair)| along the samples.
+    """
+
+    s: np.ndarray
+    points: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    ddtheta: np.ndarray
+    free: tuple[int, int]
+    elbow: int
+    redundancy: str
+    hold: np.ndarray
+    min_sin: float
+
+
+def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
+    """Closed-form IK at each point; returns theta (N, n), elbow, min_sin."""
+    n = arm.n
+    if n < 3:
+        raise InputError("arm", n, "needs at least 3 links for a held-angle resolution", "planning")
+    a, b = _free_pair(n, redundancy)
+    held = _held(arm, redundancy, hold)
+    solve = analytic_fixed_first if redundancy == "first" else analytic_fixed_last
+    theta0 = np.asarray(arm.theta0, dtype=float)
+    if elbow is None:
+        best = None
+        for e in (1, -1):
+            try:
+                th = solve(arm, points[0], held, e)[0]
+            except UnreachableError:
+                break
+            d = np.abs(np.angle(np.exp(1j * (th - theta0)))).sum()
+            if best is None or d < best[0] - 1e-12:
+                best = (d, e)
+        elbow = 1 if best is None else best[1]
+    if elbow not in (1, -1):
+        raise InputError("elbow", elbow, "must be +1 or -1", "planning")
+    # Reachability, sample by sample, so the message names the first bad one.
+    L = arm.lengths
+    if redundancy == "first":
+        centre = (L[:-2] @ np.stack([np.cos(held), np.sin(held)], axis=1))[None, :]
+        lo, hi = abs(L[-2] - L[-1]), L[-2] + L[-1]
+        d = np.hypot(*(points - centre).T)
+    else:
+        off = L[2:] @ np.stack([np.cos(held), np.sin(held)], axis=1)
+        lo, hi = abs(L[0] - L[1]), L[0] + L[1]
+        d = np.hypot(*(points - off).T)
+    tol = 1e-12 * hi
+    bad = (d > hi + tol) | (d < lo - tol)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise InfeasibleError(
+            f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
+            f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
+            f"{a} and {b} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
+            f"but it lies {_fmt(d[k])} away")
+    theta = solve(arm, points, held, elbow)
+    theta = np.unwrap(theta, axis=0)
+    # Start on the branch of 2π nearest the initial configuration.
+    theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
+    sin_rel = np.abs(np.sin(theta[:, b] - theta[:, a]))
+    interior = sin_rel[1:-1] if len(sin_rel) > 2 else sin_rel[:0]
+    if interior.size and np.min(interior) < singular_sin:
+        k = 1 + int(np.argmin(interior))
+        raise SingularPathError(
+            f"path crosses a singularity at s = {_fmt(s[k])} (sample {k}), point "
+            f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): links {a} and {b} are "
+            f"{'stretched' if np.cos(theta[k, b] - theta[k, a]) > 0 else 'folded'} "
+            f"(|sin| = {sin_rel[k]:.3g} < {singular_sin:g}); hold another angle or change "
+            f"the redundancy")
+    return theta, elbow, float(np.min(sin_rel)), (a, b), held
+
+
+def _rates(arm, theta, free, vel, acc):
+    """Solve J_free x' = vel and J_free x'' = acc − J̇(x') x' for the free angles.
+
+    theta (N, n); vel, acc (N, 2).  Returns (N, n) first and second rates
+    (held angles: zero).
+    """
+    N, n = theta.shape
+    free = list(free)
+    J = jacobian(arm, theta)[:, :, free]
+    # Singular samples (allowed only at the path's ends) get the least-squares
+    # (pseudo-inverse) solution; elsewhere an exact 2×2 solve.
+    sing = np.abs(np.sin(theta[:, free[1]] - theta[:, free[0]])) < 1e-9
+    Jinv = np.empty_like(J)
+    if np.any(~sing):
+        Jinv[~sing] = np.linalg.inv(J[~sing])
+    if np.any(sing):
+        Jinv[sing] = np.linalg.pinv(J[sing], rcond=1e-9)
+    d1 = np.zeros((N, n))
+    d1[:, free] = np.einsum("nij,nj->ni", Jinv, vel)
+    Jd = jacobian_dot(arm, theta, d1)
+    rhs = acc - np.einsum("nij,nj->ni", Jd, d1)
+    d2 = np.zeros((N, n))
+    d2[:, free] = np.einsum("nij,nj->ni", Jinv, rhs)
+    return d1, d2
+
+
+def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool", hold=None,
+            elbow=None, singular_sin=SINGULAR_SIN) -> PathIK:
+    """Inverse kinematics along a path with exact arc-length derivatives.
+
+    Parameters
+    ----------
+    arm : Arm with n >= 3 links.
+    path : robopt.paths Path or ArcLengthTable (points in the arm's frame; the
+        web offset is *not* applied here — see :func:`timed_motion`).
+    samples : number N of equally spaced arc lengths on [0, total] (ignored if
+        ``s`` is given).
+    s : optional (N,) arc lengths, length unit.
+    redundancy : "tool" (hold links 2..n−1) or "first" (hold links 0..n−3).
+    hold : held absolute angle(s), rad (one or n − 2 values); default the
+        arm's initial angles of those links.
+    elbow : +1 / −1, branch of the solved pair (see robopt.ik); default the
+        branch nearest ``arm.theta0`` at the start point (+1 on a tie).
+    singular_sin : interior samples with |sin(φ_pair)| below this raise.
+
+    Returns
+    -------
+    PathIK with ``dtheta`` = θ'(s) from ``J_free θ'_free = p'(s)`` and
+    ``ddtheta`` = θ''(s) from ``J θ'' = p''(s) − J̇(θ') θ'``.
+
+    Raises
+    ------
+    InfeasibleError : a sample out of reach (names s and the point).
+    SingularPathError : an interior sample at a singular pose.
+    """
+    table = _table(path)
+    s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
+         else np.atleast_1d(np.asarray(s, dtype=float)))
+    pts = table.point_at_s(s)
+    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+                                                      singular_sin)
+    d1, d2 = _rates(arm, theta, free, table.tangent_at_s(s), table.second_at_s(s))
+    return PathIK(s, pts, theta, d1, d2, free, elbow, redundancy, held, min_sin)
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """The arm's motion along the timed path, N samples.
+
+    Attributes
+    ----------
+    t : (N,) time, s.     s : (N,) arc length along the path (relative to the web).
+    speed : V, length/s (relative to the web).   web_speed : v0 used (0 if absolute frame).
+    points : (N, 2) absolute end-effector targets.
+    theta, omega, alpha : (N, n) absolute angles (rad), rad/s, rad/s².
+    ik : the :class:`PathIK` of the absolute points (its rates are ω and α).
+    """
+
+    t: np.ndarray
+    s: np.ndarray
+    speed: float
+    web_speed: float
+    points: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    ik: PathIK
+
+    @property
+    def joint_speed(self) -> np.ndarray:
+        """(N, n) relative joint speeds φ̇_i = ω_i − ω_{i−1}, rad/s."""
+        return np.diff(self.omega, axis=1, prepend=0.0)
+
+
+def _web(arm, table, web_speed):
+    if table.path.frame != "web":
+        return 0.0
+    return float(arm.web_speed if web_speed is None else web_speed)
+
+
+def timed_motion(arm: Arm, path, speed: float, *, samples=DEFAULT_SAMPLES, s=None,
+                 redundancy="tool", hold=None, elbow=None, web_speed=None,
+                 singular_sin=SINGULAR_SIN) -> Motion:
+    """θ, ω, α at N samples for the path traced at constant speed V.
+
+    Parameters
+    ----------
+    speed : V > 0, length/s, along the path relative to the web.
+    web_speed : override of ``arm.web_speed`` (only used if ``path.frame == "web"``).
+    Others : as :func:`path_ik`.
+
+    Returns
+    -------
+    Motion.  ``t = s / V``; absolute target ``p(s) + (0, v0 t)``; ω solves
+    ``J_free ω = V p'(s) + (0, v0)`` and α solves ``J α = V² p''(s) − J̇(ω) ω``.
+    """
+    V = float(speed)
+    if not (math.isfinite(V) and V > 0):
+        raise InputError("speed", speed, "must be a finite number > 0", "planning")
+    table = _table(path)
+    s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
+         else np.atleast_1d(np.asarray(s, dtype=float)))
+    v0 = _web(arm, table, web_speed)
+    t = s / V
+    pts = table.point_at_s(s)
+    pts = pts + np.stack([np.zeros_like(t), v0 * t], axis=1)
+    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+                                                      singular_sin)
+    vel = V * table.tangent_at_s(s) + np.array([0.0, v0])
+    acc = V * V * table.second_at_s(s)
+    omega, alpha = _rates(arm, theta, free, vel, acc)
+    ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
+    return Motion(t, s, V, v0, pts, theta, omega, alpha, ik)
+
+
+def path_torques(arm: Arm, motion: Motion, *, pins=False):
+    """(N, n) motor torques along ``motion`` (inverse dynamics, exact).
+
+    With ``pins=True`` returns ``(torque, NewtonEuler)`` — the pin forces
+    ``.pin_force`` (N, n, 2) at the joints (force of body i−1 on link i).
+    """
+    T = inverse_dynamics(arm, motion.theta, motion.omega, motion.alpha)
+    if pins:
+        return T, newton_euler(arm, motion.theta, motion.omega, motion.alpha)
+    return T
+
+
+# --------------------------------------------------------------------------
+# Top speed
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class MaxSpeed:
+    """The fastest constant path speed the motors allow.
+
+    Attributes
+    ----------
+    v_max : V*, length/s (relative to the web).
+    limiting_motor : index of the binding motor (0-based; name ``T12`` ...).
+    limiting_name : "T12", "T23", ...
+    limit_kind : "torque" or "speed" (the joint speed bound ``Link.speed_max``).
+    limiting_s : arc length where the bound binds, length unit.
+    limiting_point : (2,) path point p(s) there (in the path's frame).
+    method : "closed form" (T = V² τ(s)) or "bisection".
+    torque_max : (n,) |T| bounds used.   speed_max : (n,) joint speed bounds (inf if none).
+    peak_torque : (n,) max |T_i| at V* on the samples.
+    overshoot : max over motors of max|T_i| / Tmax_i (and joint speed ratios) at V*
+        on a grid 4× finer; > 1 means the samples missed a peak.
+    lap_time : path length / V*, s.
+    samples : N.   path_length : length of the path.
+    motion : :class:`Motion` at V* on the N samples.   torque : (N, n) there.
+    """
+
+    v_max: float
+    limiting_motor: int
+    limiting_name: str
+    limit_kind: str
+    limiting_s: float
+    limiting_point: np.ndarray
+    method: str
+    torque_max: np.ndarray
+    speed_max: np.ndarray
+    peak_torque: np.ndarray
+    overshoot: float
+    lap_time: float
+    samples: int
+    path_length: float
+    motion: Motion = field(repr=False)
+    torque: np.ndarray = field(repr=False)
+
+
+def _bounds(arm, torque_max):
+    n = arm.n
+    if torque_max is None:
+        tb = arm.torque_bounds()
+        if tb is None:
+            raise InputError("torque_max", None, "must be given (the design does not bound every "
+                             "motor's torque)", "planning")
+    else:
+        tb = np.atleast_1d(np.asarray(torque_max, dtype=float))
+        if tb.size == 1:
+            tb = np.full(n, float(tb[0]))
+    if tb.shape != (n,) or not np.all(np.isfinite(tb)) or not np.all(tb > 0):
+        raise InputError("torque_max", torque_max, f"must be {n} finite numbers > 0", "planning")
+    wb = np.array([np.inf if lk.speed_max is None else lk.speed_max for lk in arm.links])
+    return tb, wb
+
+
+def closed_form_applies(arm: Arm, path, web_speed=None) -> bool:
+    """True when T = V² τ(s) exactly: no gravity, no load, no web motion."""
+    table = _table(path)
+    return (not any(arm.gravity) and not any(arm.load_force) and not arm.load_torque
+            and _web(arm, table, web_speed) == 0.0)
+
+
+def _ratios(arm, motion, tb, wb):
+    """(N, n) torque ratios |T|/Tmax and (N, n) joint-speed ratios |φ̇|/ω_max."""
+    T = path_torques(arm, motion)
+    return T, np.abs(T) / tb, np.abs(motion.joint_speed) / wb
+
+
+def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redundancy="tool",
+              hold=None, elbow=None, web_speed=None, method="auto",
+              singular_sin=SINGULAR_SIN, rtol=BISECT_RTOL) -> MaxSpeed:
+    """Top constant speed V* along the path under motor torque and joint speed bounds.
+
+    Parameters
+    ----------
+    torque_max : (n,) or scalar |T| bounds per motor, torque unit; default each
+        link's ``torque_max`` (InputError if any is missing).
+    method : "auto" (closed form when it applies, else bisection), "closed",
+        or "bisect".
+    rtol : relative width at which the bisection stops.
+    Others : as :func:`timed_motion`.
+
+    Returns
+    -------
+    MaxSpeed.
+
+    Notes
+    -----
+    Closed form (no gravity, no web motion, no load): ω = V θ'(s), α = V² θ''(s)
+    and T(s) = V² τ(s) with τ = inverse_dynamics(θ, θ', θ''), so
+    V* = min(min_{i,s} sqrt(Tmax_i / |τ_i(s)|), min_{i,s} ω_max_i / |φ'_i(s)|).
+    Otherwise V* is found by bisection on the feasibility of
+    max(|T_i|/Tmax_i, |φ̇_i|/ω_max_i) <= 1 over the samples, bracketed by
+    halving/doubling from the closed-form estimate of the same path; the
+    feasible set is assumed to be an interval [0, V*] above the smallest
+    feasible speed found (an unreachable or singular timed path counts as
+    infeasible).  Either way the result is re-checked on a grid 4× finer
+    (``overshoot``).
+
+    Raises
+    ------
+    InfeasibleError : no speed is feasible (e.g. gravity alone exceeds a
+        bound), or the path is unreachable/singular.
+    """
+    table = _table(path)
+    N = _samples(samples)
+    tb, wb = _bounds(arm, torque_max)
+    if method not in ("auto", "closed", "bisect"):
+        raise InputError("method", method, "must be 'auto', 'closed' or 'bisect'", "planning")
+    closed = closed_form_applies(arm, table, web_speed)
+    if method == "closed" and not closed:
+        raise InputError("method", method, "the closed form needs no gravity, no load and no "
+                         "web motion", "planning")
+    kw = dict(redundancy=redundancy, hold=hold, elbow=elbow, web_speed=web_speed,
+              singular_sin=singular_sin)
+    ik = path_ik(arm, table, samples=N, redundancy=redundancy, hold=hold, elbow=elbow,
+                 singular_sin=singular_sin)
+    kw["elbow"] = ik.elbow
+    free_arm = arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
+    tau = inverse_dynamics(free_arm, ik.theta, ik.dtheta, ik.ddtheta)
+    dphi = np.abs(np.diff(ik.dtheta, axis=1, prepend=0.0))
+    with np.errstate(divide="ignore"):
+        vt = np.sqrt(tb / np.abs(tau))
+        vw = wb / dphi
+    v_est = float(min(vt.min(), vw.min()))
+    if not math.isfinite(v_est) or v_est <= 0:
+        raise InfeasibleError("the path asks no torque and no joint speed: V* is unbounded")
+    if closed and method != "bisect":
+        V, bind = _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb)
+        how = "closed form"
+    else:
+        V, how, bind = _bisect(arm, table, N, tb, wb, kw, v_est, rtol), "bisection", None
+    motion = timed_motion(arm, table, V, samples=N, **kw)
+    T, rt, rw = _ratios(arm, motion, tb, wb)
+    allr = np.concatenate([rt, rw], axis=1)
+    k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
+    s_bind = float(motion.s[k])
+    if bind is not None:
+        s_bind, j = bind
+    kind = "torque" if j < arm.n else "speed"
+    j = int(j % arm.n)
+    fine = timed_motion(arm, table, V, samples=4 * (N - 1) + 1, **kw)
+    _, frt, frw = _ratios(arm, fine, tb, wb)
+    overshoot = float(max(frt.max(), frw.max()))
+    return MaxSpeed(V, j, motor_names(arm.n)[j], kind, s_bind,
+                    table.point_at_s(np.array([s_bind]))[0], how, tb, wb,
+                    np.abs(T).max(axis=0), overshoot, table.total / V, N, table.total,
+                    motion, T)
+
+
+def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb):
+    """Closed-form V*, with each near-binding sample's peak polished in continuous s.
+
+    Between samples |τ_i(s)| (or |φ'_i(s)|) may peak higher than at any
+    sample; every local minimum of the sampled bound within 2 % of the best is
+    re-minimised over its two neighbouring intervals (bounded Brent search),
+    so V* is that of the continuous path, not just of the samples.  Returns
+    ``(V*, (s, column))``, column j < n a torque bound, n + j a speed bound.
+    """
+    from scipy.optimize import minimize_scalar
+
+    s = ik.s
+    N = s.size
+    bound = np.concatenate([vt, vw], axis=1)  # (N, 2n) speed bound at each sample
+    best = float(bound.min())
+    n = arm.n
+
+    def v_at(x, col):
+        one = path_ik(arm, table, s=np.array([x]), redundancy=ik.redundancy, hold=ik.hold,
+                      elbow=ik.elbow, singular_sin=0.0)
+        if col < n:
+            tau = inverse_dynamics(free_arm, one.theta, one.dtheta, one.ddtheta)[0, col]
+            return math.sqrt(tb[col] / abs(tau)) if tau != 0 else math.inf
+        j = col - n
+        dphi = abs(np.diff(one.dtheta, axis=1, prepend=0.0)[0, j])
+        return wb[j] / dphi if dphi > 0 else math.inf
+
+    k0, c0 = np.unravel_index(int(np.argmin(bound)), bound.shape)
+    result, where = best, (float(s[k0]), int(c0))
+    for col in range(bound.shape[1]):
+        b = bound[:, col]
+        if not np.isfinite(b).any():
+            continue
+        cand = np.flatnonzero((b <= best * 1.02) & (b <= np.r_[np.inf, b[:-1]])
+                              & (b <= np.r_[b[1:], np.inf]))
+        for k in cand[:50]:
+            a, c = s[max(k - 1, 0)], s[min(k + 1, N - 1)]
+            res = minimize_scalar(lambda x: v_at(x, col), bounds=(a, c), method="bounded",
+                                  options={"xatol": 1e-12 * table.total})
+            if float(res.fun) < result:
+                result, where = float(res.fun), (float(res.x), col)
+    return result, where
+
+
+def _feasible(arm, table, N, tb, wb, kw, V) -> bool:
+    try:
+        m = timed_motion(arm, table, V, samples=N, **kw)
+    except InfeasibleError:
+        return False
+    _, rt, rw = _ratios(arm, m, tb, wb)
+    return bool(max(rt.max(), rw.max()) <= 1.0)
+
+
+def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
+    lo = v_est
+    for _ in range(60):  # find a feasible speed below the estimate
+        if _feasible(arm, table, N, tb, wb, kw, lo):
+            break
+        lo /= 2
+    else:
+        raise InfeasibleError(f"no feasible speed found down to V = {lo:.3g}: the bounds are "
+                              "exceeded even at low speed (gravity, load or web motion)")
+    hi = lo * 2
+    for _ in range(60):
+        if not _feasible(arm, table, N, tb, wb, kw, hi):
+            break
+        lo, hi = hi, hi * 2
+    else:
+        raise InfeasibleError("no torque bound is reached at any speed: V* is unbounded")
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if _feasible(arm, table, N, tb, wb, kw, mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
