@@ -1,27 +1,38 @@
-"""robopt demo: the design cycle on the thesis example (what `make demo` runs)."""
+"""robopt demo: the design cycle on the thesis example (what `make demo` runs).
+
+Design data and desired curve in -> synthesis from the thesis's initial guess
+-> full analysis -> OUTPUT files, with the CPU time of each phase (thesis fig. 14).
+"""
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
 from ..analysis import analyse, fourier_text, printout, to_csv, to_dict
 from ..model import arm_to_dict, load_arm
+from ..paths import load_path
 from ..simulate import simulate
+from ..synthesis import synthesize, thesis_guess
 from ..torque import FourierTorque
 from .common import to_json
 from .simulate import _write_atomic
+from .synthesize import result_dict, table5_text
 
 NAME = "demo"
 HELP = "Run the thesis example end to end and write its results (what `make demo` runs)."
 EXAMPLE = "robopt demo --out results/demo"
 
-X_THESIS = (4.15, 10.33, 16.57, 5.94, 8.08, 12.51, 17.10, 8.36, 6.68, 5.09, 3.21, 7.80)
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 
 
 def register(p):
-    here = Path(__file__).resolve().parents[3] / "examples" / "thesis-1984.toml"
-    p.add_argument("--design", default=str(here), help="design file (default: the thesis example)")
+    p.add_argument("--design", default=str(EXAMPLES / "thesis-1984.toml"),
+                   help="design file (default: the thesis's fig. 19 arm)")
+    p.add_argument("--path", default=str(EXAMPLES / "paths" / "ellipse.toml"),
+                   help="desired path (default: the thesis's ellipse)")
+    p.add_argument("--segments", type=int, default=20, help="segments (default 20, as the thesis)")
     p.add_argument("--out", default="results/demo", help="output folder (default results/demo)")
 
 
@@ -29,19 +40,40 @@ def run(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     arm = load_arm(args.design)
-    print(f"[1/2] analysis: {args.design}, the thesis's published torque models (§8.3)")
-    t0 = time.process_time()
-    model = FourierTorque(X_THESIS, arm.n)
-    sim = simulate(arm, model, t_end=0.3567, samples=21)
-    result = analyse(arm, sim)
-    cpu = time.process_time() - t0
-    text = printout(result, fourier_text(model.x, arm.n))
-    data = to_dict(result, {"design": arm_to_dict(arm), "torque_model": {"type": "fourier", "x": list(X_THESIS)}})
+    path = load_path(args.path)
+    print(f"design  {args.design}\npath    {args.path} ({args.segments} segments)")
+    print("[1/3] synthesis of Fourier torque models from the thesis's guess 8 x 10., 4 x 5.")
+    c0 = time.process_time()
+    live = sys.stdout.isatty()
+
+    def show(i, e, el, label=""):
+        if live:
+            sys.stdout.write(f"\r      iteration {i:4d}   error {e:11.4e}   {el:6.2f} s")
+            sys.stdout.flush()
+
+    r = synthesize(arm, path, segments=args.segments, guess=thesis_guess(arm.n), progress=show)
+    c1 = time.process_time()
+    if live:
+        print()
+    print(f"      structural error {r.initial_error:.4g} -> {r.structural_error:.4g} "
+          f"(thesis: 15.37 -> 0.000771 in 711 CPU s); {r.message}")
+    print("[2/3] full analysis of the synthesised motion")
+    model = FourierTorque(tuple(r.x), arm.n)
+    arm0 = r.arm  # started on the path by inverse kinematics if needed
+    sim = simulate(arm0, model, t_end=float(r.times[-1]), samples=201)
+    result = analyse(arm0, sim)
+    c2 = time.process_time()
+    text = "\n".join([printout(result, fourier_text(r.x, arm.n), every=10), table5_text(r), "",
+                      f"CPU TIME: synthesis T2 - T1 = {c1 - c0:.3f} s, analysis T3 - T2 = {c2 - c1:.3f} s", ""])
+    print("[3/3] writing the OUTPUT")
+    data = to_dict(result, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
+                            "synthesis": result_dict(r, arm, args.path, args.segments, 1),
+                            "cpu_seconds": {"synthesis": c1 - c0, "analysis": c2 - c1}})
     _write_atomic(out / "OUTPUT.txt", text)
     _write_atomic(out / "OUTPUT.csv", to_csv(result))
     _write_atomic(out / "OUTPUT.json", to_json(data) + "\n")
-    print(f"      {sim.nsteps} integration steps, {cpu:.3f} CPU s")
-    print("[2/2] results written:")
+    print(f"      CPU time: synthesis {c1 - c0:.3f} s, analysis {c2 - c1:.3f} s")
+    print("results:")
     for name in ("OUTPUT.txt", "OUTPUT.csv", "OUTPUT.json"):
         print(f"      {out / name}")
-    return 0
+    return 0 if r.converged else 1
