@@ -235,3 +235,39 @@ def test_torque_max_defaults_and_errors(arm19, ellipse):
     assert r.v_max == pytest.approx(1.7996, rel=1e-3)
     with pytest.raises(InputError):
         pl.max_speed(arm19, ellipse, torque_max=(1.0, -2.0, 3.0))
+
+
+# ---------------------------------------------------------------- 5. actuator sizing
+
+def test_sizing_scales_with_speed(arm19, ellipse):
+    """T ∝ V², joint speed ∝ V, power ∝ V³; RMS over a lap is ∝ V² (closed forms)."""
+    m1 = pl.timed_motion(arm19, ellipse, 0.8, samples=401, hold=0.0)
+    m2 = pl.timed_motion(arm19, ellipse, 1.6, samples=401, hold=0.0)
+    a, b = pl.actuator_sizing(arm19, m1), pl.actuator_sizing(arm19, m2)
+    assert a["motor"] == ["T12", "T23", "T34"]
+    assert np.allclose(b["peak_torque"], 4 * np.array(a["peak_torque"]), rtol=1e-12)
+    assert np.allclose(b["rms_torque"], 4 * np.array(a["rms_torque"]), rtol=1e-12)
+    assert np.allclose(b["peak_speed"], 2 * np.array(a["peak_speed"]), rtol=1e-12)
+    assert np.allclose(b["peak_power"], 8 * np.array(a["peak_power"]), rtol=1e-12)
+    T = pl.path_torques(arm19, m1)
+    assert a["peak_torque"] == pytest.approx(np.abs(T).max(axis=0).tolist())
+    assert np.all(np.array(a["rms_torque"]) <= np.array(a["peak_torque"]))
+    assert a["units"]["torque"] == "lb*ft"
+
+
+def test_motor_check_names_the_failing_limit(arm19, ellipse):
+    m = pl.timed_motion(arm19, ellipse, 1.0, samples=401, hold=0.0)
+    s = pl.actuator_sizing(arm19, m)
+    pk, rms, w = (np.array(s[k]) for k in ("peak_torque", "rms_torque", "peak_speed"))
+    big = [pl.Motor(10 * pk[i], 10 * rms[i], 100 * w[i]) for i in range(3)]
+    assert all(r["ok"] for r in pl.check_motors(arm19, m, big))
+    small_peak = [pl.Motor(0.5 * pk[0], 10 * rms[0], 100 * w[0])] + big[1:]
+    r = pl.check_motors(arm19, m, small_peak)
+    assert r[0]["failed"] == ["peak torque", "torque-speed"] and r[1]["ok"]
+    small_rms = [pl.Motor(10 * pk[0], 0.9 * rms[0], 100 * w[0])] + big[1:]
+    assert pl.check_motors(arm19, m, small_rms)[0]["failed"] == ["continuous torque"]
+    slow = [pl.Motor(1.05 * pk[0], 10 * rms[0], 1.01 * w[0])] + big[1:]
+    r = pl.check_motors(arm19, m, slow)[0]
+    assert r["failed"] == ["torque-speed"] and r["peak_ratio"] < 1
+    with pytest.raises(InputError):
+        pl.Motor(-1.0, 1.0, 1.0)

@@ -571,3 +571,107 @@ def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
         else:
             hi = mid
     return lo
+
+
+# --------------------------------------------------------------------------
+# Actuator sizing
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Motor:
+    """A candidate motor (one per joint), in the design's units.
+
+    Parameters
+    ----------
+    peak_torque : largest |T| it can give (stall), torque unit.
+    continuous_torque : largest RMS torque it can sustain, torque unit.
+    no_load_speed : relative joint speed at zero torque, rad/s (at the joint,
+        after any gearing).  The torque-speed line is
+        |T| <= peak_torque (1 − |ω| / no_load_speed).
+    """
+
+    peak_torque: float
+    continuous_torque: float
+    no_load_speed: float
+
+    def __post_init__(self):
+        for k in ("peak_torque", "continuous_torque", "no_load_speed"):
+            v = getattr(self, k)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
+                    math.isfinite(v) and v > 0):
+                raise InputError(k, v, "must be a finite number > 0", "Motor")
+
+
+def _rms(t, y):
+    """RMS over time by the trapezoid rule; t (N,), y (N, n)."""
+    if t.size < 2 or t[-1] == t[0]:
+        return np.sqrt(np.mean(y ** 2, axis=0))
+    return np.sqrt(np.trapezoid(y ** 2, t, axis=0) / (t[-1] - t[0]))
+
+
+def actuator_sizing(arm: Arm, motion: Motion, torque=None) -> dict:
+    """Per-motor requirements along a timed motion.
+
+    Parameters
+    ----------
+    motion : :class:`Motion` (e.g. ``max_speed(...).motion``).
+    torque : (N, n) motor torques; default :func:`path_torques`.
+
+    Returns
+    -------
+    dict with lists of n values (motor order T12, T23, ...): ``motor``
+    (names), ``peak_torque`` (max |T|), ``rms_torque`` (over time),
+    ``peak_speed`` (max |relative joint speed|, rad/s), ``peak_power``
+    (max |T × relative joint speed|, power unit), plus ``units``.
+    """
+    T = path_torques(arm, motion) if torque is None else np.asarray(torque, dtype=float)
+    w = motion.joint_speed
+    u = arm.unit_names
+    return {
+        "motor": motor_names(arm.n),
+        "peak_torque": np.abs(T).max(axis=0).tolist(),
+        "rms_torque": _rms(motion.t, T).tolist(),
+        "peak_speed": np.abs(w).max(axis=0).tolist(),
+        "peak_power": np.abs(T * w).max(axis=0).tolist(),
+        "units": {"torque": u["torque"], "speed": "rad/s", "power": u["power"]},
+    }
+
+
+def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
+    """Check each joint's motor against the motion.
+
+    Parameters
+    ----------
+    motors : one :class:`Motor` for every joint, or a sequence of n.
+
+    Returns
+    -------
+    list of n dicts: ``motor`` (name), ``ok`` (bool), ``failed`` (list of the
+    limits that fail: "peak torque", "continuous torque", "torque-speed"),
+    and the margins ``peak_ratio`` = max|T| / peak_torque, ``rms_ratio`` =
+    RMS / continuous_torque, ``curve_ratio`` = max over samples of
+    |T| / (peak_torque (1 − |ω|/no_load_speed)) (inf beyond the no-load speed).
+    """
+    if isinstance(motors, Motor):
+        motors = [motors] * arm.n
+    motors = list(motors)
+    if len(motors) != arm.n or not all(isinstance(m, Motor) for m in motors):
+        raise InputError("motors", motors, f"must be one Motor or {arm.n} Motors", "planning")
+    T = path_torques(arm, motion) if torque is None else np.asarray(torque, dtype=float)
+    w = np.abs(motion.joint_speed)
+    rms = _rms(motion.t, T)
+    out = []
+    for i, (name, m) in enumerate(zip(motor_names(arm.n), motors)):
+        peak = float(np.abs(T[:, i]).max())
+        avail = m.peak_torque * (1.0 - w[:, i] / m.no_load_speed)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            curve = np.where(avail > 0, np.abs(T[:, i]) / np.where(avail > 0, avail, 1.0), np.inf)
+        rec = {"motor": name, "peak_ratio": peak / m.peak_torque,
+               "rms_ratio": float(rms[i]) / m.continuous_torque,
+               "curve_ratio": float(curve.max())}
+        failed = [k for k, r in (("peak torque", rec["peak_ratio"]),
+                                 ("continuous torque", rec["rms_ratio"]),
+                                 ("torque-speed", rec["curve_ratio"])) if r > 1.0]
+        rec.update(ok=not failed, failed=failed)
+        out.append(rec)
+    return out
