@@ -1,0 +1,137 @@
+"""robopt maxspeed: the fastest constant path speed the motors allow (exact method).
+
+Inverse kinematics along the path (n − 2 angles held), the constant-speed
+timing law and inverse dynamics give the motor torques exactly; V* is the
+largest speed with |T_i| <= Tmax_i (and joint speeds <= Link.speed_max)
+everywhere — a closed form without gravity, web motion or load, bisection
+otherwise.  Units: the design file's; angles on the command line in degrees,
+absolute.  Exit 0 ok, 1 the path is unreachable or singular for the held
+angle (or no speed is feasible), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+
+from ..errors import InputError
+from ..model import load_arm
+from ..paths import ArcLengthTable, load_path
+from ..planning import DEFAULT_SAMPLES, actuator_sizing, max_speed
+from .common import emit_json, parse_floats
+
+NAME = "maxspeed"
+HELP = ("Top constant speed along a path under motor torque bounds: exact inverse kinematics "
+        "(held tool or first-link angle) and inverse dynamics; names the limiting motor and "
+        "where it binds. Units: the design file's.")
+EXAMPLE = ("robopt maxspeed examples/thesis-1984.toml --path examples/paths/ellipse.toml "
+           "--torque-max 20,20,20 --redundancy tool --hold-deg 0")
+
+
+def register(p):
+    p.add_argument("design", help="design file (TOML, see docs/design-file.md)")
+    p.add_argument("--path", required=True, metavar="PATH.toml",
+                   help="desired path (TOML, see docs/paths.md); frame 'web' moves with the web")
+    p.add_argument("--torque-max", metavar="T1,T2,...",
+                   help="|T| bound per motor (one value for all, or one per motor), torque unit; "
+                        "default: each link's torque_max in the design")
+    p.add_argument("--redundancy", choices=("tool", "first"), default="tool",
+                   help="which angles are held: 'tool' the last n-2 links (tool orientation), "
+                        "'first' the first n-2 links (default tool)")
+    p.add_argument("--hold-deg", metavar="A[,B...]",
+                   help="held absolute angle(s), degrees (default: the design's initial angles)")
+    p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
+                   help="branch of the solved pair (default: nearest the initial configuration)")
+    p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
+                   help=f"samples along the path (default {DEFAULT_SAMPLES})")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def _finite_or_none(x):
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def run(args) -> int:
+    arm = load_arm(args.design)
+    table = ArcLengthTable(load_path(args.path))
+    if args.torque_max is not None:
+        tm = parse_floats(args.torque_max, "--torque-max")
+        if len(tm) not in (1, arm.n):
+            raise InputError("--torque-max", args.torque_max,
+                             f"needs 1 or {arm.n} comma-separated numbers", "command line")
+        if any(v <= 0 for v in tm):
+            raise InputError("--torque-max", args.torque_max, "values must be > 0", "command line")
+        torque_max = np.array(tm * arm.n if len(tm) == 1 else tm)
+    else:
+        torque_max = arm.torque_bounds()
+        if torque_max is None:
+            raise InputError("--torque-max", None, "is required: the design does not give "
+                             "torque_max for every link", args.design)
+    hold = None
+    if args.hold_deg is not None:
+        h = parse_floats(args.hold_deg, "--hold-deg")
+        if arm.n < 3 or len(h) not in (1, arm.n - 2):
+            raise InputError("--hold-deg", args.hold_deg,
+                             f"needs 1 or {max(arm.n - 2, 1)} angles (degrees)", "command line")
+        hold = np.radians(h)
+    if arm.n < 3:
+        raise InputError("link", arm.n, "maxspeed needs at least 3 links", args.design)
+    if not 2 <= args.samples <= 100_000:
+        raise InputError("--samples", args.samples, "must be from 2 to 100000", "command line")
+    r = max_speed(arm, table, torque_max=torque_max, samples=args.samples,
+                  redundancy=args.redundancy, hold=hold, elbow=args.elbow)
+    sizing = actuator_sizing(arm, r.motion, r.torque)
+    u = arm.unit_names
+    held = r.motion.ik.hold
+    data = {
+        "v_max": r.v_max,
+        "limiting_motor": {"name": r.limiting_name, "index": r.limiting_motor,
+                           "kind": r.limit_kind},
+        "lap_time": r.lap_time,
+        "path_length": r.path_length,
+        "peak_torque": r.peak_torque.tolist(),
+        "torque_max": r.torque_max.tolist(),
+        "speed_max": [_finite_or_none(v) for v in r.speed_max],
+        "limiting_s": r.limiting_s,
+        "limiting_point": r.limiting_point.tolist(),
+        "method": r.method,
+        "overshoot_4x": r.overshoot,
+        "redundancy": args.redundancy,
+        "hold_deg": np.degrees(held).tolist(),
+        "elbow": r.motion.ik.elbow,
+        "samples": r.samples,
+        "frame": table.path.frame,
+        "web_speed": r.motion.web_speed,
+        "sizing": sizing,
+        "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
+                  "torque": u["torque"], "power": u["power"], "angle": "deg"},
+    }
+    if args.json:
+        emit_json(data)
+        return 0
+    tu, su, lu = u["torque"], u["speed"], u["length"]
+    lines = [
+        f"robopt maxspeed: {arm.name or args.design} on {table.path.name or args.path}",
+        f"  path length {r.path_length:.6g} {lu} ({table.path.frame} frame"
+        + (f", web {r.motion.web_speed:g} {su}" if r.motion.web_speed else "") + ")",
+        f"  held ({args.redundancy}): {', '.join(f'{d:.6g}' for d in np.degrees(held))} deg; "
+        f"elbow {r.motion.ik.elbow:+d}; {r.samples} samples; {r.method}",
+        f"  V*        = {r.v_max:.6g} {su}",
+        f"  lap time  = {r.lap_time:.6g} {u['time']}",
+        f"  limited by {r.limiting_name} ({r.limit_kind}) at s = {r.limiting_s:.6g} {lu}, "
+        f"point ({r.limiting_point[0]:.6g}, {r.limiting_point[1]:.6g})",
+        f"  re-check on a 4x finer grid: max ratio {r.overshoot:.9f}",
+        "",
+        f"  {'motor':6s} {'Tmax':>10s} {'peak |T|':>10s} {'RMS T':>10s} "
+        f"{'peak |w|':>10s} {'peak |P|':>10s}",
+    ]
+    for i, name in enumerate(sizing["motor"]):
+        lines.append(f"  {name:6s} {r.torque_max[i]:10.4g} {sizing['peak_torque'][i]:10.4g} "
+                     f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
+                     f"{sizing['peak_power'][i]:10.4g}")
+    lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']})")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
