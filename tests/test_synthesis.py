@@ -124,3 +124,29 @@ def test_cli_bad_input(capsys, tmp_path):
     far.write_text('type = "line"\nstart = [3.0, 0.0]\nend = [9.0, 0.0]\n')
     assert main(["synthesize", design, "--path", str(far)]) == 1
     assert "workspace" in capsys.readouterr().err
+
+
+def test_path_on_the_moving_web_levels_2_and_4():
+    # Level 2/4 (§8.3): the path is drawn on fabric moving at v0 along +y. Take the
+    # path the published X traces *on the web* as the desired one: F(X) ≈ 0 relative
+    # to the web, and the absolute path would be a different curve.
+    from robopt.paths import ArcLengthTable
+    arm = thesis_arm().with_(web_speed=2.0)
+    sim = simulate(arm, FourierTorque(X_THESIS, 3), t_end=0.3567, samples=801)
+    rel = end_effector(arm, sim.theta) - np.outer(sim.t, [0.0, 2.0])
+    path = SplinePath(rel, frame="web")
+    table = ArcLengthTable(path)
+    desired, _, _ = table.equal_arc(20)
+    prob = SynthesisProblem(arm=arm, desired=desired, length=table.total, web=True, rtol=1e-11, atol=1e-13)
+    assert prob.error(np.array(X_THESIS)) < 1e-12
+    absolute = SynthesisProblem(arm=arm, desired=desired, length=table.total, web=False)
+    assert absolute.error(np.array(X_THESIS)) > 1e-2
+
+
+def test_speed_term_pulls_the_speed_toward_spd():
+    # Level 3: a constant desired speed SPD adds (SPD − SPG)² per point (SPEC §3 viii).
+    arm, path = thesis_arm(), load_path(PATHS / "line.toml")
+    free = synthesize(arm, path, segments=10, guess=thesis_guess(3))
+    spd = 8.0
+    r = synthesize(arm, path, segments=10, guess=free.x, speed=spd, speed_weight=1.0, starts=1)
+    assert np.abs(r.speeds[1:-1] - spd).mean() < np.abs(free.speeds[1:-1] - spd).mean()
