@@ -23,7 +23,7 @@ from robopt.errors import InfeasibleError, InputError
 from robopt.ik import analytic_two_link
 from robopt.kinematics import end_effector
 from robopt.model import Link, thesis_arm
-from robopt.paths import ArcLengthTable, Circle, Ellipse, Line, load_path
+from robopt.paths import ArcLengthTable, Circle, Line, load_path
 from robopt import planning as pl
 
 ROOT = FsPath(__file__).resolve().parents[1]

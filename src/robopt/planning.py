@@ -28,7 +28,14 @@ Public API
 ----------
 :func:`path_ik`, :class:`PathIK`, :func:`timed_motion`, :class:`Motion`,
 :func:`path_torques`, :func:`max_speed`, :class:`MaxSpeed`,
-:func:`actuator_sizing`, :class:`Motor`, :func:`check_motors`.
+:func:`closed_form_applies`, :func:`actuator_sizing`, :class:`Motor`,
+:func:`check_motors`, :func:`motor_names`, :class:`SingularPathError`.
+
+Errors: an unreachable sample raises :class:`~robopt.errors.InfeasibleError`
+naming s and the point; an interior singular sample (|sin φ_pair| <
+``singular_sin``) raises :class:`SingularPathError` (an InfeasibleError).
+Singular *end* samples are allowed; their rates use the pseudo-inverse
+(least-squares) solution, an approximation at that one sample.
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ import numpy as np
 from .dynamics import inverse_dynamics, newton_euler
 from .errors import InfeasibleError, InputError
 from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last
-from .kinematics import end_effector, jacobian, jacobian_dot
+from .kinematics import jacobian, jacobian_dot
 from .model import Arm
 from .paths import ArcLengthTable, Path
 
@@ -556,7 +563,8 @@ def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
         lo /= 2
     else:
         raise InfeasibleError(f"no feasible speed found down to V = {lo:.3g}: the bounds are "
-                              "exceeded even at low speed (gravity, load or web motion)")
+                              "exceeded even at low speed (gravity, load or web motion), or "
+                              "the timed path (moving with the web) leaves the arm's reach")
     hi = lo * 2
     for _ in range(60):
         if not _feasible(arm, table, N, tb, wb, kw, hi):
@@ -675,3 +683,10 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
         rec.update(ok=not failed, failed=failed)
         out.append(rec)
     return out
+
+
+__all__ = [
+    "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
+    "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
+    "closed_form_applies", "max_speed", "Motor", "actuator_sizing", "check_motors",
+]
