@@ -193,6 +193,7 @@ class SynthesisResult:
     reached: bool = True
     arm: Arm | None = None
     start_ik: bool = False
+    position_rms: float = 0.0
 
 
 def thesis_guess(n: int, terms: int = 1) -> np.ndarray:
@@ -357,7 +358,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
                speed: float | None = None, speed_weight: float = 1.0, starts: int = 3,
                seed: int = 0, torque_max=None, use_angle_bounds: bool = True,
                accept: float = 0.01, progress=None, t_max: float | None = None,
-               rtol: float = 1e-8, polish: bool = False, _continue: bool = True) -> SynthesisResult:
+               rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
+               _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
     Parameters
@@ -377,6 +379,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
     accept : stop trying further starts once the rms point error is below
         ``accept`` × the segment length.
     polish : keep iterating to a tight tolerance (slower, smaller error).
+    tolerance : the result counts as converged only if the rms distance of the
+        generated from the desired points is at most ``tolerance`` × the
+        segment length (the thesis's own ellipse: 0.025; its line: 0.07).
     """
     from .paths import ArcLengthTable
     if not isinstance(segments, (int, np.integer)) or not 2 <= segments <= 500:
@@ -424,7 +429,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
                            speed=speed, speed_weight=speed_weight, starts=starts, seed=seed,
                            torque_max=torque_max, use_angle_bounds=use_angle_bounds,
                            accept=accept, progress=progress, t_max=t_max, rtol=rtol,
-                           polish=polish, _continue=False)
+                           polish=polish, tolerance=tolerance, _continue=False)
         again = synthesize_problem(problem, [(f"from {2 * segments} segments", finer.x)],
                                    progress=progress, ftol=1e-8 if polish else 1e-2)
         if again.structural_error < result.structural_error:
@@ -434,4 +439,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
             again.nfev += result.nfev + finer.nfev
             result = again
     result.start_ik = moved
+    m1 = result.generated.shape[0]
+    result.position_rms = float(np.sqrt(((result.generated - desired[:m1]) ** 2).sum(axis=1).mean()))
+    limit = tolerance * table.total / segments
+    if result.converged and (m1 < desired.shape[0] or result.position_rms > limit):
+        result.converged = False
+        result.message = (f"the generated path misses the desired points by {result.position_rms:.4g} rms "
+                          f"(tolerance {limit:.4g} = {tolerance:g} x the segment length)")
     return result

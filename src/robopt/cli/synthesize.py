@@ -48,6 +48,7 @@ def _progress_printer(enabled):
 def result_dict(r, arm, path_file, segments, terms) -> dict:
     return {
         "x": r.x, "structural_error": r.structural_error, "initial_error": r.initial_error,
+        "position_rms": r.position_rms,
         "desired": r.desired, "generated": r.generated, "times": r.times, "speeds": r.speeds,
         "seconds": r.seconds, "converged": r.converged, "message": r.message, "nfev": r.nfev,
         "segments": segments, "terms": terms, "path": path_file,
