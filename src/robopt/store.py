@@ -1,0 +1,628 @@
+"""The project store: an embedded SQLite database of designs, paths, scenarios,
+runs and their results, with history (SPEC §5, the CAD loop).
+
+One file (default ``robopt.db`` in the current directory, or ``$ROBOPT_STORE``).
+Designs, paths and scenarios are versioned by name: saving under an existing
+name with different content adds version k + 1 and keeps the old ones (saving
+identical content again returns the existing version).  A run is inserted with
+status ``running``; its result, CPU times per phase and summary are written in
+one transaction that also marks it ``done`` — so a killed process leaves either
+a complete ``done`` run or a ``running`` one without results, never a half one.
+
+Concurrency: WAL journal, ``BEGIN IMMEDIATE`` for every write, a busy timeout
+(default 30 s), so several processes (CLI runs, a web server) share one file.
+
+Blobs are JSON; text up to ``COMPRESS_OVER`` bytes is stored as TEXT (readable
+with ``sqlite3`` and ``json_extract``), larger ones as zlib-compressed BLOBs.
+Timestamps are UTC ISO 8601 (``2025-01-31T12:00:00.123456+00:00``).
+
+Schema version in ``PRAGMA user_version``; :data:`MIGRATIONS` upgrades older
+files in place (in one transaction) when they are opened.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import socket
+import sqlite3
+import threading
+import zlib
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError, RobotError
+
+SCHEMA_VERSION = 2
+DEFAULT_FILE = "robopt.db"
+ENV_VAR = "ROBOPT_STORE"
+COMPRESS_OVER = 4096
+STATUSES = ("running", "done", "failed")
+ENTITY_TABLES = {"design": "designs", "path": "paths", "scenario": "scenarios"}
+
+
+class StoreError(RobotError):
+    """The store file cannot be used (newer schema, not a database, a run not running, ...)."""
+
+
+# --------------------------------------------------------------------------- schema
+SCHEMA_V1 = """
+CREATE TABLE designs (
+    id INTEGER PRIMARY KEY, name TEXT NOT NULL, version INTEGER NOT NULL,
+    created TEXT NOT NULL, digest TEXT NOT NULL, data NOT NULL,
+    UNIQUE (name, version));
+CREATE TABLE paths (
+    id INTEGER PRIMARY KEY, name TEXT NOT NULL, version INTEGER NOT NULL,
+    created TEXT NOT NULL, digest TEXT NOT NULL, data NOT NULL,
+    UNIQUE (name, version));
+CREATE TABLE runs (
+    id INTEGER PRIMARY KEY, kind TEXT NOT NULL,
+    status TEXT NOT NULL CHECK (status IN ('running', 'done', 'failed')),
+    design_id INTEGER REFERENCES designs (id), path_id INTEGER REFERENCES paths (id),
+    params TEXT, created TEXT NOT NULL, finished TEXT, message TEXT, summary TEXT,
+    host TEXT, pid INTEGER);
+CREATE TABLE results (
+    run_id INTEGER PRIMARY KEY REFERENCES runs (id) ON DELETE CASCADE,
+    size INTEGER NOT NULL, data NOT NULL);
+CREATE INDEX runs_kind ON runs (kind, id);
+"""
+
+# version 1 -> 2: scenarios (named, versioned bundles of run settings), the CPU
+# time of each phase of a run, a free label per run.
+MIGRATE_1_2 = """
+CREATE TABLE scenarios (
+    id INTEGER PRIMARY KEY, name TEXT NOT NULL, version INTEGER NOT NULL,
+    created TEXT NOT NULL, digest TEXT NOT NULL, data NOT NULL,
+    UNIQUE (name, version));
+ALTER TABLE runs ADD COLUMN scenario_id INTEGER REFERENCES scenarios (id);
+ALTER TABLE runs ADD COLUMN cpu TEXT;
+ALTER TABLE runs ADD COLUMN label TEXT;
+CREATE INDEX runs_status ON runs (status, id);
+"""
+
+MIGRATIONS = {1: MIGRATE_1_2}  # from version k to k + 1
+
+
+def create_schema_v1(conn: sqlite3.Connection) -> None:
+    """Create the version-1 schema (kept to build and test migrations)."""
+    conn.executescript("BEGIN;" + SCHEMA_V1 + "PRAGMA user_version = 1; COMMIT;")
+
+
+# --------------------------------------------------------------------------- helpers
+def now() -> str:
+    """UTC time, ISO 8601 with offset."""
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="microseconds")
+
+
+def plain(obj):
+    """JSON-ready copy: numpy to lists, NaN/inf to None, tuples to lists."""
+    if isinstance(obj, dict):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def dumps(obj) -> str:
+    return json.dumps(plain(obj), allow_nan=False, separators=(",", ":"), sort_keys=False)
+
+
+def encode(obj):
+    """JSON text, or zlib-compressed bytes when longer than COMPRESS_OVER."""
+    text = dumps(obj)
+    if len(text) > COMPRESS_OVER:
+        return sqlite3.Binary(zlib.compress(text.encode("utf-8"), 6))
+    return text
+
+
+def decode(value):
+    if value is None:
+        return None
+    if isinstance(value, (bytes, bytearray, memoryview)):
+        value = zlib.decompress(bytes(value)).decode("utf-8")
+    return json.loads(value)
+
+
+def default_path() -> str:
+    return os.environ.get(ENV_VAR) or DEFAULT_FILE
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+# --------------------------------------------------------------------------- store
+class Store:
+    """A project store file.  ``Store(path=None)``: ``$ROBOPT_STORE`` or ./robopt.db.
+
+    Usable as a context manager; one Store may be shared by threads (a lock
+    serialises its connection); processes each open their own.
+    """
+
+    def __init__(self, path: str | os.PathLike | None = None, *, timeout: float = 30.0,
+                 create: bool = True):
+        self.path = Path(path if path is not None else default_path())
+        if not create and not self.path.exists():
+            raise InputError("store", str(self.path), "no such store file (run something first, "
+                             "or pass --store PATH)", "store")
+        if self.path.parent and not self.path.parent.exists():
+            raise InputError("store", str(self.path), "its folder does not exist", "store")
+        self._lock = threading.RLock()
+        try:
+            self.conn = sqlite3.connect(str(self.path), timeout=timeout, isolation_level=None,
+                                        check_same_thread=False)
+            self.conn.execute(f"PRAGMA busy_timeout = {int(timeout * 1000)}")
+            mode = self.conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"{self.path}: not a robopt store ({exc})") from None
+        self.journal_mode = mode
+        self.conn.execute("PRAGMA synchronous = FULL")
+        self.conn.execute("PRAGMA foreign_keys = ON")
+        self.conn.row_factory = sqlite3.Row
+        self._upgrade()
+
+    # -- plumbing ------------------------------------------------------------
+    def close(self) -> None:
+        with self._lock:
+            self.conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @contextmanager
+    def _tx(self):
+        """One write transaction (BEGIN IMMEDIATE: takes the write lock up front)."""
+        with self._lock:
+            self.conn.execute("BEGIN IMMEDIATE")
+            try:
+                yield self.conn
+            except BaseException:
+                self.conn.execute("ROLLBACK")
+                raise
+            self.conn.execute("COMMIT")
+
+    @property
+    def schema_version(self) -> int:
+        return self.conn.execute("PRAGMA user_version").fetchone()[0]
+
+    def _upgrade(self) -> None:
+        with self._tx() as c:
+            v = c.execute("PRAGMA user_version").fetchone()[0]
+            if v > SCHEMA_VERSION:
+                raise StoreError(f"{self.path}: schema version {v} is newer than this robopt "
+                                 f"({SCHEMA_VERSION}); upgrade robopt")
+            if v == 0:
+                if c.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]:
+                    raise StoreError(f"{self.path}: an SQLite file that is not a robopt store")
+                for stmt in _statements(SCHEMA_V1):
+                    c.execute(stmt)
+                v = 1
+            while v < SCHEMA_VERSION:
+                for stmt in _statements(MIGRATIONS[v]):
+                    c.execute(stmt)
+                v += 1
+                c.execute(f"PRAGMA user_version = {v}")
+
+    # -- versioned entities ------------------------------------------------------
+    def _save_entity(self, table: str, name: str, data: dict) -> int:
+        if not isinstance(name, str) or not name.strip():
+            raise InputError("name", name, "must be a non-empty string", "store")
+        text = dumps(data)
+        dig = _digest(text)
+        with self._tx() as c:
+            row = c.execute(f"SELECT id, digest FROM {table} WHERE name = ? "
+                            "ORDER BY version DESC LIMIT 1", (name,)).fetchone()
+            if row is not None and row["digest"] == dig:
+                return int(row["id"])
+            version = c.execute(f"SELECT coalesce(max(version), 0) + 1 FROM {table} WHERE name = ?",
+                                (name,)).fetchone()[0]
+            cur = c.execute(f"INSERT INTO {table} (name, version, created, digest, data) "
+                            "VALUES (?, ?, ?, ?, ?)", (name, version, now(), dig, encode(data)))
+            return int(cur.lastrowid)
+
+    def save_design(self, name: str, data: dict) -> int:
+        """Save a design dict (e.g. model.arm_to_dict); returns its id (a new version if changed)."""
+        return self._save_entity("designs", name, data)
+
+    def save_path(self, name: str, data: dict) -> int:
+        """Save a desired path (e.g. the TOML table of a path file); returns its id."""
+        return self._save_entity("paths", name, data)
+
+    def save_scenario(self, name: str, data: dict) -> int:
+        """Save a scenario (a named bundle of run settings); returns its id."""
+        return self._save_entity("scenarios", name, data)
+
+    def _get_entity(self, kind: str, key, version: int | None = None) -> dict:
+        table = ENTITY_TABLES[kind]
+        with self._lock:
+            if isinstance(key, int):
+                row = self.conn.execute(f"SELECT * FROM {table} WHERE id = ?", (key,)).fetchone()
+            elif version is None:
+                row = self.conn.execute(f"SELECT * FROM {table} WHERE name = ? ORDER BY version DESC "
+                                        "LIMIT 1", (key,)).fetchone()
+            else:
+                row = self.conn.execute(f"SELECT * FROM {table} WHERE name = ? AND version = ?",
+                                        (key, version)).fetchone()
+        if row is None:
+            raise InputError(kind, key if version is None else f"{key} v{version}",
+                             f"no such {kind} in {self.path}", "store")
+        return {"id": row["id"], "name": row["name"], "version": row["version"],
+                "created": row["created"], "data": decode(row["data"])}
+
+    def get_design(self, key, version: int | None = None) -> dict:
+        """By id (int) or by name (latest version, or ``version``): {id, name, version, created, data}."""
+        return self._get_entity("design", key, version)
+
+    def get_path(self, key, version: int | None = None) -> dict:
+        return self._get_entity("path", key, version)
+
+    def get_scenario(self, key, version: int | None = None) -> dict:
+        return self._get_entity("scenario", key, version)
+
+    def history(self, kind: str, name: str) -> list[dict]:
+        """All versions of a design/path/scenario, oldest first (without data)."""
+        if kind not in ENTITY_TABLES:
+            raise InputError("kind", kind, "must be design, path or scenario", "store")
+        with self._lock:
+            rows = self.conn.execute(f"SELECT id, name, version, created FROM {ENTITY_TABLES[kind]} "
+                                     "WHERE name = ? ORDER BY version", (name,)).fetchall()
+        return [dict(r) for r in rows]
+
+    def names(self, kind: str) -> list[dict]:
+        """Every name of a kind with its latest version."""
+        if kind not in ENTITY_TABLES:
+            raise InputError("kind", kind, "must be design, path or scenario", "store")
+        with self._lock:
+            rows = self.conn.execute(f"SELECT name, max(version) AS version, max(created) AS updated "
+                                     f"FROM {ENTITY_TABLES[kind]} GROUP BY name ORDER BY name").fetchall()
+        return [dict(r) for r in rows]
+
+    # -- runs ------------------------------------------------------------------
+    def start_run(self, kind: str, design_id: int | None = None, path_id: int | None = None,
+                  params: dict | None = None, *, scenario_id: int | None = None,
+                  label: str | None = None) -> int:
+        """Insert a run with status 'running' (committed at once); returns its id."""
+        if not isinstance(kind, str) or not kind:
+            raise InputError("kind", kind, "must be a non-empty string", "store")
+        with self._tx() as c:
+            for col, ref in (("design", design_id), ("path", path_id), ("scenario", scenario_id)):
+                if ref is not None and c.execute(f"SELECT 1 FROM {ENTITY_TABLES[col]} WHERE id = ?",
+                                                 (ref,)).fetchone() is None:
+                    raise InputError(f"{col}_id", ref, f"no such {col} in {self.path}", "store")
+            cur = c.execute("INSERT INTO runs (kind, status, design_id, path_id, scenario_id, params, "
+                            "created, host, pid, label) VALUES (?, 'running', ?, ?, ?, ?, ?, ?, ?, ?)",
+                            (kind, design_id, path_id, scenario_id, dumps(params or {}), now(),
+                             socket.gethostname(), os.getpid(), label))
+            return int(cur.lastrowid)
+
+    def _put_result(self, c, run_id: int, result: dict) -> None:
+        blob = encode(result)
+        c.execute("INSERT OR REPLACE INTO results (run_id, size, data) VALUES (?, ?, ?)",
+                  (run_id, len(blob), blob))
+
+    def _mark(self, c, run_id: int, status: str, *, cpu=None, summary=None, message=None) -> None:
+        cur = c.execute("UPDATE runs SET status = ?, finished = ?, cpu = coalesce(?, cpu), "
+                        "summary = coalesce(?, summary), message = ? WHERE id = ? AND status = 'running'",
+                        (status, now(), None if cpu is None else dumps(cpu),
+                         None if summary is None else dumps(summary), message, run_id))
+        if cur.rowcount != 1:
+            row = c.execute("SELECT status FROM runs WHERE id = ?", (run_id,)).fetchone()
+            if row is None:
+                raise InputError("run", run_id, f"no such run in {self.path}", "store")
+            raise StoreError(f"run {run_id} is already {row['status']}")
+
+    def finish_run(self, run_id: int, result: dict, cpu: dict | None = None,
+                   summary: dict | None = None, message: str | None = None) -> None:
+        """Write the result, CPU seconds per phase and summary, and mark the run 'done' — atomically."""
+        with self._tx() as c:
+            self._put_result(c, run_id, result)
+            self._mark(c, run_id, "done", cpu=cpu or {}, summary=summary or {}, message=message)
+
+    def fail_run(self, run_id: int, message: str, cpu: dict | None = None,
+                 result: dict | None = None) -> None:
+        """Mark a running run 'failed' with a message (and a partial result if any)."""
+        with self._tx() as c:
+            if result is not None:
+                self._put_result(c, run_id, result)
+            self._mark(c, run_id, "failed", cpu=cpu, message=str(message))
+
+    @contextmanager
+    def run(self, kind: str, design_id=None, path_id=None, params=None, **kw):
+        """``with store.run(...) as r: ... r.finish(result, cpu, summary)`` — an exception fails it."""
+        run_id = self.start_run(kind, design_id, path_id, params, **kw)
+        handle = _RunHandle(self, run_id)
+        try:
+            yield handle
+        except BaseException as exc:
+            if not handle.closed:
+                self.fail_run(run_id, f"{type(exc).__name__}: {exc}")
+            raise
+        if not handle.closed:
+            self.fail_run(run_id, "ended without a result")
+
+    def _record(self, row, result=None, with_result=False) -> dict:
+        rec = {"id": row["id"], "kind": row["kind"], "status": row["status"], "label": row["label"],
+               "created": row["created"], "finished": row["finished"], "message": row["message"],
+               "design_id": row["design_id"], "path_id": row["path_id"],
+               "scenario_id": row["scenario_id"],
+               "design": _ref(row, "d"), "path": _ref(row, "p"), "scenario": _ref(row, "s"),
+               "params": decode(row["params"]) or {}, "cpu": decode(row["cpu"]) or {},
+               "summary": decode(row["summary"]) or {}, "host": row["host"], "pid": row["pid"],
+               "result_bytes": row["size"]}
+        if with_result:
+            rec["result"] = result
+        return rec
+
+    _SELECT = ("SELECT r.*, res.size AS size, d.name AS d_name, d.version AS d_version, "
+               "p.name AS p_name, p.version AS p_version, s.name AS s_name, s.version AS s_version "
+               "FROM runs r LEFT JOIN results res ON res.run_id = r.id "
+               "LEFT JOIN designs d ON d.id = r.design_id LEFT JOIN paths p ON p.id = r.path_id "
+               "LEFT JOIN scenarios s ON s.id = r.scenario_id ")
+
+    def get_run(self, run_id, *, with_result: bool = True) -> dict:
+        """The run record (dict) with its decoded ``result``; InputError if unknown."""
+        rid = _run_id(run_id)
+        with self._lock:
+            # one read transaction: the run and its result are a consistent snapshot
+            self.conn.execute("BEGIN")
+            try:
+                row = self.conn.execute(self._SELECT + "WHERE r.id = ?", (rid,)).fetchone()
+                res = None
+                if row is not None and with_result:
+                    r = self.conn.execute("SELECT data FROM results WHERE run_id = ?", (rid,)).fetchone()
+                    res = decode(r["data"]) if r is not None else None
+            finally:
+                self.conn.execute("COMMIT")
+        if row is None:
+            raise InputError("run", run_id, f"no such run in {self.path}", "store")
+        rec = self._record(row, res, with_result)
+        if with_result and rec["design_id"] is not None:
+            rec["design"]["data"] = self.get_design(rec["design_id"])["data"]
+        if with_result and rec["path_id"] is not None:
+            rec["path"]["data"] = self.get_path(rec["path_id"])["data"]
+        return rec
+
+    def list_runs(self, kind: str | None = None, *, status: str | None = None,
+                  limit: int = 50, design: str | None = None) -> list[dict]:
+        """Newest first, without results."""
+        where, args = [], []
+        if kind:
+            where.append("r.kind = ?")
+            args.append(kind)
+        if status:
+            if status not in STATUSES:
+                raise InputError("status", status, f"must be one of {', '.join(STATUSES)}", "store")
+            where.append("r.status = ?")
+            args.append(status)
+        if design:
+            where.append("d.name = ?")
+            args.append(design)
+        if not isinstance(limit, int) or limit < 1:
+            raise InputError("limit", limit, "must be a positive integer", "store")
+        sql = self._SELECT + (("WHERE " + " AND ".join(where) + " ") if where else "") + \
+            "ORDER BY r.id DESC LIMIT ?"
+        with self._lock:
+            rows = self.conn.execute(sql, (*args, limit)).fetchall()
+        return [self._record(r) for r in rows]
+
+    def compare(self, ids) -> dict:
+        """Side by side: per field (params, cpu, summary, design data), the value in each run.
+
+        Returns {"runs": [records], "fields": {name: [v_run1, v_run2, ...]},
+        "differ": [names whose values are not all equal]}.
+        """
+        ids = [_run_id(i) for i in ids]
+        if len(ids) < 2:
+            raise InputError("runs", ids, "compare needs at least two run ids", "store")
+        recs = [self.get_run(i, with_result=False) for i in ids]
+        flat = []
+        for rid, rec in zip(ids, recs):
+            f = {"kind": rec["kind"], "status": rec["status"],
+                 "design": _label(rec["design"]), "path": _label(rec["path"])}
+            for part in ("params", "cpu", "summary"):
+                f.update(_flatten(rec[part], part))
+            if rec["design_id"] is not None:
+                f.update(_flatten(self.get_design(rec["design_id"])["data"], "design"))
+            flat.append(f)
+        names = []
+        for f in flat:
+            names += [k for k in f if k not in names]
+        fields = {k: [f.get(k) for f in flat] for k in names}
+        differ = [k for k, vals in fields.items() if any(v != vals[0] for v in vals[1:])]
+        return {"runs": recs, "fields": fields, "differ": differ}
+
+    def export(self, run_id, out_dir) -> list[Path]:
+        """Write run.json (record + result) and CSV tables of the result's series; returns the files."""
+        rec = self.get_run(run_id)
+        return export_record(rec, out_dir)
+
+    def delete_run(self, run_id) -> None:
+        rid = _run_id(run_id)
+        with self._tx() as c:
+            if c.execute("DELETE FROM runs WHERE id = ?", (rid,)).rowcount != 1:
+                raise InputError("run", run_id, f"no such run in {self.path}", "store")
+
+    def stale_runs(self) -> list[int]:
+        """Runs still 'running' whose process (on this host) is gone — e.g. killed."""
+        host = socket.gethostname()
+        out = []
+        for r in self.list_runs(status="running", limit=10_000):
+            if r["host"] == host and r["pid"] and not _alive(r["pid"]):
+                out.append(r["id"])
+        return out
+
+    def abandon_stale(self) -> list[int]:
+        """Mark the stale runs 'failed' ("interrupted"); returns their ids."""
+        ids = self.stale_runs()
+        for rid in ids:
+            try:
+                self.fail_run(rid, "interrupted: the process running it is gone")
+            except StoreError:
+                pass
+        return ids
+
+
+class _RunHandle:
+    def __init__(self, store: Store, run_id: int):
+        self.store, self.id, self.closed = store, run_id, False
+
+    def finish(self, result, cpu=None, summary=None, message=None):
+        self.store.finish_run(self.id, result, cpu, summary, message)
+        self.closed = True
+
+    def fail(self, message, cpu=None, result=None):
+        self.store.fail_run(self.id, message, cpu, result)
+        self.closed = True
+
+
+# --------------------------------------------------------------------------- export
+def _series_table(result: dict):
+    """(names, rows) of the analysis time series in a result dict, or None."""
+    if not isinstance(result, dict) or "t" not in result or "theta_deg" not in result:
+        return None
+    t = np.asarray(result["t"], dtype=float)
+    names, cols = ["t"], [t[:, None]]
+
+    def add(key, labels):
+        if key in result and result[key] is not None:
+            a = np.asarray(result[key], dtype=float).reshape(t.size, -1)
+            if a.shape[1] == len(labels):
+                names.extend(labels)
+                cols.append(a)
+
+    theta = np.asarray(result["theta_deg"], dtype=float).reshape(t.size, -1)
+    n = theta.shape[1]
+    idx = [str(i + 2) for i in range(n)]
+    add("theta_deg", [f"theta{i}_deg" for i in idx])
+    add("omega", [f"omega{i}" for i in idx])
+    add("alpha", [f"alpha{i}" for i in idx])
+    add("torque", list(result.get("torque_names") or [f"T{i}" for i in range(n)]))
+    add("ee", ["P_x", "P_y"])
+    add("ee_speed", ["P_speed"])
+    add("ee_rel", ["P_rel_x", "P_rel_y"])
+    add("path_length", ["s"])
+    pn = list(result.get("pin_force_names") or [f"F{i}" for i in range(n)])
+    add("pin_force_magnitude", pn)
+    add("kinetic_energy", ["kinetic_energy"])
+    add("potential_energy", ["potential_energy"])
+    return names, np.hstack(cols)
+
+
+def synthesis_part(result: dict):
+    """The synthesis result dict inside a result (or the result itself), or None."""
+    if not isinstance(result, dict):
+        return None
+    if "desired" in result and "generated" in result:
+        return result
+    s = result.get("synthesis")
+    return s if isinstance(s, dict) and "desired" in s and "generated" in s else None
+
+
+def synthesis_table(syn: dict):
+    d = np.asarray(syn["desired"], dtype=float).reshape(-1, 2)
+    g = np.asarray(syn["generated"], dtype=float).reshape(-1, 2)
+    m = min(len(d), len(g))
+    t = np.asarray(syn.get("times") or [math.nan] * m, dtype=float)[:m]
+    err = np.linalg.norm(d[:m] - g[:m], axis=1)
+    names = ["k", "t", "XPU", "XPG", "YPU", "YPG", "error"]
+    rows = np.column_stack([np.arange(m), t, d[:m, 0], g[:m, 0], d[:m, 1], g[:m, 1], err])
+    return names, rows
+
+
+def _write_csv(path: Path, names, rows) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(names)
+        for row in rows:
+            w.writerow([repr(float(v)) if math.isfinite(v) else "" for v in row])
+    tmp.replace(path)
+
+
+def export_record(rec: dict, out_dir) -> list[Path]:
+    """run.json plus series.csv (analysis) and synthesis.csv (desired/generated) when present."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    p = out / "run.json"
+    tmp = p.with_suffix(".json.tmp")
+    tmp.write_text(dumps(rec) + "\n", encoding="utf-8")
+    tmp.replace(p)
+    files.append(p)
+    result = rec.get("result") if "result" in rec and "status" in rec else rec
+    table = _series_table(result or {})
+    if table:
+        _write_csv(out / "series.csv", *table)
+        files.append(out / "series.csv")
+    syn = synthesis_part(result or {})
+    if syn:
+        _write_csv(out / "synthesis.csv", *synthesis_table(syn))
+        files.append(out / "synthesis.csv")
+    return files
+
+
+# --------------------------------------------------------------------------- small helpers
+def _statements(script: str):
+    return [s.strip() for s in script.split(";") if s.strip()]
+
+
+def _run_id(value) -> int:
+    try:
+        rid = int(str(value).strip().lstrip("#"))
+    except (TypeError, ValueError):
+        raise InputError("run", value, "must be a run id (a positive integer)", "store") from None
+    if rid < 1:
+        raise InputError("run", value, "must be a run id (a positive integer)", "store")
+    return rid
+
+
+def _ref(row, prefix):
+    name = row[f"{prefix}_name"]
+    return None if name is None else {"name": name, "version": row[f"{prefix}_version"]}
+
+
+def _label(ref):
+    return None if ref is None else f"{ref['name']} v{ref['version']}"
+
+
+def _flatten(obj, prefix, out=None, depth=0):
+    out = {} if out is None else out
+    if isinstance(obj, dict) and depth < 4:
+        for k, v in obj.items():
+            _flatten(v, f"{prefix}.{k}", out, depth + 1)
+    elif isinstance(obj, list) and obj and isinstance(obj[0], dict) and depth < 4:
+        for i, v in enumerate(obj):
+            _flatten(v, f"{prefix}[{i}]", out, depth + 1)
+    else:
+        out[prefix] = obj
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
