@@ -154,3 +154,30 @@ def test_speed_term_pulls_the_speed_toward_spd():
     # here and the points are missed — reported as not converged, not hidden
     if r.position_rms > 0.1 * 2.0 / 10:
         assert not r.converged and "misses" in r.message
+
+
+def test_end_point_equality_constraint():
+    # Optional equality: the generated path ends exactly at the desired end.
+    from robopt.synthesis import EQ_TOL
+    path = load_path(PATHS / "half-circle.toml")
+    r = synthesize(thesis_arm(), path, segments=10, end_point=True)
+    assert r.converged
+    assert np.hypot(*(r.generated[-1] - path.end)) <= EQ_TOL
+    assert r.violations["end_point"] <= EQ_TOL
+
+
+def test_automatic_guess_needs_no_insight():
+    # No guess given: the automatic starts (rest-to-rest exact torques, Fourier-fitted)
+    # reach the thesis's printed-point error on figs. 20–22 by themselves.
+    from robopt.paths import ArcLengthTable
+    from robopt.synthesis import SynthesisProblem, automatic_guesses, synthesize_problem, start_on_path
+    for name, curve in (("line", "fig21_horizontal_line"), ("elliptical-arc", "fig22_elliptical_arc")):
+        path = load_path(PATHS / f"{name}.toml")
+        table = ArcLengthTable(path)
+        desired, _, _ = table.equal_arc(10)
+        arm, _ = start_on_path(thesis_arm(), desired[0])
+        guesses = automatic_guesses(arm, table)
+        assert guesses and all(g.size == 12 for _, g in guesses)
+        prob = SynthesisProblem(arm=arm, desired=desired, length=table.total)
+        r = synthesize_problem(prob, guesses[:1])
+        assert r.structural_error <= _printed_error(curve)

@@ -37,6 +37,9 @@ from .simulate import _params
 from .torque import fourier_size
 
 
+EQ_TOL = 1e-6  # equality constraints hold to this (length units)
+
+
 @dataclass(frozen=True)
 class SynthesisProblem:
     """Everything the structural error needs, computed once (steps i–iii).
@@ -59,6 +62,7 @@ class SynthesisProblem:
     theta_min: np.ndarray | None = None
     theta_max: np.ndarray | None = None
     constraint_samples: int = 201
+    end_point: bool = False  # equality: the generated path ends exactly at the desired end
     margin: float = 1e-3  # constraints are imposed this fraction inside the bounds
 
     @property
@@ -118,10 +122,26 @@ class SynthesisProblem:
 
     # -- constraints --------------------------------------------------------
     def has_constraints(self) -> bool:
-        return self.torque_max is not None or self.theta_min is not None or self.theta_max is not None
+        return (self.torque_max is not None or self.theta_min is not None or self.theta_max is not None
+                or self.has_equalities())
+
+    def has_equalities(self) -> bool:
+        return self.end_point
+
+    def equality_values(self, x) -> np.ndarray:
+        """h(X) = 0: the end-point position error (2,)."""
+        t, Y, ok = self.generate(x)
+        if not ok:
+            last = np.flatnonzero(np.isfinite(t))
+            k = last[-1] if last.size else 0
+            t, Y = t[k:k + 1], Y[k:k + 1]
+        p, _ = self.points(t[-1:], Y[-1:])
+        return p[0] - self.desired[-1] if self.end_point else np.zeros(0)
 
     def constraint_values(self, x) -> np.ndarray:
         """g(X) ≥ 0 sampled along the motion 0..TF (torque and angle bounds)."""
+        if self.torque_max is None and self.theta_min is None and self.theta_max is None:
+            return np.ones(1)
         from .simulate import simulate
         from .torque import FourierTorque
         t, Y, _ = self.generate(x)
@@ -148,6 +168,10 @@ class SynthesisProblem:
         finer than the constraints'."""
         out = {}
         if not self.has_constraints():
+            return out
+        if self.has_equalities():
+            out["end_point"] = float(np.hypot(*self.equality_values(x)))
+        if self.torque_max is None and self.theta_min is None and self.theta_max is None:
             return out
         from .torque import FourierTorque
         t, Y, _ = self.generate(x)
@@ -241,9 +265,41 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     return res.x, float(2 * res.cost), res.status > 0
 
 
+def _augmented_lagrangian(tracker, problem, x0, max_nfev, xtol, ftol, tol, outer=8):
+    """Equalities h(X) = 0 by an augmented Lagrangian around Levenberg–Marquardt:
+    minimise ‖r‖² + ‖√ρ (h + λ/ρ)‖², then λ ← λ + ρ h, ρ ← 10 ρ while |h| shrinks
+    too slowly (the thesis's BIAS was a penalty method; this one converges to
+    the constraint exactly without an infinite weight)."""
+    x = np.asarray(x0, dtype=float)
+    h = problem.equality_values(x)
+    lam = np.zeros_like(h)
+    rho = 10.0
+    for _ in range(outer):
+        def fun(z, lam=lam, rho=rho):
+            r = tracker.residuals(z)
+            if tracker.nfev % (z.size + 1) == 0:
+                tracker.report("equality")
+            return np.concatenate([r, np.sqrt(rho) * (problem.equality_values(z) + lam / rho)])
+        res = least_squares(fun, x, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
+                            gtol=1e-12, max_nfev=max_nfev)
+        x_new = res.x
+        h_new = problem.equality_values(x_new)
+        lam = lam + rho * h_new
+        if np.abs(h_new).max() > 0.25 * np.abs(h).max():
+            rho *= 10.0
+        x, h = x_new, h_new
+        if np.linalg.norm(h) <= tol:
+            break
+    # success is judged by the caller from the violations (EQ_TOL)
+    return x, problem.error(x), bool(res.status > 0)
+
+
 def _slsqp(tracker, problem, x0, maxiter):
+    cons = [{"type": "ineq", "fun": problem.constraint_values}]
+    if problem.has_equalities():
+        cons.append({"type": "eq", "fun": problem.equality_values})
     res = minimize(lambda x: float(np.sum(tracker.residuals(x) ** 2)), x0, method="SLSQP",
-                   constraints=[{"type": "ineq", "fun": problem.constraint_values}],
+                   constraints=cons,
                    options={"maxiter": maxiter, "ftol": 1e-12},
                    callback=lambda xk: tracker.report("constrained"))
     return res.x, problem.error(res.x), bool(res.success)
@@ -269,7 +325,10 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         if initial is None:
             initial = e0
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
-        if problem.has_constraints() and any(v > 1e-9 for v in problem.violations(x).values()):
+        if problem.has_equalities():
+            x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
+        bounds_hit = {k: v for k, v in problem.violations(x).items() if k in ("torque", "theta_rad")}
+        if any(v > 1e-9 for v in bounds_hit.values()):
             x, e, ok = _slsqp(tracker, problem, x, 200)
         starts.append({"guess": label, "initial_error": e0, "error": e, "x": x.tolist()})
         if best is None or e < best[1]:
@@ -281,7 +340,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
     ok_pts = np.isfinite(t)
     p, spd = problem.points(t[ok_pts], Y[ok_pts])
     viol = problem.violations(x)
-    feasible = all(v <= 1e-6 for v in viol.values())
+    feasible = all(v <= (EQ_TOL if k.startswith("end_") else 1e-6) for k, v in viol.items())
     converged = bool(ok and reached and feasible)
     msg = "converged" if converged else (
         "the generated path does not reach the desired length" if not reached else
@@ -341,6 +400,54 @@ def start_on_path(arm: Arm, start, tol: float = 1e-9) -> tuple[Arm, bool]:
     return arm.with_(theta0=tuple(float(v) for v in best[1]), omega0=(0.0,) * arm.n), True
 
 
+def rest_to_rest_torques(arm: Arm, table, lap: float, redundancy: str, samples: int = 201):
+    """Exact torques (t (N,), T (N, n)) that trace the path once from rest to rest
+    in ``lap`` seconds with a cycloidal timing law s(t) = S (τ − sin 2πτ / 2π),
+    τ = t / lap, the redundancy resolved by holding the tool's ("tool") or the
+    first link's ("first") initial angle (robopt.planning.path_ik)."""
+    from .dynamics import inverse_dynamics
+    from .planning import path_ik
+    S = table.total
+    t = np.linspace(0.0, lap, samples)
+    w = 2 * np.pi / lap
+    s = np.clip(S * (t / lap - np.sin(w * t) / (2 * np.pi)), 0.0, S)
+    sd = S / lap * (1 - np.cos(w * t))
+    sdd = S / lap * w * np.sin(w * t)
+    hold = arm.theta0[-1] if redundancy == "tool" else arm.theta0[0]
+    ik = path_ik(arm, table, s=s, redundancy=redundancy, hold=hold)
+    omega = ik.dtheta * sd[:, None]
+    alpha = ik.ddtheta * sd[:, None] ** 2 + ik.dtheta * sdd[:, None]
+    return t, inverse_dynamics(arm, ik.theta, omega, alpha)
+
+
+def automatic_guesses(arm: Arm, table, terms: int = 1, torque_max=None, peak: float = 20.0):
+    """Starting designs that need no insight: the Fourier form fitted
+    (robopt.fourier_fit) to the exact torques of a rest-to-rest lap of the path.
+
+    The lap time is chosen so the exact torques peak at the motors' bound (or at
+    ``peak``, the thesis guess's scale, in the design's torque unit): without
+    gravity or loads torques scale as 1/lap², so one evaluation at 1 s fixes it.
+    Returns [(label, x), ...]; resolutions that cannot follow the path are skipped.
+    """
+    from .fourier_fit import fit_fourier
+    from .errors import RobotError
+    if arm.n < 3:
+        return []
+    out = []
+    for red in ("tool", "first"):
+        try:
+            _, T1 = rest_to_rest_torques(arm, table, 1.0, red)
+            bound = np.min(torque_max) if torque_max is not None else peak
+            lap = float(np.sqrt(np.abs(T1).max() / bound))
+            if not np.isfinite(lap) or lap <= 0:
+                continue
+            t, T = rest_to_rest_torques(arm, table, lap, red)
+            out.append((f"auto: rest-to-rest lap {lap:.3g} s, {red} held", fit_fourier(t, T, terms)))
+        except (RobotError, ValueError, np.linalg.LinAlgError):
+            continue
+    return out
+
+
 def default_guesses(n: int, terms: int, starts: int, seed: int = 0):
     """The thesis's guess, its doubled variant (§8.3 reports both converge) and
     seeded random designs around them: [(label, x), ...]."""
@@ -359,6 +466,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
                seed: int = 0, torque_max=None, use_angle_bounds: bool = True,
                accept: float = 0.01, progress=None, t_max: float | None = None,
                rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
+               auto: bool = True, end_point: bool = False,
                _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
@@ -370,14 +478,17 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
     path : a :class:`robopt.paths.Path`; traced on the moving web if
         ``path.frame == "web"``.
     segments, terms : m equal-arc-length segments; K Fourier terms per motor.
-    guess : a design vector to start from (tried first); else the thesis's
-        pattern and seeded multi-starts (``starts``, ``seed``).
+    guess : a design vector to start from (tried first); then, with ``auto``,
+        the automatic guesses (:func:`automatic_guesses`), the thesis's pattern
+        and seeded multi-starts (``starts``, ``seed``).
     speed, speed_weight : a constant desired speed SPD (length/s) and the
         weight of its term in F.
     torque_max : (n,) |T| bounds per motor (default: the design's, if every
         motor has one); ``use_angle_bounds``: respect the links' angle bounds.
     accept : stop trying further starts once the rms point error is below
         ``accept`` × the segment length.
+    end_point : an optional equality constraint — the generated path ends
+        exactly (to ``EQ_TOL``) at the desired end point.
     polish : keep iterating to a tight tolerance (slower, smaller error).
     tolerance : the result counts as converged only if the rms distance of the
         generated from the desired points is at most ``tolerance`` × the
@@ -412,10 +523,12 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
     problem = SynthesisProblem(arm=arm, desired=desired, length=table.total, terms=terms,
                                speed=speed, speed_weight=speed_weight, web=web, t_max=t_max,
                                rtol=rtol, atol=rtol * 1e-2, torque_max=tmax, theta_min=lo,
-                               theta_max=hi)
+                               theta_max=hi, end_point=end_point)
     guesses = []
     if guess is not None:
         guesses.append(("user", np.asarray(guess, dtype=float)))
+    if auto:
+        guesses += automatic_guesses(arm, table, terms, tmax)
     for label, g in default_guesses(arm.n, terms, starts, seed):
         if not any(g.shape == h.shape and np.allclose(g, h) for _, h in guesses):
             guesses.append((label, g))
@@ -429,7 +542,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
                            speed=speed, speed_weight=speed_weight, starts=starts, seed=seed,
                            torque_max=torque_max, use_angle_bounds=use_angle_bounds,
                            accept=accept, progress=progress, t_max=t_max, rtol=rtol,
-                           polish=polish, tolerance=tolerance, _continue=False)
+                           polish=polish, tolerance=tolerance, auto=auto, end_point=end_point,
+                           _continue=False)
         again = synthesize_problem(problem, [(f"from {2 * segments} segments", finer.x)],
                                    progress=progress, ftol=1e-8 if polish else 1e-2)
         if again.structural_error < result.structural_error:

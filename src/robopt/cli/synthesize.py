@@ -31,6 +31,10 @@ def register(p):
     p.add_argument("--starts", type=int, default=3, help="further starts: thesis pattern, x2, random (default 3)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
     p.add_argument("--torque-max", metavar="T1,T2,...", help="|torque| bound per motor (default: the design's)")
+    p.add_argument("--end-exact", action="store_true",
+                   help="equality constraint: the generated path ends exactly at the desired end point")
+    p.add_argument("--no-auto", action="store_true",
+                   help="skip the automatic starts (Fourier fits of exact rest-to-rest torques)")
     p.add_argument("--polish", action="store_true", help="iterate to a tight tolerance (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -80,6 +84,7 @@ def run(args) -> int:
     r = synthesize(arm, path, segments=args.segments, terms=args.terms, guess=guess,
                    speed=args.speed, speed_weight=args.speed_weight, starts=args.starts,
                    seed=args.seed, torque_max=tmax, polish=args.polish,
+                   end_point=args.end_exact, auto=not args.no_auto,
                    progress=_progress_printer(live))
     if live:
         sys.stderr.write("\n")
