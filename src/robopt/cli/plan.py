@@ -1,0 +1,236 @@
+"""robopt plan: the exact motion along a path — ramped constant speed or time-optimal.
+
+``--speed V`` times the path at constant speed V relative to the web, with
+optional smooth ramps from and to rest (``--ramp S``: distance of each ramp);
+``--time-optimal`` gives the fastest rest-to-rest profile under the motor
+torque bounds (TOPP-RA on the exact path, torques re-checked between grid
+points); ``--min-time-free`` (redundancy free, another module) when built in.
+Output: joint motion, motor torques, pin forces, end-effector points, lap time
+and actuator sizing.  Units: the design file's; angles on the command line in
+degrees, absolute.  Exit 0 ok, 1 the path is unreachable or singular, no
+profile is feasible, or (``--speed``) the motion exceeds the torque bounds;
+2 bad input.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from ..errors import InputError
+from ..model import load_arm
+from ..paths import ArcLengthTable, load_path
+from ..planning import DEFAULT_SAMPLES, actuator_sizing, motor_names, path_torques
+from ..timeopt import DEFAULT_GRID, RAMP_SHAPES, ramped_motion, time_optimal
+from .common import emit_json, parse_floats
+
+NAME = "plan"
+HELP = ("Exact motion along a path: constant speed with smooth ramps from and to rest, or the "
+        "time-optimal rest-to-rest profile under motor torque bounds; torques, pin forces, lap "
+        "time, sizing. Units: the design file's.")
+EXAMPLE = ("robopt plan examples/thesis-1984.toml --path examples/paths/ellipse.toml "
+           "--time-optimal --torque-max 20,20,20 --redundancy tool --hold-deg 0")
+
+#: Re-check refinement of a constant-speed plan against the torque bounds.
+SPEED_CHECK = 4
+
+
+def register(p):
+    p.add_argument("design", help="design file (TOML, see docs/design-file.md)")
+    p.add_argument("--path", required=True, metavar="PATH.toml",
+                   help="desired path (TOML, see docs/paths.md); frame 'web' moves with the web")
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--speed", metavar="V",
+                      help="constant speed along the path relative to the web, length/s")
+    mode.add_argument("--time-optimal", action="store_true",
+                      help="fastest rest-to-rest profile under the torque bounds (held angles)")
+    mode.add_argument("--min-time-free", action="store_true",
+                      help="fastest motion with the redundancy left free (if built in)")
+    p.add_argument("--torque-max", metavar="T1,T2,...",
+                   help="|T| bound per motor (one value for all, or one per motor), torque unit; "
+                        "default: each link's torque_max in the design (required for "
+                        "--time-optimal if the design has none)")
+    p.add_argument("--redundancy", choices=("tool", "first"), default="tool",
+                   help="which angles are held: 'tool' the last n-2 links (tool orientation), "
+                        "'first' the first n-2 links (default tool)")
+    p.add_argument("--hold-deg", metavar="A[,B...]",
+                   help="held absolute angle(s), degrees (default: the design's initial angles)")
+    p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
+                   help="branch of the solved pair (default: nearest the initial configuration)")
+    p.add_argument("--ramp", metavar="S", default=None,
+                   help="with --speed: distance of each ramp from and to rest, length unit "
+                        "(default 0: constant speed from the start)")
+    p.add_argument("--ramp-shape", choices=RAMP_SHAPES, default="quintic",
+                   help="speed blend of the ramps (default quintic)")
+    p.add_argument("--samples", type=int, default=None,
+                   help=f"samples: times for --speed (default {DEFAULT_SAMPLES}), grid points for "
+                        f"--time-optimal (default {DEFAULT_GRID})")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def _positive(text, option):
+    v = parse_floats(text, option, count=1)[0]
+    if v <= 0:
+        raise InputError(option, text, "must be > 0", "command line")
+    return v
+
+
+def _torque_max(args, arm, required):
+    if args.torque_max is not None:
+        tm = parse_floats(args.torque_max, "--torque-max")
+        if len(tm) not in (1, arm.n):
+            raise InputError("--torque-max", args.torque_max,
+                             f"needs 1 or {arm.n} comma-separated numbers", "command line")
+        if any(v <= 0 for v in tm):
+            raise InputError("--torque-max", args.torque_max, "values must be > 0", "command line")
+        return np.array(tm * arm.n if len(tm) == 1 else tm, dtype=float)
+    tb = arm.torque_bounds()
+    if tb is None and required:
+        raise InputError("--torque-max", None, "is required: the design does not give "
+                         "torque_max for every link", args.design)
+    return tb
+
+
+def _hold(args, arm):
+    if args.hold_deg is None:
+        return None
+    h = parse_floats(args.hold_deg, "--hold-deg")
+    if len(h) not in (1, arm.n - 2):
+        raise InputError("--hold-deg", args.hold_deg,
+                         f"needs 1 or {max(arm.n - 2, 1)} angles (degrees)", "command line")
+    return np.radians(h)
+
+
+def _min_time_free(arm, table, tb, args, hold):
+    try:
+        from ..freetime import min_time_free
+    except ImportError:
+        return None
+    return min_time_free(arm, table, tb, samples=args.samples or DEFAULT_GRID)
+
+
+def run(args) -> int:
+    arm = load_arm(args.design)
+    if arm.n < 3:
+        raise InputError("link", arm.n, "plan needs at least 3 links", args.design)
+    table = ArcLengthTable(load_path(args.path))
+    hold = _hold(args, arm)
+    if args.samples is not None and not 2 <= args.samples <= 100_000:
+        raise InputError("--samples", args.samples, "must be from 2 to 100000", "command line")
+    if args.ramp is not None and args.speed is None:
+        raise InputError("--ramp", args.ramp, "applies only with --speed", "command line")
+    kw = dict(redundancy=args.redundancy, hold=hold, elbow=args.elbow)
+    overshoot = None
+    if args.min_time_free:
+        tb = _torque_max(args, arm, True)
+        r = _min_time_free(arm, table, tb, args, hold)
+        if r is None:
+            print("robopt plan: error: --min-time-free is not available in this build",
+                  file=sys.stderr)
+            return 2
+        motion, torque, method = r.motion, np.asarray(r.torque), getattr(r, "method",
+                                                                         "min-time-free")
+        overshoot = getattr(r, "overshoot", None)
+    elif args.time_optimal:
+        tb = _torque_max(args, arm, True)
+        grid = args.samples or DEFAULT_GRID
+        if grid < 3:
+            raise InputError("--samples", args.samples, "needs at least 3 grid points for "
+                             "--time-optimal", "command line")
+        try:
+            r = time_optimal(arm, table, torque_max=tb, grid=grid, **kw)
+        except InputError as exc:
+            if exc.field == "path.frame":
+                raise InputError("--time-optimal", args.path, exc.allowed, "command line") from None
+            raise
+        motion, torque, method, overshoot = r.motion, r.torque, r.method, r.overshoot
+    else:
+        V = _positive(args.speed, "--speed")
+        ramp = 0.0 if args.ramp is None else parse_floats(args.ramp, "--ramp", count=1)[0]
+        if ramp < 0 or ramp > 0.5 * table.total:
+            raise InputError("--ramp", args.ramp, f"must be from 0 to half the path length "
+                             f"({0.5 * table.total:.6g})", "command line")
+        tb = _torque_max(args, arm, False)
+        N = args.samples or DEFAULT_SAMPLES
+        motion = ramped_motion(arm, table, V, ramp=ramp, shape=args.ramp_shape, samples=N, **kw)
+        torque = path_torques(arm, motion)
+        kw["elbow"] = motion.ik.elbow
+        method = (f"constant speed {V:g}" + (f", {args.ramp_shape} ramps of {ramp:g} from and to "
+                                             "rest" if ramp > 0 else ""))
+        if tb is not None:
+            fine = ramped_motion(arm, table, V, ramp=ramp, shape=args.ramp_shape,
+                                 samples=SPEED_CHECK * (N - 1) + 1, **kw)
+            overshoot = float((np.abs(path_torques(arm, fine)) / tb).max() - 1.0)
+    T, ne = path_torques(arm, motion, pins=True)
+    if torque is None:
+        torque = T
+    sizing = actuator_sizing(arm, motion, torque)
+    u = arm.unit_names
+    within = None if (tb is None or overshoot is None) else bool(overshoot <= 0.005)
+    lap = float(motion.t[-1] - motion.t[0])
+    data = {
+        "method": method,
+        "lap_time": lap,
+        "path_length": float(table.total),
+        "t": motion.t,
+        "s": motion.s,
+        "sdot": getattr(motion, "sdot", None),
+        "theta_deg": np.degrees(motion.theta),
+        "omega": motion.omega,
+        "alpha": motion.alpha,
+        "torque": torque,
+        "pin_force": ne.pin_force,
+        "ee": motion.points,
+        "motors": motor_names(arm.n),
+        "torque_max": None if tb is None else np.asarray(tb).tolist(),
+        "peak_torque": np.abs(torque).max(axis=0),
+        "overshoot": overshoot,
+        "within_bounds": within,
+        "sizing": sizing,
+        "redundancy": args.redundancy,
+        "hold_deg": np.degrees(motion.ik.hold),
+        "elbow": motion.ik.elbow,
+        "samples": int(motion.t.size),
+        "frame": table.path.frame,
+        "web_speed": motion.web_speed,
+        "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
+                  "torque": u["torque"], "force": u["force"], "power": u["power"],
+                  "angle": "deg", "omega": "rad/s", "alpha": "rad/s^2"},
+    }
+    if data["sdot"] is None:
+        del data["sdot"]
+    code = 0
+    if within is False:
+        print(f"robopt plan: the motion exceeds the torque bounds by {100 * overshoot:.3g} % "
+              "(re-checked on a 4x finer grid)", file=sys.stderr)
+        code = 1
+    if args.json:
+        emit_json(data)
+        return code
+    tu, su, lu = u["torque"], u["speed"], u["length"]
+    peak_pin = ne.pin_force_magnitude.max(axis=0)
+    lines = [
+        f"robopt plan: {arm.name or args.design} on {table.path.name or args.path}",
+        f"  path length {table.total:.6g} {lu} ({table.path.frame} frame"
+        + (f", web {motion.web_speed:g} {su}" if motion.web_speed else "") + ")",
+        f"  held ({args.redundancy}): "
+        f"{', '.join(f'{d:.6g}' for d in np.degrees(motion.ik.hold))} deg; "
+        f"elbow {motion.ik.elbow:+d}; {motion.t.size} samples",
+        f"  method    : {method}",
+        f"  lap time  = {lap:.6g} {u['time']}",
+        f"  peak |T|  = {', '.join(f'{v:.4g}' for v in np.abs(torque).max(axis=0))} {tu}",
+    ]
+    if overshoot is not None:
+        lines.append(f"  re-check between samples: max |T|/Tmax - 1 = {overshoot:+.3e}")
+    lines += ["", f"  {'motor':6s} {'Tmax':>10s} {'peak |T|':>10s} {'RMS T':>10s} "
+              f"{'peak |w|':>10s} {'peak |P|':>10s} {'peak pin':>10s}"]
+    for i, name in enumerate(sizing["motor"]):
+        tm = "-" if tb is None else f"{tb[i]:.4g}"
+        lines.append(f"  {name:6s} {tm:>10s} {sizing['peak_torque'][i]:10.4g} "
+                     f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
+                     f"{sizing['peak_power'][i]:10.4g} {peak_pin[i]:10.4g}")
+    lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']}, pin force {u['force']})")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return code
+
