@@ -181,3 +181,31 @@ def test_automatic_guess_needs_no_insight():
         prob = SynthesisProblem(arm=arm, desired=desired, length=table.total)
         r = synthesize_problem(prob, guesses[:1])
         assert r.structural_error <= _printed_error(curve)
+
+
+def test_joint_angle_bounds_are_constraints():
+    # Unconstrained, the elliptical arc's best motion swings the last link to ~128°;
+    # with theta_max_deg = 110 on that link the synthesis must keep it below.
+    from robopt.model import Link
+    arm = thesis_arm()
+    links = list(arm.links)
+    lk = links[2]
+    links[2] = Link(lk.length, lk.mass, lk.inertia, lk.cg, theta_min_deg=-10.0, theta_max_deg=110.0)
+    bounded = arm.with_(links=tuple(links))
+    path = load_path(PATHS / "elliptical-arc.toml")
+    free = synthesize(arm, path, segments=10)
+    th_free = simulate(free.arm, FourierTorque(tuple(free.x), 3), at=np.linspace(0, free.times[-1], 1000)).theta
+    assert np.degrees(th_free[:, 2].max()) > 110.0
+    r = synthesize(bounded, path, segments=10)
+    th = simulate(r.arm, FourierTorque(tuple(r.x), 3), at=np.linspace(0, r.times[-1], 1000)).theta
+    assert r.converged and r.violations["theta_rad"] == 0.0
+    assert -10.0 <= np.degrees(th[:, 2].min()) and np.degrees(th[:, 2].max()) <= 110.0
+    assert r.structural_error <= _printed_error("fig22_elliptical_arc")
+
+
+def test_cli_degenerate_path_exits_2(capsys, tmp_path):
+    flat = tmp_path / "flat.toml"
+    flat.write_text('type = "polyline"\npoints = [[2.0, 0.0], [2.0, 0.0]]\n')
+    assert main(["synthesize", str(EXAMPLES / "thesis-1984.toml"), "--path", str(flat)]) == 2
+    err = capsys.readouterr().err
+    assert "error" in err and "Traceback" not in err
