@@ -1,0 +1,102 @@
+"""What a report is made of: the parts found in a run record or a result dict.
+
+Accepted inputs (all plain dicts, as stored or as written to OUTPUT.json):
+
+* a run record from :meth:`robopt.store.Store.get_run` (keys ``id``, ``kind``,
+  ``status``, ``result``, ``design``, ``cpu``, ``summary``, ...);
+* an analysis result (``robopt.analysis.to_dict``: ``t``, ``theta_deg``, ...),
+  possibly with ``design``, ``synthesis``, ``cpu_seconds`` (the demo's OUTPUT.json);
+* a synthesis result (``robopt.cli.synthesize.result_dict``: ``desired``,
+  ``generated``, ``times``, ...).
+
+Optional parts recognised anywhere at the top of the result: ``sizing`` or
+``actuator_sizing`` (``planning.actuator_sizing``), ``motors`` (a list of such
+dicts per candidate), ``pick_place`` / ``pickplace`` / ``statistics`` (counts and
+rates), ``analysis`` (a nested analysis dict).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..store import synthesis_part
+
+
+@dataclass
+class Parts:
+    meta: dict = field(default_factory=dict)       # id, kind, status, created, ...
+    analysis: dict | None = None
+    synthesis: dict | None = None
+    design: dict | None = None                      # model.arm_to_dict form
+    sizing: dict | None = None
+    pick_place: dict | None = None
+    cpu: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
+    result: dict = field(default_factory=dict)
+
+    @property
+    def title(self) -> str:
+        m = self.meta
+        name = (self.design or {}).get("name") or ""
+        head = f"Run {m['id']}: {m.get('kind', '')}" if m.get("id") is not None else "ROBOPT result"
+        return head + (f" — {name}" if name else "")
+
+    @property
+    def units(self) -> dict:
+        u = {"time": "s", "length": "", "speed": "", "torque": "", "force": "", "power": ""}
+        for src in ((self.synthesis or {}).get("units"), (self.analysis or {}).get("units")):
+            if isinstance(src, dict):
+                u.update({k: v for k, v in src.items() if isinstance(v, str)})
+        if not u["length"] and self.design:
+            u.update(_units_of(self.design.get("units")))
+        return u
+
+
+def _units_of(system):
+    if system == "m-kg-s":
+        return {"length": "m", "speed": "m/s", "torque": "N*m", "force": "N", "power": "W"}
+    return {"length": "ft", "speed": "ft/s", "torque": "lb*ft", "force": "lb", "power": "lb*ft/s"}
+
+
+def is_analysis(d) -> bool:
+    return isinstance(d, dict) and "t" in d and "theta_deg" in d
+
+
+def parts_of(obj: dict) -> Parts:
+    """Split a run record or result dict into the parts a report shows."""
+    if not isinstance(obj, dict):
+        raise TypeError("a report needs a run record or a result dict")
+    p = Parts()
+    if "status" in obj and "result" in obj and "kind" in obj:  # a store record
+        p.meta = {k: obj.get(k) for k in ("id", "kind", "status", "label", "created", "finished",
+                                         "message", "host")}
+        for k in ("design", "path", "scenario"):
+            ref = obj.get(k)
+            if isinstance(ref, dict):
+                p.meta[k] = f"{ref.get('name')} v{ref.get('version')}"
+        p.cpu = dict(obj.get("cpu") or {})
+        p.summary = dict(obj.get("summary") or {})
+        p.params = dict(obj.get("params") or {})
+        result = obj.get("result") or {}
+        ref = obj.get("design")
+        if isinstance(ref, dict) and isinstance(ref.get("data"), dict):
+            p.design = ref["data"]
+    else:
+        result = obj
+    p.result = result
+    p.analysis = result if is_analysis(result) else (result.get("analysis") if is_analysis(result.get("analysis")) else None)
+    p.synthesis = synthesis_part(result)
+    if isinstance(result.get("design"), dict):
+        p.design = result["design"]
+    elif p.analysis is not None and isinstance(p.analysis.get("design"), dict):
+        p.design = p.analysis["design"]
+    for key in ("sizing", "actuator_sizing"):
+        if isinstance(result.get(key), dict):
+            p.sizing = result[key]
+    for key in ("pick_place", "pickplace", "statistics"):
+        if isinstance(result.get(key), dict):
+            p.pick_place = result[key]
+    if not p.cpu and isinstance(result.get("cpu_seconds"), dict):
+        p.cpu = dict(result["cpu_seconds"])
+    return p
