@@ -36,7 +36,8 @@ from robopt.model import thesis_arm
 from robopt.paths import ArcLengthTable, Ellipse, Line
 from robopt.planning import max_speed, path_ik, path_torques, timed_motion
 from robopt.simulate import simulate
-from robopt.timeopt import (path_coefficients, ramp_law, ramped_motion, time_optimal)
+from robopt.timeopt import (path_coefficients, ramp_law, ramped_motion, sampled_motion,
+                            time_optimal)
 from robopt.torque import TabulatedTorque
 
 LAP_REF = 1.667        # s, the toppra figure
@@ -137,6 +138,20 @@ def test_time_optimal_resimulated(topt):
     err = np.hypot(*(end_effector(arm, sim.theta) - topt.motion.points).T)
     assert err[:200].max() < 5e-3      # first fifth of the lap
     assert err.max() < 0.03            # whole lap (measured 0.011 ft)
+
+
+def test_sampled_motion_in_time(topt, ellipse):
+    arm = thesis_arm()
+    s, sd, sdd = topt.at_t(topt.t)
+    np.testing.assert_allclose(s, topt.s, atol=1e-12)
+    np.testing.assert_allclose(sd, np.sqrt(topt.x), atol=1e-9)
+    m = sampled_motion(arm, ellipse, topt, samples=3001)
+    assert np.all(np.diff(m.s) >= 0) and m.s[-1] == pytest.approx(ellipse.total)
+    np.testing.assert_allclose(m.omega[[0, -1]], 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.gradient(m.s, m.t), m.sdot, atol=0.02)
+    assert np.abs(path_torques(arm, m)).max() <= 20.0 * 1.005
+    x, _, t = topt.at_s(m.s)
+    np.testing.assert_allclose(t, m.t, atol=1e-9)
 
 
 # ------------------------------------------------------------------ ramps

@@ -34,7 +34,7 @@ Public API
 ----------
 :func:`ramp_law`, :class:`RampLaw`, :func:`ramped_motion`,
 :class:`ProfiledMotion`, :func:`path_coefficients`, :class:`PathCoefficients`,
-:func:`time_optimal`, :class:`TimeOptimal`.
+:func:`time_optimal`, :class:`TimeOptimal`, :func:`sampled_motion`.
 """
 
 from __future__ import annotations
@@ -403,6 +403,52 @@ class TimeOptimal:
         """(ṡ², s̈, t) at arc lengths s (K,) on the profile (exact between grid points)."""
         return _eval_profile(self.s, self.x, self.u, self.t, np.asarray(s, dtype=float))
 
+    def at_t(self, t):
+        """(s, ṡ, s̈) at times t (K,), each (K,), s; t clipped to [0, lap_time].
+
+        Exact on the piecewise constant-s̈ profile:
+        ``s = s_j + ṡ_j τ + u_j τ² / 2`` with τ = t − t_j on interval j.
+        """
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.lap_time)
+        j = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, self.s.size - 2)
+        tau = t - self.t[j]
+        sd0, u = np.sqrt(self.x[j]), self.u[j]
+        s = np.minimum(self.s[j] + sd0 * tau + 0.5 * u * tau * tau, self.s[j + 1])
+        sd = np.maximum(sd0 + u * tau, 0.0)
+        return s, sd, u.copy()
+
+
+def sampled_motion(arm: Arm, path, result: TimeOptimal, *, samples: int = DEFAULT_SAMPLES,
+                   t=None) -> ProfiledMotion:
+    """The time-optimal motion sampled at equal times (or at times ``t``).
+
+    Parameters
+    ----------
+    arm, path : as given to :func:`time_optimal`.
+    result : its :class:`TimeOptimal`.
+    samples : N equally spaced times on [0, lap_time] (ignored if ``t`` given).
+    t : optional (N,) times, s.
+
+    Returns
+    -------
+    ProfiledMotion (N samples) with ω = θ' ṡ and α = θ'' ṡ² + θ' s̈ from the
+    exact path; at a switching instant s̈ is that of the interval that starts
+    there.
+    """
+    table = _table(path)
+    if t is None:
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (
+                2 <= samples <= 1_000_000):
+            raise InputError("samples", samples, "must be an integer from 2 to 1000000",
+                             "timeopt")
+        t = np.linspace(0.0, result.lap_time, int(samples))
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    s, sd, sdd = result.at_t(t)
+    ik = result.motion.ik
+    return _motion_from_law(arm, table, t, s, sd, sdd, float(sd.max()),
+                            redundancy=ik.redundancy, hold=ik.hold, elbow=ik.elbow,
+                            web_speed=0.0, singular_sin=0.0)
+
 
 def _recheck(fine, s, x, u, tb, wb):
     xs, us, _ = _eval_profile(s, x, u, np.zeros_like(s), fine.s)
@@ -519,5 +565,5 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
 __all__ = [
     "DEFAULT_GRID", "DEFAULT_CHECK", "DEFAULT_TOL", "RAMP_SHAPES", "RampLaw", "ramp_law",
     "ProfiledMotion", "ramped_motion", "PathCoefficients", "path_coefficients",
-    "TimeOptimal", "time_optimal",
+    "TimeOptimal", "time_optimal", "sampled_motion",
 ]
