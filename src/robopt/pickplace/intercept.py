@@ -191,7 +191,7 @@ def earliest_intercept(model: ArmModel, start: JointState, t0: float, belt: Belt
     if h(found) > 0:
         lo, hi = found, found
         for _ in range(400):
-            hi = origin + (hi - origin) * 1.0005
+            hi = origin + (hi - origin) * 1.0002
             if hi > t_b:
                 return Intercept(False, "window closed", evaluations=evals)
             if h(hi) <= 0:

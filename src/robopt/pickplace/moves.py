@@ -43,9 +43,9 @@ from ..ik import analytic_fixed_first
 from ..model import Arm, Link
 
 #: Samples per move used while searching for a minimum time / an intercept.
-SEARCH = 129
+SEARCH = 65
 #: Samples of the final check of every committed move (bounds hold on this grid).
-FINE = 1025
+FINE = 513
 #: Relative tolerance of minimum durations.
 RTOL = 1e-9
 
@@ -124,7 +124,7 @@ class Move:
         return (t, *self.sample(t))
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True)
 def _ratio_kernel(q0, v0, a0, j0, q1, v1, a1, j1, T, C, fm, gx, gy, inv_bound, N, ainv):
     n = q0.size
     d = np.empty((n, 8))

@@ -1,0 +1,314 @@
+"""Event-driven simulation of the pick & place station over a shift.
+
+Products pass the reject detector on belt 1 at spacings ``V1 / rate · (1 +
+jitter · U(−1, 1))``; each is a reject with probability p (one
+``numpy.random.default_rng(seed)`` stream: spacings first, then the reject
+draws, so a higher p only adds rejects).  Rejects are served first come,
+first served (the most downstream first).  The arm's cycle per reject:
+
+    intercept move (septic, from its current state; an idle arm waits at rest
+    and starts just in time) → grasp dwell (velocity-matched, belt speed held)
+    → carry (minimum-time move, payload on) → release dwell (at rest over the
+    bin, or matched to conveyor 2's V2) → the next intercept directly if a
+    reject is waiting, else the return home (minimum-time, not pre-empted).
+
+Belt-speed policy ``"slow"`` (belt 1's speed changes only at decision
+instants — when the arm starts planning an intercept and when a grasp dwell
+ends — so no dwell ever sees a speed change; changes are instantaneous):
+
+* proactive, at the end of a grasp: if the next detected reject would leave
+  the work area before the arm can be back (release end + the cached travel
+  time from the release state to the area's downstream end), slow the belt to
+  the speed that keeps it inside, else restore V1;
+* reactive, when planning: if no intercept is feasible at the current speed,
+  try ``slow_levels`` (fractions of V1, highest first) and take the first
+  that works; with no reject waiting, the belt returns to V1.
+
+Policy ``"none"`` keeps V1 and reports the rejects that get away.  Missed
+reasons: ``window closed`` (left the work area before the arm could reach
+it), ``unreachable``, ``dwell torque`` (tracking needs more torque than the
+bounds).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InfeasibleError
+from .intercept import earliest_intercept, grasp_state
+from .moves import ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
+    tracking_state
+from .scenario import Scenario
+
+
+class BeltClock:
+    """Belt 1's displacement S(t): piecewise-linear, speeds set at increasing times."""
+
+    def __init__(self, speed: float):
+        self.segments = [(0.0, 0.0, float(speed))]  # (t, S, V)
+
+    @property
+    def speed(self) -> float:
+        return self.segments[-1][2]
+
+    def S(self, t: float) -> float:
+        for t0, s0, v in reversed(self.segments):
+            if t >= t0:
+                return s0 + v * (t - t0)
+        return 0.0
+
+    def t_of(self, S: float) -> float:
+        """When the displacement reaches S (current speed continued; inf if stopped)."""
+        t0, s0, v = self.segments[-1]
+        if S <= s0:
+            for (ta, sa, va) in reversed(self.segments):
+                if S >= sa:
+                    return ta + (S - sa) / va if va > 0 else ta
+            return 0.0
+        return t0 + (S - s0) / v if v > 0 else math.inf
+
+    def set(self, t: float, speed: float) -> None:
+        if speed < 0:
+            raise ValueError("belt speed must be >= 0")
+        t0, s0, v = self.segments[-1]
+        if speed == v:
+            return
+        if t < t0 - 1e-12:
+            raise ValueError("belt speed changes must come in time order")
+        if t == t0:
+            self.segments[-1] = (t0, s0, float(speed))
+        else:
+            self.segments.append((t, s0 + v * (t - t0), float(speed)))
+
+    def slow_time(self, v_full: float, t_end: float) -> float:
+        tot = 0.0
+        segs = self.segments + [(t_end, None, None)]
+        for (ta, _, v), (tb, _, _) in zip(segs[:-1], segs[1:]):
+            if v < v_full * (1 - 1e-12):
+                tot += max(0.0, min(tb, t_end) - ta)
+        return tot
+
+
+@dataclass
+class Catch:
+    """One reject's cycle: the planned segments (for checking) and times."""
+
+    index: int
+    t_start: float
+    t_grasp: float
+    speed: float
+    grasp_y: float
+    held: float
+    intercept: Move
+    carry: Move
+    t_release_end: float
+    ret: Move | None = None
+    cycle_time: float = 0.0
+
+
+@dataclass
+class StationResult:
+    products: int
+    rejects: int
+    caught: int
+    missed: int
+    missed_reasons: dict
+    cycle_time_mean: float
+    cycle_time_max: float
+    utilisation: float
+    belt_slowdown_time: float
+    throughput: float
+    nominal_throughput: float
+    throughput_loss: float
+    duration: float
+    plan_time_mean: float
+    plan_time_max: float
+    catches: list = field(default_factory=list)
+    missed_list: list = field(default_factory=list)
+    belt: BeltClock | None = None
+
+    def summary(self) -> dict:
+        keys = ("products", "rejects", "caught", "missed", "missed_reasons", "cycle_time_mean",
+                "cycle_time_max", "utilisation", "belt_slowdown_time", "throughput",
+                "nominal_throughput", "throughput_loss", "duration", "plan_time_mean",
+                "plan_time_max")
+        return {k: getattr(self, k) for k in keys}
+
+
+class Station:
+    """The fixed parts of a scenario, computed once: models, home, release, return."""
+
+    def __init__(self, sc: Scenario):
+        self.sc = sc
+        self.empty = ArmModel.of(sc.arm, sc.torque_max)
+        self.loaded = ArmModel.of(sc.arm, sc.torque_max, sc.payload)
+        h = hold_toward(sc.home)
+        self.home = JointState.rest(tracking_state(sc.arm, sc.home, (0, 0), h, sc.elbow).q)
+        held = hold_toward(sc.place)
+        self.place_held = held
+        self.release_start = tracking_state(sc.arm, sc.place, sc.place_velocity, held, sc.elbow)
+        end_p = sc.place + sc.place_velocity * sc.release_dwell
+        self.release_end = tracking_state(sc.arm, end_p, sc.place_velocity, held, sc.elbow)
+        if sc.release_dwell > 0 and dwell_ratio(self.loaded, sc.place, sc.place_velocity,
+                                                sc.release_dwell, held, sc.elbow) > 1:
+            raise InfeasibleError("the release dwell needs more torque than the bounds")
+        self.ret = min_time_move(self.empty, self.release_end, self.home)
+        # cached travel estimate for the proactive policy: release end -> grasp at the
+        # downstream end of the area (latest grasp start) at full speed
+        y_late = sc.belt.downstream - sc.belt.direction * sc.speed * sc.grasp_dwell
+        g, _ = grasp_state(self.empty, sc.belt, y_late, sc.speed, sc.elbow)
+        self.t_reach = min_time_move(self.empty, self.release_end, g).T
+
+    def stream(self, products: int, seed: int, p: float):
+        """Belt displacements at which products pass the detector, and the reject flags."""
+        sc = self.sc
+        rng = np.random.default_rng(seed)
+        gaps = sc.speed / sc.rate * (1 + sc.jitter * rng.uniform(-1.0, 1.0, products))
+        S = np.cumsum(gaps)
+        reject = rng.random(products) < p
+        return S, reject
+
+    def run(self, products=None, seed=None, reject_probability=None, policy=None,
+            keep=True) -> StationResult:
+        sc = self.sc
+        n = sc.products if products is None else int(products)
+        seed = sc.seed if seed is None else int(seed)
+        p = sc.reject_probability if reject_probability is None else float(reject_probability)
+        policy = sc.policy if policy is None else policy
+        S_all, flags = self.stream(n, seed, p)
+        rej = np.flatnonzero(flags)
+        belt = BeltClock(sc.speed)
+        V1, d, bl = sc.speed, sc.belt.direction, sc.belt
+        t_arm, state, at_home = 0.0, self.home, True
+        busy = 0.0
+        catches, missed, plan_times = [], [], []
+        last: Catch | None = None
+        i = 0
+        while i < rej.size:
+            k = rej[i]
+            S_k = S_all[k]
+            if belt.S(t_arm) < S_k:  # not yet detected: nothing waiting
+                belt.set(t_arm, V1)
+                if not at_home:
+                    busy += self.ret.T
+                    if last is not None:
+                        last.ret = self.ret
+                        last.cycle_time += self.ret.T
+                    t_arm += self.ret.T
+                    state, at_home = self.home, True
+                    continue
+                t_arm = max(t_arm, belt.t_of(S_k))
+            y = sc.detect_y + d * (belt.S(t_arm) - S_k)
+            tp = time.perf_counter()
+            plan = earliest_intercept(self.empty, state, t_arm, bl, y, belt.speed,
+                                      sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
+            if not plan.feasible and policy == "slow":
+                for lev in sc.slow_levels:
+                    v = lev * V1
+                    if v >= belt.speed:
+                        continue
+                    trial = earliest_intercept(self.empty, state, t_arm, bl, y, v,
+                                               sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
+                    if trial.feasible:
+                        plan = trial
+                        belt.set(t_arm, v)
+                        break
+            plan_times.append(time.perf_counter() - tp)
+            if not plan.feasible:
+                missed.append((int(k), plan.reason))
+                i += 1
+                continue
+            v = belt.speed
+            t_ge = plan.t_grasp + sc.grasp_dwell
+            y_ge = plan.grasp_y + d * v * sc.grasp_dwell
+            g_end = tracking_state(sc.arm, bl.point(y_ge), bl.velocity(v), plan.held, sc.elbow)
+            carry = min_time_move(self.loaded, g_end, self.release_start)
+            t_rel = t_ge + carry.T + sc.release_dwell
+            c = Catch(int(k), plan.t_start, plan.t_grasp, v, plan.grasp_y, plan.held,
+                      plan.move, carry, t_rel, cycle_time=t_rel - plan.t_start)
+            busy += t_rel - plan.t_start
+            if keep:
+                catches.append(c)
+            else:
+                catches.append(c.cycle_time)
+            last = c
+            # belt policy at the end of the grasp
+            new_v = V1
+            if policy == "slow" and i + 1 < rej.size:
+                S_next = S_all[rej[i + 1]]
+                if belt.S(t_ge) >= S_next:  # already detected
+                    y_next = sc.detect_y + d * (belt.S(t_ge) - S_next)
+                    left = (bl.downstream - y_next) * d
+                    need = t_rel + self.t_reach - t_ge + sc.grasp_dwell
+                    if left - V1 * need < 0:
+                        new_v = min(V1, max(0.0, 0.98 * left / need))
+            belt.set(t_ge, new_v)
+            t_arm, state, at_home = t_rel, self.release_end, False
+            i += 1
+        t_last_product = belt.t_of(S_all[-1]) if n else 0.0
+        if belt.speed == 0 or not math.isfinite(t_last_product):
+            belt.set(t_arm, V1)
+            t_last_product = belt.t_of(S_all[-1])
+        if not at_home:
+            busy += self.ret.T
+            if last is not None:
+                last.ret = self.ret
+                last.cycle_time += self.ret.T
+            t_arm += self.ret.T
+        t_end = max(t_arm, t_last_product)
+        cycles = [c.cycle_time if isinstance(c, Catch) else c for c in catches]
+        if cycles and not keep:
+            cycles[-1] = last.cycle_time
+        reasons: dict[str, int] = {}
+        for _, r in missed:
+            reasons[r] = reasons.get(r, 0) + 1
+        thr = n / t_last_product if t_last_product > 0 else sc.rate
+        return StationResult(
+            products=n, rejects=int(rej.size), caught=len(catches), missed=len(missed),
+            missed_reasons=reasons,
+            cycle_time_mean=float(np.mean(cycles)) if cycles else 0.0,
+            cycle_time_max=float(np.max(cycles)) if cycles else 0.0,
+            utilisation=busy / t_end if t_end > 0 else 0.0,
+            belt_slowdown_time=belt.slow_time(V1, t_end),
+            throughput=thr, nominal_throughput=sc.rate,
+            throughput_loss=max(0.0, 1.0 - thr / sc.rate),
+            duration=t_end,
+            plan_time_mean=float(np.mean(plan_times)) if plan_times else 0.0,
+            plan_time_max=float(np.max(plan_times)) if plan_times else 0.0,
+            catches=catches if keep else [], missed_list=missed, belt=belt)
+
+
+def simulate_station(sc: Scenario, products=None, seed=None, reject_probability=None,
+                     policy=None) -> StationResult:
+    """Simulate a shift (see the module docstring); deterministic for a seed."""
+    return Station(sc).run(products, seed, reject_probability, policy)
+
+
+def max_sustained_reject_rate(sc: Scenario, products: int = 300, seed=None, steps: int = 7,
+                              station: Station | None = None) -> dict:
+    """Highest reject probability (and rate, rejects/s) caught with no miss at full belt speed.
+
+    Bisection on p in [0, 1] with policy ``"none"`` (belt 1 never slowed), the
+    same seed (so rejects are nested in p), ``products`` products a run.
+    """
+    st = station or Station(sc)
+    ok = lambda p: st.run(products, seed, p, "none", keep=False).missed == 0  # noqa: E731
+    if ok(1.0):
+        lo = 1.0
+    else:
+        lo, hi = 0.0, 1.0
+        for _ in range(steps):
+            mid = 0.5 * (lo + hi)
+            if ok(mid):
+                lo = mid
+            else:
+                hi = mid
+    return {"probability": lo, "rate": lo * sc.rate, "products": int(products), "steps": steps}
+
+
+__all__ = ["BeltClock", "Catch", "StationResult", "Station", "simulate_station",
+           "max_sustained_reject_rate"]
