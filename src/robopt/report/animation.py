@@ -20,6 +20,7 @@ from matplotlib import animation
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Rectangle
 
+from ..errors import InputError
 from ..kinematics import end_effector, joint_positions
 from ..model import arm_from_dict
 from .content import Parts
@@ -39,7 +40,10 @@ def motion_of(p: Parts, frames: int = FRAMES):
     """(arm, frame times (F,), theta (F, n) rad, pen (N, 3): t, x, y_rel) for the animation."""
     if p.design is None:
         raise NoMotion("no design in the result: cannot draw the arm")
-    arm = arm_from_dict(p.design, source="report")
+    try:
+        arm = arm_from_dict(p.design, source="the result's design")
+    except InputError as exc:
+        raise NoMotion(f"the design cannot be drawn ({exc})") from None
     a = p.analysis
     if a is not None:
         t = np.asarray(a["t"], dtype=float)

@@ -1,0 +1,91 @@
+"""robopt report: a self-contained HTML report (figures, animation) of a stored run."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InputError
+from .common import emit_json
+from .runs import add_store_option, open_store
+
+NAME = "report"
+HELP = ("Build the report of a run: an HTML page with the design data, characteristic curves, "
+        "the animation and the desired vs generated curves (or PNG/SVG figures). "
+        "RUN_ID is a run in the store, or an OUTPUT.json file.")
+EXAMPLE = "robopt report 7 --out reports/run-7\n  robopt report results/demo/OUTPUT.json --format png"
+
+MAX_JSON_BYTES = 200_000_000
+
+
+def register(p):
+    p.add_argument("run_id", metavar="RUN_ID", help="run id in the store, or a result JSON file")
+    p.add_argument("--out", metavar="DIR", help="output folder (default reports/run-ID)")
+    p.add_argument("--format", choices=("html", "png", "svg"), default="html",
+                   help="html: the report (figures embedded, also written as PNG); "
+                        "png/svg: the figures only (default html)")
+    p.add_argument("--no-animation", action="store_true", help="skip the animation (faster)")
+    p.add_argument("--frames", type=int, default=60, help="animation frames (default 60)")
+    p.add_argument("--fps", type=int, default=20, help="animation frames per second (default 20)")
+    add_store_option(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def _load(args):
+    f = Path(args.run_id)
+    if f.suffix.lower() == ".json" or (not args.run_id.strip().isdigit() and f.exists()):
+        try:
+            if f.stat().st_size > MAX_JSON_BYTES:
+                raise InputError("RUN_ID", args.run_id, f"file larger than {MAX_JSON_BYTES} bytes", "command line")
+            data = json.loads(f.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise InputError("RUN_ID", args.run_id, f"cannot be read ({exc.strerror})", "command line") from None
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            raise InputError("RUN_ID", args.run_id, "must be a JSON result file", "command line") from None
+        if not isinstance(data, dict):
+            raise InputError("RUN_ID", args.run_id, "must hold a JSON object", "command line")
+        return data, f.stem
+    store = open_store(args)
+    try:
+        rec = store.get_run(args.run_id)
+    finally:
+        store.close()
+    if rec["status"] == "running":
+        print(f"robopt report: warning: run {rec['id']} is still running (or was interrupted)",
+              file=sys.stderr)
+    return rec, f"run-{rec['id']}"
+
+
+def run(args) -> int:
+    if not 2 <= args.frames <= 2000:
+        raise InputError("--frames", args.frames, "must be between 2 and 2000", "command line")
+    if not 1 <= args.fps <= 100:
+        raise InputError("--fps", args.fps, "must be between 1 and 100", "command line")
+    obj, stem = _load(args)
+    out = Path(args.out or os.path.join("reports", stem))
+    live = sys.stderr.isatty() and not args.json
+    t0 = time.perf_counter()
+    from ..report import build_report, write_figures
+    if live:
+        sys.stderr.write(f"building the {args.format} report in {out} ...\n")
+    if args.format == "html":
+        timings = {}
+        html = build_report(obj, out, animate=not args.no_animation, frames=args.frames,
+                            fps=args.fps, figure_format="png", timings=timings)
+        files = sorted(str(p) for p in out.rglob("*") if p.is_file())
+        info = {"html": str(html), "files": files, "seconds": timings}
+    else:
+        files = write_figures(obj, out, args.format)
+        info = {"html": None, "files": [str(f) for f in files],
+                "seconds": {"total": time.perf_counter() - t0}}
+    if args.json:
+        emit_json(info)
+    elif info["html"]:
+        print(info["html"])
+    else:
+        for f in info["files"]:
+            print(f)
+    return 0

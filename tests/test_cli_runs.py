@@ -1,0 +1,141 @@
+"""robopt runs list|show|compare|export and robopt report: JSON outputs, exit codes."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import robopt.cli as cli
+from robopt.cli import main
+from robopt.store import Store
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+@pytest.fixture(autouse=True)
+def commands(monkeypatch):
+    # until runs/report are registered in robopt.cli.COMMANDS
+    names = list(cli.COMMANDS)
+    for n in ("runs", "report"):
+        if n not in names:
+            names.append(n)
+    monkeypatch.setattr(cli, "COMMANDS", names)
+
+
+@pytest.fixture
+def db(tmp_path):
+    path = tmp_path / "p.db"
+    with Store(path) as s:
+        d1 = s.save_design("thesis", {"units": "ft-slug-s", "mass": 1.0})
+        d2 = s.save_design("thesis", {"units": "ft-slug-s", "mass": 2.0})
+        a = s.start_run("analysis", d1, params={"samples": 5})
+        s.finish_run(a, {"t": [0.0, 1.0], "theta_deg": [[0.0], [1.0]], "torque": [[1.0], [2.0]],
+                         "torque_names": ["T12"]}, {"analysis": 0.5}, {"peak": 2.0})
+        b = s.start_run("synthesis", d2, params={"samples": 5})
+        s.finish_run(b, {"desired": [[0, 0], [1, 1]], "generated": [[0, 0], [1, 1.2]],
+                         "times": [0, 1]}, {"synthesis": 1.5, "analysis": 0.1}, {"peak": 3.0})
+        f = s.start_run("synthesis", d2)
+        s.fail_run(f, "did not converge")
+    return path, (a, b, f)
+
+
+def _json(capsys):
+    return json.loads(capsys.readouterr().out)
+
+
+def test_list_json_and_filters(db, capsys):
+    path, (a, b, f) = db
+    assert main(["runs", "list", "--store", str(path), "--json"]) == 0
+    out = _json(capsys)
+    assert [r["id"] for r in out["runs"]] == [f, b, a] and out["store"] == str(path)
+    assert out["runs"][1]["cpu"] == {"synthesis": 1.5, "analysis": 0.1}
+    assert out["runs"][0]["status"] == "failed" and out["runs"][0]["message"] == "did not converge"
+    assert main(["runs", "--store", str(path), "list", "--kind", "synthesis", "--status", "done", "--json"]) == 0
+    assert [r["id"] for r in _json(capsys)["runs"]] == [b]
+    assert main(["runs", "list", "--store", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "thesis v2" in text and "failed" in text and "1.600" in text
+
+
+def test_store_from_environment(db, capsys, monkeypatch):
+    path, _ = db
+    monkeypatch.setenv("ROBOPT_STORE", str(path))
+    assert main(["runs", "list", "--json", "--limit", "1"]) == 0
+    assert len(_json(capsys)["runs"]) == 1
+
+
+def test_show_json_with_and_without_result(db, capsys):
+    path, (a, b, f) = db
+    assert main(["runs", "show", str(a), "--store", str(path), "--json"]) == 0
+    rec = _json(capsys)
+    assert rec["id"] == a and rec["design"] == {"name": "thesis", "version": 1} and "result" not in rec
+    assert main(["runs", "show", str(a), "--store", str(path), "--json", "--result"]) == 0
+    assert _json(capsys)["result"]["torque"] == [[1.0], [2.0]]
+    assert main(["runs", "show", str(b), "--store", str(path)]) == 0
+    text = capsys.readouterr().out
+    assert "CPU seconds" in text and "synthesis" in text and "total" in text
+
+
+def test_compare_json(db, capsys):
+    path, (a, b, f) = db
+    assert main(["runs", "compare", str(a), str(b), "--store", str(path), "--json"]) == 0
+    c = _json(capsys)
+    assert c["runs"] == [a, b]
+    assert c["fields"]["design.mass"] == [1.0, 2.0] and "design.mass" in c["differ"]
+    assert c["fields"]["cpu.synthesis"] == [None, 1.5]
+    assert "params.samples" not in c["differ"]
+    assert main(["runs", "compare", str(a), str(b), "--store", str(path)]) == 0
+    assert "design.mass" in capsys.readouterr().out
+
+
+def test_export_json(db, capsys, tmp_path):
+    path, (a, b, f) = db
+    out = tmp_path / "ex"
+    assert main(["runs", "export", str(b), "--out", str(out), "--store", str(path), "--json"]) == 0
+    files = _json(capsys)["files"]
+    assert sorted(Path(x).name for x in files) == ["run.json", "synthesis.csv"]
+    assert json.loads((out / "run.json").read_text())["result"]["times"] == [0, 1]
+
+
+def test_bad_input_exits_2_without_traceback(db, capsys, tmp_path):
+    path, _ = db
+    assert main(["runs", "show", "999", "--store", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "no such run" in err and "Traceback" not in err
+    assert main(["runs", "show", "abc", "--store", str(path)]) == 2
+    assert main(["runs", "compare", "1", "--store", str(path)]) == 2
+    assert main(["runs", "list", "--store", str(tmp_path / "missing.db")]) == 2
+    assert "no such store file" in capsys.readouterr().err
+    bad = tmp_path / "bad.db"
+    bad.write_text("not a database" * 200)
+    assert main(["runs", "list", "--store", str(bad)]) == 2
+    assert main(["report", "999", "--store", str(path)]) == 2
+    assert main(["report", str(tmp_path / "nope.json")]) == 2
+    assert not (tmp_path / "missing.db").exists()
+
+
+def test_report_json_png_and_html(db, capsys, tmp_path):
+    path, (a, b, f) = db
+    out = tmp_path / "rep"
+    assert main(["report", str(b), "--store", str(path), "--out", str(out), "--json"]) == 0
+    info = _json(capsys)
+    assert info["html"] == str(out / "report.html") and Path(info["html"]).exists()
+    assert "data:image/png;base64," in Path(info["html"]).read_text()
+    assert main(["report", str(a), "--store", str(path), "--out", str(tmp_path / "png"),
+                 "--format", "svg", "--json"]) == 0
+    assert [Path(x).name for x in _json(capsys)["files"]] == ["torques.svg", "angles.svg"]
+    src = tmp_path / "OUTPUT.json"
+    src.write_text(json.dumps({"desired": [[0, 0], [1, 1]], "generated": [[0, 0], [1, 1]], "times": [0, 1]}))
+    assert main(["report", str(src), "--out", str(tmp_path / "f"), "--no-animation"]) == 0
+    assert capsys.readouterr().out.strip() == str(tmp_path / "f" / "report.html")
+
+
+def test_help_has_example():
+    for cmd in (["runs", "--help"], ["report", "--help"]):
+        code = ("import sys, robopt.cli as c; c.COMMANDS += ['runs', 'report']; "
+                "sys.exit(c.main(sys.argv[1:]))")
+        r = subprocess.run([sys.executable, "-c", code, *cmd], capture_output=True, text=True,
+                           env={"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"})
+        assert r.returncode == 0 and "example:" in r.stdout and "robopt " + cmd[0] in r.stdout
