@@ -33,6 +33,7 @@ def median_time(fn, repeats):
         t0 = time.perf_counter()
         fn()
         ts.append(time.perf_counter() - t0)
+    median_time.best = min(ts)  # the least disturbed run on a shared machine
     return statistics.median(ts)
 
 
@@ -60,18 +61,21 @@ def main():
     t_vs = median_time(vs, 31)
     tot, parts = breakdown(vs, [("path IK", "path_ik"), ("closed-form polish", "_refine_closed"),
                                 ("4x re-check", "timed_motion")])
-    print(f"V* (max_speed), 1,000 samples: {t_vs * 1e3:.2f} ms median "
+    b_vs = median_time.best
+    print(f"V* (max_speed), 1,000 samples: {t_vs * 1e3:.2f} ms median, {b_vs * 1e3:.2f} ms best "
           f"(V* = {r.v_max:.4f} ft/s, lap {r.lap_time:.3f} s; target <= 5 ms)")
     print("   profile shares: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()))
 
     to = lambda: time_optimal(arm, table, torque_max=20.0, grid=1000, hold=0.0)  # noqa: E731
     r = to()
     t_to = median_time(to, 21)
+    b_to = median_time.best
     tot, parts = breakdown(to, [("exact a, b, c (path IK, 3,997 points)", "path_coefficients"),
                                 ("toppra controllable sets", "compute_controllable_sets"),
                                 ("toppra forward pass", "_forward_step"),
                                 ("fine re-check", "_recheck")])
-    print(f"time-optimal profile, 1,000 grid points: {t_to * 1e3:.1f} ms median "
+    print(f"time-optimal profile, 1,000 grid points: {t_to * 1e3:.1f} ms median, "
+          f"{b_to * 1e3:.1f} ms best "
           f"(lap {r.lap_time:.4f} s, overshoot {r.overshoot:.2e}, {r.solves} solve(s); "
           f"target <= 80 ms)")
     print("   profile shares: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()))
