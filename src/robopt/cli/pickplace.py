@@ -1,0 +1,97 @@
+"""``robopt pickplace``: simulate the pick & place station over a shift.
+
+Reads a scenario (docs/pickplace.md), simulates ``--products`` products
+(default: the scenario's ``stream.products``) and prints the counts, the
+missed rejects with their reasons, cycle times, arm utilisation, belt
+slow-down and throughput, and the highest reject rate the station sustains
+at full belt speed.  Exit 0 when every reject was caught, 1 when some were
+missed, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import time
+
+from ..errors import InputError
+from ..pickplace.scenario import MAX_PRODUCTS, load_scenario
+from ..pickplace.station import Station, max_sustained_reject_rate
+from .common import emit_json
+
+NAME = "pickplace"
+HELP = "pick & place station: intercept rejects on belt 1, discard them, simulate a shift"
+EXAMPLE = "robopt pickplace examples/pickplace.toml --products 2000 --seed 1 --json"
+
+EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
+
+
+def register(parser) -> None:
+    parser.add_argument("scenario", help="scenario file (TOML)")
+    parser.add_argument("--products", type=int, metavar="N",
+                        help="products to simulate (default: stream.products)")
+    parser.add_argument("--seed", type=int, metavar="S", help="random seed (default: stream.seed)")
+    parser.add_argument("--reject-probability", type=float, metavar="P",
+                        help="override stream.reject_probability")
+    parser.add_argument("--policy", choices=("slow", "none"), help="override belt.policy")
+    parser.add_argument("--search-products", type=int, default=300, metavar="N",
+                        help="products per run of the sustained-reject-rate search "
+                             "(default 300; 0 skips the search)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run(args) -> int:
+    sc = load_scenario(args.scenario)
+    if args.products is not None and not 1 <= args.products <= MAX_PRODUCTS:
+        raise InputError("--products", args.products, f"must be an integer 1..{MAX_PRODUCTS}",
+                         "command line")
+    if args.seed is not None and args.seed < 0:
+        raise InputError("--seed", args.seed, "must be an integer >= 0", "command line")
+    p = args.reject_probability
+    if p is not None and not 0.0 <= p <= 1.0:
+        raise InputError("--reject-probability", p, "must be in [0, 1]", "command line")
+    if not 0 <= args.search_products <= 100_000:
+        raise InputError("--search-products", args.search_products, "must be 0..100000",
+                         "command line")
+    t0 = time.perf_counter()
+    st = Station(sc)
+    res = st.run(args.products, args.seed, p, args.policy, keep=False)
+    wall = time.perf_counter() - t0
+    sust = None
+    if args.search_products:
+        sust = max_sustained_reject_rate(sc, args.search_products,
+                                         sc.seed if args.seed is None else args.seed, station=st)
+    u = sc.arm.unit_names
+    out = {"scenario": str(args.scenario), **res.summary(),
+           "missed_list": [{"product": k, "reason": r} for k, r in res.missed_list],
+           "max_sustained_reject_rate": None if sust is None else sust["rate"],
+           "max_sustained_reject_probability": None if sust is None else sust["probability"],
+           "place": sc.place_kind, "policy": args.policy or sc.policy,
+           "seed": sc.seed if args.seed is None else args.seed,
+           "wall_time": wall,
+           "units": {"time": "s", "length": u["length"], "speed": u["speed"],
+                     "throughput": "products/s", "max_sustained_reject_rate": "rejects/s",
+                     "utilisation": "fraction of the run", "torque": u["torque"]}}
+    if args.json:
+        emit_json(out)
+    else:
+        print(_text(out))
+    return EXIT_OK if res.missed == 0 else EXIT_FAIL
+
+
+def _text(o) -> str:
+    lines = [f"scenario {o['scenario']} (policy {o['policy']}, place {o['place']}, seed {o['seed']})",
+             f"products {o['products']}, rejects {o['rejects']}, caught {o['caught']}, "
+             f"missed {o['missed']}"]
+    for r, k in sorted(o["missed_reasons"].items()):
+        lines.append(f"  missed ({r}): {k}")
+    lines += [f"cycle time mean {o['cycle_time_mean']:.4g} s, max {o['cycle_time_max']:.4g} s; "
+              f"arm utilisation {100 * o['utilisation']:.1f} %",
+              f"belt 1 slowed for {o['belt_slowdown_time']:.4g} s of {o['duration']:.4g} s; "
+              f"throughput {o['throughput']:.4g} products/s (nominal {o['nominal_throughput']:.4g},"
+              f" loss {100 * o['throughput_loss']:.2f} %)",
+              f"plan time mean {1e3 * o['plan_time_mean']:.3g} ms, max "
+              f"{1e3 * o['plan_time_max']:.3g} ms; run {o['wall_time']:.3g} s"]
+    if o["max_sustained_reject_rate"] is not None:
+        lines.append(f"highest reject rate sustained at full belt speed: "
+                     f"{o['max_sustained_reject_rate']:.4g} rejects/s "
+                     f"(p = {o['max_sustained_reject_probability']:.4g})")
+    return "\n".join(lines)
