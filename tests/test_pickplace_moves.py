@@ -10,7 +10,7 @@ import pytest
 from robopt.dynamics import inverse_dynamics
 from robopt.model import load_arm, thesis_arm
 from robopt.pickplace.intercept import Belt, earliest_intercept, grasp_state
-from robopt.pickplace.moves import (FINE, ArmModel, JointState, Move, ee_velocity,
+from robopt.pickplace.moves import (FINE, LIMIT, ArmModel, JointState, Move, ee_velocity,
                                     hold_toward, min_time_move, move_torques, tracking_state,
                                     tracking_states)
 
@@ -49,18 +49,19 @@ def test_rest_to_rest_closed_form_touches_bound(model):
     mv = min_time_move(model, a, b)
     _, T = move_torques(model, mv, FINE)
     peak = np.max(np.abs(T) / 20.0)
-    assert 1 - 1e-9 <= peak <= 1.0
+    assert 1 - 1e-4 - 1e-9 <= peak <= 1 - 1e-4 + 1e-12
     # torques scale as 1/T^2: the peak at T=1 is T_min^2
-    assert model.ratio(a, b, 1.0, FINE) == pytest.approx(mv.T ** 2, rel=1e-9)
-    assert model.ratio(a, b, mv.T * (1 - 1e-6), FINE) > 1.0
+    assert model.ratio(a, b, 1.0, FINE) / LIMIT == pytest.approx(mv.T ** 2, rel=1e-9)
+    assert model.ratio(a, b, mv.T * (1 - 1e-6), FINE) > LIMIT
 
 
 def test_min_time_with_boundary_velocities_touches_bound(model, rng):
     s, e = random_state(rng), random_state(rng)
     mv = min_time_move(model, s, e)
     t, T = move_torques(model, mv, FINE)
-    assert 1 - 1e-9 <= np.max(np.abs(T) / 20.0) <= 1.0
-    assert model.ratio(s, e, mv.T * (1 - 1e-6), FINE) > 1.0
+    assert LIMIT - 1e-9 <= np.max(np.abs(T) / 20.0) <= LIMIT + 1e-12
+    assert model.ratio(s, e, mv.T * (1 - 1e-6), FINE) > LIMIT
+    assert model.ratio(s, e, mv.T, 8 * (FINE - 1) + 1) <= 1.0
 
 
 def test_tracking_state_velocity_and_jerk(model):
@@ -85,13 +86,13 @@ def test_earliest_intercept_is_earliest(model):
         r = earliest_intercept(model, home, 0.0, belt, y0, speed, 0.05)
         assert r.feasible
         mv = r.move
-        assert model.ratio(mv.start, mv.end, mv.T, FINE) <= 1.0
+        assert model.ratio(mv.start, mv.end, mv.T, FINE) <= LIMIT
         # the grasp state matches the item's velocity
         np.testing.assert_allclose(ee_velocity(model.arm, mv.end.q, mv.end.v),
                                    [0.0, speed], atol=1e-9)
         dt = 1e-6
         g, _ = grasp_state(model, belt, r.grasp_y - speed * dt, speed, 1)
-        assert model.ratio(mv.start, g, mv.T - dt, FINE) > 1.0
+        assert model.ratio(mv.start, g, mv.T - dt, FINE) > LIMIT
 
 
 def test_intercept_reports_window_closed(model):

@@ -27,7 +27,7 @@ from scipy.optimize import brentq
 
 from ..errors import InfeasibleError
 from ..ik import UnreachableError
-from .moves import (FINE, SEARCH, ArmModel, JointState, Move, dwell_ratio, fine_root,
+from .moves import (FINE, LIMIT, SEARCH, ArmModel, JointState, Move, dwell_ratio, fine_root,
                     hold_toward, min_time_move, tracking_state)
 
 #: Growth of the trial duration per march step.
@@ -139,7 +139,7 @@ def earliest_intercept(model: ArmModel, start: JointState, t0: float, belt: Belt
         g, _ = state(t)
         if g is None:
             return 1.0  # unreachable counts as infeasible
-        return model.ratio(s0, g, t - origin, samples) - 1.0
+        return model.ratio(s0, g, t - origin, samples) - LIMIT
 
     origin, s0 = t0, start
     if start.at_rest and t_a - t0 > T_FLOOR:
@@ -156,7 +156,7 @@ def earliest_intercept(model: ArmModel, start: JointState, t0: float, belt: Belt
     g_first, _ = state(t_first)
     if g_first is not None:
         rest = JointState.rest(s0.q)
-        T_est = math.sqrt(model.ratio(rest, JointState.rest(g_first.q), 1.0, SEARCH))
+        T_est = math.sqrt(model.ratio(rest, JointState.rest(g_first.q), 1.0, SEARCH) / LIMIT)
         t_first = max(t_first, origin + START_FRACTION * T_est)
     t_prev, t = None, t_first
     found = None
@@ -204,7 +204,7 @@ def earliest_intercept(model: ArmModel, start: JointState, t0: float, belt: Belt
         r = dwell_ratio(dwell_model or model, belt.point(y_at(found)), belt.velocity(speed), dwell, held, elbow)
     except UnreachableError:
         return Intercept(False, "unreachable", evaluations=evals)
-    if r > 1.0:
+    if r > LIMIT:
         return Intercept(False, "dwell torque", evaluations=evals)
     return Intercept(True, "", origin, found, Move(s0, g, found - origin), y_at(found), held, g,
                      evals)

@@ -15,6 +15,8 @@ a move is feasible when the ratio is <= 1.
 * Rest-to-rest with no gravity: the torque of the time-scaled fixed shape is
   ``T(t) = T_1(t/T) / T²`` so the minimum duration is the closed form
   ``T_min = sqrt(ratio at T = 1)`` (per sample: the largest of sqrt(|T_i|/bound_i)).
+  Planned moves use :data:`LIMIT` (1 − 1e-4) of each bound on the FINE grid,
+  so the bound also holds between grid samples.
 * Otherwise (boundary velocities): the shape depends on T; the smallest
   feasible T is bracketed by a geometric march and refined by Brent's method,
   then checked on a fine grid (:data:`FINE`) and nudged up if a bound is
@@ -46,6 +48,10 @@ from ..model import Arm, Link
 SEARCH = 65
 #: Samples of the final check of every committed move (bounds hold on this grid).
 FINE = 513
+#: Planned moves use at most this fraction of each torque bound on the FINE grid, so
+#: that the peaks between grid samples (about 1e-5 relative at 513 samples) stay
+#: within the bound on any finer grid.
+LIMIT = 1.0 - 1e-4
 #: Relative tolerance of minimum durations.
 RTOL = 1e-9
 
@@ -254,7 +260,7 @@ def fine_root(h, lo: float, hi: float) -> float:
 
 def _fix_fine(model: ArmModel, start, end, T):
     """The smallest duration >= about T whose fine-grid ratio is <= 1."""
-    h = lambda x: model.ratio(start, end, x, FINE) - 1.0  # noqa: E731
+    h = lambda x: model.ratio(start, end, x, FINE) - LIMIT  # noqa: E731
     if h(T) <= 0:
         return T
     hi = T
@@ -279,9 +285,9 @@ def min_time_move(model: ArmModel, start: JointState, end: JointState, *,
     if start.at_rest and end.at_rest and model.gravity_free:
         if np.allclose(start.q, end.q, rtol=0, atol=1e-15):
             return Move(start, end, 1e-9)
-        T = math.sqrt(model.ratio(start, end, 1.0, FINE))
+        T = math.sqrt(model.ratio(start, end, 1.0, FINE) / LIMIT)
         return Move(start, end, _fix_fine(model, start, end, T * (1 + 1e-12)))
-    g = lambda T: model.ratio(start, end, T) - 1.0  # noqa: E731
+    g = lambda T: model.ratio(start, end, T) - LIMIT  # noqa: E731
     T = t_guess or 0.3
     if g(T) > 0:
         lo = T
@@ -413,7 +419,7 @@ def dwell_ratio(model: ArmModel, start_point, velocity, duration, held, elbow=1,
 
 
 __all__ = [
-    "SEARCH", "FINE", "JointState", "Move", "ArmModel", "septic_coefficients", "with_payload",
+    "SEARCH", "FINE", "LIMIT", "JointState", "Move", "ArmModel", "septic_coefficients", "with_payload",
     "move_torques", "min_time_move", "hold_toward", "tracking_states", "tracking_state",
     "ee_velocity", "dwell_ratio",
 ]

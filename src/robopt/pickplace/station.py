@@ -40,7 +40,7 @@ import numpy as np
 
 from ..errors import InfeasibleError
 from .intercept import earliest_intercept, grasp_state
-from .moves import ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
+from .moves import LIMIT, ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
     tracking_state
 from .scenario import Scenario
 
@@ -154,7 +154,7 @@ class Station:
         end_p = sc.place + sc.place_velocity * sc.release_dwell
         self.release_end = tracking_state(sc.arm, end_p, sc.place_velocity, held, sc.elbow)
         if sc.release_dwell > 0 and dwell_ratio(self.loaded, sc.place, sc.place_velocity,
-                                                sc.release_dwell, held, sc.elbow) > 1:
+                                                sc.release_dwell, held, sc.elbow) > LIMIT:
             raise InfeasibleError("the release dwell needs more torque than the bounds")
         self.ret = min_time_move(self.empty, self.release_end, self.home)
         # cached travel estimate for the proactive policy: release end -> grasp at the
