@@ -107,6 +107,23 @@ def test_bang_bang_structure(topt):
         assert topt.u[lo:hi].max() > 0 > topt.u[lo:hi].min()
 
 
+@pytest.mark.parametrize("gravity, speed_max", [((0.0, 0.0), None), ((0.0, -10.0), 4.0)])
+def test_own_kernel_matches_toppra(ellipse, gravity, speed_max):
+    """robopt's compiled TOPP-RA kernel against the toppra package (same algorithm and
+    interpolation discretisation): same profile to round-off level."""
+    arm = thesis_arm().with_(gravity=gravity)
+    if speed_max is not None:
+        links = list(arm.links)
+        links[1] = links[1].__class__(**{**links[1].__dict__, "speed_max": speed_max})
+        arm = arm.with_(links=tuple(links))
+    kw = dict(torque_max=40.0, grid=600, hold=0.0)
+    a = time_optimal(arm, ellipse, solver="numba", **kw)
+    b = time_optimal(arm, ellipse, solver="toppra", **kw)
+    assert a.lap_time == pytest.approx(b.lap_time, rel=1e-6)
+    np.testing.assert_allclose(a.x, b.x, atol=1e-5 * b.x.max())
+    assert "robopt kernel" in a.method and "toppra" in b.method
+
+
 def test_collocation_overshoot_is_removed(ellipse):
     """Collocation overshoots by several per cent (the issue); re-solving fixes it."""
     r = time_optimal(thesis_arm(), ellipse, torque_max=20.0, grid=1000, hold=0.0, scheme=0)
