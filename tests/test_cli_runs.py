@@ -1,8 +1,6 @@
 """robopt runs list|show|compare|export and robopt report: JSON outputs, exit codes."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -10,9 +8,6 @@ import pytest
 import robopt.cli as cli
 from robopt.cli import main
 from robopt.store import Store
-
-SRC = str(Path(__file__).resolve().parents[1] / "src")
-
 
 @pytest.fixture(autouse=True)
 def commands(monkeypatch):
@@ -132,10 +127,10 @@ def test_report_json_png_and_html(db, capsys, tmp_path):
     assert capsys.readouterr().out.strip() == str(tmp_path / "f" / "report.html")
 
 
-def test_help_has_example():
-    for cmd in (["runs", "--help"], ["report", "--help"]):
-        code = ("import sys, robopt.cli as c; c.COMMANDS += ['runs', 'report']; "
-                "sys.exit(c.main(sys.argv[1:]))")
-        r = subprocess.run([sys.executable, "-c", code, *cmd], capture_output=True, text=True,
-                           env={"PYTHONPATH": SRC, "PATH": "/usr/bin:/bin"})
-        assert r.returncode == 0 and "example:" in r.stdout and "robopt " + cmd[0] in r.stdout
+def test_help_has_example(capsys):
+    for cmd in ("runs", "report"):
+        with pytest.raises(SystemExit) as exc:
+            main([cmd, "--help"])
+        assert exc.value.code == 0
+        out = capsys.readouterr().out
+        assert "example:" in out and f"robopt {cmd} " in out
