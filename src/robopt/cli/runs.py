@@ -111,9 +111,8 @@ def _show(store, args) -> int:
             print(f"  {title}:")
             for k, v in rec[part].items():
                 print(f"    {k:<24} {_fmt(v)}")
-    cpu = _cpu_total(rec)
-    if cpu is not None:
-        print(f"    {'total':<24} {cpu:.6g}")
+            if part == "cpu" and _cpu_total(rec) is not None:
+                print(f"    {'total':<24} {_cpu_total(rec):.6g}")
     if rec["result_bytes"] is not None:
         print(f"  result   {rec['result_bytes']} bytes stored")
     return 0
