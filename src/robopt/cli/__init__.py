@@ -15,7 +15,7 @@ import sys
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["simulate", "synthesize", "maxspeed", "ik", "demo"]
+COMMANDS = ["simulate", "synthesize", "maxspeed", "playback", "ik", "demo"]
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
