@@ -11,7 +11,8 @@ from PIL import Image
 from robopt.analysis import analyse, to_dict
 from robopt.model import arm_to_dict, thesis_arm
 from robopt.report import build_report, parts_of, write_figures
-from robopt.report.figures import figures, synthesis_curves_figure, torque_figure
+from robopt.report.animation import animate
+from robopt.report.figures import figures, render, synthesis_curves_figure, torque_figure
 from robopt.simulate import simulate
 from robopt.store import Store
 from robopt.torque import FourierTorque
@@ -88,8 +89,8 @@ def test_png_and_svg_files_at_stated_size_and_not_empty(result, tmp_path):
     px = np.asarray(im.convert("L"), dtype=float)
     plot_area = px[60:300, 100:600]  # inside the axes
     assert plot_area.std() > 10 and (plot_area < 200).mean() > 0.01  # curves drawn, not blank
-    svg = write_figures(result, tmp_path / "svg", "svg")
-    assert svg[0].read_text().lstrip().startswith("<?xml")
+    svg = render(torque_figure(parts_of(result).analysis, parts_of(result).units), "svg")
+    assert svg.lstrip().startswith(b"<?xml") and b"<path" in svg
 
 
 def test_html_report_is_self_contained(result, tmp_path):
@@ -119,8 +120,8 @@ def test_html_report_is_self_contained(result, tmp_path):
 def test_animation_on_a_moving_web_moves(tmp_path):
     from robopt.store import plain
     r = plain(_result(web_speed=2.0, samples=21))
-    build_report(r, tmp_path, frames=8)
-    gif = Image.open(tmp_path / "animation.gif")
+    info = animate(parts_of(r), tmp_path, frames=8)
+    gif = Image.open(info["gif"])
     assert gif.n_frames == 8
     frames = []
     for i in range(8):
