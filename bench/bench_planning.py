@@ -8,7 +8,8 @@ The fig. 19 arm on the thesis ellipse, |T| <= 20 lb·ft, tool held at 0°:
    path, not to the speed question).
 2. The time-optimal rest-to-rest profile (robopt.timeopt.time_optimal) at
    1,000 grid points, torques re-checked on a 4x finer grid (target <= 80 ms,
-   the issue's figure for toppra).
+   the issue's figure for toppra): robopt's compiled TOPP-RA kernel (default)
+   and, as the peer, the toppra package on the same constraints.
 Medians over repeats, with where the time goes (cProfile of one run, by
 function groups).  Run with `make bench` or `python bench/bench_planning.py`.
 """
@@ -71,14 +72,25 @@ def main():
     t_to = median_time(to, 21)
     b_to = median_time.best
     tot, parts = breakdown(to, [("exact a, b, c (path IK, 3,997 points)", "path_coefficients"),
-                                ("toppra controllable sets", "compute_controllable_sets"),
-                                ("toppra forward pass", "_forward_step"),
+                                ("TOPP-RA kernel", "_topp_numba"),
                                 ("fine re-check", "_recheck")])
     print(f"time-optimal profile, 1,000 grid points: {t_to * 1e3:.1f} ms median, "
           f"{b_to * 1e3:.1f} ms best "
           f"(lap {r.lap_time:.4f} s, overshoot {r.overshoot:.2e}, {r.solves} solve(s); "
           f"target <= 80 ms)")
     print("   profile shares: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()))
+
+    tp = lambda: time_optimal(arm, table, torque_max=20.0, grid=1000, hold=0.0,  # noqa: E731
+                              solver="toppra")
+    rt = tp()
+    t_tp = median_time(tp, 11)
+    b_tp = median_time.best
+    tot, parts = breakdown(tp, [("exact a, b, c", "path_coefficients"),
+                                ("toppra controllable sets", "compute_controllable_sets"),
+                                ("toppra forward pass", "_forward_step")])
+    print(f"   with solver='toppra': {t_tp * 1e3:.1f} ms median, {b_tp * 1e3:.1f} ms best "
+          f"(lap {rt.lap_time:.7f} s vs {r.lap_time:.7f} s); shares: "
+          + ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()))
 
     r0 = time_optimal(arm, table, torque_max=20.0, grid=1000, hold=0.0, scheme=0)
     t0 = median_time(lambda: time_optimal(arm, table, torque_max=20.0, grid=1000, hold=0.0,
