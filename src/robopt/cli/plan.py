@@ -102,12 +102,17 @@ def _hold(args, arm):
     return np.radians(h)
 
 
-def _min_time_free(arm, table, tb, args, hold):
+def _min_time_free(arm, table, tb):
+    """robopt.freetime.min_time_free(arm, path, torque_max) if built in, else None.
+
+    Its result is expected to carry ``motion`` (a planning.Motion), ``torque``
+    (N, n), and optionally ``method`` and ``overshoot``.
+    """
     try:
         from ..freetime import min_time_free
     except ImportError:
         return None
-    return min_time_free(arm, table, tb, samples=args.samples or DEFAULT_GRID)
+    return min_time_free(arm, table, tb)
 
 
 def run(args) -> int:
@@ -124,7 +129,7 @@ def run(args) -> int:
     overshoot = None
     if args.min_time_free:
         tb = _torque_max(args, arm, True)
-        r = _min_time_free(arm, table, tb, args, hold)
+        r = _min_time_free(arm, table, tb)
         if r is None:
             print("robopt plan: error: --min-time-free is not available in this build",
                   file=sys.stderr)
