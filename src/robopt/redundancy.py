@@ -1,0 +1,551 @@
+"""Optimised redundancy at constant speed: the held angle as a smooth function of s.
+
+:mod:`robopt.planning` holds n − 2 absolute angles *constant* and solves the
+remaining pair in closed form.  Here the held angles vary along the path —
+``h(s)``, a short Fourier series in the lap's phase for a closed path (plus
+``turns`` whole revolutions over the lap), a Legendre polynomial in s for an
+open one — and are chosen to maximise the top constant speed V*.
+
+At constant speed with no gravity, web motion or load, ω = V θ'(s) and
+α = V² θ''(s), so the motor torques are exactly T(s) = V² τ(s) with
+τ = inverse_dynamics(θ, θ', θ'').  V* = min_{i,s} sqrt(Tmax_i / |τ_i(s)|), and
+maximising it is minimising ``z = max_{i,s} |τ_i(s)| / Tmax_i``: an epigraph
+problem (minimise z subject to ±τ_i(s_k)/Tmax_i ≤ z at K samples) solved by
+SLSQP over the few coefficients.  The same coefficients minimise the peak
+torque ratio max_i |T_i|/Tmax_i at *any* given speed (T = V² τ), so
+"minimise the peak torque at speed V" is the same problem (see
+:meth:`RedundancyResult.peak_ratio_at`).  As in :func:`robopt.planning.max_speed`
+the motion passes s = 0 already at speed V (not from rest).
+
+Exact rates along the path (held angles ``h``, free pair ``a, b``)::
+
+    J_free θ'_free  = p'(s)  − J_held h'(s)
+    J_free θ''_free = p''(s) − J_held h''(s) + Σ_i L_i u(θ_i) θ'_i²
+
+with u(θ) = (cos θ, sin θ); the pair's angles come from the two-link closed
+form given the held ones.  After the optimisation V* is re-evaluated on a fine
+grid (``check_samples``) and each near-binding peak is polished in continuous s
+(bounded Brent search), so max |T|/Tmax ≤ 1 holds at V* between samples too.
+
+Public API: :func:`optimise_redundancy`, :class:`RedundancyResult`,
+:class:`HeldAngle`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .dynamics import inverse_dynamics
+from .errors import ConvergenceError, InfeasibleError, InputError
+from .model import Arm
+from .planning import _bounds, _table, max_speed, motor_names
+
+#: Default number of Fourier harmonics (closed path) / polynomial degree (open path).
+DEFAULT_TERMS = 6
+#: Samples of the optimisation's epigraph constraints.
+DEFAULT_SAMPLES = 241
+#: Samples of the final check of V*.
+CHECK_SAMPLES = 8001
+#: Smallest |sin| of the solved pair's relative angle allowed during the optimisation.
+MIN_SIN = 1e-3
+#: IPOPT Hessian: "limited-memory" (L-BFGS) is faster here than the exact one.
+HESSIAN = "limited-memory"
+#: Constant starts: offsets (rad) from the arm's initial held angles.
+OFFSETS = (0.0, 0.5, -0.5, 1.0, -1.0, np.pi / 2, -np.pi / 2, np.pi)
+#: Crank starts: park points at these fractions of the path's centroid (toward the base).
+PARKS = (0.95, 0.9)
+
+
+@dataclass(frozen=True, eq=False)
+class HeldAngle:
+    """h(s) for each held link: (n − 2, B) coefficients on a basis in s.
+
+    Closed path (``periodic``): with φ = 2π s / S,
+    ``h(s) = c0 + turns·φ + Σ_j (a_j cos jφ + b_j sin jφ)``, coefficients
+    ordered (c0, a_1, b_1, a_2, b_2, ...).  Open path: ``h(s) = Σ_k c_k P_k(x)``,
+    Legendre polynomials of x = 2 s / S − 1.
+    """
+
+    coeffs: np.ndarray
+    turns: np.ndarray
+    length: float
+    periodic: bool
+
+    def __call__(self, s):
+        """(h, h', h''), each (N, n − 2), rad, rad/length, rad/length²."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        B0, B1, B2 = _basis(s, self.coeffs.shape[1], self.length, self.periodic)
+        h, h1, h2 = B0 @ self.coeffs.T, B1 @ self.coeffs.T, B2 @ self.coeffs.T
+        if self.periodic:
+            w = 2 * np.pi / self.length
+            h = h + np.outer(s * w, self.turns)
+            h1 = h1 + w * self.turns[None, :]
+        return h, h1, h2
+
+
+def _basis(s, B, S, periodic):
+    """Basis values and first/second s-derivatives, each (N, B)."""
+    N = s.size
+    out = [np.zeros((N, B)) for _ in range(3)]
+    if periodic:
+        w = 2 * np.pi / S
+        ph = w * s
+        out[0][:, 0] = 1.0
+        for j in range(1, (B - 1) // 2 + 1):
+            c, sn = np.cos(j * ph), np.sin(j * ph)
+            jw = j * w
+            out[0][:, 2 * j - 1], out[0][:, 2 * j] = c, sn
+            out[1][:, 2 * j - 1], out[1][:, 2 * j] = -jw * sn, jw * c
+            out[2][:, 2 * j - 1], out[2][:, 2 * j] = -jw * jw * c, -jw * jw * sn
+    else:
+        from numpy.polynomial import legendre as leg
+        x = 2 * s / S - 1
+        for k in range(B):
+            c = np.zeros(B)
+            c[k] = 1.0
+            out[0][:, k] = leg.legval(x, c)
+            out[1][:, k] = leg.legval(x, leg.legder(c, 1)) * (2 / S)
+            out[2][:, k] = leg.legval(x, leg.legder(c, 2)) * (2 / S) ** 2 if k >= 2 else 0.0
+    return out
+
+
+def _layout(n, redundancy):
+    if redundancy == "tool":
+        return list(range(2, n)), (0, 1)
+    if redundancy == "first":
+        return list(range(n - 2)), (n - 2, n - 1)
+    raise InputError("redundancy", redundancy, "must be 'tool' or 'first'", "redundancy")
+
+
+def _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2):
+    """θ, θ', θ'' (N, n) and |sin| of the pair's relative angle (N,).
+
+    Unreachable samples are clipped to the nearest stretched/folded pose;
+    ``reach`` (N,) is 1 − cos² of the pair's relative angle before clipping
+    (negative when out of reach).
+    """
+    N, n = p.shape[0], arm.n
+    L = arm.lengths
+    a, b = pair
+    theta = np.zeros((N, n))
+    theta[:, held_idx] = h
+    q = p.copy()
+    for j, i in enumerate(held_idx):
+        q -= L[i] * np.stack([np.cos(h[:, j]), np.sin(h[:, j])], axis=1)
+    La, Lb = L[a], L[b]
+    r2 = np.sum(q * q, axis=1)
+    c = (r2 - La * La - Lb * Lb) / (2 * La * Lb)
+    reach = 1.0 - c * c
+    cc = np.clip(c, -1.0, 1.0)
+    phi = elbow * np.arccos(cc)
+    theta[:, a] = np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(Lb * np.sin(phi), La + Lb * np.cos(phi))
+    theta[:, b] = theta[:, a] + phi
+    theta[:, [a, b]] = np.unwrap(theta[:, [a, b]], axis=0)
+    cth, sth = np.cos(theta), np.sin(theta)
+    d1 = np.zeros((N, n))
+    d1[:, held_idx] = h1
+    d2 = np.zeros((N, n))
+    d2[:, held_idx] = h2
+    Jx, Jy = -sth * L, cth * L  # (N, n) columns of the Jacobian
+    det = Jx[:, a] * Jy[:, b] - Jx[:, b] * Jy[:, a]
+    det = np.where(np.abs(det) < 1e-12, 1e-12, det)
+
+    def solve(rx, ry):
+        xa = (rx * Jy[:, b] - ry * Jx[:, b]) / det
+        xb = (Jx[:, a] * ry - Jy[:, a] * rx) / det
+        return xa, xb
+
+    hx = np.sum(Jx[:, held_idx] * h1, axis=1)
+    hy = np.sum(Jy[:, held_idx] * h1, axis=1)
+    d1[:, a], d1[:, b] = solve(p1[:, 0] - hx, p1[:, 1] - hy)
+    w2 = d1 * d1 * L
+    rx = p2[:, 0] - np.sum(Jx[:, held_idx] * h2, axis=1) + np.sum(cth * w2, axis=1)
+    ry = p2[:, 1] - np.sum(Jy[:, held_idx] * h2, axis=1) + np.sum(sth * w2, axis=1)
+    d2[:, a], d2[:, b] = solve(rx, ry)
+    return theta, d1, d2, reach
+
+
+@dataclass(frozen=True, eq=False)
+class RedundancyResult:
+    """The optimised redundancy along the path at its top constant speed.
+
+    Attributes
+    ----------
+    v_max : V*, length/s.   lap_time : path length / V*, s.
+    s : (N,) arc lengths of the check grid.   points : (N, 2) p(s).
+    theta, dtheta, ddtheta : (N, n) θ (rad), θ'(s), θ''(s) on that grid.
+    torque : (N, n) motor torques at V* (= V*² τ(s)).
+    held : indices of the held (varying) links; ``pair`` the solved pair.
+    held_angle : :class:`HeldAngle` (callable: h, h', h'' at any s).
+    turns : (n − 2,) whole turns of each held angle over a closed lap (0 or ±1).
+    elbow : ±1, the pair's branch.   redundancy : "tool" or "first".
+    full_turn : whether a full turn was allowed.
+    limiting_motor, limiting_name, limiting_s, limiting_point : where the bound binds.
+    torque_max : (n,) bounds.   peak_torque : (n,) max |T_i| at V* on the grid.
+    peak_ratio : max_i,s |T_i|/Tmax_i at V* (≤ 1 up to rounding).
+    min_sin : smallest |sin| of the pair's relative angle (distance from a singularity).
+    fixed_v_max : V* of the planning module's constant hold of the same links at
+        the arm's initial angles (None if it could not be computed).
+    guesses : list of dicts {label, turns, elbow, v_max, status} for every start.
+    seconds : wall time.
+    """
+
+    v_max: float
+    lap_time: float
+    s: np.ndarray
+    points: np.ndarray
+    theta: np.ndarray
+    dtheta: np.ndarray
+    ddtheta: np.ndarray
+    torque: np.ndarray
+    held: tuple
+    pair: tuple
+    held_angle: HeldAngle
+    turns: np.ndarray
+    elbow: int
+    redundancy: str
+    full_turn: bool
+    limiting_motor: int
+    limiting_name: str
+    limiting_s: float
+    limiting_point: np.ndarray
+    torque_max: np.ndarray
+    peak_torque: np.ndarray
+    peak_ratio: float
+    min_sin: float
+    fixed_v_max: float | None
+    guesses: list = field(default_factory=list)
+    seconds: float = 0.0
+    _arm: Arm = field(default=None, repr=False)
+    _table: object = field(default=None, repr=False)
+
+    def ik_at(self, s):
+        """(θ, θ', θ'') (N, n) at arc lengths ``s`` — exact, any s in [0, length]."""
+        return _ik(self._arm, self._table, self.held_angle, list(self.held), self.pair,
+                   self.elbow, np.atleast_1d(np.asarray(s, dtype=float)))[:3]
+
+    def torque_at(self, s, speed=None):
+        """(N, n) motor torques at arc lengths ``s`` at constant ``speed`` (default V*)."""
+        V = self.v_max if speed is None else float(speed)
+        th, d1, d2 = self.ik_at(s)
+        return V * V * inverse_dynamics(_free(self._arm), th, d1, d2)
+
+    def peak_ratio_at(self, speed, samples=CHECK_SAMPLES):
+        """max_i,s |T_i|/Tmax_i at constant ``speed`` — the peak-torque form of the problem."""
+        s = np.linspace(0.0, self._table.total, int(samples))
+        return float(np.max(np.abs(self.torque_at(s, speed)) / self.torque_max))
+
+
+def _free(arm):
+    return arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
+
+
+def _ik(arm, table, ha, held_idx, pair, elbow, s):
+    h, h1, h2 = ha(s)
+    p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    return _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2)
+
+
+def casadi_torques(arm, th, om, al):
+    """Motor torques T (list of n CasADi expressions) from lists of θ, ω, α expressions.
+
+    Q_i = Σ_j c_ij (cos(θ_i − θ_j) α_j + sin(θ_i − θ_j) ω_j²), T_i = Σ_{k≥i} Q_k
+    (no gravity, no load) — the closed form of :func:`robopt.dynamics.inverse_dynamics`.
+    """
+    import casadi as ca
+    n = arm.n
+    C = arm.mass_coeffs
+    Q = []
+    for i in range(n):
+        q = C[i, i] * al[i]
+        for j in range(n):
+            if j != i:
+                d = th[i] - th[j]
+                q = q + C[i, j] * (ca.cos(d) * al[j] + ca.sin(d) * om[j] ** 2)
+        Q.append(q)
+    T = [None] * n
+    acc = 0
+    for i in range(n - 1, -1, -1):
+        acc = acc + Q[i]
+        T[i] = acc
+    return T
+
+
+def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
+    """SX (x, par) -> (τ/Tmax stacked (n K,), reach (K,)): the exact IK and dynamics."""
+    import casadi as ca
+    n, m, K = arm.n, len(held_idx), sk.size
+    L = arm.lengths
+    x = ca.SX.sym("x", m * B)
+    par = ca.SX.sym("par", m + 1)
+    B0, B1, B2 = (ca.DM(b) for b in _basis(sk, B, S, periodic))
+    w = 2 * np.pi / S
+    th, d1, d2 = [None] * n, [None] * n, [None] * n
+    for j, i in enumerate(held_idx):
+        c = x[j * B:(j + 1) * B]
+        th[i] = ca.mtimes(B0, c) + (par[j] * w * ca.DM(sk) if periodic else 0)
+        d1[i] = ca.mtimes(B1, c) + (par[j] * w if periodic else 0)
+        d2[i] = ca.mtimes(B2, c)
+    a, b = pair
+    qx, qy = ca.DM(pk[:, 0]), ca.DM(pk[:, 1])
+    for i in held_idx:
+        qx = qx - L[i] * ca.cos(th[i])
+        qy = qy - L[i] * ca.sin(th[i])
+    La, Lb = L[a], L[b]
+    cphi = (qx ** 2 + qy ** 2 - La ** 2 - Lb ** 2) / (2 * La * Lb)
+    reach = 1 - cphi ** 2
+    phi = par[m] * ca.acos(cphi)
+    th[a] = ca.atan2(qy, qx) - ca.atan2(Lb * ca.sin(phi), La + Lb * ca.cos(phi))
+    th[b] = th[a] + phi
+    cs = {i: (ca.cos(th[i]), ca.sin(th[i])) for i in range(n)}
+    Jx = {i: -L[i] * cs[i][1] for i in range(n)}
+    Jy = {i: L[i] * cs[i][0] for i in range(n)}
+    det = Jx[a] * Jy[b] - Jx[b] * Jy[a]
+
+    def solve(rx, ry):
+        return (rx * Jy[b] - ry * Jx[b]) / det, (Jx[a] * ry - Jy[a] * rx) / det
+
+    rx, ry = ca.DM(p1k[:, 0]), ca.DM(p1k[:, 1])
+    for i in held_idx:
+        rx, ry = rx - Jx[i] * d1[i], ry - Jy[i] * d1[i]
+    d1[a], d1[b] = solve(rx, ry)
+    rx, ry = ca.DM(p2k[:, 0]), ca.DM(p2k[:, 1])
+    for i in held_idx:
+        rx, ry = rx - Jx[i] * d2[i], ry - Jy[i] * d2[i]
+    for i in range(n):
+        rx = rx + L[i] * cs[i][0] * d1[i] ** 2
+        ry = ry + L[i] * cs[i][1] * d1[i] ** 2
+    d2[a], d2[b] = solve(rx, ry)
+    T = casadi_torques(arm, th, d1, d2)
+    tau = ca.vertcat(*[T[i] / tb[i] for i in range(n)])
+    return x, par, tau, reach
+
+
+def _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
+    import casadi as ca
+    x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
+    return ca.Function("ratios", [x, par], [tau, reach])
+
+
+def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
+                     maxiter):
+    """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call)."""
+    import casadi as ca
+    x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
+    z = ca.SX.sym("z")
+    g = ca.vertcat(z - tau, z + tau, reach)
+    nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
+    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-9,
+                      "acceptable_tol": 1e-6, "acceptable_iter": 5,
+                      "hessian_approximation": HESSIAN},
+            "print_time": 0, "show_eval_warnings": False}
+    return ca.nlpsol("redundancy", "ipopt", nlp, opts), x.numel() + 1
+
+
+def _fit_guess(values, s, B, S, periodic, turns):
+    """Least-squares coefficients (B,) of a held-angle history ``values`` (N,)."""
+    B0, _, _ = _basis(s, B, S, periodic)
+    y = values - (turns * 2 * np.pi * s / S if periodic else 0.0)
+    return np.linalg.lstsq(B0, y, rcond=None)[0]
+
+
+def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", full_turn=True,
+                        terms=DEFAULT_TERMS, samples=DEFAULT_SAMPLES,
+                        check_samples=CHECK_SAMPLES, elbow=None, guesses=None,
+                        min_sin=MIN_SIN, maxiter=200, compare=True,
+                        offsets=OFFSETS, parks=PARKS) -> RedundancyResult:
+    """Held angles h(s) that maximise the top constant speed V* along ``path``.
+
+    Parameters
+    ----------
+    arm : Arm, n ≥ 3 links; gravity, web and load are ignored (closed form
+        T = V² τ(s), as :func:`robopt.planning.max_speed` with ``method="closed"``).
+    path : robopt.paths Path or ArcLengthTable (absolute frame).
+    torque_max : (n,) or scalar |T| bounds; default the links' ``torque_max``.
+    redundancy : "tool" (links 2..n−1 vary, links 0, 1 solved) or "first"
+        (links 0..n−3 vary, the last two solved).
+    full_turn : closed paths only — True lets the outermost varying link (the
+        tool for "tool", link 0 for "first") make one whole turn (±2π) over the
+        lap; False forces every held angle back to its start (total change 0).
+    terms : harmonics per held angle (closed path: 1 + 2·terms coefficients) or
+        polynomial degree (open path: terms + 1 coefficients).
+    samples : K, samples of the epigraph constraints during the optimisation.
+    check_samples : samples of the final evaluation of V* (then polished).
+    elbow : ±1 to fix the pair's branch; default both are tried.
+    guesses : optional extra starts, each a callable s -> (N, n − 2) held angles
+        (fitted onto the basis) with an optional ``turns`` attribute.
+    min_sin : the pair's |sin(relative angle)| is kept ≥ this at the samples.
+    compare : also compute the fixed-hold V* of :func:`robopt.planning.max_speed`.
+    offsets : constant starts, offsets (rad) from the arm's initial held angles.
+    parks : crank starts (full turn allowed): the outermost varying link points
+        from ``f`` × the path's centroid to p(s), for each f.
+
+    Returns
+    -------
+    RedundancyResult (the best start; every start is listed in ``guesses``).
+
+    Raises
+    ------
+    InputError : bad arguments.   ConvergenceError : no start gives a feasible
+    (reachable, non-singular) motion.
+    """
+    t_start = time.perf_counter()
+    if not isinstance(arm, Arm) or arm.n < 3:
+        raise InputError("arm", getattr(arm, "n", arm), "must be an Arm with at least 3 links",
+                         "redundancy")
+    table = _table(path)
+    tb, _ = _bounds(arm, torque_max)
+    held_idx, pair = _layout(arm.n, redundancy)
+    for name, v, lo in (("terms", terms, 0), ("samples", samples, 16),
+                        ("check_samples", check_samples, 101), ("maxiter", maxiter, 1)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or v > 100_000:
+            raise InputError(name, v, f"must be an integer from {lo} to 100000", "redundancy")
+    if elbow not in (None, 1, -1):
+        raise InputError("elbow", elbow, "must be +1, -1 or None", "redundancy")
+    if not (isinstance(min_sin, (int, float)) and 0 <= min_sin < 1):
+        raise InputError("min_sin", min_sin, "must be in [0, 1)", "redundancy")
+    if not isinstance(full_turn, bool):
+        raise InputError("full_turn", full_turn, "must be True or False", "redundancy")
+    periodic = bool(table.path.closed)
+    S = table.total
+    m = len(held_idx)
+    B = 1 + 2 * terms if periodic else terms + 1
+    outer = len(held_idx) - 1 if redundancy == "tool" else 0
+    free_arm = _free(arm)
+    sk = np.linspace(0.0, S, int(samples), endpoint=not periodic)
+    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+
+    # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
+    solver, nx = _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
+                                  p2k, tb, maxiter)
+    ratio_fn = _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k,
+                               tb)
+    K = sk.size
+    nt = arm.n * K
+
+    # ---- starts -------------------------------------------------------------------
+    theta0 = np.asarray(arm.theta0, dtype=float)
+    starts = []  # (label, turns (m,), coeffs (m, B))
+    turn_options = [0]
+    if periodic and full_turn:
+        turn_options += [1, -1]
+    centre = table.point_at_s(np.linspace(0, S, 401)).mean(axis=0)
+    sg = np.linspace(0, S, 401, endpoint=not periodic)
+    for k in turn_options:
+        turns = np.zeros(m)
+        turns[outer] = k
+        if k == 0:
+            for c0 in offsets:
+                C = np.zeros((m, B))
+                C[:, 0] = theta0[held_idx] + c0
+                starts.append((f"constant {math.degrees(c0):+.0f} deg", turns, C))
+            continue
+        # crank: the outermost varying link points from a park point near the path's
+        # centre (pulled toward the base by a few per cent) to p(s)
+        for f in parks:
+            park = centre * f
+            d = table.point_at_s(sg) - park
+            ang = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+            wind = (ang[-1] - ang[0] + (ang[1] - ang[0])) / (2 * np.pi)
+            if round(wind) != k:
+                continue
+            if redundancy == "first":  # link 0 turning: crank about the base
+                ang = np.unwrap(np.arctan2(table.point_at_s(sg)[:, 1], table.point_at_s(sg)[:, 0]))
+            C = np.zeros((m, B))
+            for j in range(m):
+                C[j] = _fit_guess(ang if j == outer else np.full_like(ang, theta0[held_idx[j]]),
+                                  sg, B, S, periodic, turns[j])
+            starts.append((f"crank {k:+d} turn about {f:.2f} x centre", turns, C))
+    for g in guesses or ():
+        vals = np.asarray(g(sg), dtype=float).reshape(sg.size, -1)
+        turns = np.asarray(getattr(g, "turns", np.zeros(m)), dtype=float).reshape(m)
+        C = np.stack([_fit_guess(vals[:, j], sg, B, S, periodic, turns[j]) for j in range(m)])
+        starts.append((getattr(g, "label", "user guess"), turns, C))
+    elbows = (1, -1) if elbow is None else (elbow,)
+
+    tried = []
+    best = None
+    msin2 = min_sin ** 2
+    for label, turns, C in starts:
+        for e in elbows:
+            par = np.r_[turns, e]
+            x0c = C.ravel()
+            tau0, reach0 = (np.asarray(v).ravel() for v in ratio_fn(x0c, par))
+            rec = {"label": label, "turns": int(turns[outer]), "elbow": e}
+            if not np.all(np.isfinite(tau0)) or reach0.min() < 0:
+                rec.update(v_max=0.0, status="start unreachable")
+                tried.append(rec)
+                continue
+            z0 = float(np.max(np.abs(tau0)))
+            res = solver(x0=np.r_[x0c, z0], p=par,
+                         lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2)],
+                         ubg=np.full(2 * nt + K, np.inf))
+            st = solver.stats()
+            x = np.asarray(res["x"]).ravel()
+            tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
+            ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
+            z = float(np.max(np.abs(tau))) if ok else math.inf
+            rec.update(v_max=1 / math.sqrt(z) if ok and z > 0 else 0.0,
+                       status=st["return_status"] if ok else "unreachable or singular")
+            if ok and (best is None or z < best[0]):
+                best = (z, x[:-1].reshape(m, B), turns, e)
+            tried.append(rec)
+    if best is None:
+        raise ConvergenceError(f"no start gave a reachable, non-singular motion "
+                               f"({len(tried)} tried: {[r['label'] for r in tried]})")
+    _, C, turns, e = best
+    ha = HeldAngle(C, turns, S, periodic)
+    # ---- exact V* on a fine grid, peaks polished -----------------------------------
+    s = np.linspace(0.0, S, int(check_samples))
+    th, d1, d2, reach = _ik(arm, table, ha, held_idx, pair, e, s)
+    if np.any(reach < 0):
+        raise InfeasibleError("the optimised redundancy leaves the arm's reach between samples; "
+                              "increase samples")
+    tau = inverse_dynamics(free_arm, th, d1, d2)
+    r = np.abs(tau) / tb
+    zmax = float(r.max())
+    k0, j0 = np.unravel_index(int(np.argmax(r)), r.shape)
+    where = (float(s[k0]), int(j0))
+
+    def r_at(x, j):
+        one = _ik(arm, table, ha, held_idx, pair, e, np.array([x]))
+        return abs(inverse_dynamics(free_arm, *one[:3])[0, j]) / tb[j]
+
+    h = s[1] - s[0]
+    for j in range(arm.n):
+        col = r[:, j]
+        cand = np.flatnonzero((col >= 0.98 * zmax) & (col >= np.r_[-1, col[:-1]])
+                              & (col >= np.r_[col[1:], -1]))
+        for k in cand[:50]:
+            res = minimize_scalar(lambda x: -r_at(x, j), method="bounded",
+                                  bounds=(max(s[k] - h, 0.0), min(s[k] + h, S)),
+                                  options={"xatol": 1e-12 * S})
+            if -res.fun > zmax:
+                zmax, where = float(-res.fun), (float(res.x), j)
+    V = 1.0 / math.sqrt(zmax)
+    T = V * V * tau
+    fixed = None
+    if compare:
+        try:
+            fixed = float(max_speed(arm, table, torque_max=tb, redundancy=redundancy,
+                                    method="closed", samples=1001).v_max)
+        except Exception:  # noqa: BLE001 - the comparison is informative only
+            fixed = None
+    sin_rel = np.abs(np.sin(th[:, pair[1]] - th[:, pair[0]]))
+    return RedundancyResult(
+        v_max=V, lap_time=S / V, s=s, points=table.point_at_s(s), theta=th, dtheta=d1,
+        ddtheta=d2, torque=T, held=tuple(held_idx), pair=pair, held_angle=ha, turns=turns,
+        elbow=e, redundancy=redundancy, full_turn=full_turn, limiting_motor=where[1],
+        limiting_name=motor_names(arm.n)[where[1]], limiting_s=where[0],
+        limiting_point=table.point_at_s(np.array([where[0]]))[0], torque_max=tb,
+        peak_torque=np.abs(T).max(axis=0), peak_ratio=float(np.max(np.abs(T) / tb)),
+        min_sin=float(sin_rel.min()), fixed_v_max=fixed, guesses=tried,
+        seconds=time.perf_counter() - t_start, _arm=arm, _table=table)
+
+
+__all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS"]

@@ -1,0 +1,82 @@
+"""Optimised redundancy at constant speed (issue: exact path generation, part 1).
+
+Reference (issue; fig. 19 arm, thesis ellipse, |T| <= 20 lb*ft): 11.9 ft/s with
+the last link allowed one full turn, 4.2 ft/s without, against 1.7996 ft/s for
+the fixed orientation.  The tests run a reduced set of starts and harmonics to
+stay fast; the figures at the default settings are in docs/benchmarks.md.
+"""
+
+import numpy as np
+import pytest
+
+from robopt.dynamics import inverse_dynamics
+from robopt.errors import InputError
+from robopt.model import thesis_arm
+from robopt.paths import ArcLengthTable, Ellipse, Line
+from robopt.redundancy import optimise_redundancy
+
+ARM = thesis_arm()
+ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
+FIXED = 1.7996  # planning.max_speed, fixed orientation (test_planning)
+
+
+def _recheck(res, samples=20001):
+    """max |T|/Tmax at V* on a grid finer than the result's, from the exact torques."""
+    s = np.linspace(0.0, res.s[-1], samples)
+    th, d1, d2 = res.ik_at(s)
+    T = res.v_max ** 2 * inverse_dynamics(ARM, th, d1, d2)
+    # the path is still traced: the end effector is on the ellipse
+    ee = np.stack([np.cos(th) @ ARM.lengths, np.sin(th) @ ARM.lengths], axis=1)
+    table = ArcLengthTable(ELLIPSE)
+    assert np.abs(ee - table.point_at_s(s)).max() < 1e-9
+    return float(np.max(np.abs(T) / 20.0))
+
+
+@pytest.fixture(scope="module")
+def turn():
+    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=True, terms=6, elbow=1,
+                               offsets=(0.0,), parks=(0.95,), compare=False)
+
+
+@pytest.fixture(scope="module")
+def no_turn():
+    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=False, terms=8, elbow=1,
+                               offsets=(0.0,), compare=False)
+
+
+def test_full_turn_beats_fixed_orientation(turn):
+    # Issue figure 11.9 ft/s (6.6x fixed).  Reached here (6 harmonics, one start):
+    # 10.6 ft/s; 16 harmonics give 11.04 (docs/benchmarks.md).  Require 5.5x fixed.
+    assert turn.v_max >= 5.5 * FIXED
+    assert abs(turn.turns[0]) == 1
+    assert _recheck(turn) <= 1 + 1e-6
+    assert turn.peak_ratio <= 1 + 1e-9
+
+
+def test_no_full_turn(no_turn):
+    # Issue figure 4.2 ft/s.  Reached: 3.97 (8 harmonics); require 2x fixed.
+    assert no_turn.v_max >= 2.0 * FIXED
+    assert no_turn.turns[0] == 0
+    h = no_turn.held_angle(np.array([0.0, no_turn.s[-1]]))[0][:, 0]
+    assert abs(h[1] - h[0]) < 1e-9  # returns to its start: no turn
+    assert _recheck(no_turn) <= 1 + 1e-6
+
+
+def test_peak_torque_form(turn):
+    # T = V^2 tau: at half V* the peak ratio is a quarter
+    assert turn.peak_ratio_at(turn.v_max / 2, samples=2001) == pytest.approx(0.25, rel=1e-3)
+
+
+def test_bad_arguments():
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, ELLIPSE, 20.0, redundancy="middle")
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, ELLIPSE, -1.0)
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, ELLIPSE, 20.0, terms=-2)
+
+
+def test_open_path():
+    res = optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, terms=3, elbow=1,
+                              offsets=(0.0,), compare=True)
+    assert res.v_max >= res.fixed_v_max * (1 - 1e-6)
