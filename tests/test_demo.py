@@ -17,3 +17,11 @@ def test_demo_writes_output_with_thesis_level_error(tmp_path, capsys):
     printed = (out / "OUTPUT.txt").read_text()
     assert "S T R U C T U R A L   E R R O R" in printed and "CPU TIME" in printed
     assert (out / "OUTPUT.csv").read_text().count("\n") == 202
+    # the run is in the project store and has a report with the animation
+    from robopt.store import Store
+    with Store(out / "robopt.db", create=False) as st:
+        runs = st.list_runs()
+        assert len(runs) == 1 and runs[0]["status"] == "done"
+        assert st.get_run(runs[0]["id"])["result"]["synthesis"]["structural_error"] == syn["structural_error"]
+    html = (out / "report" / "report.html").read_text()
+    assert "data:image/gif;base64," in html and "http://" not in html and "https://" not in html

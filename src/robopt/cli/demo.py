@@ -1,7 +1,8 @@
 """robopt demo: the design cycle on the thesis example (what `make demo` runs).
 
 Design data and desired curve in -> synthesis from the thesis's initial guess
--> full analysis -> OUTPUT files, with the CPU time of each phase (thesis fig. 14).
+-> full analysis -> OUTPUT files -> project store -> report with the
+animation, with the CPU time of each phase (thesis fig. 14).
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from pathlib import Path
 from ..analysis import analyse, fourier_text, printout, to_csv, to_dict
 from ..model import arm_to_dict, load_arm
 from ..paths import load_path
+from ..report import build_report
+from ..store import Store
 from ..simulate import simulate
 from ..synthesis import synthesize, thesis_guess
 from ..torque import FourierTorque
@@ -34,6 +37,9 @@ def register(p):
                    help="desired path (default: the thesis's ellipse)")
     p.add_argument("--segments", type=int, default=20, help="segments (default 20, as the thesis)")
     p.add_argument("--out", default="results/demo", help="output folder (default results/demo)")
+    p.add_argument("--store", metavar="PATH", default=None,
+                   help="project store file (default: OUT/robopt.db)")
+    p.add_argument("--no-animation", action="store_true", help="skip the animated GIF (faster)")
 
 
 def run(args) -> int:
@@ -42,7 +48,7 @@ def run(args) -> int:
     arm = load_arm(args.design)
     path = load_path(args.path)
     print(f"design  {args.design}\npath    {args.path} ({args.segments} segments)")
-    print("[1/3] synthesis of Fourier torque models from the thesis's guess 8 x 10., 4 x 5.")
+    print("[1/5] synthesis of Fourier torque models from the thesis's guess 8 x 10., 4 x 5.")
     c0 = time.process_time()
     live = sys.stdout.isatty()
 
@@ -57,7 +63,7 @@ def run(args) -> int:
         print()
     print(f"      structural error {r.initial_error:.4g} -> {r.structural_error:.4g} "
           f"(thesis: 15.37 -> 0.000771 in 711 CPU s); {r.message}")
-    print("[2/3] full analysis of the synthesised motion")
+    print("[2/5] full analysis of the synthesised motion")
     model = FourierTorque(tuple(r.x), arm.n)
     arm0 = r.arm  # started on the path by inverse kinematics if needed
     sim = simulate(arm0, model, t_end=float(r.times[-1]), samples=201)
@@ -65,15 +71,33 @@ def run(args) -> int:
     c2 = time.process_time()
     text = "\n".join([printout(result, fourier_text(r.x, arm.n), every=10), table5_text(r), "",
                       f"CPU TIME: synthesis T2 - T1 = {c1 - c0:.3f} s, analysis T3 - T2 = {c2 - c1:.3f} s", ""])
-    print("[3/3] writing the OUTPUT")
+    print("[3/5] writing the OUTPUT")
     data = to_dict(result, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
                             "synthesis": result_dict(r, arm, args.path, args.segments, 1),
                             "cpu_seconds": {"synthesis": c1 - c0, "analysis": c2 - c1}})
     _write_atomic(out / "OUTPUT.txt", text)
     _write_atomic(out / "OUTPUT.csv", to_csv(result))
     _write_atomic(out / "OUTPUT.json", to_json(data) + "\n")
-    print(f"      CPU time: synthesis {c1 - c0:.3f} s, analysis {c2 - c1:.3f} s")
+    print("[4/5] saving the run in the project store")
+    store_path = Path(args.store) if args.store else out / "robopt.db"
+    with Store(store_path) as st:
+        did = st.save_design(arm.name or Path(args.design).stem, arm_to_dict(arm))
+        pid = st.save_path(Path(args.path).stem, path.to_dict())
+        with st.run("demo", did, pid, {"segments": args.segments, "guess": "thesis"}) as h:
+            h.finish(data, {"synthesis": c1 - c0, "analysis": c2 - c1},
+                     {"structural_error": r.structural_error, "converged": r.converged,
+                      "lap_time": float(r.times[-1])})
+        rid = h.id
+        print(f"      run {rid} in {store_path}")
+        print("[5/5] report" + ("" if args.no_animation else " with the animation of arm and conveyor"))
+        record = st.get_run(rid)
+    html = build_report(record, out / "report", animate=not args.no_animation)
+    c3 = time.process_time()
+    print(f"      CPU time: synthesis {c1 - c0:.3f} s, analysis {c2 - c1:.3f} s, "
+          f"store and report {c3 - c2:.3f} s")
     print("results:")
     for name in ("OUTPUT.txt", "OUTPUT.csv", "OUTPUT.json"):
         print(f"      {out / name}")
+    print(f"      report: {html}")
+    print(f"      store:  {store_path}  (robopt runs list --store {store_path})")
     return 0 if r.converged else 1
