@@ -66,6 +66,10 @@ def main():
     print(f"V* (max_speed), 1,000 samples: {t_vs * 1e3:.2f} ms median, {b_vs * 1e3:.2f} ms best "
           f"(V* = {r.v_max:.4f} ft/s, lap {r.lap_time:.3f} s; target <= 5 ms)")
     print("   profile shares: " + ", ".join(f"{k} {100 * v:.0f} %" for k, v in parts.items()))
+    vq = lambda: max_speed(arm, table, torque_max=20.0, samples=1000, hold=0.0, check=False)  # noqa: E731
+    t_vq = median_time(vq, 31)
+    print(f"V* without the 4x re-check (check=False): {t_vq * 1e3:.2f} ms median, "
+          f"{median_time.best * 1e3:.2f} ms best (target <= 5 ms)")
 
     to = lambda: time_optimal(arm, table, torque_max=20.0, grid=1000, hold=0.0)  # noqa: E731
     r = to()

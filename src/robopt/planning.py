@@ -257,10 +257,10 @@ def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool
     table = _table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
-    pts = table.point_at_s(s)
+    pts, p1, p2 = table.frame_at_s(s)
     theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
-    d1, d2 = _rates(arm, theta, free, table.tangent_at_s(s), table.second_at_s(s))
+    d1, d2 = _rates(arm, theta, free, p1, p2)
     return PathIK(s, pts, theta, d1, d2, free, elbow, redundancy, held, min_sin)
 
 
@@ -323,12 +323,12 @@ def timed_motion(arm: Arm, path, speed: float, *, samples=DEFAULT_SAMPLES, s=Non
          else np.atleast_1d(np.asarray(s, dtype=float)))
     v0 = _web(arm, table, web_speed)
     t = s / V
-    pts = table.point_at_s(s)
+    pts, p1, p2 = table.frame_at_s(s)
     pts = pts + np.stack([np.zeros_like(t), v0 * t], axis=1)
     theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
-    vel = V * table.tangent_at_s(s) + np.array([0.0, v0])
-    acc = V * V * table.second_at_s(s)
+    vel = V * p1 + np.array([0.0, v0])
+    acc = V * V * p2
     omega, alpha = _rates(arm, theta, free, vel, acc)
     ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
     return Motion(t, s, V, v0, pts, theta, omega, alpha, ik)
@@ -422,7 +422,7 @@ def _ratios(arm, motion, tb, wb):
 
 def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redundancy="tool",
               hold=None, elbow=None, web_speed=None, method="auto",
-              singular_sin=SINGULAR_SIN, rtol=BISECT_RTOL) -> MaxSpeed:
+              singular_sin=SINGULAR_SIN, rtol=BISECT_RTOL, check=True) -> MaxSpeed:
     """Top constant speed V* along the path under motor torque and joint speed bounds.
 
     Parameters
@@ -432,6 +432,7 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     method : "auto" (closed form when it applies, else bisection), "closed",
         or "bisect".
     rtol : relative width at which the bisection stops.
+    check : re-check the torques on a grid 4× finer (``overshoot``; NaN if not).
     Others : as :func:`timed_motion`.
 
     Returns
@@ -471,11 +472,8 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
                  singular_sin=singular_sin)
     kw["elbow"] = ik.elbow
     free_arm = arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
-    tau = inverse_dynamics(free_arm, ik.theta, ik.dtheta, ik.ddtheta)
-    dphi = np.abs(np.diff(ik.dtheta, axis=1, prepend=0.0))
-    with np.errstate(divide="ignore"):
-        vt = np.sqrt(tb / np.abs(tau))
-        vw = wb / dphi
+    cols = _bound_columns(arm, free_arm, ik, tb, wb)
+    vt, vw = cols[:, :arm.n], cols[:, arm.n:]
     v_est = float(min(vt.min(), vw.min()))
     if not math.isfinite(v_est) or v_est <= 0:
         raise InfeasibleError("the path asks no torque and no joint speed: V* is unbounded")
@@ -484,7 +482,11 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
         how = "closed form"
     else:
         V, how, bind = _bisect(arm, table, N, tb, wb, kw, v_est, rtol), "bisection", None
-    motion = timed_motion(arm, table, V, samples=N, **kw)
+    if how == "closed form":  # ω = V θ'(s), α = V² θ''(s): no second inverse kinematics
+        motion = Motion(ik.s / V, ik.s, V, 0.0, ik.points, ik.theta, V * ik.dtheta,
+                        V * V * ik.ddtheta, ik)
+    else:
+        motion = timed_motion(arm, table, V, samples=N, **kw)
     T, rt, rw = _ratios(arm, motion, tb, wb)
     allr = np.concatenate([rt, rw], axis=1)
     k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
@@ -493,56 +495,82 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
         s_bind, j = bind
     kind = "torque" if j < arm.n else "speed"
     j = int(j % arm.n)
-    fine = timed_motion(arm, table, V, samples=4 * (N - 1) + 1, **kw)
-    _, frt, frw = _ratios(arm, fine, tb, wb)
-    overshoot = float(max(frt.max(), frw.max()))
+    overshoot = math.nan
+    if check:
+        fine = timed_motion(arm, table, V, samples=4 * (N - 1) + 1, **kw)
+        _, frt, frw = _ratios(arm, fine, tb, wb)
+        overshoot = float(max(frt.max(), frw.max()))
     return MaxSpeed(V, j, motor_names(arm.n)[j], kind, s_bind,
                     table.point_at_s(np.array([s_bind]))[0], how, tb, wb,
                     np.abs(T).max(axis=0), overshoot, table.total / V, N, table.total,
                     motion, T)
 
 
-def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb):
+def _bound_columns(arm, free_arm, ik, tb, wb):
+    """(N, 2n) speed bounds: sqrt(Tmax_i / |τ_i(s)|) for the torques, then
+    ω_max_i / |φ'_i(s)| for the joint speeds (inf where nothing binds)."""
+    tau = inverse_dynamics(free_arm, ik.theta, ik.dtheta, ik.ddtheta)
+    dphi = np.abs(np.diff(ik.dtheta, axis=1, prepend=0.0))
+    with np.errstate(divide="ignore"):
+        return np.concatenate([np.sqrt(tb / np.abs(tau)), wb / dphi], axis=1)
+
+
+def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb, levels=2, points=17):
     """Closed-form V*, with each near-binding sample's peak polished in continuous s.
 
     Between samples |τ_i(s)| (or |φ'_i(s)|) may peak higher than at any
-    sample; every local minimum of the sampled bound within 2 % of the best is
-    re-minimised over its two neighbouring intervals (bounded Brent search),
-    so V* is that of the continuous path, not just of the samples.  Returns
-    ``(V*, (s, column))``, column j < n a torque bound, n + j a speed bound.
+    sample.  Every local minimum of the sampled bound within 2 % of the best
+    is re-sampled on ``points`` sub-samples of its two neighbouring intervals,
+    then ``levels − 1`` times more around the best sub-sample, all candidates
+    in one batched inverse kinematics per level, and finished with a parabola
+    through the best three: V* is that of the continuous path to ~1e-9
+    relative, not just of the samples.  Returns ``(V*, (s, column))``,
+    column j < n a torque bound, n + j a speed bound.
     """
-    from scipy.optimize import minimize_scalar
-
     s = ik.s
     N = s.size
     bound = np.concatenate([vt, vw], axis=1)  # (N, 2n) speed bound at each sample
     best = float(bound.min())
-    n = arm.n
-
-    def v_at(x, col):
-        one = path_ik(arm, table, s=np.array([x]), redundancy=ik.redundancy, hold=ik.hold,
-                      elbow=ik.elbow, singular_sin=0.0)
-        if col < n:
-            tau = inverse_dynamics(free_arm, one.theta, one.dtheta, one.ddtheta)[0, col]
-            return math.sqrt(tb[col] / abs(tau)) if tau != 0 else math.inf
-        j = col - n
-        dphi = abs(np.diff(one.dtheta, axis=1, prepend=0.0)[0, j])
-        return wb[j] / dphi if dphi > 0 else math.inf
-
     k0, c0 = np.unravel_index(int(np.argmin(bound)), bound.shape)
     result, where = best, (float(s[k0]), int(c0))
+    cands = []
     for col in range(bound.shape[1]):
         b = bound[:, col]
         if not np.isfinite(b).any():
             continue
-        cand = np.flatnonzero((b <= best * 1.02) & (b <= np.r_[np.inf, b[:-1]])
-                              & (b <= np.r_[b[1:], np.inf]))
-        for k in cand[:50]:
-            a, c = s[max(k - 1, 0)], s[min(k + 1, N - 1)]
-            res = minimize_scalar(lambda x: v_at(x, col), bounds=(a, c), method="bounded",
-                                  options={"xatol": 1e-12 * table.total})
-            if float(res.fun) < result:
-                result, where = float(res.fun), (float(res.x), col)
+        ks = np.flatnonzero((b <= best * 1.02) & (b <= np.r_[np.inf, b[:-1]])
+                            & (b <= np.r_[b[1:], np.inf]))
+        cands += [(int(k), col) for k in ks[:50]]
+    if not cands:
+        return result, where
+    lo = np.array([s[max(k - 1, 0)] for k, _ in cands])
+    hi = np.array([s[min(k + 1, N - 1)] for k, _ in cands])
+    cols = np.array([c for _, c in cands])
+    rows = np.arange(len(cands))
+    for level in range(levels):
+        grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, points)[None, :]
+        sub = path_ik(arm, table, s=grid.ravel(), redundancy=ik.redundancy, hold=ik.hold,
+                      elbow=ik.elbow, singular_sin=0.0)
+        allv = _bound_columns(arm, free_arm, sub, tb, wb)
+        v = allv[np.arange(grid.size), np.repeat(cols, points)].reshape(len(cands), points)
+        kb = np.argmin(v, axis=1)
+        step = (hi - lo) / (points - 1)
+        if level < levels - 1:
+            centre = grid[rows, kb]
+            lo, hi = np.maximum(centre - step, lo), np.minimum(centre + step, hi)
+            continue
+        for r in rows:
+            k = int(kb[r])
+            x, y = grid[r, k], v[r, k]
+            if 0 < k < points - 1 and np.all(np.isfinite(v[r, k - 1:k + 2])):
+                y0, y1, y2 = v[r, k - 1], v[r, k], v[r, k + 1]
+                den = y0 - 2 * y1 + y2
+                if den > 0:
+                    d = 0.5 * (y0 - y2) / den
+                    x = x + d * step[r]
+                    y = y1 - 0.25 * (y0 - y2) * d
+            if y < result:
+                result, where = float(y), (float(x), int(cols[r]))
     return result, where
 
 

@@ -191,6 +191,16 @@ class ArcLengthTable:
         t = pu / sigma
         return (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
 
+    def frame_at_s(self, s):
+        """``p(s)``, ``p'(s)`` and ``p''(s)`` together, each (N, 2), with one
+        inversion of the arc length (what planners need at every sample)."""
+        u = self.u_of_s(s)
+        p = self.path.point(u)
+        pu, puu = self.path.derivative(u, 1), self.path.derivative(u, 2)
+        sigma = np.hypot(*pu.T)[:, None]
+        t = pu / sigma
+        return p, t, (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
+
     def curvature_at_s(self, s):
         """Signed curvature ``x' y'' - y' x''`` (s-derivatives), shape (N,), 1/length.
 
