@@ -1,0 +1,556 @@
+"""Free-redundancy minimum-time motion along a path (CasADi + IPOPT, direct transcription).
+
+All n joints are free; the end effector is on the path at every grid node; the
+path parameter ``u(t)`` (the Path's own parameter in [0, 1], not arc length)
+is a state with ``u̇ ≥ 0``; the motion goes from rest at ``u = 0`` to rest at
+``u = 1``; ``|T_i| ≤ Tmax_i`` at every node; the final time is minimised.
+
+Transcription (see docs/decisions.md, "Free-redundancy minimum time")
+-------------------------------------------------------------------------
+Time is normalised, τ = t / tf ∈ [0, 1], on a uniform grid of ``nodes`` points
+(h = 1 / (nodes − 1)).  The decision variables at each node are θ, Ω = dθ/dτ
+(= tf ω), A = d²θ/dτ² (= tf² α) and the same three for u; tf is one more.
+The second derivatives A are the controls, **piecewise linear** in τ, so the
+states follow exactly (θ piecewise cubic)::
+
+    θ_{k+1} = θ_k + h Ω_k + h² (2 A_k + A_{k+1}) / 6,   Ω_{k+1} = Ω_k + h (A_k + A_{k+1}) / 2
+
+— linear equality constraints.  Torques are *expressions* (implicit dynamics,
+no mass-matrix solve): tf² T = M(θ) A + c(θ, Ω) − tf² Q_ext(θ), with
+M_ij = c_ij cos(θ_i − θ_j), c_i = Σ_j c_ij sin(θ_i − θ_j) Ω_j², and the bound
+is |M A + c − tf² Q_ext| ≤ tf² Tmax.  The path constraint is
+p_ee(θ_k) = p(u_k), or with ``band > 0`` |p_ee(θ_k) − p(u_k)|² ≤ band².
+Everything is SX (scalar expression graphs): the exact Hessian is cheap.
+
+The path must be CasADi-expressible: Ellipse / EllipticalArc / Arc / Circle
+and Line analytically; any other Path through a B-spline interpolant of p(u)
+(``casadi.interpolant(..., "bspline")``, 1,001 samples).
+
+Re-simulation: the node torques (``resim_refine`` = 1), or the exact torques of
+the piecewise-cubic motion at ``resim_refine`` points per interval, become a
+linear :class:`~robopt.torque.TabulatedTorque`; the arm starts at rest at the
+optimal θ_0 and :func:`robopt.simulate.simulate` integrates open loop; the
+reported error is the largest distance of the simulated end effector from the
+path.
+
+Public API: :func:`min_time_free`, :class:`FreeTimeResult`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConvergenceError, InfeasibleError, InputError
+from .model import Arm
+from .paths import ArcLengthTable, EllipticalArc, Line, Path
+
+DEFAULT_NODES = 121
+#: Samples of the B-spline fit of a general path.
+SPLINE_SAMPLES = 1001
+#: IPOPT statuses counted as converged.
+_OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+#: IPOPT iteration limit per start.
+MAX_ITER = 400
+
+_SOLVERS: dict = {}
+
+
+@dataclass(frozen=True, eq=False)
+class FreeTimeResult:
+    """The minimum-time motion on the solution grid (``nodes`` points).
+
+    Attributes
+    ----------
+    t : (N,) times, s.   u : (N,) path parameter.   lap_time : t[-1], s.
+    theta, omega, alpha : (N, n) absolute angles (rad), rad/s, rad/s².
+    torque : (N, n) motor torques (T12, T23, ...), torque unit.
+    ee : (N, 2) end-effector positions.
+    path_error_max : max distance of ``ee`` from the path at the nodes.
+    path_error_between : the same for the piecewise-cubic motion between the
+        nodes (``resim_refine`` points per interval).
+    resim_error_max : max distance from the path of the open-loop re-simulation
+        (NaN if ``resimulate=False``).   resim_end_error : |p_ee − p(1)| at t[-1] there.
+    peak_ratio : max |T_i| / Tmax_i on the grid (≤ 1 up to the solver tolerance).
+    guesses : list of {label, lap_time, status, seconds} for every start.
+    best_guess : label of the start that gave the result.
+    seconds_build, seconds_solve : model build (0 when the solver was cached) and
+        total IPOPT time over all starts.
+    converged : IPOPT reported success for the kept start.   message : its status.
+    band : the path tolerance used.   nodes : N.   torque_max : (n,) bounds.
+    end : "rest" (the motion ends at rest).
+    """
+
+    t: np.ndarray
+    u: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    torque: np.ndarray
+    ee: np.ndarray
+    lap_time: float
+    path_error_max: float
+    path_error_between: float
+    resim_error_max: float
+    resim_end_error: float
+    peak_ratio: float
+    guesses: list
+    best_guess: str
+    seconds_build: float
+    seconds_solve: float
+    converged: bool
+    message: str
+    band: float
+    nodes: int
+    torque_max: np.ndarray
+    end: str = "rest"
+    resim: object = field(default=None, repr=False)
+
+
+# --------------------------------------------------------------------------
+# the path in CasADi
+# --------------------------------------------------------------------------
+
+def _path_key(path):
+    return (type(path).__name__, repr(path), path.frame)
+
+
+def _casadi_path(path):
+    """(function of an SX u -> (x, y), description)."""
+    import casadi as ca
+    if isinstance(path, EllipticalArc):
+        c = np.asarray(path.center, dtype=float)
+        M = np.asarray(path._m, dtype=float)
+        a0, sw = math.radians(path.start_deg), math.radians(path.sweep_deg)
+
+        def f(u):
+            ph = a0 + sw * u
+            cp, sp = ca.cos(ph), ca.sin(ph)
+            return c[0] + M[0, 0] * cp + M[0, 1] * sp, c[1] + M[1, 0] * cp + M[1, 1] * sp
+        return f, "analytic"
+    if isinstance(path, Line):
+        p0, p1 = np.asarray(path._p0, dtype=float), np.asarray(path._p1, dtype=float)
+
+        def f(u):
+            return p0[0] + (p1[0] - p0[0]) * u, p0[1] + (p1[1] - p0[1]) * u
+        return f, "analytic"
+    ug = np.linspace(0.0, 1.0, SPLINE_SAMPLES)
+    pts = path.point(ug)
+    fx = ca.interpolant("px", "bspline", [ug], pts[:, 0])
+    fy = ca.interpolant("py", "bspline", [ug], pts[:, 1])
+
+    def f(u):
+        return fx(u), fy(u)
+    return f, "bspline fit"
+
+
+# --------------------------------------------------------------------------
+# the NLP
+# --------------------------------------------------------------------------
+
+def _build(arm, path, N, banded):
+    """The IPOPT solver and the layout of its decision vector."""
+    import casadi as ca
+    from .redundancy import casadi_torques
+    n = arm.n
+    L = arm.lengths
+    pfun, kind = _casadi_path(path)
+    nv = 3 * (n + 1)  # per node: θ, Ω, A (n each) and u, U, Au
+    X = ca.SX.sym("X", nv, N)
+    tf = ca.SX.sym("tf")
+    par = ca.SX.sym("par", n + 1)  # Tmax (n), band²
+    th = [X[i, :] for i in range(n)]
+    Om = [X[n + i, :] for i in range(n)]
+    Ac = [X[2 * n + i, :] for i in range(n)]
+    u, U, Au = X[3 * n, :], X[3 * n + 1, :], X[3 * n + 2, :]
+    h = 1.0 / (N - 1)
+    g, lbg, ubg = [], [], []
+
+    def eq(e):
+        g.append(ca.vec(e))
+        lbg.append(np.zeros(e.numel()))
+        ubg.append(np.zeros(e.numel()))
+
+    def step(q, dq, ddq):
+        eq(q[1:] - q[:-1] - h * dq[:-1] - h * h * (2 * ddq[:-1] + ddq[1:]) / 6)
+        eq(dq[1:] - dq[:-1] - h * (ddq[:-1] + ddq[1:]) / 2)
+
+    for i in range(n):
+        step(th[i], Om[i], Ac[i])
+    step(u, U, Au)
+    # path
+    ex = sum(L[i] * ca.cos(th[i]) for i in range(n))
+    ey = sum(L[i] * ca.sin(th[i]) for i in range(n))
+    px, py = pfun(u)
+    if banded:
+        e2 = (ex - px) ** 2 + (ey - py) ** 2 - par[n]
+        g.append(ca.vec(e2))
+        lbg.append(np.full(N, -np.inf))
+        ubg.append(np.zeros(N))
+    else:
+        eq(ex - px)
+        eq(ey - py)
+    # torques: tf² T = M A + c − tf² Q_ext, bounded by tf² Tmax
+    T = casadi_torques(arm, th, Om, Ac)
+    ext = _casadi_external(arm, th)
+    tf2 = tf * tf
+    for i in range(n):
+        Ti = T[i] - tf2 * ext[i] if ext is not None else T[i]
+        g.append(ca.vec(Ti - tf2 * par[i]))
+        lbg.append(np.full(N, -np.inf))
+        ubg.append(np.zeros(N))
+        g.append(ca.vec(Ti + tf2 * par[i]))
+        lbg.append(np.zeros(N))
+        ubg.append(np.full(N, np.inf))
+    x = ca.vertcat(ca.vec(X), tf)
+    nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
+    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": MAX_ITER, "tol": 1e-10,
+                      "constr_viol_tol": 1e-10, "acceptable_tol": 1e-7,
+                      "hessian_approximation": "exact", "mu_strategy": "adaptive"},
+            "print_time": 0, "show_eval_warnings": False}
+    solver = ca.nlpsol("freetime", "ipopt", nlp, opts)
+    return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
+
+
+def _casadi_external(arm, th):
+    """Generalised gravity/load forces (list of n SX rows), or None for a free arm."""
+    import casadi as ca
+    gx, gy = arm.gravity
+    fx, fy = arm.load_force
+    if not (gx or gy or fx or fy or arm.load_torque):
+        return None
+    n = arm.n
+    q = []
+    for i in range(n):
+        c, s = ca.cos(th[i]), ca.sin(th[i])
+        qi = arm.first_moments[i] * (-gx * s + gy * c) - arm.lengths[i] * (-fx * s + fy * c)
+        if i == n - 1 and arm.load_torque:
+            qi = qi - arm.load_torque
+        q.append(qi)
+    # motor form: T_ext_i = Σ_{k≥i} q_k
+    out, acc = [None] * n, 0
+    for i in range(n - 1, -1, -1):
+        acc = acc + q[i]
+        out[i] = acc
+    return out
+
+
+def _solver(arm, path, N, banded):
+    key = (tuple(arm.lengths), tuple(arm.mass_coeffs.ravel()), tuple(arm.gravity),
+           tuple(arm.load_force), arm.load_torque, _path_key(path), N, banded)
+    if key in _SOLVERS:
+        return _SOLVERS[key], 0.0
+    t0 = time.perf_counter()
+    built = _build(arm, path, N, banded)
+    if len(_SOLVERS) > 16:
+        _SOLVERS.clear()
+    _SOLVERS[key] = built
+    return built, time.perf_counter() - t0
+
+
+# --------------------------------------------------------------------------
+# initial guesses
+# --------------------------------------------------------------------------
+
+def _timing(N):
+    """Rest-to-rest normalised timing σ(τ) = 3τ² − 2τ³ (and its derivatives)."""
+    tau = np.linspace(0.0, 1.0, N)
+    return 3 * tau**2 - 2 * tau**3, 6 * tau - 6 * tau**2, 6 - 12 * tau
+
+
+def _guess_from_ik(arm, table, N, ik_fun, tmax):
+    """Decision vector from an IK along the path, θ(s), θ'(s), θ''(s) = ik_fun(s)."""
+    S = table.total
+    sig, sig1, sig2 = _timing(N)
+    s, s1, s2 = S * sig, S * sig1, S * sig2
+    th, d1, d2 = ik_fun(s)
+    Om = d1 * s1[:, None]
+    A = d2 * (s1 ** 2)[:, None] + d1 * s2[:, None]
+    u = table.u_of_s(s)
+    U = np.gradient(u, 1.0 / (N - 1))
+    Au = np.gradient(U, 1.0 / (N - 1))
+    from .dynamics import inverse_dynamics
+    T1 = inverse_dynamics(arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0),
+                          th, Om, A)  # torques for tf = 1
+    tf = float(np.sqrt(np.max(np.abs(T1) / tmax)))
+    X = np.concatenate([th, Om, A, u[:, None], U[:, None], Au[:, None]], axis=1).T
+    return np.concatenate([X.ravel(order="F"), [tf]]), tf
+
+
+def _default_guesses(arm, table, N, tmax):
+    """[(label, builder)] — builders return (x0, tf0) or raise InfeasibleError."""
+    from .planning import path_ik
+    from .redundancy import HeldAngle, _fit_guess, _ik
+    out = []
+    if table.path.closed and arm.n == 3:
+        S = table.total
+        sg = np.linspace(0.0, S, 401, endpoint=False)
+        centre = table.point_at_s(sg).mean(axis=0)
+        for f in (0.9, 0.95):
+            d = table.point_at_s(sg) - centre * f
+            ang = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+            k = round((ang[-1] - ang[0] + ang[1] - ang[0]) / (2 * np.pi))
+            if k == 0:
+                continue
+            C = _fit_guess(ang, sg, 13, S, True, k)[None]
+            ha = HeldAngle(C, np.array([float(k)]), S, True)
+            for e in (1, -1):
+                def ik(s, ha=ha, e=e):
+                    th, d1, d2, reach = _ik(arm, table, ha, [2], (0, 1), e, s)
+                    if reach.min() < 0:
+                        raise InfeasibleError("crank guess out of reach")
+                    return th, d1, d2
+                out.append((f"crank about {f:.2f} x centre, elbow {e:+d}", ik))
+    for red in ("tool", "first"):
+        for e in (1, -1):
+            def ik(s, red=red, e=e):
+                r = path_ik(arm, table, s=s, redundancy=red, elbow=e)
+                return r.theta, r.dtheta, r.ddtheta
+            out.append((f"{red} fixed, elbow {e:+d}", ik))
+    return out
+
+
+# --------------------------------------------------------------------------
+# distance from the path
+# --------------------------------------------------------------------------
+
+def distance_to_path(path, points, samples=4001):
+    """(M,) distance of each point from the curve (nearest sample, then Newton on u)."""
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    ug = np.linspace(0.0, 1.0, samples)
+    pg = path.point(ug)
+    d2 = ((pts[:, None, :] - pg[None, :, :]) ** 2).sum(axis=2) if pts.shape[0] * samples <= 4e7 \
+        else None
+    if d2 is None:
+        idx = np.array([int(np.argmin(((pg - p) ** 2).sum(axis=1))) for p in pts])
+    else:
+        idx = np.argmin(d2, axis=1)
+    u = ug[idx]
+    for _ in range(6):
+        p, p1, p2 = path.point(u), path.derivative(u, 1), path.derivative(u, 2)
+        r = p - pts
+        f = np.sum(r * p1, axis=1)
+        fp = np.sum(p1 * p1, axis=1) + np.sum(r * p2, axis=1)
+        u = np.clip(u - f / np.where(np.abs(fp) > 1e-300, fp, 1.0), 0.0, 1.0)
+    return np.hypot(*(path.point(u) - pts).T)
+
+
+# --------------------------------------------------------------------------
+# the entry point
+# --------------------------------------------------------------------------
+
+def _unpack(x, N, n):
+    nv = 3 * (n + 1)
+    X = np.asarray(x[:-1]).reshape(N, nv)
+    return X, float(x[-1])
+
+
+def _between(X, tf, n, refine):
+    """The piecewise-cubic motion at ``refine`` points per interval: t, θ, ω, α."""
+    N = X.shape[0]
+    h = 1.0 / (N - 1)
+    th, Om, A = X[:, :n], X[:, n:2 * n], X[:, 2 * n:3 * n]
+    sig = np.arange(refine) / refine
+    dt = sig[None, :, None] * h  # (1, r, 1)
+    jerk = (A[1:] - A[:-1])[:, None, :] / h
+    T = th[:-1, None] + Om[:-1, None] * dt + A[:-1, None] * dt**2 / 2 + jerk * dt**3 / 6
+    W = Om[:-1, None] + A[:-1, None] * dt + jerk * dt**2 / 2
+    Al = A[:-1, None] + jerk * dt
+    tau = (np.arange(N - 1)[:, None] * h + sig[None, :] * h).ravel()
+    cat = lambda a, last: np.concatenate([a.reshape(-1, n), last[None]], axis=0)  # noqa: E731
+    tau = np.append(tau, 1.0)
+    return (tau * tf, cat(T, th[-1]), cat(W, Om[-1]) / tf, cat(Al, A[-1]) / tf**2)
+
+
+def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
+                  guesses=None, resimulate=True, resim_refine=1, keep_all=False,
+                  max_guesses=None) -> FreeTimeResult:
+    """Minimum-time motion along ``path`` with every joint free (rest to rest).
+
+    Parameters
+    ----------
+    arm : Arm (any n ≥ 2; gravity and end-effector loads are included; the
+        web must be at rest or the path in the absolute frame).
+    path : robopt.paths Path (or ArcLengthTable): Ellipse, EllipticalArc, Arc,
+        Circle, Line analytically; any other Path through a B-spline fit.
+    torque_max : (n,) or scalar |T| bounds; default the links' ``torque_max``.
+    nodes : grid points (≥ 11).
+    band : path tolerance, length unit: |p_ee − p(u)| ≤ band at the nodes
+        (0: on the path exactly).
+    guesses : None for the defaults (the tool-fixed and first-fixed IK of
+        :func:`robopt.planning.path_ik`, both elbows, and crank-like motions
+        with the last link turning once), or a list of (label, callable) with
+        callable(s) -> (θ, θ', θ'') (N, n) along arc length s; each is timed
+        rest to rest by s = S (3τ² − 2τ³) and scaled to the torque bounds.
+        A FreeTimeResult is accepted as a warm start.
+    resimulate : re-simulate the optimal torques open loop.
+    resim_refine : torque-table points per grid interval for the re-simulation
+        (1: the node torques; more: the exact torques of the piecewise-cubic
+        motion between the nodes).
+    max_guesses : try at most this many starts.
+
+    Returns
+    -------
+    FreeTimeResult (the shortest converged start; all starts in ``guesses``).
+
+    Raises
+    ------
+    InputError : bad arguments or an unsupported path.
+    ConvergenceError : every start failed.
+    """
+    from .planning import _bounds
+    if not isinstance(arm, Arm) or arm.n < 2:
+        raise InputError("arm", arm, "must be an Arm with at least 2 links", "freetime")
+    table = path if isinstance(path, ArcLengthTable) else None
+    if table is None:
+        if not isinstance(path, Path):
+            raise InputError("path", type(path).__name__, "must be a robopt.paths Path (Ellipse, "
+                             "EllipticalArc, Arc, Circle, Line analytically; others by a "
+                             "B-spline fit)", "freetime")
+        table = ArcLengthTable(path)
+    path = table.path
+    if path.frame == "web" and arm.web_speed:
+        raise InputError("path.frame", "web", "free-redundancy minimum time supports a web at "
+                         "rest or a path in the absolute frame", "freetime")
+    tb, _ = _bounds(arm, torque_max)
+    if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not (
+            11 <= nodes <= 5000):
+        raise InputError("nodes", nodes, "must be an integer from 11 to 5000", "freetime")
+    if isinstance(band, bool) or not isinstance(band, (int, float)) or not (
+            math.isfinite(band) and band >= 0):
+        raise InputError("band", band, "must be a finite length >= 0", "freetime")
+    if isinstance(resim_refine, bool) or not isinstance(resim_refine, (int, np.integer)) or not (
+            1 <= resim_refine <= 100):
+        raise InputError("resim_refine", resim_refine, "must be an integer from 1 to 100",
+                         "freetime")
+    N, n = int(nodes), arm.n
+    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0)
+    par = np.r_[tb, band * band]
+
+    starts = []
+    if guesses is None:
+        starts = _default_guesses(arm, table, N, tb)
+    else:
+        for g in guesses:
+            if isinstance(g, FreeTimeResult):
+                starts.append(("warm start", g))
+            elif isinstance(g, (tuple, list)) and len(g) == 2 and callable(g[1]):
+                starts.append((str(g[0]), g[1]))
+            else:
+                raise InputError("guesses", g, "each must be (label, callable s -> (θ, θ', θ'')) "
+                                 "or a FreeTimeResult", "freetime")
+    if max_guesses is not None:
+        starts = starts[:int(max_guesses)]
+    if not starts:
+        raise InputError("guesses", guesses, "must hold at least one start", "freetime")
+
+    records, best = [], None
+    t_solve = 0.0
+    xlb, xub = _box(N, n, nv)
+    for label, g in starts:
+        rec = {"label": label}
+        try:
+            if isinstance(g, FreeTimeResult):
+                x0 = _warm(g, N, n)
+            else:
+                x0, _ = _guess_from_ik(arm, table, N, g, tb)
+        except InfeasibleError as exc:
+            rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0)
+            records.append(rec)
+            continue
+        t0 = time.perf_counter()
+        res = solver(x0=x0, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
+        dt = time.perf_counter() - t0
+        t_solve += dt
+        status = solver.stats()["return_status"]
+        x = np.asarray(res["x"]).ravel()
+        rec.update(lap_time=float(x[-1]), status=status, seconds=dt)
+        records.append(rec)
+        if status in _OK and (best is None or x[-1] < best[1][-1]):
+            best = (label, x, status)
+    if best is None:
+        raise ConvergenceError("every start failed: " + "; ".join(
+            f"{r['label']}: {r['status']}" for r in records))
+    label, x, status = best
+    X, tf = _unpack(x, N, n)
+    return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
+                   status, resimulate, resim_refine)
+
+
+def _box(N, n, nv):
+    lb = np.full((N, nv), -np.inf)
+    ub = np.full((N, nv), np.inf)
+    # rest at both ends: Ω = 0, U = 0; u from 0 to 1, U >= 0
+    for k in (0, N - 1):
+        lb[k, n:2 * n] = ub[k, n:2 * n] = 0.0
+        lb[k, 3 * n + 1] = ub[k, 3 * n + 1] = 0.0
+    lb[0, 3 * n] = ub[0, 3 * n] = 0.0
+    lb[-1, 3 * n] = ub[-1, 3 * n] = 1.0
+    lb[:, 3 * n] = np.maximum(lb[:, 3 * n], 0.0)
+    ub[:, 3 * n] = np.minimum(ub[:, 3 * n], 1.0)
+    lb[:, 3 * n + 1] = np.maximum(lb[:, 3 * n + 1], 0.0)
+    return np.r_[lb.ravel(), 1e-6], np.r_[ub.ravel(), np.inf]
+
+
+def _warm(r, N, n):
+    """Decision vector from an earlier result, interpolated onto N nodes."""
+    tau0 = r.t / r.lap_time
+    tau = np.linspace(0.0, 1.0, N)
+    tf = r.lap_time
+    cols = ([r.theta[:, i] for i in range(n)] + [r.omega[:, i] * tf for i in range(n)]
+            + [r.alpha[:, i] * tf * tf for i in range(n)])
+    u = r.u
+    U = np.gradient(u, tau0)
+    cols += [u, U, np.gradient(U, tau0)]
+    X = np.stack([np.interp(tau, tau0, c) for c in cols], axis=1)
+    return np.r_[X.ravel(), tf]
+
+
+def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
+            resimulate, refine):
+    from .dynamics import inverse_dynamics
+    from .kinematics import end_effector
+    t = np.linspace(0.0, tf, N)
+    theta = X[:, :n]
+    omega = X[:, n:2 * n] / tf
+    alpha = X[:, 2 * n:3 * n] / tf**2
+    u = X[:, 3 * n]
+    T = inverse_dynamics(arm, theta, omega, alpha)
+    ee = end_effector(arm, theta)
+    err = float(np.max(np.hypot(*(ee - path.point(np.clip(u, 0, 1))).T)))
+    tb_, thb, wb, ab = _between(X, tf, n, max(refine, 4))
+    between = float(np.max(distance_to_path(path, end_effector(arm, thb))))
+    resim_err = resim_end = math.nan
+    sim = None
+    if resimulate:
+        from .simulate import simulate
+        from .torque import TabulatedTorque
+        if refine == 1:
+            tt, TT = t, T
+        else:
+            tt, thr, wr, ar = _between(X, tf, n, refine)
+            TT = inverse_dynamics(arm, thr, wr, ar)
+        model = TabulatedTorque(tuple(tt), tuple(map(tuple, TT)), kind="linear")
+        arm0 = arm.with_(theta0=tuple(theta[0]), omega0=(0.0,) * n)
+        at = np.union1d(t, tb_)
+        try:
+            sim = simulate(arm0, model, at=at, rtol=1e-12, atol=1e-13)
+            pe = end_effector(arm, sim.theta)
+            resim_err = float(np.max(distance_to_path(path, pe)))
+            resim_end = float(np.hypot(*(pe[-1] - path.point(np.ones(1))[0])))
+        except ConvergenceError:
+            pass
+    return FreeTimeResult(
+        t=t, u=u, theta=theta, omega=omega, alpha=alpha, torque=T, ee=ee, lap_time=tf,
+        path_error_max=err, path_error_between=between, resim_error_max=resim_err,
+        resim_end_error=resim_end, peak_ratio=float(np.max(np.abs(T) / tb)), guesses=records,
+        best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
+        converged=status in _OK, message=status, band=float(band), nodes=N, torque_max=tb,
+        resim=sim)
+
+
+__all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES"]
