@@ -1,0 +1,330 @@
+"""The ROBOPT web app: a JSON API (OpenAPI at /docs, /openapi.json) and the CAD page.
+
+``create_app(store_path)`` builds the FastAPI app; ``robopt serve`` runs it on
+loopback.  Everything the page needs is served from ``static/`` — nothing is
+fetched from elsewhere at run time.  See docs/web.md for the routes.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, JSONResponse, Response
+from fastapi.staticfiles import StaticFiles
+from pydantic import ValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from .. import __version__
+from ..errors import InputError, RobotError
+from ..paths import points_from_csv_text, points_from_json_text, path_from_svg, Polyline, SplinePath
+from ..store import Store, plain
+from . import runs
+from .jobs import JobQueue, QueueFull, error_dict, plain_value
+from .models import PARAMS, DesignBody, ImportBody, JobBody, PathBody
+
+STATIC = Path(__file__).resolve().parent / "static"
+MAX_BODY = 1_000_000  # bytes
+
+
+def _json(data, status=200, headers=None) -> Response:
+    body = json.dumps(plain(data), allow_nan=False, separators=(",", ":"))
+    return Response(body, status_code=status, media_type="application/json", headers=headers)
+
+
+def _problem(status, message, field=None, value=None, allowed=None, headers=None, **extra) -> Response:
+    return _json({"field": field, "value": plain_value(value), "allowed": allowed, "message": message,
+                  **extra}, status, headers=headers)
+
+
+class BodyLimit:
+    """ASGI middleware: refuse request bodies over ``limit`` bytes with 413."""
+
+    def __init__(self, app, limit: int = MAX_BODY):
+        self.app, self.limit = app, limit
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        for k, v in scope.get("headers", []):
+            if k == b"content-length":
+                try:
+                    n = int(v)
+                except ValueError:
+                    n = -1
+                if n < 0 or n > self.limit:
+                    return await self._reject(send, n)
+        seen = 0
+
+        async def limited():
+            nonlocal seen
+            msg = await receive()
+            if msg["type"] == "http.request":
+                seen += len(msg.get("body", b""))
+                if seen > self.limit:
+                    raise _TooLarge()
+            return msg
+        try:
+            await self.app(scope, limited, send)
+        except _TooLarge:
+            await self._reject(send, seen)
+
+    async def _reject(self, send, n):
+        body = json.dumps({"field": "body", "value": n, "allowed": f"at most {self.limit} bytes",
+                           "message": f"request body too large (limit {self.limit} bytes)"}).encode()
+        await send({"type": "http.response.start", "status": 413,
+                    "headers": [(b"content-type", b"application/json"),
+                                (b"content-length", str(len(body)).encode())]})
+        await send({"type": "http.response.body", "body": body})
+
+
+class _TooLarge(Exception):
+    pass
+
+
+def _validation_response(exc) -> Response:
+    errs = exc.errors()
+    first = errs[0] if errs else {}
+    loc = [str(p) for p in first.get("loc", ()) if p not in ("body",)]
+    field = ".".join(loc) or "body"
+    msg = first.get("msg", "invalid request")
+    ctx = first.get("ctx") or {}
+    allowed = msg
+    if "expected" in ctx:
+        allowed = f"one of {ctx['expected']}"
+    return _problem(422, f"field '{field}': {msg}", field=field, value=first.get("input"), allowed=allowed,
+                    errors=[{"field": ".".join(str(p) for p in e.get("loc", ()) if p != "body"),
+                             "message": e.get("msg")} for e in errs[:20]])
+
+
+def _safe_name(name: str | None, default: str) -> str:
+    name = (name or "").strip()
+    name = re.sub(r"[^\w .,()+\-]", "_", name)[:120].strip()
+    return name or default
+
+
+def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_queued: int = 4) -> FastAPI:
+    store = Store(store_path)
+    jobs = JobQueue(workers=workers, max_queued=max_queued)
+    app = FastAPI(title="ROBOPT", version=__version__,
+                  description="Computer-aided design of high-speed planar robot arms: designs, desired "
+                              "paths, synthesis, exact planning, pick & place, and their runs in the "
+                              "project store. Units are the design's (ft-slug-s or m-kg-s).")
+    app.state.store, app.state.jobs = store, jobs
+    app.add_middleware(BodyLimit, limit=MAX_BODY)
+
+    @app.exception_handler(InputError)
+    async def _input_error(request, exc: InputError):
+        return _json(error_dict(exc), 422)
+
+    @app.exception_handler(RequestValidationError)
+    async def _req_validation(request, exc):
+        return _validation_response(exc)
+
+    @app.exception_handler(ValidationError)
+    async def _validation(request, exc):
+        return _validation_response(exc)
+
+    @app.exception_handler(RobotError)
+    async def _robot_error(request, exc):
+        return _problem(400, str(exc), type=type(exc).__name__)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request, exc):
+        return _problem(exc.status_code, str(exc.detail), headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(RecursionError)
+    async def _recursion(request, exc):
+        return _problem(400, "the request is nested too deeply", field="body")
+
+    @app.exception_handler(Exception)
+    async def _internal(request, exc):
+        return _problem(500, f"internal error: {type(exc).__name__}")
+
+    @app.on_event("shutdown")
+    def _stop():
+        jobs.shutdown(wait=False)
+
+    # ------------------------------------------------------------------ page
+    @app.get("/", include_in_schema=False)
+    def index():
+        return FileResponse(STATIC / "index.html", headers={"Cache-Control": "no-cache"})
+
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+
+    # ------------------------------------------------------------------ meta
+    @app.get("/api/health", tags=["meta"])
+    def health():
+        return {"ok": True, "version": __version__, "store": str(store.path),
+                "jobs_active": jobs.active(), "jobs_capacity": jobs.capacity, "workers": jobs.workers}
+
+    @app.get("/api/examples", tags=["meta"])
+    def examples():
+        return _json(runs.examples())
+
+    # ------------------------------------------------------------------ designs
+    @app.post("/api/designs/validate", tags=["designs"])
+    def validate_design(body: DesignBody):
+        """Validate a design (the design file's tables as JSON) exactly as the CLI does."""
+        arm = runs.build_arm(body.design)
+        from ..model import arm_to_dict
+        return _json({"ok": True, "design": arm_to_dict(arm), "n": arm.n, "reach": arm.reach,
+                      "units": arm.unit_names, "torque_bounds": arm.torque_bounds()})
+
+    @app.post("/api/designs", status_code=201, tags=["designs"])
+    def save_design(body: DesignBody):
+        arm = runs.build_arm(body.design)
+        from ..model import arm_to_dict
+        name = _safe_name(body.name or arm.name, "web design")
+        did = store.save_design(name, arm_to_dict(arm))
+        rec = store.get_design(did)
+        return _json({k: rec[k] for k in ("id", "name", "version", "created")}, 201)
+
+    @app.get("/api/designs", tags=["designs"])
+    def list_designs():
+        return _json(store.names("design"))
+
+    @app.get("/api/designs/{design_id}", tags=["designs"])
+    def get_design(design_id: int):
+        return _json(store.get_design(design_id))
+
+    # ------------------------------------------------------------------ paths
+    @app.post("/api/paths/preview", tags=["paths"])
+    def preview_path(body: PathBody):
+        """Sample a path (parametric, expression, SVG data, points or a sketch) for the live preview."""
+        path = runs.build_path(body.path)
+        return _json(runs.preview(path, body.samples))
+
+    @app.post("/api/paths/import", tags=["paths"])
+    def import_path(body: ImportBody):
+        """CSV points, JSON points/polylines or SVG path data -> a path (its dict and a preview)."""
+        src = "import"
+        if body.format == "svg":
+            path = path_from_svg(body.text, scale=body.scale, offset=body.offset, source=src)
+        else:
+            pts = (points_from_csv_text(body.text, source=src) if body.format == "csv"
+                   else points_from_json_text(body.text, source=src))
+            pts = pts * body.scale + np.asarray(body.offset, dtype=float)
+            path = (SplinePath if body.curve == "spline" else Polyline)(pts)
+        return _json(runs.preview(path))
+
+    @app.post("/api/paths", status_code=201, tags=["paths"])
+    def save_path(body: PathBody):
+        """Save a path; a sketch is stored as drawn, {"polylines": [[[x, y], ...], ...], ...}."""
+        path = runs.build_path(body.path)
+        data = body.path if "polylines" in body.path else path.to_dict()
+        name = _safe_name(body.name or body.path.get("name"), "web path")
+        pid = store.save_path(name, data)
+        rec = store.get_path(pid)
+        return _json({**{k: rec[k] for k in ("id", "name", "version", "created")},
+                      "length": runs.preview(path, 2)["length"]}, 201)
+
+    @app.get("/api/paths", tags=["paths"])
+    def list_paths():
+        return _json(store.names("path"))
+
+    @app.get("/api/paths/{path_id}", tags=["paths"])
+    def get_path(path_id: int):
+        return _json(store.get_path(path_id))
+
+    # ------------------------------------------------------------------ jobs
+    def _resolve(body: JobBody):
+        if body.design is not None:
+            arm, dname = runs.build_arm(body.design), body.design_name
+        elif body.design_id is not None:
+            rec = store.get_design(body.design_id)
+            arm, dname = runs.build_arm(rec["data"], f"design {rec['id']}"), rec["name"]
+        else:
+            raise InputError("design", None, "is required: 'design' (the tables) or 'design_id'", "request")
+        path, pname = None, body.path_name
+        if body.kind != "pickplace":
+            if body.path is not None:
+                path = runs.build_path(body.path)
+                pname = pname or body.path.get("name")
+            elif body.path_id is not None:
+                rec = store.get_path(body.path_id)
+                path, pname = runs.build_path(rec["data"], f"path {rec['id']}"), rec["name"]
+            else:
+                raise InputError("path", None, "is required: 'path' or 'path_id'", "request")
+        elif body.scenario is None:
+            raise InputError("scenario", None, "is required for pick & place", "request")
+        params = PARAMS[body.kind].model_validate(body.params).model_dump(exclude_none=True)
+        if body.kind in ("plan", "maxspeed") and arm.n < 3:
+            raise InputError("link", arm.n, f"{body.kind} needs at least 3 links", "design")
+        if body.kind == "synthesize" and isinstance(params.get("guess"), list):
+            from ..torque import fourier_size
+            need = fourier_size(arm.n, params.get("terms", 1))
+            if len(params["guess"]) != need:
+                raise InputError("params.guess", params["guess"], f"needs {need} values", "request")
+        if body.kind == "synthesize" and params.get("torque_max") is not None:
+            params["torque_max"] = runs.torque_vector(params["torque_max"], arm).tolist()
+        if body.kind == "pickplace":
+            runs.build_scenario(body.scenario, arm)  # validate now: 422 at the door, not a failed job
+        names = {"design": _safe_name(dname, "") or None, "path": _safe_name(pname, "") or None,
+                 "scenario": _safe_name(body.scenario_name, "") or None}
+        return arm, path, params, names
+
+    @app.post("/api/jobs", status_code=202, tags=["jobs"])
+    def submit(body: JobBody):
+        """Queue a run (synthesis, exact plan, max speed, pick & place); poll GET /api/jobs/{id}."""
+        arm, path, params, names = _resolve(body)
+        fn = {"synthesize": runs.run_synthesis, "plan": runs.run_plan, "maxspeed": runs.run_maxspeed,
+              "pickplace": runs.run_pickplace}[body.kind]
+        target = body.scenario if body.kind == "pickplace" else path
+        try:
+            job = jobs.submit(body.kind, lambda job: fn(job, store, arm, target, params, names),
+                              label=names.get("path") or names.get("scenario") or "")
+        except QueueFull as exc:
+            return _problem(429, str(exc), field="jobs", value=jobs.active(),
+                            allowed=f"at most {jobs.capacity} queued or running")
+        return _json(job.to_dict(), 202, headers={"Location": f"/api/jobs/{job.id}"})
+
+    @app.get("/api/jobs", tags=["jobs"])
+    def list_jobs():
+        return _json([j.to_dict(history=False) for j in jobs.list()])
+
+    def _job(job_id: int):
+        job = jobs.get(job_id)
+        if job is None:
+            raise InputError("job", job_id, "no such job (finished jobs are kept for a while)", "request")
+        return job
+
+    @app.get("/api/jobs/{job_id}", tags=["jobs"])
+    def get_job(job_id: int, since: int = 0):
+        d = _job(job_id).to_dict()
+        d["history"] = d["history"][max(0, since):] if since < len(d["history"]) else []
+        return _json(d)
+
+    @app.post("/api/jobs/{job_id}/cancel", tags=["jobs"])
+    def cancel_job(job_id: int):
+        _job(job_id)
+        return _json(jobs.cancel(job_id).to_dict(history=False))
+
+    @app.delete("/api/jobs/{job_id}", tags=["jobs"])
+    def delete_job(job_id: int):
+        return cancel_job(job_id)
+
+    # ------------------------------------------------------------------ runs
+    @app.get("/api/runs", tags=["runs"])
+    def list_runs(kind: str | None = None, limit: int = 50):
+        if kind is not None and not re.fullmatch(r"[a-z_]{1,40}", kind):
+            raise InputError("kind", kind, "must be a run kind such as synthesize, plan, maxspeed, pickplace",
+                             "request")
+        return _json(store.list_runs(kind, limit=max(1, min(limit, 500))))
+
+    @app.get("/api/runs/{run_id}", tags=["runs"])
+    def get_run(run_id: int):
+        return _json(store.get_run(run_id))
+
+    @app.get("/api/runs/{run_id}/download", tags=["runs"])
+    def download_run(run_id: int):
+        """The whole run record as a JSON file named by its id (robopt-run-<id>.json)."""
+        rec = store.get_run(run_id)
+        return _json(rec, headers={"Content-Disposition": f'attachment; filename="robopt-run-{int(run_id)}.json"'})
+
+    return app
