@@ -26,21 +26,32 @@ NODES = 41
 
 @pytest.fixture(scope="module")
 def exact():
-    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, max_guesses=1)
+    # "from rest": from rest to a free end speed, as the issue's figure
+    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", max_guesses=1)
 
 
 @pytest.fixture(scope="module")
 def banded(exact):
-    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, band=0.036, guesses=[exact])
+    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", band=0.036,
+                         guesses=[exact])
 
 
 def test_lap_time(exact):
-    # Issue 0.378 s; this transcription's best local optimum is 0.479 s (201 nodes,
-    # docs/benchmarks.md); on 41 nodes within 3 % of it.  Far below the fixed
-    # orientation's 1.667 s either way.
+    # Issue 0.378 s.  Reached 0.3774 s on 201 nodes (docs/benchmarks.md); on 41
+    # nodes 0.3740 (the path is imposed at fewer instants, so slightly shorter).
+    # Tolerance: the issue's 1 %.
     assert exact.converged
-    assert exact.lap_time < 0.5
-    assert exact.lap_time < 1.667 / 3
+    assert exact.lap_time <= 0.378 * 1.01
+    assert exact.lap_time > 0.36  # not a broken constraint set
+    assert exact.best_guess.startswith("crank")
+
+
+def test_rest_to_rest_is_slower(exact):
+    r = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="rest", max_guesses=1)
+    assert r.converged and r.end == "rest"
+    assert np.abs(r.omega[-1]).max() == 0
+    # 0.4786 s on 201 nodes (local optima: 0.515 from the free-end motion)
+    assert exact.lap_time < r.lap_time < 0.5
 
 
 def test_torque_bounds_on_grid(exact):
@@ -56,7 +67,7 @@ def test_on_path_at_nodes_rest_to_rest(exact):
     assert np.allclose(ee, exact.ee)
     assert distance_to_path(ELLIPSE, ee).max() < 1e-6
     assert exact.path_error_max < 1e-6
-    assert np.abs(exact.omega[0]).max() == 0 and np.abs(exact.omega[-1]).max() == 0
+    assert np.abs(exact.omega[0]).max() == 0  # from rest
     assert exact.u[0] == 0 and exact.u[-1] == 1
     assert np.all(np.diff(exact.u) >= -1e-9)
     assert exact.t[-1] == pytest.approx(exact.lap_time)
@@ -72,15 +83,17 @@ def test_resimulation_measured(exact):
 
 
 def test_band_is_faster(exact, banded):
-    # Issue: 0.298 s with a 0.036 ft band (vs 0.378 exact); here shorter than exact
+    # Issue: 0.298 s with a 0.036 ft band; reached 0.2824 s on 201 nodes (41: 0.2850)
     assert banded.converged
     assert banded.lap_time < exact.lap_time
+    assert banded.lap_time <= 0.298 * 1.01
     assert banded.path_error_max <= 0.036 * (1 + 1e-6)
     assert banded.guesses[0]["label"] == "warm start"
 
 
 def test_resim_refined_is_closer(exact):
-    r4 = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, guesses=[exact], resim_refine=8)
+    r4 = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", guesses=[exact],
+                       resim_refine=8)
     assert r4.resim_error_max < exact.resim_error_max
     assert r4.lap_time == pytest.approx(exact.lap_time, rel=1e-6)
     assert r4.seconds_build == 0.0  # the solver is cached

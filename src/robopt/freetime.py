@@ -48,7 +48,9 @@ from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
 from .paths import ArcLengthTable, EllipticalArc, Line, Path
 
-DEFAULT_NODES = 121
+DEFAULT_NODES = 201
+#: Grid of the multi-start phase (see ``coarse``).
+COARSE_NODES = 41
 #: Samples of the B-spline fit of a general path.
 SPLINE_SAMPLES = 1001
 #: IPOPT statuses counted as converged.
@@ -82,7 +84,7 @@ class FreeTimeResult:
         total IPOPT time over all starts.
     converged : IPOPT reported success for the kept start.   message : its status.
     band : the path tolerance used.   nodes : N.   torque_max : (n,) bounds.
-    end : "rest" (the motion ends at rest).
+    end : "rest" (the motion ends at rest) or "free" (free end speed).
     """
 
     t: np.ndarray
@@ -109,6 +111,8 @@ class FreeTimeResult:
     torque_max: np.ndarray
     end: str = "rest"
     resim: object = field(default=None, repr=False)
+    U: np.ndarray = field(default=None, repr=False)
+    Au: np.ndarray = field(default=None, repr=False)
 
 
 # --------------------------------------------------------------------------
@@ -367,8 +371,8 @@ def _between(X, tf, n, refine):
 
 
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
-                  guesses=None, resimulate=True, resim_refine=1, keep_all=False,
-                  max_guesses=None) -> FreeTimeResult:
+                  guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
+                  resim_refine=1, max_guesses=None) -> FreeTimeResult:
     """Minimum-time motion along ``path`` with every joint free (rest to rest).
 
     Parameters
@@ -391,6 +395,11 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     resim_refine : torque-table points per grid interval for the re-simulation
         (1: the node torques; more: the exact torques of the piecewise-cubic
         motion between the nodes).
+    end : "rest" (rest to rest) or "free" (from rest to a free end speed: the
+        joint and path speeds at u = 1 are not constrained).
+    coarse : when ``nodes`` exceeds it, every start is first solved on this many
+        nodes and only the best is refined on ``nodes`` (warm start, interpolated);
+        None solves every start on the full grid.
     max_guesses : try at most this many starts.
 
     Returns
@@ -427,7 +436,20 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             1 <= resim_refine <= 100):
         raise InputError("resim_refine", resim_refine, "must be an integer from 1 to 100",
                          "freetime")
+    if end not in ("rest", "free"):
+        raise InputError("end", end, "must be 'rest' or 'free'", "freetime")
     N, n = int(nodes), arm.n
+    if coarse is not None and N > int(coarse) and not (
+            guesses and all(isinstance(g, FreeTimeResult) for g in guesses)):
+        pre = min_time_free(arm, table, tb, nodes=int(coarse), band=band, guesses=guesses,
+                            end=end, coarse=None, resimulate=False, max_guesses=max_guesses)
+        fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
+                             coarse=None, resimulate=resimulate, resim_refine=resim_refine)
+        recs = [dict(r, label=f"{r['label']} ({int(coarse)} nodes)") for r in pre.guesses]
+        recs += [dict(r, label=f"{pre.best_guess} refined ({N} nodes)") for r in fine.guesses]
+        return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess} refined",
+                        seconds_build=pre.seconds_build + fine.seconds_build,
+                        seconds_solve=pre.seconds_solve + fine.seconds_solve)
     (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0)
     par = np.r_[tb, band * band]
 
@@ -450,7 +472,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
 
     records, best = [], None
     t_solve = 0.0
-    xlb, xub = _box(N, n, nv)
+    xlb, xub = _box(N, n, nv, end)
     for label, g in starts:
         rec = {"label": label}
         try:
@@ -478,14 +500,19 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     label, x, status = best
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine)
+                   status, resimulate, resim_refine, end)
 
 
-def _box(N, n, nv):
+def _replace(r, **kw):
+    import dataclasses
+    return dataclasses.replace(r, **kw)
+
+
+def _box(N, n, nv, end):
     lb = np.full((N, nv), -np.inf)
     ub = np.full((N, nv), np.inf)
-    # rest at both ends: Ω = 0, U = 0; u from 0 to 1, U >= 0
-    for k in (0, N - 1):
+    # rest at the start (and the end): Ω = 0, U = 0; u from 0 to 1, U >= 0
+    for k in ((0, N - 1) if end == "rest" else (0,)):
         lb[k, n:2 * n] = ub[k, n:2 * n] = 0.0
         lb[k, 3 * n + 1] = ub[k, 3 * n + 1] = 0.0
     lb[0, 3 * n] = ub[0, 3 * n] = 0.0
@@ -496,22 +523,35 @@ def _box(N, n, nv):
     return np.r_[lb.ravel(), 1e-6], np.r_[ub.ravel(), np.inf]
 
 
+def _cubic(X, n, tau):
+    """All node variables of the piecewise-cubic motion at normalised times ``tau``."""
+    N = X.shape[0]
+    h = 1.0 / (N - 1)
+    k = np.clip((tau / h).astype(int), 0, N - 2)
+    d = (tau - k * h)[:, None]
+    out = np.empty((tau.size, X.shape[1]))
+    for q, dq, ddq in ([(i, n + i, 2 * n + i) for i in range(n)]
+                       + [(3 * n, 3 * n + 1, 3 * n + 2)]):
+        a0, a1 = X[k, ddq][:, None], X[k + 1, ddq][:, None]
+        j = (a1 - a0) / h
+        out[:, q] = (X[k, q][:, None] + X[k, dq][:, None] * d + a0 * d**2 / 2
+                     + j * d**3 / 6)[:, 0]
+        out[:, dq] = (X[k, dq][:, None] + a0 * d + j * d**2 / 2)[:, 0]
+        out[:, ddq] = (a0 + j * d)[:, 0]
+    return out
+
+
 def _warm(r, N, n):
-    """Decision vector from an earlier result, interpolated onto N nodes."""
-    tau0 = r.t / r.lap_time
-    tau = np.linspace(0.0, 1.0, N)
+    """Decision vector from an earlier result, its piecewise-cubic motion on N nodes."""
     tf = r.lap_time
-    cols = ([r.theta[:, i] for i in range(n)] + [r.omega[:, i] * tf for i in range(n)]
-            + [r.alpha[:, i] * tf * tf for i in range(n)])
-    u = r.u
-    U = np.gradient(u, tau0)
-    cols += [u, U, np.gradient(U, tau0)]
-    X = np.stack([np.interp(tau, tau0, c) for c in cols], axis=1)
+    X0 = np.concatenate([r.theta, r.omega * tf, r.alpha * tf * tf, r.u[:, None],
+                         r.U[:, None], r.Au[:, None]], axis=1)
+    X = _cubic(X0, n, np.linspace(0.0, 1.0, N))
     return np.r_[X.ravel(), tf]
 
 
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine):
+            resimulate, refine, end):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -550,7 +590,7 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         resim_end_error=resim_end, peak_ratio=float(np.max(np.abs(T) / tb)), guesses=records,
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
         converged=status in _OK, message=status, band=float(band), nodes=N, torque_max=tb,
-        resim=sim)
+        end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2])
 
 
 __all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES"]
