@@ -1,0 +1,580 @@
+// ROBOPT web CAD — plain JS, no external libraries. All numerics happen on the
+// server (robopt's own functions); this file draws and sends JSON.
+"use strict";
+const $ = (s) => document.querySelector(s);
+const $$ = (s) => Array.from(document.querySelectorAll(s));
+const S = window.robopt = {
+  examples: null, design: null, designName: "", arm: null, path: null, pathName: "",
+  sketch: { polylines: [], current: null, grid: null, rubber: null, cursor: "crosshair",
+            fixes: 0, penUpAt: null, dragged: false, down: false },
+  job: null, run: null, anim: { t: 0, playing: true, speed: 1, last: null },
+  pp: { t: 0, playing: true, speed: 1, last: null },
+};
+
+async function api(method, url, body) {
+  const opt = { method, headers: {} };
+  if (body !== undefined) { opt.headers["content-type"] = "application/json"; opt.body = JSON.stringify(body); }
+  const r = await fetch(url, opt);
+  let data = null;
+  try { data = await r.json(); } catch (e) { data = { message: r.statusText }; }
+  if (!r.ok) { const err = new Error(data && data.message || r.statusText); err.status = r.status; err.data = data; throw err; }
+  return data;
+}
+function status(el, text, cls) { el.textContent = text; el.className = "status " + (cls || ""); }
+function fmt(v, d = 4) { return (v === null || v === undefined) ? "—" : (typeof v === "number" ? Number(v.toPrecision(d)).toString() : String(v)); }
+function esc(t) { return String(t).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]); }
+function debounce(fn, ms) { let h; return (...a) => { clearTimeout(h); h = setTimeout(() => fn(...a), ms); }; }
+
+// ---------------------------------------------------------------- tabs
+$$("#tabs button").forEach((b) => b.addEventListener("click", () => showTab(b.dataset.tab)));
+function showTab(name) {
+  $$("#tabs button").forEach((b) => b.classList.toggle("active", b.dataset.tab === name));
+  $$(".tab").forEach((t) => t.classList.toggle("active", t.id === "tab-" + name));
+  if (name === "sketch") drawSketch();
+  if (name === "runs") refreshLists();
+}
+function updateCurrent() {
+  $("#cur-design").textContent = "design: " + (S.designName || (S.design && S.design.name) || "—") +
+    (S.arm ? ` (reach ${fmt(S.arm.reach)} ${S.arm.units.length})` : "");
+  $("#cur-path").textContent = "path: " + (S.pathName || "—");
+}
+
+// ---------------------------------------------------------------- world <-> canvas helpers
+function viewport(canvas, R, cx = 0, cy = 0) {
+  const W = canvas.width, H = canvas.height, m = 24, k = (Math.min(W, H) - 2 * m) / (2 * R);
+  return { k, R, toPx: (x, y) => [W / 2 + (x - cx) * k, H / 2 - (y - cy) * k],
+           toW: (px, py) => [(px - W / 2) / k + cx, -(py - H / 2) / k + cy] };
+}
+function poly(ctx, vp, pts, color, width = 1.5, dash) {
+  if (!pts || pts.length < 1) return;
+  ctx.strokeStyle = color; ctx.lineWidth = width; ctx.setLineDash(dash || []);
+  ctx.beginPath();
+  pts.forEach((p, i) => { const [x, y] = vp.toPx(p[0], p[1]); i ? ctx.lineTo(x, y) : ctx.moveTo(x, y); });
+  ctx.stroke(); ctx.setLineDash([]);
+}
+function dots(ctx, vp, pts, color, r = 3) {
+  ctx.fillStyle = color;
+  for (const p of pts) { const [x, y] = vp.toPx(p[0], p[1]); ctx.beginPath(); ctx.arc(x, y, r, 0, 7); ctx.fill(); }
+}
+function gridLines(ctx, vp, R, n) {
+  // n lines each way over [-R, R]; every fifth line from the centre brighter, the axes brightest
+  const c = (n - 1) / 2, step = 2 * R / (n - 1);
+  for (let i = 0; i < n; i++) {
+    const v = -R + i * step, k = Math.round(i - c);
+    ctx.strokeStyle = k === 0 ? "#5a6b85" : (k % 5 === 0 ? "#3b4759" : "#1c232e");
+    ctx.lineWidth = k % 5 === 0 ? 1.2 : 1;
+    let [x0, y0] = vp.toPx(v, -R), [x1, y1] = vp.toPx(v, R);
+    ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1); ctx.stroke();
+    [x0, y0] = vp.toPx(-R, v); [x1, y1] = vp.toPx(R, v);
+    ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1); ctx.stroke();
+  }
+}
+function reachCircle(ctx, vp) {
+  if (!S.arm) return;
+  const [x, y] = vp.toPx(0, 0);
+  ctx.strokeStyle = "#2f4a3a"; ctx.setLineDash([4, 4]); ctx.beginPath(); ctx.arc(x, y, S.arm.reach * vp.k, 0, 7); ctx.stroke(); ctx.setLineDash([]);
+  dots(ctx, vp, [[0, 0]], "#5fd38d", 4);
+}
+
+// ---------------------------------------------------------------- sketchpad
+const sk = S.sketch, skCanvas = $("#sketch");
+function skGrid() {
+  const reach = S.arm ? S.arm.reach : 3.5;
+  const R = Math.ceil(reach * 2) / 2;              // the grid spans the arm's reach (rounded up to 1/2 unit)
+  let n = Math.round(Number($("#sk-lines").value) || 41);
+  n = Math.max(5, Math.min(201, n)); if (n % 2 === 0) n += 1;   // odd: a line through the base
+  const cell = 2 * R / (n - 1), unit = S.arm ? S.arm.units.length : "ft";
+  sk.grid = { lines: n, R, cell, unit };
+  $("#sk-scale").textContent = `grid ±${fmt(R)} ${unit} (the arm's reach ${fmt(reach)}), ${n} lines, 1 cell = ${fmt(cell)} ${unit}`;
+  return sk.grid;
+}
+function snap(px, py) {
+  const g = sk.grid, vp = viewport(skCanvas, g.R), [x, y] = vp.toW(px, py);
+  const c = (v) => Math.max(-g.R, Math.min(g.R, Math.round(v / g.cell) * g.cell));
+  return [Number(c(x).toFixed(10)), Number(c(y).toFixed(10))];
+}
+function same(a, b) { return a && b && Math.abs(a[0] - b[0]) < 1e-12 && Math.abs(a[1] - b[1]) < 1e-12; }
+function fixPoint(p) {
+  if (!sk.current) { sk.current = []; sk.polylines.push(sk.current); }
+  if (same(sk.current[sk.current.length - 1], p)) return false;
+  sk.current.push(p); sk.fixes += 1;
+  sk.cursor = "copy"; skCanvas.style.cursor = "copy";              // the cursor changes shape when a point is fixed
+  clearTimeout(sk._cur); sk._cur = setTimeout(() => { sk.cursor = "crosshair"; skCanvas.style.cursor = "crosshair"; }, 300);
+  return true;
+}
+function endPolyline() {
+  if (sk.current && sk.current.length < 1) sk.polylines.pop();
+  sk.current = null; sk.rubber = null; drawSketch();
+}
+function evXY(e) { const r = skCanvas.getBoundingClientRect(); return [(e.clientX - r.left) * skCanvas.width / r.width, (e.clientY - r.top) * skCanvas.height / r.height]; }
+skCanvas.addEventListener("mousedown", (e) => {
+  if (e.button !== 0) return;
+  const now = performance.now();
+  if (sk.current && sk.penUpAt !== null && sk.dragged && now - sk.penUpAt > 400) sk.current = null; // pen lifted for a moment
+  sk.down = true; sk.dragged = false;
+  fixPoint(snap(...evXY(e))); drawSketch();
+});
+skCanvas.addEventListener("mousemove", (e) => {
+  const p = snap(...evXY(e));
+  if (sk.down && sk.current && !same(sk.current[sk.current.length - 1], p)) { fixPoint(p); sk.dragged = true; }
+  const last = sk.current && sk.current[sk.current.length - 1];
+  sk.rubber = last ? { from: last, to: p } : null;
+  sk.hover = p;
+  drawSketch();
+});
+window.addEventListener("mouseup", () => { if (sk.down) { sk.down = false; sk.penUpAt = performance.now(); } });
+skCanvas.addEventListener("dblclick", (e) => { e.preventDefault(); endPolyline(); });
+skCanvas.addEventListener("mouseleave", () => { sk.rubber = null; sk.hover = null; drawSketch(); });
+skCanvas.addEventListener("keydown", (e) => { if (e.key === "Escape") endPolyline(); if (e.key === "Backspace" || e.key === "Delete") { deleteLast(); e.preventDefault(); } });
+function deleteLast() {
+  const last = sk.polylines[sk.polylines.length - 1];
+  if (!last) return;
+  last.pop();
+  if (!last.length) { sk.polylines.pop(); sk.current = null; }
+  else sk.current = last;
+  sk.rubber = null; drawSketch();
+}
+$("#sk-delete").addEventListener("click", deleteLast);
+$("#sk-clear").addEventListener("click", () => { sk.polylines = []; sk.current = null; sk.rubber = null; drawSketch(); });
+$("#sk-newstroke").addEventListener("click", endPolyline);
+$("#sk-lines").addEventListener("input", () => { skGrid(); drawSketch(); });
+function drawSketch() {
+  const g = sk.grid || skGrid(), ctx = skCanvas.getContext("2d"), vp = viewport(skCanvas, g.R);
+  ctx.clearRect(0, 0, skCanvas.width, skCanvas.height);
+  gridLines(ctx, vp, g.R, g.lines); reachCircle(ctx, vp);
+  sk.polylines.forEach((pl, i) => { poly(ctx, vp, pl, i % 2 ? "#ffc857" : "#4fb3ff", 2); dots(ctx, vp, pl, "#e6edf3", 2.5); });
+  if (sk.rubber) poly(ctx, vp, [sk.rubber.from, sk.rubber.to], "#ff6bd6", 1.2, [6, 4]);
+  if (sk.hover) { const [x, y] = vp.toPx(...sk.hover); ctx.strokeStyle = "#ff6bd6"; ctx.strokeRect(x - 4, y - 4, 8, 8); }
+  const n = sk.polylines.reduce((a, p) => a + p.length, 0);
+  $("#sk-info").textContent = `${sk.polylines.length} polyline(s), ${n} point(s)` + (sk.hover ? `\ncursor (${fmt(sk.hover[0])}, ${fmt(sk.hover[1])}) ${g.unit}` : "");
+}
+function sketchPath() {
+  const g = sk.grid;
+  return { polylines: sk.polylines.filter((p) => p.length).map((p) => p.map((q) => [q[0], q[1]])),
+           curve: $("#sk-curve").value, name: $("#sk-name").value || "sketch",
+           scale: `design units (${g.unit}); grid ±${g.R} ${g.unit}, 1 cell = ${g.cell} ${g.unit}`,
+           grid: { lines: g.lines, span: g.R, cell: g.cell } };
+}
+$("#sk-save").addEventListener("click", async () => {
+  const el = $("#sk-status");
+  try {
+    const path = sketchPath(), r = await api("POST", "/api/paths", { path, name: path.name });
+    S.path = path; S.pathName = `${r.name} v${r.version} (sketch, length ${fmt(r.length)})`; S.pathId = r.id;
+    status(el, `saved as path ${r.id} “${r.name}” v${r.version}; it is the desired path now`, "ok"); updateCurrent();
+  } catch (e) { status(el, e.message, "bad"); }
+});
+
+// ---------------------------------------------------------------- parametric paths
+const PATH_FIELDS = {
+  line: [["start", "vec", [3.5, 0]], ["end", "vec", [1.5, 0]]],
+  arc: [["center", "vec", [2.6, 0]], ["radius", "num", 0.9], ["start_deg", "num", 0], ["sweep_deg", "num", 180]],
+  ellipse: [["center", "vec", [2.65, 0]], ["axes", "vec", [0.85, 0.7]], ["start_deg", "num", 0], ["sweep_deg", "num", 360], ["rotation_deg", "num", 0]],
+  elliptical_arc: [["center", "vec", [1, 0]], ["axes", "vec", [2.5, 1]], ["start_deg", "num", 0], ["sweep_deg", "num", 90], ["rotation_deg", "num", 0]],
+  expression: [["x", "text", "2.6 + 0.6*cos(2*pi*u)"], ["y", "text", "0.4*sin(4*pi*u)"], ["u_range", "vec", [0, 1]]],
+  svg: [["d", "area", "M 3.5 0 C 3.5 1 2 1 2 0 S 1.5 -0.8 1.5 -0.4"], ["scale", "num", 1], ["offset", "vec", [0, 0]]],
+  csv: [["text", "area", "x,y\n3.5,0\n3.0,0.6\n2.4,0.5\n2.0,0.0"], ["scale", "num", 1], ["offset", "vec", [0, 0]]],
+};
+function buildPathForm(values) {
+  const type = $("#pa-type").value, f = $("#pa-fields");
+  f.innerHTML = "";
+  for (const [name, kind, def] of PATH_FIELDS[type]) {
+    const v = values && values[name] !== undefined ? values[name] : def;
+    const lab = document.createElement("label"); lab.textContent = name + (kind === "vec" ? " (x, y)" : "");
+    const inp = document.createElement(kind === "area" ? "textarea" : "input");
+    inp.name = name; inp.dataset.kind = kind; inp.dataset.field = name;
+    if (kind === "area") inp.rows = 6;
+    inp.value = kind === "vec" ? v.join(", ") : v;
+    const err = document.createElement("span"); err.className = "err"; err.dataset.err = name;
+    lab.append(inp, err); f.append(lab);
+  }
+  previewPath();
+}
+function readPathForm() {
+  const type = $("#pa-type").value, out = {};
+  for (const inp of $$("#pa-fields [name]")) {
+    const k = inp.dataset.kind, t = inp.value.trim();
+    out[inp.name] = k === "vec" ? t.split(",").map((s) => Number(s.trim())) : (k === "num" ? (t === "" ? null : Number(t)) : inp.value);
+  }
+  const frame = $("#pa-frame").value;
+  if (type === "svg") return { kind: "import", body: { format: "svg", text: out.d, scale: out.scale, offset: out.offset } };
+  if (type === "csv") return { kind: "import", body: { format: "csv", text: out.text, scale: out.scale, offset: out.offset } };
+  const path = { type, frame, ...out };
+  for (const k of Object.keys(path)) if (path[k] === null) delete path[k];
+  return { kind: "path", path };
+}
+function markErrors(scope, e) {
+  $$(scope + " .invalid").forEach((x) => x.classList.remove("invalid"));
+  $$(scope + " .err").forEach((x) => (x.textContent = ""));
+  if (!e) return false;
+  const f = e.field || "";
+  const inp = document.querySelector(`${scope} [data-field="${CSS.escape(f)}"]`) ||
+              document.querySelector(`${scope} [data-field="${CSS.escape(f.replace(/\[\d+\]$/, ""))}"]`);
+  const err = document.querySelector(`${scope} [data-err="${CSS.escape(f)}"]`) ||
+              document.querySelector(`${scope} [data-err="${CSS.escape(f.replace(/\[\d+\]$/, ""))}"]`);
+  if (inp) inp.classList.add("invalid");
+  if (err) err.textContent = e.allowed || e.message;
+  return !!inp;
+}
+let lastPreview = null;
+const previewPath = debounce(async () => {
+  const req = readPathForm(), el = $("#pa-status");
+  try {
+    const r = req.kind === "import" ? await api("POST", "/api/paths/import", req.body)
+                                    : await api("POST", "/api/paths/preview", { path: req.path });
+    lastPreview = r; markErrors("#pa-fields", null);
+    status(el, `length ${fmt(r.length)}, ${r.closed ? "closed" : "open"}, from (${fmt(r.start[0])}, ${fmt(r.start[1])}) to (${fmt(r.end[0])}, ${fmt(r.end[1])})`, "ok");
+    drawPathPreview(r.points);
+  } catch (e) { lastPreview = null; markErrors("#pa-fields", e.data); status(el, e.message, "bad"); drawPathPreview(null); }
+}, 150);
+function drawPathPreview(pts) {
+  const c = $("#path-preview"), ctx = c.getContext("2d"), R = Math.ceil((S.arm ? S.arm.reach : 3.5) * 2) / 2, vp = viewport(c, R);
+  ctx.clearRect(0, 0, c.width, c.height); gridLines(ctx, vp, R, 41); reachCircle(ctx, vp);
+  if (pts) { poly(ctx, vp, pts, "#4fb3ff", 2); dots(ctx, vp, [pts[0]], "#5fd38d", 4); dots(ctx, vp, [pts[pts.length - 1]], "#ff6b6b", 3); }
+}
+$("#pa-type").addEventListener("change", () => buildPathForm());
+$("#pa-frame").addEventListener("change", previewPath);
+$("#pa-fields").addEventListener("input", previewPath);
+$("#pa-preset").addEventListener("change", () => {
+  const d = S.examples.paths[$("#pa-preset").value]; if (!d) return;
+  $("#pa-type").value = d.type; $("#pa-frame").value = d.frame || "absolute"; buildPathForm(d);
+});
+function pathForUse() {
+  const req = readPathForm();
+  if (req.kind === "path") return req.path;
+  if (!lastPreview) return null;
+  return lastPreview.dict;
+}
+$("#pa-use").addEventListener("click", () => {
+  const p = pathForUse(); if (!p) { status($("#pa-status"), "fix the path first", "bad"); return; }
+  S.path = p; S.pathId = null; S.pathName = p.name || ($("#pa-preset").value || p.type); updateCurrent();
+  status($("#pa-status"), "this is the desired path now", "ok");
+});
+$("#pa-save").addEventListener("click", async () => {
+  const p = pathForUse(); if (!p) return;
+  try { const r = await api("POST", "/api/paths", { path: p, name: p.name || $("#pa-preset").value || p.type });
+        S.path = p; S.pathName = `${r.name} v${r.version}`; updateCurrent(); status($("#pa-status"), `saved as path ${r.id} (v${r.version})`, "ok"); }
+  catch (e) { status($("#pa-status"), e.message, "bad"); }
+});
+
+// ---------------------------------------------------------------- design form
+const LINK_COLS = ["length", "mass", "inertia", "cg", "theta_min_deg", "theta_max_deg", "torque_max", "speed_max"];
+function buildDesignForm(d) {
+  $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s";
+  $("#de-web").value = (d.web && d.web.speed) || 0;
+  const tb = $("#de-links tbody"); tb.innerHTML = "";
+  const th0 = (d.initial && d.initial.theta_deg) || [], w0 = (d.initial && d.initial.omega) || [];
+  d.link.forEach((lk, i) => addLinkRow(lk, th0[i] || 0, w0[i] || 0));
+  validateDesign();
+}
+function cell(field, value) {
+  const td = document.createElement("td"), inp = document.createElement("input"), err = document.createElement("span");
+  inp.type = "number"; inp.step = "any"; inp.dataset.field = field; inp.value = value === undefined || value === null ? "" : value;
+  err.className = "err"; err.dataset.err = field; td.append(inp, err); return td;
+}
+function addLinkRow(lk, th, w) {
+  const tb = $("#de-links tbody"), i = tb.children.length, tr = document.createElement("tr");
+  const td0 = document.createElement("td"); td0.textContent = i + 1; tr.append(td0);
+  for (const c of LINK_COLS) tr.append(cell(`link[${i}].${c}`, lk[c]));
+  tr.append(cell(`initial.theta_deg[${i}]`, th), cell(`initial.omega[${i}]`, w));
+  const tdx = document.createElement("td"), x = document.createElement("button"); x.textContent = "×"; x.title = "remove link";
+  x.addEventListener("click", () => { const d = readDesign(); d.link.splice(i, 1); d.initial.theta_deg.splice(i, 1); d.initial.omega.splice(i, 1); buildDesignForm(d); });
+  tdx.append(x); tr.append(tdx); tb.append(tr);
+}
+function num(v) { const t = String(v).trim(); if (t === "") return undefined; const n = Number(t); return Number.isFinite(n) ? n : t; }
+function readDesign() {
+  const rows = $$("#de-links tbody tr"), d = { units: $("#de-units").value, link: [], initial: { theta_deg: [], omega: [] }, web: { speed: num($("#de-web").value) ?? 0 } };
+  const name = $("#de-name").value.trim(); if (name) d.name = name;
+  rows.forEach((tr, i) => {
+    const lk = {};
+    for (const c of LINK_COLS) { const v = num(tr.querySelector(`[data-field="link[${i}].${c}"]`).value); if (v !== undefined) lk[c] = v; }
+    d.link.push(lk);
+    d.initial.theta_deg.push(num(tr.querySelector(`[data-field="initial.theta_deg[${i}]"]`).value) ?? 0);
+    d.initial.omega.push(num(tr.querySelector(`[data-field="initial.omega[${i}]"]`).value) ?? 0);
+  });
+  return d;
+}
+const validateDesign = debounce(async () => {
+  const d = readDesign(), el = $("#de-status");
+  try {
+    const r = await api("POST", "/api/designs/validate", { design: d });
+    markErrors("#tab-design", null);
+    S.design = d; S.arm = { reach: r.reach, n: r.n, units: r.units, torque_bounds: r.torque_bounds };
+    status(el, `valid: ${r.n} links, reach ${fmt(r.reach)} ${r.units.length}` + (r.torque_bounds ? `, torque bounds ${r.torque_bounds.join(", ")} ${r.units.torque}` : ", no torque bounds"), "ok");
+    $("#de-info").textContent = ""; S.designName = d.name || "design"; updateCurrent(); skGrid(); drawSketch();
+  } catch (e) {
+    S.designError = e.data;
+    const placed = markErrors("#tab-design", e.data);
+    status(el, placed ? "fix the field marked in red" : e.message, "bad");
+    $("#de-info").textContent = e.message;
+  }
+}, 120);
+$("#tab-design").addEventListener("input", (e) => { if (e.target.id !== "de-preset") validateDesign(); });
+$("#de-units").addEventListener("change", validateDesign);
+$("#de-add").addEventListener("click", () => { const d = readDesign(); d.link.push({ length: 0.5, mass: 0.1, inertia: 0.01, cg: 0.25 }); d.initial.theta_deg.push(0); d.initial.omega.push(0); buildDesignForm(d); });
+$("#de-preset").addEventListener("change", () => { buildDesignForm(S.examples.designs[$("#de-preset").value]); });
+$("#de-save").addEventListener("click", async () => {
+  try { const r = await api("POST", "/api/designs", { design: readDesign() }); status($("#de-status"), `saved as design ${r.id} “${r.name}” v${r.version}`, "ok"); }
+  catch (e) { markErrors("#tab-design", e.data); status($("#de-status"), e.message, "bad"); }
+});
+
+// ---------------------------------------------------------------- runs
+function showParams() { const k = $("#ru-kind").value; $$(".pgroup").forEach((g) => (g.style.display = g.dataset.kinds.split(" ").includes(k) ? "" : "none")); }
+$("#ru-kind").addEventListener("change", showParams);
+function floats(t) { return t.split(",").map((s) => s.trim()).filter((s) => s).map(Number); }
+function jobBody() {
+  const k = $("#ru-kind").value, body = { design: S.design, design_name: S.designName };
+  if (k === "pickplace") {
+    return { ...body, kind: "pickplace", scenario: S.examples.scenarios.pickplace,
+             params: { products: Number($("#ru-products").value), seed: Number($("#ru-seed").value) } };
+  }
+  Object.assign(body, { path: S.path, path_name: S.pathName });
+  const tm = floats($("#ru-tmax").value);
+  if (k === "synthesize") return { ...body, kind: "synthesize", params: { segments: Number($("#ru-segments").value), guess: $("#ru-guess").value, starts: Number($("#ru-starts").value) } };
+  if (k === "plan-topt") return { ...body, kind: "plan", params: { mode: "time_optimal", torque_max: tm } };
+  if (k === "plan-speed") return { ...body, kind: "plan", params: { mode: "speed", speed: Number($("#ru-speed").value), ramp: Number($("#ru-ramp").value), torque_max: tm.length ? tm : undefined } };
+  return { ...body, kind: "maxspeed", params: { torque_max: tm } };
+}
+$("#ru-start").addEventListener("click", async () => {
+  const el = $("#ru-status");
+  if (!S.design) { status(el, "no valid design (see the Design tab)", "bad"); return; }
+  if ($("#ru-kind").value !== "pickplace" && !S.path) { status(el, "no desired path (Sketchpad or Desired path tab)", "bad"); return; }
+  try {
+    const j = await api("POST", "/api/jobs", jobBody());
+    S.job = { id: j.id, history: [], status: j.status }; $("#ru-cancel").disabled = false;
+    status(el, `job ${j.id} ${j.status}`, "busy"); poll(j.id);
+  } catch (e) { status(el, (e.status === 429 ? "queue full: " : "") + e.message, "bad"); }
+});
+$("#ru-cancel").addEventListener("click", async () => { if (S.job) await api("POST", `/api/jobs/${S.job.id}/cancel`); });
+async function poll(id) {
+  const el = $("#ru-status");
+  while (S.job && S.job.id === id) {
+    let j;
+    try { j = await api("GET", `/api/jobs/${id}?since=${S.job.history.length}`); } catch (e) { status(el, e.message, "bad"); return; }
+    S.job.history.push(...j.history); S.job.status = j.status;
+    const p = j.progress;
+    $("#ru-progress").textContent = p ? `iteration ${p.iteration}   error ${p.error.toExponential(4)}   ${p.elapsed.toFixed(2)} s ${p.label}` : `elapsed ${fmt(j.elapsed, 3)} s`;
+    chart($("#ru-chart"), S.job.history.map((h) => h.iteration), [{ y: S.job.history.map((h) => Math.log10(Math.max(h.error, 1e-300))), name: "log10 error", color: "#4fb3ff" }], "iteration", "log10 F");
+    if (!["queued", "running"].includes(j.status)) {
+      $("#ru-cancel").disabled = true;
+      if (j.status === "done") {
+        const s = j.summary || {};
+        status(el, `job ${id} done: run ${j.run_id}` + (s.structural_error !== undefined ? `, structural error ${s.structural_error.toExponential(4)}` : "") +
+               (s.v_max !== undefined ? `, V* = ${fmt(s.v_max)}` : "") + (s.lap_time !== undefined ? `, lap ${fmt(s.lap_time)} s` : "") +
+               (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : ""), "ok");
+        refreshLists(); await openRun(j.run_id);
+      } else status(el, `job ${id} ${j.status}` + (j.error ? `: ${j.error.message}` : ""), j.status === "cancelled" ? "busy" : "bad");
+      return;
+    }
+    status(el, `job ${id} ${j.status}`, "busy");
+    await new Promise((r) => setTimeout(r, 250));
+  }
+}
+async function refreshLists() {
+  try {
+    const jobs = await api("GET", "/api/jobs"), tb = $("#jobs tbody"); tb.innerHTML = "";
+    for (const j of jobs.slice(0, 20)) {
+      const tr = document.createElement("tr"), p = j.progress;
+      tr.innerHTML = `<td>${j.id}</td><td>${j.kind}</td><td>${j.status}</td><td>${p ? "it " + p.iteration + ", F " + p.error.toExponential(3) : ""}</td><td>${j.run_id || ""}</td><td></td>`;
+      if (["queued", "running"].includes(j.status)) { const b = document.createElement("button"); b.textContent = "cancel"; b.onclick = () => api("POST", `/api/jobs/${j.id}/cancel`).then(refreshLists); tr.lastChild.append(b); }
+      tb.append(tr);
+    }
+    const runs = await api("GET", "/api/runs?limit=30"), rb = $("#runs tbody"); rb.innerHTML = "";
+    for (const r of runs) {
+      const tr = document.createElement("tr"), s = r.summary || {};
+      const sum = Object.entries(s).filter(([k, v]) => typeof v === "number" || typeof v === "boolean").slice(0, 4).map(([k, v]) => `${k} ${fmt(v)}`).join(", ");
+      tr.innerHTML = `<td>${r.id}</td><td>${r.kind}</td><td>${r.status}</td><td>${esc(refText(r.design))}</td><td>${esc(refText(r.path || r.scenario))}</td><td>${sum}</td><td></td>`;
+      const b = document.createElement("button"); b.textContent = "slides"; b.onclick = () => openRun(r.id);
+      const a = document.createElement("a"); a.href = `/api/runs/${r.id}/download`; a.textContent = " download";
+      tr.lastChild.append(b, a); rb.append(tr);
+    }
+  } catch (e) { /* the lists are informative */ }
+}
+
+// ---------------------------------------------------------------- charts (inline SVG)
+function chart(svg, xs, series, xlabel, ylabel) {
+  const W = +svg.getAttribute("width"), H = +svg.getAttribute("height"), m = { l: 52, r: 10, t: 16, b: 28 };
+  let x0 = Math.min(...xs), x1 = Math.max(...xs), ys = series.flatMap((s) => s.y).filter(Number.isFinite);
+  let y0 = Math.min(...ys), y1 = Math.max(...ys);
+  if (!xs.length || !ys.length) { svg.innerHTML = ""; return; }
+  if (x1 === x0) x1 = x0 + 1; if (y1 === y0) { y1 += 1; y0 -= 1; }
+  const X = (v) => m.l + (v - x0) / (x1 - x0) * (W - m.l - m.r), Y = (v) => H - m.b - (v - y0) / (y1 - y0) * (H - m.t - m.b);
+  let h = `<rect x="${m.l}" y="${m.t}" width="${W - m.l - m.r}" height="${H - m.t - m.b}" fill="#0b0e13" stroke="#2b3340"/>`;
+  for (let i = 0; i <= 4; i++) {
+    const yv = y0 + (y1 - y0) * i / 4, xv = x0 + (x1 - x0) * i / 4;
+    h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(yv)}" y2="${Y(yv)}" stroke="#1c232e"/><text x="${m.l - 4}" y="${Y(yv) + 4}" text-anchor="end">${fmt(yv, 3)}</text>`;
+    h += `<text x="${X(xv)}" y="${H - m.b + 14}" text-anchor="middle">${fmt(xv, 3)}</text>`;
+  }
+  if (y0 < 0 && y1 > 0) h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(0)}" y2="${Y(0)}" stroke="#3b4759"/>`;
+  series.forEach((s, k) => {
+    const d = s.y.map((v, i) => `${i ? "L" : "M"}${X(xs[i]).toFixed(1)},${Y(v).toFixed(1)}`).join("");
+    h += s.bars ? s.y.map((v, i) => `<line x1="${X(xs[i])}" x2="${X(xs[i])}" y1="${Y(0)}" y2="${Y(v)}" stroke="${s.color}" stroke-width="4"/>`).join("")
+                : `<path d="${d}" fill="none" stroke="${s.color}" stroke-width="1.6"/>`;
+    h += `<text x="${m.l + 8 + 90 * k}" y="${m.t - 4}" style="fill:${s.color}">${s.name}</text>`;
+  });
+  h += `<text x="${W - m.r}" y="${H - 2}" text-anchor="end">${xlabel}</text><text x="4" y="${m.t - 4}">${ylabel}</text>`;
+  svg.innerHTML = h;
+}
+const COLORS = ["#4fb3ff", "#ffc857", "#ff6bd6", "#5fd38d", "#c49bff", "#ff9f43"];
+
+// ---------------------------------------------------------------- slides
+$$("#slide-nav button").forEach((b) => b.addEventListener("click", () => showSlide(b.dataset.slide)));
+function showSlide(n) {
+  $$("#slide-nav button").forEach((b) => b.classList.toggle("active", b.dataset.slide === String(n)));
+  $$(".slide").forEach((s) => s.classList.toggle("active", s.id === "slide-" + n));
+}
+function refText(r) { return r ? `${r.name} v${r.version}` : ""; }
+async function openRun(id) {
+  const rec = await api("GET", `/api/runs/${id}`);
+  S.run = rec; const res = rec.result || {};
+  $("#sl-empty").style.display = "none";
+  $("#sl-title").textContent = `Run ${rec.id} · ${rec.kind} · ${refText(rec.design)}${rec.path ? " · " + refText(rec.path) : ""}${rec.scenario ? " · " + refText(rec.scenario) : ""}`;
+  showTab("slides");
+  if (rec.kind === "pickplace") { slideStation(res); showSlide(4); return; }
+  slideDesign(rec, res); slideCompare(rec, res);
+  S.anim.t = 0; S.anim.playing = true; $("#an-play").textContent = "Pause";
+  showSlide(2);
+}
+function slideDesign(rec, res) {
+  const d = res.design || {}, u = res.units || {};
+  let txt = `DESIGN DATA (${d.units || ""})\n\n link   length    mass  inertia      cg\n`;
+  (d.link || []).forEach((l, i) => { txt += ` ${String(i + 1).padStart(4)} ${fmt(l.length).padStart(8)} ${fmt(l.mass).padStart(7)} ${fmt(l.inertia).padStart(8)} ${fmt(l.cg).padStart(7)}${l.torque_max ? "  Tmax " + l.torque_max : ""}\n`; });
+  txt += `\ninitial θ (deg) ${(d.initial && d.initial.theta_deg || []).map((v) => fmt(v)).join(", ")}\nweb speed ${fmt(d.web && d.web.speed)} ${u.speed || ""}\n`;
+  if (res.torque_model) txt += `\nFourier X (${res.torque_model.x.length}):\n ${res.torque_model.x.map((v) => v.toFixed(4)).join(", ")}\n`;
+  if (res.lap_time !== undefined) txt += `\n${res.method}\nlap time ${fmt(res.lap_time)} s, path length ${fmt(res.path_length)}\npeak |T| ${res.peak_torque.map((v) => fmt(v)).join(", ")} ${u.torque || ""}\n`;
+  if (res.v_max !== undefined) txt += `V* = ${fmt(res.v_max)} ${u.speed || ""}, limited by ${res.limiting_motor.name} (${res.limiting_motor.kind})\n`;
+  if (rec.cpu) txt += `\nCPU s: ${Object.entries(rec.cpu).map(([k, v]) => `${k} ${fmt(v, 3)}`).join(", ")}\n`;
+  $("#sl-design").textContent = txt;
+  const t = res.t || [], T = res.torque || [], th = res.theta_deg || [], names = res.torque_names || [];
+  chart($("#ch-torque"), t, names.map((n, i) => ({ y: T.map((r) => r[i]), name: n, color: COLORS[i % 6] })), "t (s)", `torque (${u.torque || ""})`);
+  chart($("#ch-theta"), t, (th[0] || []).map((_, i) => ({ y: th.map((r) => r[i]), name: `θ${i + 2}`, color: COLORS[i % 6] })), "t (s)", "deg");
+}
+function slideCompare(rec, res) {
+  const c = $("#cmp"), ctx = c.getContext("2d"), syn = res.synthesis;
+  const a = res.anim || {}, R = Math.ceil((a.reach || 3.5) * 2) / 2, vp = viewport(c, R);
+  ctx.clearRect(0, 0, c.width, c.height); gridLines(ctx, vp, R, 41);
+  if (syn) {
+    const D = syn.desired, G = syn.generated, E = syn.point_errors;
+    poly(ctx, vp, D, "#4fb3ff", 1.5); dots(ctx, vp, D, "#4fb3ff", 3);
+    poly(ctx, vp, G, "#ffc857", 1.5, [5, 3]); dots(ctx, vp, G, "#ffc857", 2.5);
+    $("#sl-error").innerHTML = `structural error <b id="structural-error">${syn.structural_error.toExponential(4)}</b> (initial ${syn.initial_error.toExponential(4)}), rms point error ${fmt(syn.position_rms)} ${syn.units.length}; ${syn.message}`;
+    chart($("#ch-err"), E.map((_, i) => i), [{ y: E, name: `|generated − desired| (${syn.units.length})`, color: "#ff6bd6", bars: true }], "point", syn.units.length);
+    $("#sl-errtable").textContent = "  k     time     XPU     XPG     YPU     YPG     err\n" + D.map((d, i) => G[i] ? `${String(i).padStart(3)} ${syn.times[i].toFixed(4).padStart(8)} ${d[0].toFixed(4).padStart(7)} ${G[i][0].toFixed(4).padStart(7)} ${d[1].toFixed(4).padStart(7)} ${G[i][1].toFixed(4).padStart(7)} ${E[i].toExponential(2)}` : "").join("\n");
+  } else {
+    poly(ctx, vp, a.desired, "#4fb3ff", 1.5); poly(ctx, vp, a.ee, "#ffc857", 1.5, [5, 3]);
+    $("#sl-error").innerHTML = `exact plan: the end effector is on the desired path at every sample (inverse kinematics) — <span id="structural-error">no structural error</span>`;
+    $("#ch-err").innerHTML = ""; $("#sl-errtable").textContent = "";
+  }
+}
+// slide 2: the arm and the moving conveyor, with a clock
+function frameAt(a, t) {
+  const ts = a.t, n = ts.length; if (!n) return null;
+  if (t <= ts[0]) return a.joints[0]; if (t >= ts[n - 1]) return a.joints[n - 1];
+  let lo = 0, hi = n - 1; while (hi - lo > 1) { const m = (lo + hi) >> 1; if (ts[m] <= t) lo = m; else hi = m; }
+  const w = (t - ts[lo]) / (ts[hi] - ts[lo]);
+  return a.joints[lo].map((p, k) => [p[0] + w * (a.joints[hi][k][0] - p[0]), p[1] + w * (a.joints[hi][k][1] - p[1])]);
+}
+function drawAnim() {
+  const rec = S.run; if (!rec || rec.kind === "pickplace" || !rec.result.anim) return;
+  const a = rec.result.anim, c = $("#anim"), ctx = c.getContext("2d"), R = Math.ceil(a.reach * 2) / 2 + 0.5, vp = viewport(c, R);
+  const T = a.t[a.t.length - 1], t = S.anim.t, v0 = a.web_speed || 0;
+  ctx.clearRect(0, 0, c.width, c.height);
+  // the conveyor (web) moving along +y: stripes displaced by v0 t
+  ctx.fillStyle = "#151b24"; ctx.fillRect(vp.toPx(1.0, 0)[0], 0, (R * 2 - 1.5) * vp.k, c.height);
+  ctx.strokeStyle = "#243043";
+  const off = ((v0 * t) % 0.5 + 0.5) % 0.5;
+  for (let y = -R - 0.5; y < R + 0.5; y += 0.5) { const [x1, py] = vp.toPx(1.0, y + off), [x2] = vp.toPx(R + 0.5, 0); ctx.beginPath(); ctx.moveTo(x1, py); ctx.lineTo(x2, py); ctx.stroke(); }
+  ctx.fillStyle = "#7b8798"; ctx.fillText(`web ${fmt(v0)} ${rec.result.units ? rec.result.units.speed : ""} ↑`, vp.toPx(1.05, R)[0], 40);
+  gridLines(ctx, vp, R, 2 * Math.round(R / 0.5) + 1);
+  if ($("#an-overlay").checked) {
+    const shift = (pts) => pts.map((p) => [p[0], p[1] + v0 * t]);   // the desired curve rides on the web
+    poly(ctx, vp, shift(a.desired), "#4fb3ff", 1.2, [4, 3]);
+    const k = a.t.findIndex((x) => x > t), upto = k < 0 ? a.ee.length : Math.max(1, Math.round(k * a.ee.length / a.t.length));
+    poly(ctx, vp, a.ee.slice(0, upto), "#ffc857", 1.8);
+  }
+  const J = frameAt(a, t);
+  if (J) {
+    const pts = [[0, 0], ...J];
+    ctx.lineCap = "round"; poly(ctx, vp, pts, "#d8dee9", 7); poly(ctx, vp, pts, "#5a6b85", 3); ctx.lineCap = "butt";
+    dots(ctx, vp, pts.slice(0, -1), "#5fd38d", 5); dots(ctx, vp, [pts[pts.length - 1]], "#ff6b6b", 5);
+  }
+  $("#clock").textContent = `t = ${Math.min(t, T).toFixed(3)} s / ${T.toFixed(3)} s`;
+  $("#an-scrub").value = Math.round(1000 * t / T);
+}
+$("#an-play").addEventListener("click", () => { S.anim.playing = !S.anim.playing; $("#an-play").textContent = S.anim.playing ? "Pause" : "Play"; });
+$("#an-speed").addEventListener("change", () => (S.anim.speed = Number($("#an-speed").value)));
+$("#an-scrub").addEventListener("input", () => { if (!S.run || !S.run.result.anim) return; const a = S.run.result.anim; S.anim.t = a.t[a.t.length - 1] * $("#an-scrub").value / 1000; S.anim.playing = false; $("#an-play").textContent = "Play"; drawAnim(); });
+$("#an-overlay").addEventListener("change", drawAnim);
+// slide 4: the pick & place station, animated from its event log
+function slideStation(res) {
+  const s = res.summary;
+  $("#pp-summary").textContent = `products ${s.products}, rejects ${s.rejects}, caught ${s.caught}, missed ${s.missed}\n` +
+    Object.entries(s.missed_reasons).map(([k, v]) => `  missed (${k}): ${v}`).join("\n") +
+    `\ncycle time mean ${fmt(s.cycle_time_mean)} s, max ${fmt(s.cycle_time_max)} s\narm utilisation ${(100 * s.utilisation).toFixed(1)} %\n` +
+    `belt 1 slowed ${fmt(s.belt_slowdown_time)} s of ${fmt(s.duration)} s\nthroughput ${fmt(s.throughput)} products/s (nominal ${fmt(s.nominal_throughput)})\n` +
+    `place: ${res.place.kind}${res.place.kind === "conveyor2" ? `, V2 = (${res.place.velocity.map((v) => fmt(v)).join(", ")})` : ""}\n\nevents (first 12):\n` +
+    res.catches.slice(0, 12).map((c) => `  #${c.product}: start ${c.t_start.toFixed(2)}  grasp ${c.t_grasp.toFixed(2)} at y ${c.grasp_y.toFixed(2)}  released ${c.t_release_end.toFixed(2)}`).join("\n");
+  S.pp.t = 0; S.pp.playing = true;
+}
+function beltS(segs, t) { let out = 0; for (const [t0, s0, v] of segs) if (t >= t0) out = s0 + v * (t - t0); return out; }
+function drawStation() {
+  const rec = S.run; if (!rec || rec.kind !== "pickplace") return;
+  const r = rec.result, c = $("#station"), ctx = c.getContext("2d"), R = Math.ceil(r.reach * 2) / 2, vp = viewport(c, R, 0.8, 0);
+  const t = S.pp.t, b = r.belt, d = b.direction, Sb = beltS(b.segments, t);
+  ctx.clearRect(0, 0, c.width, c.height); gridLines(ctx, vp, R + 1, 2 * (R + 1) + 1); reachCircle(ctx, vp);
+  // belt 1 with its work area and detector; conveyor 2 from the place point along V2
+  const [bx] = vp.toPx(b.x, 0), w = 0.3 * vp.k;
+  ctx.fillStyle = "#1d2633"; ctx.fillRect(bx - w / 2, 0, w, c.height);
+  const [, ya] = vp.toPx(0, b.work_area[1]), [, yb] = vp.toPx(0, b.work_area[0]);
+  ctx.fillStyle = "rgba(79,179,255,0.10)"; ctx.fillRect(bx - w / 2, ya, w, yb - ya);
+  const [, yd] = vp.toPx(0, b.detect_y); ctx.strokeStyle = "#ffc857"; ctx.beginPath(); ctx.moveTo(bx - w, yd); ctx.lineTo(bx + w, yd); ctx.stroke();
+  const P = r.place.position, V = r.place.velocity, sp = Math.hypot(V[0], V[1]) || 1;
+  if (r.place.kind === "conveyor2") poly(ctx, vp, [[P[0] - 0.3 * V[0] / sp, P[1] - 0.3 * V[1] / sp], [P[0] + 3 * V[0] / sp, P[1] + 3 * V[1] / sp]], "#2c3a4d", 0.25 * vp.k);
+  else dots(ctx, vp, [P], "#2c3a4d", 0.2 * vp.k);
+  // items: on belt 1 until grasped, in the gripper until released, then on conveyor 2
+  const caught = new Map(r.catches.map((e) => [e.product, e])), missed = new Set(r.missed_list.map((m) => m.product));
+  const J = r.arm_path ? frameAt(r.arm_path, t) || r.home_joints : r.home_joints, ee = J[J.length - 1];
+  r.products.S.forEach((Sk, k) => {
+    const y = b.detect_y + d * (Sb - Sk); if (Sb < Sk) return;
+    const rej = r.products.reject[k], e = caught.get(k);
+    let p = [b.x, y];
+    if (e && t >= e.t_grasp) {
+      if (t < e.t_release_start) p = ee;
+      else { const dt = t - e.t_release_start; p = [P[0] + V[0] * dt, P[1] + V[1] * dt]; if (dt > 4) return; }
+    } else if (Math.abs(y) > R + 1) return;
+    ctx.fillStyle = rej ? (missed.has(k) ? "#ff6b6b" : "#ff9f43") : "#5fd38d";
+    const [px, py] = vp.toPx(p[0], p[1]); ctx.fillRect(px - 5, py - 5, 10, 10);
+  });
+  const pts = [[0, 0], ...J]; ctx.lineCap = "round"; poly(ctx, vp, pts, "#d8dee9", 6); ctx.lineCap = "butt"; dots(ctx, vp, pts, "#5fd38d", 4);
+  ctx.fillStyle = "#7b8798"; ctx.fillText("belt 1", bx - 16, 14); ctx.fillText("green: good · orange: reject · red: missed", 10, c.height - 10);
+  $("#pp-clock").textContent = `t = ${t.toFixed(2)} s`;
+}
+$("#pp-play").addEventListener("click", () => { S.pp.playing = !S.pp.playing; $("#pp-play").textContent = S.pp.playing ? "Pause" : "Play"; });
+$("#pp-speed").addEventListener("change", () => (S.pp.speed = Number($("#pp-speed").value)));
+function tick(now) {
+  for (const A of [S.anim, S.pp]) { if (A.last !== null && A.playing) A.t += (now - A.last) / 1000 * A.speed; A.last = now; }
+  if (S.run && S.run.kind !== "pickplace" && S.run.result.anim) {
+    const T = S.run.result.anim.t[S.run.result.anim.t.length - 1];
+    if (S.anim.t > T + 0.5) S.anim.t = 0;             // loop, with a short rest at the end
+    if ($("#slide-2").classList.contains("active")) drawAnim();
+  }
+  if (S.run && S.run.kind === "pickplace") {
+    const last = S.run.result.arm_path ? S.run.result.arm_path.t[S.run.result.arm_path.t.length - 1] : 10;
+    if (S.pp.t > Math.min(last + 1, 60)) S.pp.t = 0;
+    if ($("#slide-4").classList.contains("active")) drawStation();
+  }
+  requestAnimationFrame(tick);
+}
+
+// ---------------------------------------------------------------- start
+(async function init() {
+  S.examples = await api("GET", "/api/examples");
+  for (const k of Object.keys(S.examples.designs)) $("#de-preset").append(new Option(k, k));
+  for (const k of Object.keys(S.examples.paths)) $("#pa-preset").append(new Option(k, k));
+  buildDesignForm(S.examples.designs["thesis-1984"]);
+  const ell = S.examples.paths.ellipse;
+  if (ell) { $("#pa-preset").value = "ellipse"; $("#pa-type").value = "ellipse"; buildPathForm(ell); S.path = ell; S.pathName = "ellipse (thesis)"; }
+  else buildPathForm();
+  showParams(); skGrid(); drawSketch(); updateCurrent(); refreshLists();
+  S.ready = true;
+  requestAnimationFrame(tick);
+})();
