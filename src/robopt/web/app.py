@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import re
-import time
+from contextlib import asynccontextmanager
 from pathlib import Path
 
 import numpy as np
@@ -111,7 +111,12 @@ def _safe_name(name: str | None, default: str) -> str:
 def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_queued: int = 4) -> FastAPI:
     store = Store(store_path)
     jobs = JobQueue(workers=workers, max_queued=max_queued)
-    app = FastAPI(title="ROBOPT", version=__version__,
+    @asynccontextmanager
+    async def lifespan(app):
+        yield
+        jobs.shutdown(wait=False)
+
+    app = FastAPI(lifespan=lifespan, title="ROBOPT", version=__version__,
                   description="Computer-aided design of high-speed planar robot arms: designs, desired "
                               "paths, synthesis, exact planning, pick & place, and their runs in the "
                               "project store. Units are the design's (ft-slug-s or m-kg-s).")
@@ -145,10 +150,6 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
     @app.exception_handler(Exception)
     async def _internal(request, exc):
         return _problem(500, f"internal error: {type(exc).__name__}")
-
-    @app.on_event("shutdown")
-    def _stop():
-        jobs.shutdown(wait=False)
 
     # ------------------------------------------------------------------ page
     @app.get("/", include_in_schema=False)
