@@ -148,7 +148,9 @@ def test_sketchpad_draw_snap_rubber_band_save(page):
     pg.fill("#sk-lines", "21")
     assert abs(pg.evaluate("window.robopt.sketch.grid.cell") - 0.4) < 1e-12
     pg.fill("#sk-lines", "41")
-    pg.mouse.move(*_canvas_point(pg, 2.9, 0.2))
+    pg.mouse.click(*_canvas_point(pg, 2.0, -1.4))
+    pg.mouse.move(*_canvas_point(pg, 2.9, -1.2))
+    assert pg.evaluate("window.robopt.sketch.rubber") == {"from": [2.0, -1.4], "to": [2.8, -1.2]}
     _shot(pg, "sketchpad")
     pg.fill("#sk-name", "browser sketch")
     pg.click("#sk-save")
