@@ -51,6 +51,8 @@ from .paths import ArcLengthTable, EllipticalArc, Line, Path
 DEFAULT_NODES = 201
 #: Grid of the multi-start phase (see ``coarse``).
 COARSE_NODES = 41
+#: Largest growth of the grid from the multi-start grid to the final one.
+REFINE_FACTOR = 5
 #: Samples of the B-spline fit of a general path.
 SPLINE_SAMPLES = 1001
 #: IPOPT statuses counted as converged.
@@ -58,6 +60,11 @@ _OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 #: IPOPT iteration limit per start.
 MAX_ITER = 400
+
+#: IPOPT options of every solver (exact Hessian of the SX graph).
+IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "constr_viol_tol": 1e-10,
+                 "acceptable_tol": 1e-7, "hessian_approximation": "exact",
+                 "mu_strategy": "adaptive"}
 
 _SOLVERS: dict = {}
 
@@ -78,7 +85,7 @@ class FreeTimeResult:
     resim_error_max : max distance from the path of the open-loop re-simulation
         (NaN if ``resimulate=False``).   resim_end_error : |p_ee − p(1)| at t[-1] there.
     peak_ratio : max |T_i| / Tmax_i on the grid (≤ 1 up to the solver tolerance).
-    guesses : list of {label, lap_time, status, seconds} for every start.
+    guesses : list of {label, lap_time, status, seconds, iterations} for every start.
     best_guess : label of the start that gave the result.
     seconds_build, seconds_solve : model build (0 when the solver was cached) and
         total IPOPT time over all starts.
@@ -212,9 +219,7 @@ def _build(arm, path, N, banded):
         ubg.append(np.full(N, np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
-    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": MAX_ITER, "tol": 1e-10,
-                      "constr_viol_tol": 1e-10, "acceptable_tol": 1e-7,
-                      "hessian_approximation": "exact", "mu_strategy": "adaptive"},
+    opts = {"ipopt": dict(IPOPT_OPTIONS, max_iter=MAX_ITER),
             "print_time": 0, "show_eval_warnings": False}
     solver = ca.nlpsol("freetime", "ipopt", nlp, opts)
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
@@ -397,9 +402,10 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         motion between the nodes).
     end : "rest" (rest to rest) or "free" (from rest to a free end speed: the
         joint and path speeds at u = 1 are not constrained).
-    coarse : when ``nodes`` exceeds it, every start is first solved on this many
-        nodes and only the best is refined on ``nodes`` (warm start, interpolated);
-        None solves every start on the full grid.
+    coarse : when ``nodes`` exceeds it, every start is first solved on
+        max(coarse, (nodes − 1) // 5 + 1) nodes and only the best is refined on
+        ``nodes`` (warm start from its piecewise-cubic motion); None solves every
+        start on the full grid.
     max_guesses : try at most this many starts.
 
     Returns
@@ -441,13 +447,16 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     N, n = int(nodes), arm.n
     if coarse is not None and N > int(coarse) and not (
             guesses and all(isinstance(g, FreeTimeResult) for g in guesses)):
-        pre = min_time_free(arm, table, tb, nodes=int(coarse), band=band, guesses=guesses,
+        # a warm start works from a grid up to ~5x coarser (not from a converged
+        # solution on a similar grid: IPOPT then stalls, docs/decisions.md)
+        M = max(int(coarse), (N - 1) // REFINE_FACTOR + 1)
+        pre = min_time_free(arm, table, tb, nodes=M, band=band, guesses=guesses,
                             end=end, coarse=None, resimulate=False, max_guesses=max_guesses)
+        recs = [dict(r, label=f"{r['label']} ({M} nodes)") for r in pre.guesses]
         fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
                              coarse=None, resimulate=resimulate, resim_refine=resim_refine)
-        recs = [dict(r, label=f"{r['label']} ({int(coarse)} nodes)") for r in pre.guesses]
-        recs += [dict(r, label=f"{pre.best_guess} refined ({N} nodes)") for r in fine.guesses]
-        return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess} refined",
+        recs += [dict(r, label=f"{pre.best_guess}, refined ({N} nodes)") for r in fine.guesses]
+        return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess}, refined",
                         seconds_build=pre.seconds_build + fine.seconds_build,
                         seconds_solve=pre.seconds_solve + fine.seconds_solve)
     (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0)
@@ -481,16 +490,18 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             else:
                 x0, _ = _guess_from_ik(arm, table, N, g, tb)
         except InfeasibleError as exc:
-            rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0)
+            rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0, iterations=0)
             records.append(rec)
             continue
         t0 = time.perf_counter()
         res = solver(x0=x0, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
         dt = time.perf_counter() - t0
         t_solve += dt
-        status = solver.stats()["return_status"]
+        stats = solver.stats()
+        status = stats["return_status"]
         x = np.asarray(res["x"]).ravel()
-        rec.update(lap_time=float(x[-1]), status=status, seconds=dt)
+        rec.update(lap_time=float(x[-1]), status=status, seconds=dt,
+                   iterations=int(stats.get("iter_count", -1)))
         records.append(rec)
         if status in _OK and (best is None or x[-1] < best[1][-1]):
             best = (label, x, status)
