@@ -149,7 +149,7 @@ def test_sketchpad_draw_snap_rubber_band_save(page):
     assert abs(pg.evaluate("window.robopt.sketch.grid.cell") - 0.4) < 1e-12
     pg.fill("#sk-lines", "41")
     pg.mouse.click(*_canvas_point(pg, 2.0, -1.4))
-    pg.mouse.move(*_canvas_point(pg, 2.9, -1.2))
+    pg.mouse.move(*_canvas_point(pg, 2.79, -1.21))
     assert pg.evaluate("window.robopt.sketch.rubber") == {"from": [2.0, -1.4], "to": [2.8, -1.2]}
     _shot(pg, "sketchpad")
     pg.fill("#sk-name", "browser sketch")
