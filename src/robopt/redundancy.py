@@ -56,7 +56,7 @@ MIN_SIN = 1e-3
 #: IPOPT Hessian: "limited-memory" (L-BFGS) is faster here than the exact one.
 HESSIAN = "limited-memory"
 #: Constant starts: offsets (rad) from the arm's initial held angles.
-OFFSETS = (0.0, 0.5, -0.5, 1.0, -1.0, np.pi / 2, -np.pi / 2, np.pi)
+OFFSETS = (0.0, 0.5, -0.5, 1.0, -1.0, np.pi)
 #: Crank starts: park points at these fractions of the path's centroid (toward the base).
 PARKS = (0.95, 0.9)
 
@@ -329,7 +329,39 @@ def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
 def _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
     import casadi as ca
     x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
-    return ca.Function("ratios", [x, par], [tau, reach])
+    f = ca.Function("ratios", [x, par], [tau, reach])
+    j = ca.Function("ratios_jac", [x, par], [tau, reach, ca.jacobian(tau, x),
+                                            ca.jacobian(reach, x)])
+    return f, j
+
+
+def _slsqp(ratio_fn, jac_fn, x0, par, msin2, maxiter):
+    """SciPy SLSQP on the epigraph with the exact CasADi Jacobians."""
+    from scipy.optimize import minimize
+    cache = {}
+
+    def ev(x):
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            tau, reach, jt, jr = (np.asarray(v) for v in jac_fn(x[:-1], par))
+            cache[key] = tau.ravel(), reach.ravel(), jt, jr
+        return cache[key]
+
+    def g(x):
+        tau, reach, _, _ = ev(x)
+        return np.concatenate([x[-1] - tau, x[-1] + tau, reach - msin2])
+
+    def dg(x):
+        _, _, jt, jr = ev(x)
+        one = np.ones((jt.shape[0], 1))
+        return np.block([[-jt, one], [jt, one], [jr, np.zeros((jr.shape[0], 1))]])
+
+    nz = x0.size
+    res = minimize(lambda x: x[-1], x0, jac=lambda x: np.r_[np.zeros(nz - 1), 1.0],
+                   constraints=[{"type": "ineq", "fun": g, "jac": dg}], method="SLSQP",
+                   options={"maxiter": int(maxiter), "ftol": 1e-12})
+    return res.x, ("Solve_Succeeded" if res.success else f"SLSQP: {res.message}")
 
 
 def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
@@ -358,7 +390,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                         terms=DEFAULT_TERMS, samples=DEFAULT_SAMPLES,
                         check_samples=CHECK_SAMPLES, elbow=None, guesses=None,
                         min_sin=MIN_SIN, maxiter=200, compare=True,
-                        offsets=OFFSETS, parks=PARKS) -> RedundancyResult:
+                        offsets=OFFSETS, parks=PARKS, method="ipopt") -> RedundancyResult:
     """Held angles h(s) that maximise the top constant speed V* along ``path``.
 
     Parameters
@@ -384,6 +416,9 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     offsets : constant starts, offsets (rad) from the arm's initial held angles.
     parks : crank starts (full turn allowed): the outermost varying link points
         from ``f`` × the path's centroid to p(s), for each f.
+    method : "ipopt" (CasADi/IPOPT, L-BFGS Hessian; default) or "slsqp" (SciPy
+        SLSQP with the exact CasADi Jacobians: faster per start but it stalls
+        when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s).
 
     Returns
     -------
@@ -421,10 +456,13 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
 
     # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
-    solver, nx = _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
-                                  p2k, tb, maxiter)
-    ratio_fn = _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k,
-                               tb)
+    if method not in ("slsqp", "ipopt"):
+        raise InputError("method", method, "must be 'slsqp' or 'ipopt'", "redundancy")
+    ratio_fn, jac_fn = _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
+                                       p1k, p2k, tb)
+    if method == "ipopt":
+        solver, nx = _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
+                                      p1k, p2k, tb, maxiter)
     K = sk.size
     nt = arm.n * K
 
@@ -482,16 +520,19 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                 tried.append(rec)
                 continue
             z0 = float(np.max(np.abs(tau0)))
-            res = solver(x0=np.r_[x0c, z0], p=par,
-                         lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2)],
-                         ubg=np.full(2 * nt + K, np.inf))
-            st = solver.stats()
-            x = np.asarray(res["x"]).ravel()
+            if method == "ipopt":
+                res = solver(x0=np.r_[x0c, z0], p=par,
+                             lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2)],
+                             ubg=np.full(2 * nt + K, np.inf))
+                x = np.asarray(res["x"]).ravel()
+                status = solver.stats()["return_status"]
+            else:
+                x, status = _slsqp(ratio_fn, jac_fn, np.r_[x0c, z0], par, msin2, maxiter)
             tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
             ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
             z = float(np.max(np.abs(tau))) if ok else math.inf
             rec.update(v_max=1 / math.sqrt(z) if ok and z > 0 else 0.0,
-                       status=st["return_status"] if ok else "unreachable or singular")
+                       status=status if ok else "unreachable or singular")
             if ok and (best is None or z < best[0]):
                 best = (z, x[:-1].reshape(m, B), turns, e)
             tried.append(rec)
