@@ -81,10 +81,9 @@ class HeldAngle:
         s = np.atleast_1d(np.asarray(s, dtype=float))
         B0, B1, B2 = _basis(s, self.coeffs.shape[1], self.length, self.periodic)
         h, h1, h2 = B0 @ self.coeffs.T, B1 @ self.coeffs.T, B2 @ self.coeffs.T
-        if self.periodic:
-            w = 2 * np.pi / self.length
-            h = h + np.outer(s * w, self.turns)
-            h1 = h1 + w * self.turns[None, :]
+        w = 2 * np.pi / self.length
+        h = h + np.outer(s * w, self.turns)
+        h1 = h1 + w * self.turns[None, :]
         return h, h1, h2
 
 
@@ -288,8 +287,8 @@ def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
     th, d1, d2 = [None] * n, [None] * n, [None] * n
     for j, i in enumerate(held_idx):
         c = x[j * B:(j + 1) * B]
-        th[i] = ca.mtimes(B0, c) + (par[j] * w * ca.DM(sk) if periodic else 0)
-        d1[i] = ca.mtimes(B1, c) + (par[j] * w if periodic else 0)
+        th[i] = ca.mtimes(B0, c) + par[j] * w * ca.DM(sk)
+        d1[i] = ca.mtimes(B1, c) + par[j] * w
         d2[i] = ca.mtimes(B2, c)
     a, b = pair
     qx, qy = ca.DM(pk[:, 0]), ca.DM(pk[:, 1])
@@ -335,7 +334,7 @@ def _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, 
     return f, j
 
 
-def _slsqp(ratio_fn, jac_fn, x0, par, msin2, maxiter):
+def _slsqp(ratio_fn, jac_fn, x0, par, msin2, maxiter, close_rows=None):
     """SciPy SLSQP on the epigraph with the exact CasADi Jacobians."""
     from scipy.optimize import minimize
     cache = {}
@@ -358,19 +357,25 @@ def _slsqp(ratio_fn, jac_fn, x0, par, msin2, maxiter):
         return np.block([[-jt, one], [jt, one], [jr, np.zeros((jr.shape[0], 1))]])
 
     nz = x0.size
+    cons = [{"type": "ineq", "fun": g, "jac": dg}]
+    if close_rows is not None:
+        D = np.c_[close_rows, np.zeros(close_rows.shape[0])]
+        cons.append({"type": "eq", "fun": lambda x: D @ x, "jac": lambda x: D})
     res = minimize(lambda x: x[-1], x0, jac=lambda x: np.r_[np.zeros(nz - 1), 1.0],
-                   constraints=[{"type": "ineq", "fun": g, "jac": dg}], method="SLSQP",
+                   constraints=cons, method="SLSQP",
                    options={"maxiter": int(maxiter), "ftol": 1e-12})
     return res.x, ("Solve_Succeeded" if res.success else f"SLSQP: {res.message}")
 
 
 def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                     maxiter):
+                     maxiter, close_rows=None):
     """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call)."""
     import casadi as ca
     x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
     z = ca.SX.sym("z")
     g = ca.vertcat(z - tau, z + tau, reach)
+    if close_rows is not None:
+        g = ca.vertcat(g, ca.mtimes(ca.DM(close_rows), x))
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
     opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-9,
                       "acceptable_tol": 1e-6, "acceptable_iter": 5,
@@ -382,7 +387,7 @@ def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
 def _fit_guess(values, s, B, S, periodic, turns):
     """Least-squares coefficients (B,) of a held-angle history ``values`` (N,)."""
     B0, _, _ = _basis(s, B, S, periodic)
-    y = values - (turns * 2 * np.pi * s / S if periodic else 0.0)
+    y = values - turns * 2 * np.pi * s / S
     return np.linalg.lstsq(B0, y, rcond=None)[0]
 
 
@@ -390,7 +395,8 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                         terms=DEFAULT_TERMS, samples=DEFAULT_SAMPLES,
                         check_samples=CHECK_SAMPLES, elbow=None, guesses=None,
                         min_sin=MIN_SIN, maxiter=200, compare=True,
-                        offsets=OFFSETS, parks=PARKS, method="ipopt") -> RedundancyResult:
+                        offsets=OFFSETS, parks=PARKS, method="ipopt",
+                        periodic=None) -> RedundancyResult:
     """Held angles h(s) that maximise the top constant speed V* along ``path``.
 
     Parameters
@@ -416,6 +422,10 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     offsets : constant starts, offsets (rad) from the arm's initial held angles.
     parks : crank starts (full turn allowed): the outermost varying link points
         from ``f`` × the path's centroid to p(s), for each f.
+    periodic : closed paths — True (default): the held angle is a Fourier
+        series (plus the turns), so the motion repeats lap after lap with
+        continuous rates; False: a Legendre polynomial of degree ``terms``
+        constrained only to h(S) − h(0) = 2π·turns (one lap, rates at the ends free).
     method : "ipopt" (CasADi/IPOPT, L-BFGS Hessian; default) or "slsqp" (SciPy
         SLSQP with the exact CasADi Jacobians: faster per start but it stalls
         when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s).
@@ -446,7 +456,14 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         raise InputError("min_sin", min_sin, "must be in [0, 1)", "redundancy")
     if not isinstance(full_turn, bool):
         raise InputError("full_turn", full_turn, "must be True or False", "redundancy")
-    periodic = bool(table.path.closed)
+    closed = bool(table.path.closed)
+    periodic = closed if periodic is None else (bool(periodic) and closed)
+    # a closed lap with a non-periodic basis: h(S) − h(0) = 2π turns, rates free
+    close_rows = None
+    if closed and not periodic:
+        e0, e1 = (_basis(np.array([x]), terms + 1, table.total, False)[0][0]
+                  for x in (0.0, table.total))
+        close_rows = np.kron(np.eye(len(held_idx)), (e1 - e0)[None, :])
     S = table.total
     m = len(held_idx)
     B = 1 + 2 * terms if periodic else terms + 1
@@ -462,7 +479,8 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                                        p1k, p2k, tb)
     if method == "ipopt":
         solver, nx = _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
-                                      p1k, p2k, tb, maxiter)
+                                      p1k, p2k, tb, maxiter, close_rows)
+    nclose = 0 if close_rows is None else close_rows.shape[0]
     K = sk.size
     nt = arm.n * K
 
@@ -470,7 +488,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     theta0 = np.asarray(arm.theta0, dtype=float)
     starts = []  # (label, turns (m,), coeffs (m, B))
     turn_options = [0]
-    if periodic and full_turn:
+    if closed and full_turn:
         turn_options += [1, -1]
     centre = table.point_at_s(np.linspace(0, S, 401)).mean(axis=0)
     sg = np.linspace(0, S, 401, endpoint=not periodic)
@@ -522,12 +540,14 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             z0 = float(np.max(np.abs(tau0)))
             if method == "ipopt":
                 res = solver(x0=np.r_[x0c, z0], p=par,
-                             lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2)],
-                             ubg=np.full(2 * nt + K, np.inf))
+                             lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2),
+                                       np.zeros(nclose)],
+                             ubg=np.r_[np.full(2 * nt + K, np.inf), np.zeros(nclose)])
                 x = np.asarray(res["x"]).ravel()
                 status = solver.stats()["return_status"]
             else:
-                x, status = _slsqp(ratio_fn, jac_fn, np.r_[x0c, z0], par, msin2, maxiter)
+                x, status = _slsqp(ratio_fn, jac_fn, np.r_[x0c, z0], par, msin2, maxiter,
+                                   close_rows)
             tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
             ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
             z = float(np.max(np.abs(tau))) if ok else math.inf
