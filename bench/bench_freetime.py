@@ -1,0 +1,75 @@
+"""Free-redundancy benchmarks (issue: exact path generation — redundancy, time-optimal motion).
+
+Fig. 19 arm, thesis ellipse (centre (2.65, 0), semi-axes 0.85, 0.7, from (3.5, 0)
+counter-clockwise), |T| <= 20 lb*ft each motor.
+
+1. Optimised redundancy at constant speed (robopt.redundancy): V* with the last
+   link allowed one full turn (issue: 11.9 ft/s) and without (issue: 4.2 ft/s),
+   re-checked on a fine grid; fixed orientation 1.7996 ft/s.
+2. Free-redundancy minimum time (robopt.freetime) on 201 nodes, from rest to a
+   free end speed (issue: 0.378 s), with a 0.036 ft band (issue: 0.298 s), and
+   rest to rest; build vs solve time (target <= 2 s including the build);
+   open-loop re-simulation error with node torques and with refined tables.
+Run with `python bench/bench_freetime.py` (or bench/run_all.py).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from robopt.dynamics import inverse_dynamics
+from robopt.freetime import _SOLVERS, min_time_free
+from robopt.model import thesis_arm
+from robopt.paths import Ellipse
+from robopt.redundancy import optimise_redundancy
+
+ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
+
+
+def redundancy(arm, terms):
+    for full in (True, False):
+        t0 = time.perf_counter()
+        r = optimise_redundancy(arm, ELLIPSE, 20.0, full_turn=full, terms=terms)
+        dt = time.perf_counter() - t0
+        s = np.linspace(0.0, r.s[-1], 40001)
+        T = r.v_max ** 2 * inverse_dynamics(arm, *r.ik_at(s))
+        print(f"redundancy, full turn {'allowed' if full else 'forbidden'}, {terms} harmonics: "
+              f"V* = {r.v_max:.4f} ft/s ({r.v_max / r.fixed_v_max:.2f}x fixed "
+              f"{r.fixed_v_max:.4f}), turns {int(r.turns[0])}, limiting {r.limiting_name} "
+              f"at s = {r.limiting_s:.3f}, max|T|/Tmax on 40,001 points {np.abs(T).max() / 20:.9f}, "
+              f"{len(r.guesses)} starts, {dt:.1f} s")
+
+
+def freetime(arm, nodes):
+    for end, band in (("free", 0.0), ("free", 0.036), ("rest", 0.0)):
+        _SOLVERS.clear()  # measure the build too
+        t0 = time.perf_counter()
+        r = min_time_free(arm, ELLIPSE, 20.0, nodes=nodes, band=band, end=end, resim_refine=16)
+        dt = time.perf_counter() - t0
+        print(f"min time, end {end}, band {band} ft, {nodes} nodes: lap {r.lap_time:.4f} s "
+              f"(best start: {r.best_guess}), peak |T|/Tmax {r.peak_ratio:.9f}, path error at "
+              f"nodes {r.path_error_max:.2e} ft, between nodes {r.path_error_between:.2e} ft, "
+              f"open-loop re-simulation (16 torque points per interval) {r.resim_error_max:.2e} ft; "
+              f"build {r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s, total {dt:.2f} s")
+        for g in r.guesses:
+            print(f"    {g['label']}: {g['lap_time']:.4f} s, {g['status']}, {g['seconds']:.2f} s")
+    # the fastest path to the figure: the single most promising start
+    _SOLVERS.clear()
+    t0 = time.perf_counter()
+    r = min_time_free(arm, ELLIPSE, 20.0, nodes=nodes, end="free", max_guesses=1)
+    dt = time.perf_counter() - t0
+    print(f"min time, one start (crank), {nodes} nodes: lap {r.lap_time:.4f} s, build "
+          f"{r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s, total {dt:.2f} s; "
+          f"re-simulation on the node torques {r.resim_error_max:.2e} ft")
+
+
+def main():
+    arm = thesis_arm()
+    freetime(arm, 201)
+    redundancy(arm, 16)
+
+
+if __name__ == "__main__":
+    main()
