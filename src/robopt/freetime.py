@@ -205,17 +205,15 @@ def _build(arm, path, N, banded):
     else:
         eq(ex - px)
         eq(ey - py)
-    # torques: tf² T = M A + c − tf² Q_ext, bounded by tf² Tmax
+    # torques: tf² T = M A + c − tf² T_ext (implicit: no mass-matrix solve)
     T = casadi_torques(arm, th, Om, Ac)
     ext = _casadi_external(arm, th)
     tf2 = tf * tf
     for i in range(n):
-        Ti = T[i] - tf2 * ext[i] if ext is not None else T[i]
-        g.append(ca.vec(Ti - tf2 * par[i]))
-        lbg.append(np.full(N, -np.inf))
-        ubg.append(np.zeros(N))
-        g.append(ca.vec(Ti + tf2 * par[i]))
-        lbg.append(np.zeros(N))
+        # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
+        Ti = T[i] / tf2 - ext[i] if ext is not None else T[i] / tf2
+        g.append(ca.vec(Ti))
+        lbg.append(np.full(N, -np.inf))  # set to −Tmax at the call
         ubg.append(np.full(N, np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
@@ -327,7 +325,7 @@ def _default_guesses(arm, table, N, tmax):
 # distance from the path
 # --------------------------------------------------------------------------
 
-def distance_to_path(path, points, samples=4001):
+def distance_to_path(path, points, samples=1001):
     """(M,) distance of each point from the curve (nearest sample, then Newton on u)."""
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     ug = np.linspace(0.0, 1.0, samples)
@@ -461,6 +459,9 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
                         seconds_solve=pre.seconds_solve + fine.seconds_solve)
     (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0)
     par = np.r_[tb, band * band]
+    lbg, ubg = lbg.copy(), ubg.copy()
+    lbg[-n * N:] = np.repeat(-tb, N)
+    ubg[-n * N:] = np.repeat(tb, N)
 
     starts = []
     if guesses is None:
