@@ -126,3 +126,13 @@ def test_all_guesses_fail():
     # a circle out of reach: every IK start is infeasible
     with pytest.raises(ConvergenceError):
         min_time_free(ARM, Circle((5.0, 0.0), 0.5), 20.0, nodes=21)
+
+
+def test_solver_cache_tells_paths_apart():
+    # two polylines with the same repr must not share a built solver
+    a = min_time_free(ARM, Polyline([(3.0, 0.5), (2.4, 0.6), (1.8, 0.2)]), 20.0, nodes=21,
+                      max_guesses=3, resimulate=False)
+    b = min_time_free(ARM, Polyline([(3.0, 0.5), (2.4, 0.3), (1.8, 0.2)]), 20.0, nodes=21,
+                      max_guesses=3, resimulate=False)
+    assert b.seconds_build > 0
+    assert b.path_error_max < 1e-3 and a.path_error_max < 1e-3

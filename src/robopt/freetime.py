@@ -127,7 +127,12 @@ class FreeTimeResult:
 # --------------------------------------------------------------------------
 
 def _path_key(path):
-    return (type(path).__name__, repr(path), path.frame)
+    import json
+    try:
+        text = json.dumps(path.to_dict(), sort_keys=True, default=repr)
+    except Exception:  # noqa: BLE001 - an unusual Path: never share its solver
+        text = f"id {id(path)}"
+    return (type(path).__name__, text)
 
 
 def _casadi_path(path):
