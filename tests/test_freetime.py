@@ -136,3 +136,11 @@ def test_solver_cache_tells_paths_apart():
                       max_guesses=3, resimulate=False)
     assert b.seconds_build > 0
     assert b.path_error_max < 1e-3 and a.path_error_max < 1e-3
+
+
+def test_distance_to_path_wraps_a_closed_path():
+    u = np.linspace(0.0, 1.0, 2001)
+    p, d = ELLIPSE.point(u), ELLIPSE.derivative(u, 1)
+    nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.hypot(*d.T)[:, None]
+    for off in (1e-6, -1e-3):
+        assert np.abs(distance_to_path(ELLIPSE, p + off * nrm) - abs(off)).max() < 1e-12

@@ -347,7 +347,8 @@ def distance_to_path(path, points, samples=1001):
         r = p - pts
         f = np.sum(r * p1, axis=1)
         fp = np.sum(p1 * p1, axis=1) + np.sum(r * p2, axis=1)
-        u = np.clip(u - f / np.where(np.abs(fp) > 1e-300, fp, 1.0), 0.0, 1.0)
+        u = u - f / np.where(np.abs(fp) > 1e-300, fp, 1.0)
+        u = np.mod(u, 1.0) if path.closed else np.clip(u, 0.0, 1.0)  # a closed path wraps
     return np.hypot(*(path.point(u) - pts).T)
 
 
