@@ -120,6 +120,10 @@ def test_bad_arguments():
         min_time_free(ARM, ELLIPSE, [20.0, 20.0])
     with pytest.raises(InputError):
         min_time_free(ARM, ELLIPSE, 20.0, guesses=[42])
+    with pytest.raises(InputError):
+        min_time_free(ARM, ELLIPSE, 20.0, end="moving")
+    with pytest.raises(InputError):
+        min_time_free(ARM, ELLIPSE, 20.0, coarse=5)
 
 
 def test_all_guesses_fail():

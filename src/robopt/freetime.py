@@ -382,11 +382,12 @@ def _between(X, tf, n, refine):
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
                   guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
                   resim_refine=1, max_guesses=None) -> FreeTimeResult:
-    """Minimum-time motion along ``path`` with every joint free (rest to rest).
+    """Minimum-time motion along ``path`` with every joint free, from rest (to rest, or
+    with ``end="free"`` to a free end speed — the issue's 0.378 s figure).
 
     Parameters
     ----------
-    arm : Arm (any n ≥ 2; gravity and end-effector loads are included; the
+    arm : Arm (n ≥ 3; gravity and end-effector loads are included; the
         web must be at rest or the path in the absolute frame).
     path : robopt.paths Path (or ArcLengthTable): Ellipse, EllipticalArc, Arc,
         Circle, Line analytically; any other Path through a B-spline fit.
@@ -422,8 +423,9 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     ConvergenceError : every start failed.
     """
     from .planning import _bounds
-    if not isinstance(arm, Arm) or arm.n < 2:
-        raise InputError("arm", arm, "must be an Arm with at least 2 links", "freetime")
+    if not isinstance(arm, Arm) or arm.n < 3:
+        raise InputError("arm", getattr(arm, "n", arm), "must be an Arm with at least 3 links "
+                         "(a redundant arm)", "freetime")
     table = path if isinstance(path, ArcLengthTable) else None
     if table is None:
         if not isinstance(path, Path):
@@ -448,6 +450,12 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
                          "freetime")
     if end not in ("rest", "free"):
         raise InputError("end", end, "must be 'rest' or 'free'", "freetime")
+    for name, v in (("coarse", coarse), ("max_guesses", max_guesses)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, np.integer))
+                              or not 1 <= v <= 5000):
+            raise InputError(name, v, "must be None or an integer from 1 to 5000", "freetime")
+    if coarse is not None and coarse < 11:
+        raise InputError("coarse", coarse, "must be None or at least 11 nodes", "freetime")
     N, n = int(nodes), arm.n
     if coarse is not None and N > int(coarse) and not (
             guesses and all(isinstance(g, FreeTimeResult) for g in guesses)):
