@@ -65,9 +65,19 @@ def freetime(arm, nodes):
           f"re-simulation on the node torques {r.resim_error_max:.2e} ft")
 
 
+def resimulation(arm, nodes):
+    r = min_time_free(arm, ELLIPSE, 20.0, nodes=nodes, end="free", max_guesses=2,
+                      resim_refine=16)
+    print(f"re-simulation, {nodes} nodes, 16 exact torques per interval: lap {r.lap_time:.4f} s, "
+          f"path error between nodes {r.path_error_between:.2e} ft, open loop "
+          f"{r.resim_error_max:.2e} ft (end {r.resim_end_error:.2e} ft); build "
+          f"{r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s")
+
+
 def main():
     arm = thesis_arm()
     freetime(arm, 201)
+    resimulation(arm, 301)
     redundancy(arm, 16)
 
 
