@@ -81,10 +81,26 @@ def test_text_summary(capsys):
     assert "lap time  = 1.6" in out and "T12" in out and "peak pin" in out
 
 
-def test_min_time_free_unavailable(capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "robopt.freetime", None)  # import fails
-    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--min-time-free", "--torque-max", "20")
-    assert code == 2 and "--min-time-free is not available in this build" in err
+def test_min_time_free_json(capsys):
+    # Issue figure: free-redundancy minimum time from rest about 0.378 s (fig. 19 arm,
+    # thesis ellipse, |T| <= 20 lb*ft).  On a coarse 41-node grid the transcription
+    # gives a slightly shorter lap (measured 0.374 s); 2 % covers the grid effect.
+    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--min-time-free", "--torque-max", "20",
+                         "--samples", "41", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    for key in ("t", "theta_deg", "omega", "alpha", "torque", "ee", "lap_time", "sizing"):
+        assert key in data
+    assert abs(data["lap_time"] - 0.378) / 0.378 < 0.02
+    assert max(data["peak_torque"]) <= 20.0 * (1 + 1e-6)
+    assert data["path_error_max"] < 1e-6
+    assert all(g["lap_time"] is None or g["lap_time"] > 0 for g in data["guesses"])
+
+
+def test_band_needs_min_time_free(capsys):
+    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--time-optimal", "--torque-max", "20",
+                         "--band", "0.03")
+    assert code == 2 and "--band" in err
 
 
 def test_unreachable_exits_1(capsys, tmp_path):

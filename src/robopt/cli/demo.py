@@ -19,7 +19,7 @@ from ..store import Store
 from ..simulate import simulate
 from ..synthesis import synthesize, thesis_guess
 from ..torque import FourierTorque
-from .common import to_json
+from .common import emit_json, to_json
 from .simulate import _write_atomic
 from .synthesize import result_dict, table5_text
 
@@ -40,9 +40,22 @@ def register(p):
     p.add_argument("--store", metavar="PATH", default=None,
                    help="project store file (default: OUT/robopt.db)")
     p.add_argument("--no-animation", action="store_true", help="skip the animated GIF (faster)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (files, run id, error, CPU times) instead of progress")
 
 
 def run(args) -> int:
+    if args.json:  # progress lines go nowhere; one JSON object at the end
+        import contextlib
+        import io
+        with contextlib.redirect_stdout(io.StringIO()):
+            summary = _cycle(args)
+        emit_json(summary)
+        return 0 if summary["converged"] else 1
+    return 0 if _cycle(args)["converged"] else 1
+
+
+def _cycle(args) -> dict:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     arm = load_arm(args.design)
@@ -100,4 +113,7 @@ def run(args) -> int:
         print(f"      {out / name}")
     print(f"      report: {html}")
     print(f"      store:  {store_path}  (robopt runs list --store {store_path})")
-    return 0 if r.converged else 1
+    return {"converged": r.converged, "structural_error": r.structural_error, "run_id": rid,
+            "store": str(store_path), "report": str(html),
+            "output": [str(out / n) for n in ("OUTPUT.txt", "OUTPUT.csv", "OUTPUT.json")],
+            "cpu_seconds": {"synthesis": c1 - c0, "analysis": c2 - c1, "store_and_report": c3 - c2}}

@@ -66,6 +66,10 @@ def register(p):
     p.add_argument("--samples", type=int, default=None,
                    help=f"samples: times for --speed (default {DEFAULT_SAMPLES}), grid points for "
                         f"--time-optimal (default {DEFAULT_GRID})")
+    p.add_argument("--band", metavar="D", default=None,
+                   help="--min-time-free: the end effector may stray up to D (length) from the path")
+    p.add_argument("--end", choices=("free", "rest"), default="free",
+                   help="--min-time-free: end speed free (from rest, the issue's figure) or at rest")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
@@ -102,17 +106,59 @@ def _hold(args, arm):
     return np.radians(h)
 
 
-def _min_time_free(arm, table, tb):
-    """robopt.freetime.min_time_free(arm, path, torque_max) if built in, else None.
-
-    Its result is expected to carry ``motion`` (a planning.Motion), ``torque``
-    (N, n), and optionally ``method`` and ``overshoot``.
-    """
-    try:
-        from ..freetime import min_time_free
-    except ImportError:
-        return None
-    return min_time_free(arm, table, tb)
+def _min_time_free(args, arm, table, tb) -> int:
+    """--min-time-free: every joint free (robopt.freetime, CasADi + IPOPT)."""
+    from ..freetime import min_time_free
+    from ..planning import Motion
+    band = 0.0 if args.band is None else parse_floats(args.band, "--band", count=1)[0]
+    if band < 0:
+        raise InputError("--band", args.band, "must be >= 0 (a length)", "command line")
+    nodes = args.samples or 201
+    if not 11 <= nodes <= 2001:
+        raise InputError("--samples", nodes, "must be from 11 to 2001 nodes for --min-time-free",
+                         "command line")
+    r = min_time_free(arm, table.path, tb, nodes=nodes, band=band, end=args.end)
+    # a Motion for the sizing (no held angle: ik is None)
+    motion = Motion(r.t, r.u, float("nan"), 0.0, r.ee, r.theta, r.omega, r.alpha, None)
+    T, ne = path_torques(arm, motion, pins=True)
+    u = arm.unit_names
+    data = {
+        "method": f"free-redundancy minimum time (direct transcription, {r.nodes} nodes, "
+                  f"end {r.end}" + (f", band {band:g}" if band else "") + ")",
+        "lap_time": r.lap_time, "path_length": float(table.total),
+        "t": r.t, "u": r.u, "theta_deg": np.degrees(r.theta), "omega": r.omega, "alpha": r.alpha,
+        "torque": r.torque, "pin_force": ne.pin_force, "ee": r.ee, "motors": motor_names(arm.n),
+        "torque_max": np.asarray(tb).tolist(), "peak_torque": np.abs(r.torque).max(axis=0),
+        "peak_ratio": r.peak_ratio, "sizing": actuator_sizing(arm, motion, r.torque),
+        "path_error_max": r.path_error_max, "path_error_between": r.path_error_between,
+        "resim_error_max": r.resim_error_max, "band": band, "end": r.end,
+        "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                     for k, v in g.items()} for g in r.guesses],
+        "best_guess": r.best_guess, "converged": r.converged,
+        "message": r.message, "seconds_build": r.seconds_build, "seconds_solve": r.seconds_solve,
+        "samples": int(r.t.size),
+        "units": {"length": u["length"], "time": u["time"], "torque": u["torque"],
+                  "force": u["force"], "power": u["power"], "angle": "deg", "omega": "rad/s",
+                  "alpha": "rad/s^2"},
+    }
+    code = 0 if r.converged else 1
+    if args.json:
+        emit_json(data)
+        return code
+    lines = [f"robopt plan: {arm.name or args.design} on {table.path.name or args.path}",
+             f"  method    : {data['method']}",
+             f"  lap time  = {r.lap_time:.6g} s  (best of {len(r.guesses)} starts: {r.best_guess})",
+             f"  peak |T|  = {', '.join(f'{v:.4g}' for v in data['peak_torque'])} {u['torque']}"
+             f" (max |T|/Tmax = {r.peak_ratio:.6f})",
+             f"  distance from the path: nodes {r.path_error_max:.2e}, between nodes "
+             f"{r.path_error_between:.2e}, open-loop re-simulation {r.resim_error_max:.2e} {u['length']}",
+             f"  CasADi build {r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s; {r.message}"]
+    for g in r.guesses:
+        lap = g.get("lap_time")
+        ok = lap is not None and np.isfinite(lap)
+        lines.append(f"    start {g['label']}: {g['status']}" + (f", lap {lap:.4g} s" if ok else ""))
+    sys.stdout.write("\n".join(lines) + "\n")
+    return code
 
 
 def run(args) -> int:
@@ -128,16 +174,12 @@ def run(args) -> int:
     kw = dict(redundancy=args.redundancy, hold=hold, elbow=args.elbow)
     overshoot = None
     if args.min_time_free:
-        tb = _torque_max(args, arm, True)
-        r = _min_time_free(arm, table, tb)
-        if r is None:
-            print("robopt plan: error: --min-time-free is not available in this build",
-                  file=sys.stderr)
-            return 2
-        motion, torque, method = r.motion, np.asarray(r.torque), getattr(r, "method",
-                                                                         "min-time-free")
-        overshoot = getattr(r, "overshoot", None)
-    elif args.time_optimal:
+        return _min_time_free(args, arm, table, _torque_max(args, arm, True))
+    if args.band is not None or args.end != "free":
+        raise InputError("--band" if args.band is not None else "--end",
+                         args.band if args.band is not None else args.end,
+                         "applies only with --min-time-free", "command line")
+    if args.time_optimal:
         tb = _torque_max(args, arm, True)
         grid = args.samples or DEFAULT_GRID
         if grid < 3:
