@@ -5,7 +5,7 @@ Covers: drawing on the sketchpad with mouse events (snapping, rubber band, the
 cursor change, a new polyline after a pause), saving the sketch; the design
 form's field validation; a synthesis of the thesis design on the thesis ellipse
 with live progress, the animation's clock running, the structural error shown;
-an exact plan; the pick & place slide.  Screenshots go to docs/screenshots/.
+an exact plan; the pick & place slide.  Screenshots go to docs/screenshots/ with ROBOPT_SCREENSHOTS=1.
 
 If Chromium cannot be launched these tests FAIL with a message saying how to
 install it (``apt-get install -y chromium``, which `make test` does on a fresh
@@ -13,6 +13,7 @@ machine) — they never skip.
 """
 
 import os
+import tempfile
 import socket
 import threading
 import time
@@ -23,7 +24,11 @@ import pytest
 CHROMIUM = os.environ.get("ROBOPT_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-SHOTS = Path(__file__).resolve().parents[1] / "docs" / "screenshots"
+# Screenshots are taken on every run (and their size checked); they replace the ones
+# in docs/screenshots/ only when ROBOPT_SCREENSHOTS=1, so a test run leaves the tree clean.
+DOC_SHOTS = Path(__file__).resolve().parents[1] / "docs" / "screenshots"
+SHOTS = DOC_SHOTS if os.environ.get("ROBOPT_SCREENSHOTS") == "1" else \
+    Path(tempfile.gettempdir()) / "robopt-screenshots"
 TIMEOUT = 30_000  # ms, every wait is bounded
 
 
