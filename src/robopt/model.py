@@ -298,6 +298,8 @@ def read_toml(filename: str | Path, max_bytes: int = MAX_FILE_BYTES) -> dict:
         raise InputError("file", size, f"is larger than the limit of {max_bytes} bytes", src)
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:  # a folder, a device, no permission
+        raise InputError("file", src, f"cannot be read ({exc.strerror or exc})", src) from None
     except UnicodeDecodeError:
         raise InputError("file", src, "must be UTF-8 text", src) from None
     except tomllib.TOMLDecodeError as exc:

@@ -60,6 +60,8 @@ class ModelError:
             raise InputError("inertia_scale", self.inertia_scale, "must be a finite number > 0")
         if not (np.isfinite(self.noise_dt) and self.noise_dt > 0):
             raise InputError("noise_dt", self.noise_dt, "must be a finite time > 0")
+        if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise InputError("seed", self.seed, "must be an integer >= 0")
 
 
 def true_arm(arm: Arm, err: ModelError) -> Arm:
@@ -161,6 +163,12 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 4 or np.any(np.diff(t) <= 0):
         raise InputError("t", t.shape, "needs at least 4 strictly increasing times")
+    if not controllers:
+        raise InputError("controller", controllers, f"needs at least one of {', '.join(CONTROLLERS)}")
+    if omega_n is not None and not (np.isfinite(omega_n) and omega_n > 0):
+        raise InputError("omega_n", omega_n, "must be a finite frequency > 0 (rad/s)")
+    if not (np.isfinite(zeta) and zeta > 0):
+        raise InputError("zeta", zeta, "must be a finite damping ratio > 0")
     for c in controllers:
         if c not in CONTROLLERS:
             raise InputError("controller", c, f"must be one of {', '.join(CONTROLLERS)}")

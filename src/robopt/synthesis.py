@@ -501,6 +501,23 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
         raise InputError("terms", terms, "must be an integer in [1, 10]")
     if speed is not None and not (np.isfinite(speed) and speed > 0):
         raise InputError("speed", speed, "must be a finite speed > 0")
+    if not (np.isfinite(speed_weight) and speed_weight >= 0):
+        raise InputError("speed_weight", speed_weight, "must be a finite number >= 0")
+    if not isinstance(starts, (int, np.integer)) or starts < 0:
+        raise InputError("starts", starts, "must be an integer >= 0")
+    if not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InputError("seed", seed, "must be an integer >= 0")
+    if torque_max is not None:
+        tq = np.asarray(torque_max, dtype=float)
+        if tq.shape != (arm.n,) or not np.all(np.isfinite(tq)) or np.any(tq <= 0):
+            raise InputError("torque_max", torque_max, f"needs {arm.n} finite bounds > 0, one per motor")
+    residuals = 2 * (segments + 1) + (segments + 1 if speed is not None else 0)
+    if residuals < fourier_size(arm.n, terms):
+        raise InputError("segments", segments,
+                         f"too few for {fourier_size(arm.n, terms)} design variables "
+                         f"({arm.n} motors, {terms} term(s)): {segments + 1} points give only "
+                         f"{residuals} residuals; use at least "
+                         f"{int(np.ceil(fourier_size(arm.n, terms) / 2)) - 1} segments")
     table = ArcLengthTable(path)
     desired, _, _ = table.equal_arc(segments)
     web = getattr(path, "frame", "absolute") == "web"

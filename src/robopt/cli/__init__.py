@@ -98,6 +98,13 @@ def main(argv: list[str] | None = None) -> int:
     except RobotError as exc:
         print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_FAIL
+    except UnicodeDecodeError as exc:
+        print(f"robopt {args.command}: error: a file is not UTF-8 text ({exc.reason})", file=sys.stderr)
+        return EXIT_INPUT
+    except OSError as exc:  # files the user named: unreadable input, unwritable output
+        where = f" '{exc.filename}'" if exc.filename else ""
+        print(f"robopt {args.command}: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
     except KeyboardInterrupt:
         print(f"robopt {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -52,6 +52,8 @@ def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError("torque-table", filename, f"cannot be read ({exc.strerror})", filename) from None
+    except UnicodeDecodeError:
+        raise InputError("torque-table", filename, "must be UTF-8 text (CSV)", filename) from None
     rows = []
     for lineno, line in enumerate(text.splitlines(), 1):
         parts = [x.strip() for x in line.replace(";", ",").split(",")]
@@ -69,7 +71,10 @@ def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
     if len(rows) < 2:
         raise InputError("torque-table", filename, "needs at least 2 rows of numbers", filename)
     a = np.asarray(rows)
-    return TabulatedTorque(tuple(a[:, 0]), tuple(map(tuple, a[:, 1:])), kind=kind)
+    try:
+        return TabulatedTorque(tuple(a[:, 0].tolist()), tuple(map(tuple, a[:, 1:].tolist())), kind=kind)
+    except InputError as exc:
+        raise InputError(exc.field, exc.value, exc.allowed, filename) from None
 
 
 def run(args) -> int:
