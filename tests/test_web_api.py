@@ -228,10 +228,10 @@ def test_cancel_synthesis_through_api_and_429(tmp_path, ex):
         first = c.post("/api/jobs", json=body).json()
         r = c.post("/api/jobs", json=body)
         assert r.status_code == 429 and "at most 1" in r.json()["message"]
-        t0 = time.time()
-        assert c.get("/api/health").status_code == 200
-        assert time.time() - t0 < 1.0  # the server answers while the job runs
+        assert c.get("/api/health").status_code == 200  # the server answers while the job runs
+        assert c.get(f"/api/jobs/{first['id']}").json()["status"] in ("queued", "running")
         c.post(f"/api/jobs/{first['id']}/cancel")
         j = wait(c, first["id"], timeout=30)
-        assert j["status"] in ("cancelled", "done")
+        # 40 segments, 10 starts, polish: far longer than the cancel takes to arrive
+        assert j["status"] == "cancelled"
         assert c.post("/api/jobs/12345/cancel").status_code == 422

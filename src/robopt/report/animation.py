@@ -20,7 +20,7 @@ from matplotlib import animation
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Rectangle
 
-from ..errors import InputError
+from ..errors import InputError, RobotError
 from ..kinematics import end_effector, joint_positions
 from ..model import arm_from_dict
 from .content import Parts
@@ -205,7 +205,7 @@ class FrameWriter(animation.AbstractMovieWriter):
         super().setup(fig, outfile, dpi)
 
     def grab_frame(self, **savefig_kwargs):  # pragma: no cover - protocol only
-        raise NotImplementedError("FrameWriter writes prepared frames")
+        raise RobotError("FrameWriter writes prepared frames (write_gif/write_mp4), it does not grab them")
 
     def finish(self):  # pragma: no cover - protocol only
         pass

@@ -97,6 +97,13 @@ def parts_of(obj: dict) -> Parts:
     for key in ("pick_place", "pickplace", "statistics"):
         if isinstance(result.get(key), dict):
             p.pick_place = result[key]
+    if p.pick_place is None:
+        # `robopt pickplace --json` puts its counts at the top level; the web
+        # app's runs keep them under "summary"
+        for cand in (result, result.get("summary")):
+            if isinstance(cand, dict) and all(k in cand for k in ("products", "rejects", "caught", "missed")):
+                p.pick_place = {k: v for k, v in cand.items() if not isinstance(v, (list, dict)) or k == "missed_reasons"}
+                break
     if not p.cpu and isinstance(result.get("cpu_seconds"), dict):
         p.cpu = dict(result["cpu_seconds"])
     return p
