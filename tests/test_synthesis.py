@@ -150,10 +150,11 @@ def test_speed_term_pulls_the_speed_toward_spd():
     spd = 8.0
     r = synthesize(arm, path, segments=10, guess=free.x, speed=spd, speed_weight=1.0, starts=1)
     assert np.abs(r.speeds[1:-1] - spd).mean() < np.abs(free.speeds[1:-1] - spd).mean()
-    # the thesis's position/speed trade-off (§8.3): from rest, the speed term wins
-    # here and the points are missed — reported as not converged, not hidden
-    if r.position_rms > 0.1 * 2.0 / 10:
-        assert not r.converged and "misses" in r.message
+    # the thesis's position/speed trade-off (§8.3): the points may then be missed;
+    # "converged" must say so (rms within 0.1 x the 0.2 ft segment), never hide it
+    assert r.converged == (r.position_rms <= 0.1 * 2.0 / 10)
+    if not r.converged:
+        assert "misses" in r.message
 
 
 def test_end_point_equality_constraint():
