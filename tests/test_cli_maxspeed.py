@@ -92,3 +92,20 @@ def test_unreachable_path_exits_1(capsys, tmp_path):
     code, out, err = run(capsys, DESIGN, "--path", str(path), "--torque-max", "20")
     assert code == 1 and out == ""
     assert "unreachable at s = " in err and "point (" in err
+
+
+def test_optimal_redundancy_from_the_cli(capsys):
+    # --redundancy optimal: the tool angle varies along the lap (robopt.redundancy).
+    # Issue figure: about 11.9 ft/s (6.6x the held tool's 1.7996) with a full turn;
+    # this coarse run (2 harmonics) must at least beat the held tool by 3x, and the
+    # bound must hold where it is re-checked (peak |T|/Tmax <= 1 to 1e-6).
+    import json
+    from robopt.cli import main
+    assert main(["maxspeed", DESIGN, "--path", ELLIPSE, "--torque-max", "20", "--redundancy", "optimal",
+                 "--terms", "2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("v_max", "limiting_motor", "lap_time", "peak_torque"):
+        assert key in data
+    assert data["v_max"] > 3 * 1.7996 and data["peak_ratio"] <= 1 + 1e-6
+    assert data["turns"] == [1.0]
+    assert data["lap_time"] == pytest.approx(data["path_length"] / data["v_max"])

@@ -37,9 +37,14 @@ def register(p):
     p.add_argument("--torque-max", metavar="T1,T2,...",
                    help="|T| bound per motor (one value for all, or one per motor), torque unit; "
                         "default: each link's torque_max in the design")
-    p.add_argument("--redundancy", choices=("tool", "first"), default="tool",
+    p.add_argument("--redundancy", choices=("tool", "first", "optimal"), default="tool",
                    help="which angles are held: 'tool' the last n-2 links (tool orientation), "
-                        "'first' the first n-2 links (default tool)")
+                        "'first' the first n-2 links, 'optimal' the tool angle varies along the "
+                        "path to maximise V* (robopt.redundancy; slower) (default tool)")
+    p.add_argument("--no-full-turn", action="store_true",
+                   help="--redundancy optimal: forbid the last link a whole turn over a closed lap")
+    p.add_argument("--terms", type=int, default=6,
+                   help="--redundancy optimal: harmonics of the varying angle (default 6)")
     p.add_argument("--hold-deg", metavar="A[,B...]",
                    help="held absolute angle(s), degrees (default: the design's initial angles)")
     p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
@@ -81,6 +86,8 @@ def run(args) -> int:
         raise InputError("link", arm.n, "maxspeed needs at least 3 links", args.design)
     if not 2 <= args.samples <= 100_000:
         raise InputError("--samples", args.samples, "must be from 2 to 100000", "command line")
+    if args.redundancy == "optimal":
+        return _optimal(args, arm, table, torque_max)
     r = max_speed(arm, table, torque_max=torque_max, samples=args.samples,
                   redundancy=args.redundancy, hold=hold, elbow=args.elbow)
     sizing = actuator_sizing(arm, r.motion, r.torque)
@@ -133,5 +140,53 @@ def run(args) -> int:
                      f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
                      f"{sizing['peak_power'][i]:10.4g}")
     lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']})")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def _optimal(args, arm, table, torque_max) -> int:
+    """--redundancy optimal: the tool angle a smooth function of s maximising V*."""
+    from ..planning import Motion
+    from ..redundancy import optimise_redundancy
+    if not 1 <= args.terms <= 40:
+        raise InputError("--terms", args.terms, "must be from 1 to 40", "command line")
+    r = optimise_redundancy(arm, table, torque_max, redundancy="tool",
+                            full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow)
+    V = r.v_max
+    motion = Motion(r.s / V, r.s, V, 0.0, r.points, r.theta, V * r.dtheta, V * V * r.ddtheta, None)
+    sizing = actuator_sizing(arm, motion, r.torque)
+    u = arm.unit_names
+    data = {
+        "v_max": V,
+        "limiting_motor": {"name": r.limiting_name, "index": r.limiting_motor, "kind": "torque"},
+        "lap_time": r.lap_time, "path_length": float(table.total),
+        "peak_torque": r.peak_torque.tolist(), "torque_max": np.asarray(r.torque_max).tolist(),
+        "peak_ratio": r.peak_ratio, "limiting_s": r.limiting_s,
+        "limiting_point": np.asarray(r.limiting_point).tolist(),
+        "method": "optimised redundancy (CasADi/IPOPT epigraph, exact re-check)",
+        "redundancy": "optimal", "full_turn": not args.no_full_turn,
+        "turns": np.asarray(r.turns).tolist(), "terms": args.terms, "elbow": r.elbow,
+        "fixed_v_max": r.fixed_v_max, "min_sin": r.min_sin,
+        "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                     for k, v in g.items()} for g in r.guesses],
+        "seconds": r.seconds, "samples": int(r.s.size), "sizing": sizing,
+        "theta_deg": np.degrees(r.theta)[:: max(1, r.s.size // 400)],
+        "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
+                  "torque": u["torque"], "power": u["power"], "angle": "deg"},
+    }
+    if args.json:
+        emit_json(data)
+        return 0
+    su, lu = u["speed"], u["length"]
+    fixed = "" if r.fixed_v_max is None else f" ({V / r.fixed_v_max:.2f} x the held tool's {r.fixed_v_max:.5g})"
+    lines = [
+        f"robopt maxspeed: {arm.name or args.design} on {table.path.name or args.path}",
+        f"  redundancy optimised: tool angle a {args.terms}-harmonic function of s, "
+        f"{'a full turn allowed' if not args.no_full_turn else 'no full turn'}; turns {list(data['turns'])}",
+        f"  V*        = {V:.6g} {su}{fixed}",
+        f"  lap time  = {r.lap_time:.6g} {u['time']}",
+        f"  limited by {r.limiting_name} at s = {r.limiting_s:.6g} {lu}; max |T|/Tmax = {r.peak_ratio:.8f}",
+        f"  {len(r.guesses)} starts, {r.seconds:.1f} s",
+    ]
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
