@@ -21,6 +21,7 @@ from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
 from ..planning import DEFAULT_SAMPLES, actuator_sizing, max_speed
 from .common import emit_json, parse_floats
+from .runs import add_record_option, record_run
 
 NAME = "maxspeed"
 HELP = ("Top constant speed along a path under motor torque bounds: exact inverse kinematics "
@@ -52,6 +53,7 @@ def register(p):
     p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
                    help=f"samples along the path (default {DEFAULT_SAMPLES})")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_record_option(p)
 
 
 def _finite_or_none(x):
@@ -116,6 +118,7 @@ def run(args) -> int:
         "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                   "torque": u["torque"], "power": u["power"], "angle": "deg"},
     }
+    _record(args, arm, table, data)
     if args.json:
         emit_json(data)
         return 0
@@ -174,6 +177,7 @@ def _optimal(args, arm, table, torque_max) -> int:
         "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                   "torque": u["torque"], "power": u["power"], "angle": "deg"},
     }
+    _record(args, arm, table, data)
     if args.json:
         emit_json(data)
         return 0
@@ -190,3 +194,14 @@ def _optimal(args, arm, table, torque_max) -> int:
     ]
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
+
+
+def _record(args, arm, table, data):
+    from pathlib import Path
+    from ..model import arm_to_dict
+    record_run(args, "maxspeed", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
+               path=table.path.to_dict(), path_name=table.path.name or Path(args.path).stem,
+               params={"redundancy": args.redundancy, "torque_max": data.get("torque_max"),
+                       "samples": args.samples}, result=data,
+               summary={"v_max": data["v_max"], "lap_time": data["lap_time"],
+                        "limiting_motor": data["limiting_motor"]["name"]})

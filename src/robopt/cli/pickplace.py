@@ -11,11 +11,13 @@ missed, 2 for bad input.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from ..errors import InputError
 from ..pickplace.scenario import MAX_PRODUCTS, load_scenario
 from ..pickplace.station import Station, max_sustained_reject_rate
 from .common import emit_json
+from .runs import add_record_option, record_run
 
 NAME = "pickplace"
 HELP = "pick & place station: intercept rejects on belt 1, discard them, simulate a shift"
@@ -36,6 +38,7 @@ def register(parser) -> None:
                         help="products per run of the sustained-reject-rate search "
                              "(default 300; 0 skips the search)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    add_record_option(parser)
 
 
 def run(args) -> int:
@@ -70,6 +73,12 @@ def run(args) -> int:
            "units": {"time": "s", "length": u["length"], "speed": u["speed"],
                      "throughput": "products/s", "max_sustained_reject_rate": "rejects/s",
                      "utilisation": "fraction of the run", "torque": u["torque"]}}
+    from ..model import arm_to_dict, read_toml
+    record_run(args, "pickplace", design=arm_to_dict(sc.arm), design_name=sc.arm.name or "pickplace arm",
+               scenario=read_toml(args.scenario), scenario_name=Path(args.scenario).stem,
+               params={"products": args.products, "seed": out["seed"], "policy": out["policy"]},
+               result=out, cpu={"simulation": wall},
+               summary={k: out[k] for k in ("products", "rejects", "caught", "missed")})
     if args.json:
         emit_json(out)
     else:

@@ -24,6 +24,7 @@ from ..paths import ArcLengthTable, load_path
 from ..planning import DEFAULT_SAMPLES, actuator_sizing, motor_names, path_torques
 from ..timeopt import DEFAULT_GRID, RAMP_SHAPES, ramped_motion, time_optimal
 from .common import emit_json, parse_floats
+from .runs import add_record_option, record_run
 
 NAME = "plan"
 HELP = ("Exact motion along a path: constant speed with smooth ramps from and to rest, or the "
@@ -71,6 +72,7 @@ def register(p):
     p.add_argument("--end", choices=("free", "rest"), default="free",
                    help="--min-time-free: end speed free (from rest, the issue's figure) or at rest")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_record_option(p)
 
 
 def _positive(text, option):
@@ -142,6 +144,7 @@ def _min_time_free(args, arm, table, tb) -> int:
                   "alpha": "rad/s^2"},
     }
     code = 0 if r.converged else 1
+    _record(args, arm, table, data)
     if args.json:
         emit_json(data)
         return code
@@ -252,6 +255,7 @@ def run(args) -> int:
         print(f"robopt plan: the motion exceeds the torque bounds by {100 * overshoot:.3g} % "
               "(re-checked on a 4x finer grid)", file=sys.stderr)
         code = 1
+    _record(args, arm, table, data)
     if args.json:
         emit_json(data)
         return code
@@ -281,3 +285,13 @@ def run(args) -> int:
     sys.stdout.write("\n".join(lines) + "\n")
     return code
 
+
+
+def _record(args, arm, table, data):
+    from pathlib import Path
+    from ..model import arm_to_dict
+    record_run(args, "plan", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
+               path=table.path.to_dict(), path_name=table.path.name or Path(args.path).stem,
+               params={"method": data["method"], "torque_max": data.get("torque_max"),
+                       "redundancy": getattr(args, "redundancy", None)}, result=data,
+               summary={"lap_time": data["lap_time"], "method": data["method"]})

@@ -157,3 +157,35 @@ def run(args) -> int:
         return {"list": _list, "show": _show, "compare": _compare, "export": _export}[args.action](store, args)
     finally:
         store.close()
+
+
+def add_record_option(p) -> None:
+    """--store on a computing command: record the run there (or in $ROBOPT_STORE)."""
+    p.add_argument("--store", metavar="PATH", default=None,
+                   help=f"record this run in the project store PATH (default: ${ENV_VAR} if set; "
+                        "otherwise the run is not recorded)")
+
+
+def record_run(args, kind: str, *, design: dict | None = None, design_name: str = "",
+               path: dict | None = None, path_name: str = "", scenario: dict | None = None,
+               scenario_name: str = "", params: dict | None = None, result: dict,
+               cpu: dict | None = None, summary: dict | None = None) -> int | None:
+    """Save a finished CLI run in the store named by --store or $ROBOPT_STORE; None if neither.
+
+    The run's id and the store go to stderr, so a --json stdout stays one object."""
+    import sys
+    target = getattr(args, "store", None) or os.environ.get(ENV_VAR)
+    if not target:
+        return None
+    try:
+        st = Store(target, create=True)
+    except StoreError as exc:
+        raise InputError("store", target, str(exc), "--store") from None
+    with st:
+        did = st.save_design(design_name or "design", plain(design)) if design is not None else None
+        pid = st.save_path(path_name or "path", plain(path)) if path is not None else None
+        sid = st.save_scenario(scenario_name or "scenario", plain(scenario)) if scenario is not None else None
+        with st.run(kind, did, pid, plain(params or {}), scenario_id=sid) as h:
+            h.finish(plain(result), cpu or {}, plain(summary or {}))
+        print(f"robopt {args.command}: run {h.id} recorded in {target}", file=sys.stderr)
+        return h.id

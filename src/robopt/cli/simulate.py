@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
 from ..torque import FourierTorque, TabulatedTorque
 from .common import emit_json, parse_floats, to_json
+from .runs import add_record_option, record_run
 
 NAME = "simulate"
 HELP = ("Integrate the arm's motion under Fourier or tabulated motor torques and report "
@@ -42,6 +44,7 @@ def register(p):
     p.add_argument("--atol", type=float, default=DEFAULT_ATOL, help=f"absolute tolerance (default {DEFAULT_ATOL:g})")
     p.add_argument("--out", metavar="DIR", help="write OUTPUT.csv, OUTPUT.json and OUTPUT.txt into DIR")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_record_option(p)
 
 
 def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
@@ -91,12 +94,18 @@ def run(args) -> int:
         model_json = {"type": "table", "file": args.torque_table, "interp": args.interp}
     at = parse_floats(args.at, "--at") if args.at is not None else None
     t_end = args.t_end if args.t_end is not None else default_end
+    c0 = time.process_time()
     sim = simulate(arm, model, t_end=t_end, at=at, samples=args.samples,
                    rtol=args.rtol, atol=args.atol)
+    cpu = time.process_time() - c0
     result = analyse(arm, sim)
     extra = {"design": arm_to_dict(arm), "torque_model": model_json,
              "tolerances": {"rtol": args.rtol, "atol": args.atol}}
     data = to_dict(result, extra)
+    record_run(args, "analysis", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
+               params={"torque_model": model_json, "rtol": args.rtol, "atol": args.atol},
+               result=data, cpu={"analysis": cpu}, summary={"t_end": float(sim.t[-1]),
+                                                              "steps": sim.nsteps})
     text = printout(result, model_text)
     if args.out:
         out = Path(args.out)

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from ..analysis import fourier_text, torque_names
-from ..model import load_arm
+from ..model import arm_to_dict, load_arm
 from ..paths import load_path
 from ..synthesis import synthesize
 from .common import emit_json, parse_floats
+from .runs import add_record_option, record_run
 
 NAME = "synthesize"
 HELP = ("Synthesise Fourier torque models that make the end effector trace a desired path "
@@ -37,6 +39,7 @@ def register(p):
                    help="skip the automatic starts (Fourier fits of exact rest-to-rest torques)")
     p.add_argument("--polish", action="store_true", help="iterate to a tight tolerance (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_record_option(p)
 
 
 def _progress_printer(enabled):
@@ -88,8 +91,16 @@ def run(args) -> int:
                    progress=_progress_printer(live))
     if live:
         sys.stderr.write("\n")
+    data = result_dict(r, arm, args.path, args.segments, args.terms)
+    record_run(args, "synthesis", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
+               path=path.to_dict(), path_name=path.name or Path(args.path).stem,
+               params={"segments": args.segments, "terms": args.terms, "guess": guess,
+                       "speed": args.speed, "torque_max": tmax, "starts": args.starts, "seed": args.seed},
+               result=data, cpu={"synthesis": r.seconds},
+               summary={"structural_error": r.structural_error, "converged": r.converged,
+                        "lap_time": float(r.times[-1]) if r.times.size else None})
     if args.json:
-        emit_json(result_dict(r, arm, args.path, args.segments, args.terms))
+        emit_json(data)
     else:
         if r.start_ik:
             print("The initial configuration does not start on the path: start solved by inverse "
