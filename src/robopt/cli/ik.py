@@ -111,7 +111,7 @@ def _held_deg(text, n: int, hold_by_default: bool) -> list[float]:
     if len(vals) == 1:
         vals = vals * (n - 2)
     if len(vals) != n - 2:
-        raise InputError("--fix-first", text, f"needs 1 or {n - 2} comma-separated degrees",
+        raise InputError("--fix-first", text, (f"needs 1 or {n - 2} comma-separated degrees" if n > 3 else "needs 1 angle (degrees)"),
                          "command line")
     return vals
 

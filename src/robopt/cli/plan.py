@@ -104,7 +104,7 @@ def _hold(args, arm):
     h = parse_floats(args.hold_deg, "--hold-deg")
     if len(h) not in (1, arm.n - 2):
         raise InputError("--hold-deg", args.hold_deg,
-                         f"needs 1 or {max(arm.n - 2, 1)} angles (degrees)", "command line")
+                         (f"needs 1 or {arm.n - 2} angles (degrees)" if arm.n > 3 else "needs 1 angle (degrees)"), "command line")
     return np.radians(h)
 
 

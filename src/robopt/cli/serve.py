@@ -37,8 +37,19 @@ def run(args) -> int:
 
     from ..store import default_path
     from ..web import create_app
+    from ..store import StoreError
     store = args.store or default_path()
-    app = create_app(store, workers=args.workers, max_queued=args.queue)
+    try:
+        app = create_app(store, workers=args.workers, max_queued=args.queue)
+    except StoreError as exc:
+        raise InputError("--store", store, str(exc), "command line") from None
+    import socket
+    try:  # bind once before announcing the address (a bad host or a busy port: exit 2)
+        with socket.create_server((args.host, args.port)):
+            pass
+    except OSError as exc:
+        raise InputError("--host/--port", f"{args.host}:{args.port}",
+                         f"cannot listen there ({exc.strerror or exc})", "command line") from None
     print(f"robopt serve: http://{args.host}:{args.port}/  (API docs /docs; store {os.path.abspath(store)})")
     if not loopback:
         print("robopt serve: warning: listening beyond loopback; the app has no authentication")
