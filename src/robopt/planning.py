@@ -186,6 +186,7 @@ def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
     theta = np.unwrap(theta, axis=0)
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
+    _check_angle_bounds(arm, theta, points, s)
     sin_rel = np.abs(np.sin(theta[:, b] - theta[:, a]))
     interior = sin_rel[1:-1] if len(sin_rel) > 2 else sin_rel[:0]
     if interior.size and np.min(interior) < singular_sin:
@@ -197,6 +198,25 @@ def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
             f"(|sin| = {sin_rel[k]:.3g} < {singular_sin:g}); hold another angle or change "
             f"the redundancy")
     return theta, elbow, float(np.min(sin_rel)), (a, b), held
+
+
+def _check_angle_bounds(arm, theta, points, s):
+    """InfeasibleError at the first sample where a link leaves its absolute angle range
+    (``theta_min_deg``/``theta_max_deg``; angles compared modulo a turn)."""
+    for i, lk in enumerate(arm.links):
+        lo, hi = lk.theta_min_deg, lk.theta_max_deg
+        if lo is None and hi is None:
+            continue
+        lo_r = math.radians(lo) if lo is not None else math.radians(hi) - 2 * np.pi
+        hi_r = math.radians(hi) if hi is not None else lo_r + 2 * np.pi
+        wrapped = lo_r + np.mod(theta[:, i] - lo_r, 2 * np.pi)
+        bad = wrapped > hi_r + 1e-12
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            raise InfeasibleError(
+                f"link {i} leaves its angle range at s = {_fmt(s[k])} (sample {k}), point "
+                f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): theta = "
+                f"{_fmt(math.degrees(theta[k, i]))} deg, allowed [{lo}, {hi}] deg (absolute)")
 
 
 def _rates(arm, theta, free, vel, acc):
@@ -585,10 +605,13 @@ def _feasible(arm, table, N, tb, wb, kw, V) -> bool:
 
 def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
     lo = v_est
-    for _ in range(60):  # find a feasible speed below the estimate
+    # find a feasible speed below the estimate; on a moving web the feasible
+    # speeds form a window (too slow and the web carries the path out of reach),
+    # so step down finely enough not to jump over a narrow one
+    for _ in range(240):
         if _feasible(arm, table, N, tb, wb, kw, lo):
             break
-        lo /= 2
+        lo /= 2 ** 0.25
     else:
         raise InfeasibleError(f"no feasible speed found down to V = {lo:.3g}: the bounds are "
                               "exceeded even at low speed (gravity, load or web motion), or "
