@@ -143,3 +143,20 @@ def test_mode_required(capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["plan", DESIGN, "--path", ELLIPSE])
     assert e.value.code == 2
+
+
+def test_motor_check_names_the_failing_limit(capsys):
+    # Time-optimal lap at 20 lb*ft: a 25 lb*ft motor has the peak torque (ratio 20/25 = 0.8,
+    # closed form) but not the RMS of 8 lb*ft; a 100/100/100 motor passes everything.
+    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--time-optimal", "--torque-max", "20",
+                         "--motor", "25,8,10", "--json")
+    data = json.loads(out)
+    t12 = data["motor_check"][0]
+    assert code == 1 and "T12" in err and "continuous torque" in t12["failed"]
+    assert t12["peak_ratio"] == pytest.approx(20 / 25, rel=1e-6) and "peak torque" not in t12["failed"]
+    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--time-optimal", "--torque-max", "20",
+                         "--motor", "100,100,100", "--json")
+    assert code == 0 and all(m["ok"] for m in json.loads(out)["motor_check"])
+    code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--time-optimal", "--torque-max", "20",
+                         "--motor", "25,8")
+    assert code == 2 and "--motor" in err

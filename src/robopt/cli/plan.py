@@ -21,7 +21,8 @@ import numpy as np
 from ..errors import InputError
 from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
-from ..planning import DEFAULT_SAMPLES, actuator_sizing, motor_names, path_torques
+from ..planning import (DEFAULT_SAMPLES, Motor, actuator_sizing, check_motors, motor_names,
+                        path_torques)
 from ..timeopt import DEFAULT_GRID, RAMP_SHAPES, ramped_motion, time_optimal
 from .common import emit_json, parse_floats
 from .runs import add_record_option, record_run
@@ -67,6 +68,9 @@ def register(p):
     p.add_argument("--samples", type=int, default=None,
                    help=f"samples: times for --speed (default {DEFAULT_SAMPLES}), grid points for "
                         f"--time-optimal (default {DEFAULT_GRID})")
+    p.add_argument("--motor", metavar="PEAK,CONT,NOLOAD[;...]", default=None,
+                   help="check a motor: peak torque, continuous (RMS) torque, no-load joint speed "
+                        "(rad/s) — one triple for every joint or one per joint separated by ';'")
     p.add_argument("--band", metavar="D", default=None,
                    help="--min-time-free: the end effector may stray up to D (length) from the path")
     p.add_argument("--end", choices=("free", "rest"), default="free",
@@ -216,6 +220,7 @@ def run(args) -> int:
     if torque is None:
         torque = T
     sizing = actuator_sizing(arm, motion, torque)
+    motor_check = _motor_check(args, arm, motion, torque)
     u = arm.unit_names
     within = None if (tb is None or overshoot is None) else bool(overshoot <= 0.005)
     lap = float(motion.t[-1] - motion.t[0])
@@ -251,6 +256,12 @@ def run(args) -> int:
     if data["sdot"] is None:
         del data["sdot"]
     code = 0
+    if motor_check is not None:
+        data["motor_check"] = motor_check
+        bad = [f"{m['motor']} ({', '.join(m['failed'])})" for m in motor_check if not m["ok"]]
+        if bad:
+            print(f"robopt plan: the motor is too small for {'; '.join(bad)}", file=sys.stderr)
+            code = 1
     if within is False:
         print(f"robopt plan: the motion exceeds the torque bounds by {100 * overshoot:.3g} % "
               "(re-checked on a 4x finer grid)", file=sys.stderr)
@@ -282,6 +293,13 @@ def run(args) -> int:
                      f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
                      f"{sizing['peak_power'][i]:10.4g} {peak_pin[i]:10.4g}")
     lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']}, pin force {u['force']})")
+    if motor_check is not None:
+        lines += ["", f"  motor check: {'motor':6s} {'peak':>8s} {'RMS':>8s} {'T-w line':>9s}  result"]
+        for m in motor_check:
+            cr = "beyond" if m["curve_ratio"] is None else f"{m['curve_ratio']:.3f}"
+            lines.append(f"               {m['motor']:6s} {m['peak_ratio']:8.3f} {m['rms_ratio']:8.3f} "
+                         f"{cr:>9s}  {'ok' if m['ok'] else 'FAILS: ' + ', '.join(m['failed'])}")
+        lines.append("  (ratios of need to rating; the torque-speed line is Tpeak (1 - |w| / w_noload))")
     sys.stdout.write("\n".join(lines) + "\n")
     return code
 
@@ -295,3 +313,25 @@ def _record(args, arm, table, data):
                params={"method": data["method"], "torque_max": data.get("torque_max"),
                        "redundancy": getattr(args, "redundancy", None)}, result=data,
                summary={"lap_time": data["lap_time"], "method": data["method"]})
+
+
+def _motor_check(args, arm, motion, torque):
+    """--motor: the planned motion against a motor's peak, continuous and torque-speed limits."""
+    if args.motor is None:
+        return None
+    groups = [g for g in args.motor.split(";") if g.strip()]
+    if len(groups) not in (1, arm.n):
+        raise InputError("--motor", args.motor, f"needs 1 or {arm.n} ';'-separated triples",
+                         "command line")
+    motors = []
+    for g in groups:
+        peak, cont, w0 = parse_floats(g, "--motor", count=3)
+        try:
+            motors.append(Motor(peak, cont, w0))
+        except InputError as exc:
+            raise InputError("--motor", args.motor, f"{exc.field} {exc.allowed}", "command line") from None
+    res = check_motors(arm, motion, motors[0] if len(motors) == 1 else motors, torque)
+    for m in res:  # beyond the no-load speed the line gives no torque at all
+        if not np.isfinite(m["curve_ratio"]):
+            m["curve_ratio"] = None
+    return res
