@@ -210,3 +210,12 @@ def test_cli_degenerate_path_exits_2(capsys, tmp_path):
     assert main(["synthesize", str(EXAMPLES / "thesis-1984.toml"), "--path", str(flat)]) == 2
     err = capsys.readouterr().err
     assert "error" in err and "Traceback" not in err
+
+
+def test_api_rejects_bad_bounds_and_counts():
+    arm, path = thesis_arm(), load_path(PATHS / "line.toml")
+    for kw, field in (({"torque_max": [0.0, 20.0, 20.0]}, "torque_max"), ({"seed": -1}, "seed"),
+                      ({"starts": -2}, "starts"), ({"segments": 4}, "segments"),
+                      ({"speed_weight": float("nan")}, "speed_weight")):
+        with pytest.raises(InputError, match=field):
+            synthesize(arm, path, **({"segments": 10} | kw))

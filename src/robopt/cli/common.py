@@ -62,3 +62,21 @@ def emit_json(obj, stream=None) -> None:
     stream = stream or sys.stdout
     stream.write(to_json(obj) + "\n")
     stream.flush()
+
+
+def torque_bounds_option(text, arm, *, required: bool, design: str = "design"):
+    """--torque-max: one |T| bound for every motor or one per motor (> 0); else the
+    design's ``torque_max`` of every link.  None if neither and not ``required``."""
+    if text is not None:
+        tm = parse_floats(text, "--torque-max")
+        if len(tm) not in (1, arm.n):
+            raise InputError("--torque-max", text, f"needs 1 or {arm.n} comma-separated numbers",
+                             "command line")
+        if any(v <= 0 for v in tm):
+            raise InputError("--torque-max", text, "values must be > 0", "command line")
+        return np.array(tm * arm.n if len(tm) == 1 else tm, dtype=float)
+    tb = arm.torque_bounds()
+    if tb is None and required:
+        raise InputError("--torque-max", None, "is required: the design does not give "
+                         "torque_max for every link", design)
+    return tb

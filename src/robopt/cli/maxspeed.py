@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
 from ..planning import DEFAULT_SAMPLES, actuator_sizing, max_speed
-from .common import emit_json, parse_floats
+from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "maxspeed"
@@ -64,19 +64,7 @@ def _finite_or_none(x):
 def run(args) -> int:
     arm = load_arm(args.design)
     table = ArcLengthTable(load_path(args.path))
-    if args.torque_max is not None:
-        tm = parse_floats(args.torque_max, "--torque-max")
-        if len(tm) not in (1, arm.n):
-            raise InputError("--torque-max", args.torque_max,
-                             f"needs 1 or {arm.n} comma-separated numbers", "command line")
-        if any(v <= 0 for v in tm):
-            raise InputError("--torque-max", args.torque_max, "values must be > 0", "command line")
-        torque_max = np.array(tm * arm.n if len(tm) == 1 else tm)
-    else:
-        torque_max = arm.torque_bounds()
-        if torque_max is None:
-            raise InputError("--torque-max", None, "is required: the design does not give "
-                             "torque_max for every link", args.design)
+    torque_max = torque_bounds_option(args.torque_max, arm, required=True, design=args.design)
     hold = None
     if args.hold_deg is not None:
         h = parse_floats(args.hold_deg, "--hold-deg")

@@ -24,7 +24,7 @@ from ..paths import ArcLengthTable, load_path
 from ..planning import (DEFAULT_SAMPLES, Motor, actuator_sizing, check_motors, motor_names,
                         path_torques)
 from ..timeopt import DEFAULT_GRID, RAMP_SHAPES, ramped_motion, time_optimal
-from .common import emit_json, parse_floats
+from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "plan"
@@ -87,19 +87,7 @@ def _positive(text, option):
 
 
 def _torque_max(args, arm, required):
-    if args.torque_max is not None:
-        tm = parse_floats(args.torque_max, "--torque-max")
-        if len(tm) not in (1, arm.n):
-            raise InputError("--torque-max", args.torque_max,
-                             f"needs 1 or {arm.n} comma-separated numbers", "command line")
-        if any(v <= 0 for v in tm):
-            raise InputError("--torque-max", args.torque_max, "values must be > 0", "command line")
-        return np.array(tm * arm.n if len(tm) == 1 else tm, dtype=float)
-    tb = arm.torque_bounds()
-    if tb is None and required:
-        raise InputError("--torque-max", None, "is required: the design does not give "
-                         "torque_max for every link", args.design)
-    return tb
+    return torque_bounds_option(args.torque_max, arm, required=required, design=args.design)
 
 
 def _hold(args, arm):

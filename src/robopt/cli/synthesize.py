@@ -12,7 +12,7 @@ from ..analysis import fourier_text, torque_names
 from ..model import arm_to_dict, load_arm
 from ..paths import load_path
 from ..synthesis import synthesize
-from .common import emit_json, parse_floats
+from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "synthesize"
@@ -81,7 +81,8 @@ def run(args) -> int:
     arm = load_arm(args.design)
     path = load_path(args.path)
     guess = parse_floats(args.guess, "--guess") if args.guess is not None else None
-    tmax = parse_floats(args.torque_max, "--torque-max", count=arm.n) if args.torque_max else None
+    tmax = (torque_bounds_option(args.torque_max, arm, required=True, design=args.design)
+            if args.torque_max is not None else None)
     live = sys.stderr.isatty() and not args.json
     t0 = time.perf_counter()
     r = synthesize(arm, path, segments=args.segments, terms=args.terms, guess=guess,
