@@ -28,18 +28,20 @@ from robopt.redundancy import optimise_redundancy
 ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
 
 
-def redundancy(arm, terms):
+def redundancy(arm, terms, method="ipopt"):
     for full in (True, False):
         t0 = time.perf_counter()
-        r = optimise_redundancy(arm, ELLIPSE, 20.0, full_turn=full, terms=terms)
+        r = optimise_redundancy(arm, ELLIPSE, 20.0, full_turn=full, terms=terms, method=method)
         dt = time.perf_counter() - t0
         s = np.linspace(0.0, r.s[-1], 40001)
         T = r.v_max ** 2 * inverse_dynamics(arm, *r.ik_at(s))
-        print(f"redundancy, full turn {'allowed' if full else 'forbidden'}, {terms} harmonics: "
+        free = "" if r.free_v_max is None else f", all-angle nodes {r.free_v_max:.4f} ft/s"
+        print(f"redundancy ({method}), full turn {'allowed' if full else 'forbidden'}, "
+              f"{terms} harmonics: "
               f"V* = {r.v_max:.4f} ft/s ({r.v_max / r.fixed_v_max:.2f}x fixed "
               f"{r.fixed_v_max:.4f}), turns {int(r.turns[0])}, limiting {r.limiting_name} "
               f"at s = {r.limiting_s:.3f}, max|T|/Tmax on 40,001 points {np.abs(T).max() / 20:.9f}, "
-              f"{len(r.guesses)} starts, {dt:.1f} s")
+              f"{len(r.guesses)} starts{free}, {dt:.1f} s")
 
 
 def freetime(arm, nodes):
@@ -79,6 +81,7 @@ def main():
     freetime(arm, 201)
     resimulation(arm, 301)
     redundancy(arm, 16)
+    redundancy(arm, 6, method="free")
 
 
 if __name__ == "__main__":

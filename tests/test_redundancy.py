@@ -35,27 +35,34 @@ def _recheck(res, samples=20001):
 @pytest.fixture(scope="module")
 def turn():
     return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=True, terms=6, elbow=1,
-                               offsets=(0.0,), parks=(0.95,), compare=False)
+                               offsets=(0.0,), parks=(0.95,), compare=False, method="free",
+                               knots=160)
 
 
 @pytest.fixture(scope="module")
 def no_turn():
-    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=False, terms=8, elbow=1,
-                               offsets=(0.0,), compare=False)
+    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=False, terms=6, elbow=1,
+                               offsets=(0.0,), compare=False, method="free", knots=160)
 
 
 def test_full_turn_beats_fixed_orientation(turn):
-    # Issue figure 11.9 ft/s (6.6x fixed).  Reached here (6 harmonics, one start):
-    # 10.6 ft/s; 16 harmonics give 11.04 (docs/benchmarks.md).  Require 5.5x fixed.
-    assert turn.v_max >= 5.5 * FIXED
+    # Issue figure 11.9 ft/s (6.6x fixed).  method="free" (IPOPT stage at 6 harmonics,
+    # one start, then all angles free on 200 nodes: 11.1305; spline held angle on
+    # 160 knots, exact re-check): 11.12.  Every start of the all-angle transcription
+    # (32 crank starts, either branch, branch switch allowed) ends at 11.135, so the
+    # issue's 11.9 is not reachable in this model (docs/decisions.md).
+    assert turn.v_max >= 11.1
+    assert turn.free_v_max >= 11.13
+    assert turn.v_max <= turn.free_v_max * (1 + 1e-3)
     assert abs(turn.turns[0]) == 1
     assert _recheck(turn) <= 1 + 1e-6
     assert turn.peak_ratio <= 1 + 1e-9
 
 
 def test_no_full_turn(no_turn):
-    # Issue figure 4.2 ft/s.  Reached: 3.97 (8 harmonics); require 2x fixed.
-    assert no_turn.v_max >= 2.0 * FIXED
+    # Issue figure 4.2 ft/s.  Reached (method="free"): 4.11 exact, 4.133 on the
+    # all-angle nodes; the Fourier stage alone (8 harmonics) gives 3.97.
+    assert no_turn.v_max >= 4.1
     assert no_turn.turns[0] == 0
     h = no_turn.held_angle(np.array([0.0, no_turn.s[-1]]))[0][:, 0]
     assert abs(h[1] - h[0]) < 1e-9  # returns to its start: no turn
@@ -80,3 +87,10 @@ def test_open_path():
     res = optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, terms=3, elbow=1,
                               offsets=(0.0,), compare=True)
     assert res.v_max >= res.fixed_v_max * (1 - 1e-6)
+
+
+def test_free_method_needs_a_closed_path():
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, method="free")
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, ELLIPSE, 20.0, method="free", knots=2)

@@ -59,6 +59,9 @@ HESSIAN = "limited-memory"
 OFFSETS = (0.0, 0.5, -0.5, 1.0, -1.0, np.pi)
 #: Crank starts: park points at these fractions of the path's centroid (toward the base).
 PARKS = (0.95, 0.9)
+#: method="free": nodes of the all-angle transcription, knots of the spline held angle.
+FREE_NODES = 200
+KNOTS = 200
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,11 +78,12 @@ class HeldAngle:
     turns: np.ndarray
     length: float
     periodic: bool
+    kind: str = "fourier"
 
     def __call__(self, s):
         """(h, h', h''), each (N, n − 2), rad, rad/length, rad/length²."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
-        B0, B1, B2 = _basis(s, self.coeffs.shape[1], self.length, self.periodic)
+        B0, B1, B2 = _basis(s, self.coeffs.shape[1], self.length, self.periodic, self.kind)
         h, h1, h2 = B0 @ self.coeffs.T, B1 @ self.coeffs.T, B2 @ self.coeffs.T
         w = 2 * np.pi / self.length
         h = h + np.outer(s * w, self.turns)
@@ -87,8 +91,31 @@ class HeldAngle:
         return h, h1, h2
 
 
-def _basis(s, B, S, periodic):
+def _spline_basis(s, M, S):
+    """Periodic uniform cubic B-spline on M knots over [0, S): values, d/ds, d²/ds², (N, M)."""
+    h = S / M
+    u = np.mod(s, S) / h
+    i = np.minimum(np.floor(u).astype(int), M - 1)
+    t = u - i
+    b = [(1 - t) ** 3 / 6, (3 * t ** 3 - 6 * t ** 2 + 4) / 6,
+         (-3 * t ** 3 + 3 * t ** 2 + 3 * t + 1) / 6, t ** 3 / 6]
+    b1 = [-(1 - t) ** 2 / 2, (3 * t ** 2 - 4 * t) / 2, (-3 * t ** 2 + 2 * t + 1) / 2, t ** 2 / 2]
+    b2 = [1 - t, 3 * t - 2, 1 - 3 * t, t]
+    N = s.size
+    out = [np.zeros((N, M)) for _ in range(3)]
+    rows = np.arange(N)
+    for r in range(4):
+        col = (i + r - 1) % M
+        np.add.at(out[0], (rows, col), b[r])
+        np.add.at(out[1], (rows, col), b1[r] / h)
+        np.add.at(out[2], (rows, col), b2[r] / (h * h))
+    return out
+
+
+def _basis(s, B, S, periodic, kind="fourier"):
     """Basis values and first/second s-derivatives, each (N, B)."""
+    if kind == "spline":
+        return _spline_basis(s, B, S)
     N = s.size
     out = [np.zeros((N, B)) for _ in range(3)]
     if periodic:
@@ -192,6 +219,8 @@ class RedundancyResult:
         the arm's initial angles (None if it could not be computed).
     guesses : list of dicts {label, turns, elbow, v_max, status} for every start.
     seconds : wall time.
+    free_v_max : ``method="free"`` only: V* of the all-angle transcription on its
+        nodes (finite differences; an estimate of the attainable V*, not checked).
     """
 
     v_max: float
@@ -220,6 +249,7 @@ class RedundancyResult:
     fixed_v_max: float | None
     guesses: list = field(default_factory=list)
     seconds: float = 0.0
+    free_v_max: float | None = None
     _arm: Arm = field(default=None, repr=False)
     _table: object = field(default=None, repr=False)
 
@@ -275,14 +305,15 @@ def casadi_torques(arm, th, om, al):
     return T
 
 
-def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
+def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kind="fourier"):
     """SX (x, par) -> (τ/Tmax stacked (n K,), reach (K,)): the exact IK and dynamics."""
     import casadi as ca
     n, m, K = arm.n, len(held_idx), sk.size
     L = arm.lengths
     x = ca.SX.sym("x", m * B)
     par = ca.SX.sym("par", m + 1)
-    B0, B1, B2 = (ca.DM(b) for b in _basis(sk, B, S, periodic))
+    from scipy.sparse import csc_matrix
+    B0, B1, B2 = (ca.DM(csc_matrix(b)) for b in _basis(sk, B, S, periodic, kind))
     w = 2 * np.pi / S
     th, d1, d2 = [None] * n, [None] * n, [None] * n
     for j, i in enumerate(held_idx):
@@ -368,10 +399,11 @@ def _slsqp(ratio_fn, jac_fn, x0, par, msin2, maxiter, close_rows=None):
 
 
 def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                     maxiter, close_rows=None):
+                     maxiter, close_rows=None, kind="fourier", hessian=None):
     """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call)."""
     import casadi as ca
-    x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
+    x, par, tau, reach = _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
+                                        kind)
     z = ca.SX.sym("z")
     g = ca.vertcat(z - tau, z + tau, reach)
     if close_rows is not None:
@@ -379,16 +411,134 @@ def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
     opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-9,
                       "acceptable_tol": 1e-6, "acceptable_iter": 5,
-                      "hessian_approximation": HESSIAN},
+                      "hessian_approximation": hessian or HESSIAN},
             "print_time": 0, "show_eval_warnings": False}
     return ca.nlpsol("redundancy", "ipopt", nlp, opts), x.numel() + 1
 
 
-def _fit_guess(values, s, B, S, periodic, turns):
+def _fit_guess(values, s, B, S, periodic, turns, kind="fourier"):
     """Least-squares coefficients (B,) of a held-angle history ``values`` (N,)."""
-    B0, _, _ = _basis(s, B, S, periodic)
+    B0, _, _ = _basis(s, B, S, periodic, kind)
     y = values - turns * 2 * np.pi * s / S
     return np.linalg.lstsq(B0, y, rcond=None)[0]
+
+
+_OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb, check_samples):
+    """max_i,s |τ_i|/Tmax_i on a fine grid, near-binding peaks polished in continuous s.
+
+    Returns (zmax, (s, motor), θ, θ', θ'', τ) on the grid; raises InfeasibleError
+    if the motion leaves the arm's reach between samples.
+    """
+    S = table.total
+    s = np.linspace(0.0, S, int(check_samples))
+    th, d1, d2, reach = _ik(arm, table, ha, held_idx, pair, e, s)
+    if np.any(reach < 0):
+        raise InfeasibleError("the optimised redundancy leaves the arm's reach between samples; "
+                              "increase samples")
+    tau = inverse_dynamics(free_arm, th, d1, d2)
+    r = np.abs(tau) / tb
+    zmax = float(r.max())
+    k0, j0 = np.unravel_index(int(np.argmax(r)), r.shape)
+    where = (float(s[k0]), int(j0))
+
+    def r_at(x, j):
+        one = _ik(arm, table, ha, held_idx, pair, e, np.array([x]))
+        return abs(inverse_dynamics(free_arm, *one[:3])[0, j]) / tb[j]
+
+    h = s[1] - s[0]
+    for j in range(arm.n):
+        col = r[:, j]
+        cand = np.flatnonzero((col >= 0.98 * zmax) & (col >= np.r_[-1, col[:-1]])
+                              & (col >= np.r_[col[1:], -1]))
+        cand = cand[np.argsort(-col[cand])][:200]  # the highest first (flat optima)
+        for k in cand:
+            # the torque need not be unimodal between grid points (the path table's
+            # and the spline's pieces): sample the cell densely, then Brent there
+            lo, hi = max(s[k] - h, 0.0), min(s[k] + h, S)
+            xs = np.linspace(lo, hi, 41)
+            one = _ik(arm, table, ha, held_idx, pair, e, xs)
+            rs = np.abs(inverse_dynamics(free_arm, *one[:3])[:, j]) / tb[j]
+            i = int(np.argmax(rs))
+            if rs[i] > zmax:
+                zmax, where = float(rs[i]), (float(xs[i]), j)
+            d = xs[1] - xs[0]
+            res = minimize_scalar(lambda x: -r_at(x, j), method="bounded",
+                                  bounds=(max(xs[i] - d, lo), min(xs[i] + d, hi)),
+                                  options={"xatol": 1e-12 * S})
+            if -res.fun > zmax:
+                zmax, where = float(-res.fun), (float(res.x), j)
+    return zmax, where, th, d1, d2, tau
+
+
+def _free_nodes(arm, table, th0, wind, pair, elbow, tb, min_sin, maxiter):
+    """Every joint angle free on N uniform nodes of a closed lap (periodic).
+
+    Decision variables θ_i(s_k) (periodic part; ``wind`` (n,) whole turns added as
+    a ramp) and z; θ', θ'' by periodic fourth-order central differences; the end
+    effector on p(s_k) (equalities); elbow · sin(θ_b − θ_a) ≥ min_sin keeps the
+    solved pair's branch; minimise z with ±τ_i(s_k)/Tmax_i ≤ z.
+    Returns (θ (N, n), z, IPOPT status).
+    """
+    import casadi as ca
+    N, n = th0.shape
+    S = table.total
+    L = arm.lengths
+    h = S / N
+    sk = np.arange(N) * h
+    pk = table.point_at_s(sk)
+    ramp = np.outer(2 * np.pi * sk / S, wind)  # (N, n)
+    X = ca.SX.sym("x", N, n)
+    z = ca.SX.sym("z")
+
+    def sh(k):
+        return X[[(i + k) % N for i in range(N)], :]
+
+    d1 = (sh(-2) - 8 * sh(-1) + 8 * sh(1) - sh(2)) / (12 * h) + ca.DM(
+        np.tile(2 * np.pi / S * wind, (N, 1)))
+    d2 = (-sh(-2) + 16 * sh(-1) - 30 * X + 16 * sh(1) - sh(2)) / (12 * h * h)
+    th = X + ca.DM(ramp)
+    T = casadi_torques(arm, [th[:, i] for i in range(n)], [d1[:, i] for i in range(n)],
+                       [d2[:, i] for i in range(n)])
+    tau = ca.vertcat(*[T[i] / tb[i] for i in range(n)])
+    ex = sum(L[i] * ca.cos(th[:, i]) for i in range(n)) - ca.DM(pk[:, 0])
+    ey = sum(L[i] * ca.sin(th[:, i]) for i in range(n)) - ca.DM(pk[:, 1])
+    a, b = pair
+    br = elbow * ca.sin(th[:, b] - th[:, a])
+    g = ca.vertcat(ex, ey, z - tau, z + tau, br)
+    nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
+    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-10,
+                      "acceptable_tol": 1e-7, "mu_strategy": "adaptive"},
+            "print_time": 0, "show_eval_warnings": False}
+    solver = ca.nlpsol("redundancy_free", "ipopt", nlp, opts)
+    x0p = th0 - ramp
+    z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(x0p)))))
+    nt = n * N
+    res = solver(x0=np.r_[x0p.ravel(order="F"), z0],
+                 lbg=np.r_[np.zeros(2 * N + 2 * nt), np.full(N, min_sin)],
+                 ubg=np.r_[np.zeros(2 * N), np.full(2 * nt + N, np.inf)])
+    x = np.asarray(res["x"]).ravel()
+    Xs = x[:-1].reshape((N, n), order="F") + ramp
+    return Xs, float(x[-1]), solver.stats()["return_status"]
+
+
+def _spline_polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot=4):
+    """The exact epigraph (IPOPT, exact Hessian) over periodic cubic B-spline coefficients."""
+    m, M = C.shape
+    S = table.total
+    K = M * per_knot
+    sk = np.arange(K) * (S / K)
+    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+    solver, _ = _epigraph_solver(arm, None, held_idx, pair, M, True, S, sk, pk, p1k, p2k, tb,
+                                 maxiter, kind="spline", hessian="exact")
+    nt = arm.n * K
+    res = solver(x0=np.r_[C.ravel(), 1.0], p=np.r_[turns, e],
+                 lbg=np.r_[np.zeros(2 * nt), np.full(K, msin2)],
+                 ubg=np.full(2 * nt + K, np.inf))
+    x = np.asarray(res["x"]).ravel()
+    return x[:-1].reshape(m, M), solver.stats()["return_status"]
 
 
 def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", full_turn=True,
@@ -396,7 +546,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                         check_samples=CHECK_SAMPLES, elbow=None, guesses=None,
                         min_sin=MIN_SIN, maxiter=200, compare=True,
                         offsets=OFFSETS, parks=PARKS, method="ipopt",
-                        periodic=None) -> RedundancyResult:
+                        periodic=None, nodes=FREE_NODES, knots=KNOTS) -> RedundancyResult:
     """Held angles h(s) that maximise the top constant speed V* along ``path``.
 
     Parameters
@@ -428,7 +578,14 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         constrained only to h(S) − h(0) = 2π·turns (one lap, rates at the ends free).
     method : "ipopt" (CasADi/IPOPT, L-BFGS Hessian; default) or "slsqp" (SciPy
         SLSQP with the exact CasADi Jacobians: faster per start but it stalls
-        when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s).
+        when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s) or "free"
+        (closed periodic paths: the IPOPT stage, then (1) every joint angle free on
+        ``nodes`` nodes in s — end effector on the path at each node, periodic
+        fourth-order finite differences for θ', θ'', the pair kept on the best
+        start's branch — warm-started from it, then (2) the held angle as a
+        periodic cubic B-spline on ``knots`` knots fitted to (1) and polished by
+        the exact epigraph (4 samples per knot); the better exact V* is returned).
+    nodes, knots : grids of ``method="free"``.
 
     Returns
     -------
@@ -473,11 +630,18 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
 
     # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
-    if method not in ("slsqp", "ipopt"):
-        raise InputError("method", method, "must be 'slsqp' or 'ipopt'", "redundancy")
+    if method not in ("slsqp", "ipopt", "free"):
+        raise InputError("method", method, "must be 'slsqp', 'ipopt' or 'free'", "redundancy")
+    if method == "free":
+        if not periodic:
+            raise InputError("method", method, "'free' needs a closed path (periodic)",
+                             "redundancy")
+        for name, v, lo in (("nodes", nodes, 40), ("knots", knots, 8)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or v > 5000:
+                raise InputError(name, v, f"must be an integer from {lo} to 5000", "redundancy")
     ratio_fn, jac_fn = _ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
                                        p1k, p2k, tb)
-    if method == "ipopt":
+    if method in ("ipopt", "free"):
         solver, nx = _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
                                       p1k, p2k, tb, maxiter, close_rows)
     nclose = 0 if close_rows is None else close_rows.shape[0]
@@ -538,7 +702,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                 tried.append(rec)
                 continue
             z0 = float(np.max(np.abs(tau0)))
-            if method == "ipopt":
+            if method in ("ipopt", "free"):
                 res = solver(x0=np.r_[x0c, z0], p=par,
                              lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2),
                                        np.zeros(nclose)],
@@ -561,33 +725,38 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                                f"({len(tried)} tried: {[r['label'] for r in tried]})")
     _, C, turns, e = best
     ha = HeldAngle(C, turns, S, periodic)
-    # ---- exact V* on a fine grid, peaks polished -----------------------------------
+    zmax, where, th, d1, d2, tau = _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb,
+                                                check_samples)
     s = np.linspace(0.0, S, int(check_samples))
-    th, d1, d2, reach = _ik(arm, table, ha, held_idx, pair, e, s)
-    if np.any(reach < 0):
-        raise InfeasibleError("the optimised redundancy leaves the arm's reach between samples; "
-                              "increase samples")
-    tau = inverse_dynamics(free_arm, th, d1, d2)
-    r = np.abs(tau) / tb
-    zmax = float(r.max())
-    k0, j0 = np.unravel_index(int(np.argmax(r)), r.shape)
-    where = (float(s[k0]), int(j0))
-
-    def r_at(x, j):
-        one = _ik(arm, table, ha, held_idx, pair, e, np.array([x]))
-        return abs(inverse_dynamics(free_arm, *one[:3])[0, j]) / tb[j]
-
-    h = s[1] - s[0]
-    for j in range(arm.n):
-        col = r[:, j]
-        cand = np.flatnonzero((col >= 0.98 * zmax) & (col >= np.r_[-1, col[:-1]])
-                              & (col >= np.r_[col[1:], -1]))
-        for k in cand[:50]:
-            res = minimize_scalar(lambda x: -r_at(x, j), method="bounded",
-                                  bounds=(max(s[k] - h, 0.0), min(s[k] + h, S)),
-                                  options={"xatol": 1e-12 * S})
-            if -res.fun > zmax:
-                zmax, where = float(-res.fun), (float(res.x), j)
+    free_v = None
+    if method == "free":
+        # ---- (1) all angles free on nodes, (2) spline held angle, exact epigraph ----
+        sn = np.arange(int(nodes)) * (S / int(nodes))
+        thn = _ik(arm, table, ha, held_idx, pair, e, np.r_[sn, S])[0]
+        wind = np.round((thn[-1] - thn[0]) / (2 * np.pi))
+        Xn, zf, st = _free_nodes(arm, table, thn[:-1], wind, pair, e, tb, min_sin, maxiter * 5)
+        rec = {"label": f"free angles on {int(nodes)} nodes", "turns": int(turns[outer]),
+               "elbow": e, "v_max": 1 / math.sqrt(zf) if zf > 0 else 0.0, "status": st}
+        tried.append(rec)
+        if st in _OK and zf > 0:
+            free_v = rec["v_max"]
+            src = Xn[:, held_idx].T
+        else:
+            src = thn[:-1, held_idx].T
+        M = int(knots)
+        Cs = np.stack([_fit_guess(src[j], sn, M, S, True, turns[j], "spline") for j in range(m)])
+        rec = {"label": f"spline held angle, {M} knots", "turns": int(turns[outer]), "elbow": e}
+        try:
+            Cs, st = _spline_polish(arm, table, Cs, turns, held_idx, pair, e, tb, msin2, maxiter * 5)
+            has = HeldAngle(Cs, turns, S, True, "spline")
+            got = _exact_check(arm, free_arm, table, has, held_idx, pair, e, tb, check_samples)
+            rec.update(v_max=1 / math.sqrt(got[0]), status=st)
+            if got[0] < zmax:
+                ha = has
+                zmax, where, th, d1, d2, tau = got
+        except (InfeasibleError, ValueError) as exc:
+            rec.update(v_max=0.0, status=f"rejected: {exc}")
+        tried.append(rec)
     V = 1.0 / math.sqrt(zmax)
     T = V * V * tau
     fixed = None
@@ -606,7 +775,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         limiting_point=table.point_at_s(np.array([where[0]]))[0], torque_max=tb,
         peak_torque=np.abs(T).max(axis=0), peak_ratio=float(np.max(np.abs(T) / tb)),
         min_sin=float(sin_rel.min()), fixed_v_max=fixed, guesses=tried,
-        seconds=time.perf_counter() - t_start, _arm=arm, _table=table)
+        seconds=time.perf_counter() - t_start, free_v_max=free_v, _arm=arm, _table=table)
 
 
 __all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS"]
