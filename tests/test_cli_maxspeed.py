@@ -102,7 +102,7 @@ def test_optimal_redundancy_from_the_cli(capsys):
     import json
     from robopt.cli import main
     assert main(["maxspeed", DESIGN, "--path", ELLIPSE, "--torque-max", "20", "--redundancy", "optimal",
-                 "--terms", "2", "--json"]) == 0
+                 "--terms", "2", "--optimiser", "fourier", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     for key in ("v_max", "limiting_motor", "lap_time", "peak_torque"):
         assert key in data

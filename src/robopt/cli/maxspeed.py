@@ -46,6 +46,9 @@ def register(p):
                    help="--redundancy optimal: forbid the last link a whole turn over a closed lap")
     p.add_argument("--terms", type=int, default=6,
                    help="--redundancy optimal: harmonics of the varying angle (default 6)")
+    p.add_argument("--optimiser", choices=("free", "fourier"), default="free",
+                   help="--redundancy optimal on a closed path: 'free' (all angles free along s, "
+                        "then an exact spline; best V*, ~20 s) or 'fourier' (faster) (default free)")
     p.add_argument("--hold-deg", metavar="A[,B...]",
                    help="held absolute angle(s), degrees (default: the design's initial angles)")
     p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
@@ -141,8 +144,10 @@ def _optimal(args, arm, table, torque_max) -> int:
     from ..redundancy import optimise_redundancy
     if not 1 <= args.terms <= 40:
         raise InputError("--terms", args.terms, "must be from 1 to 40", "command line")
+    method = "free" if (args.optimiser == "free" and table.path.closed) else "ipopt"
     r = optimise_redundancy(arm, table, torque_max, redundancy="tool",
-                            full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow)
+                            full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow,
+                            method=method)
     V = r.v_max
     motion = Motion(r.s / V, r.s, V, 0.0, r.points, r.theta, V * r.dtheta, V * V * r.ddtheta, None)
     sizing = actuator_sizing(arm, motion, r.torque)
@@ -154,7 +159,9 @@ def _optimal(args, arm, table, torque_max) -> int:
         "peak_torque": r.peak_torque.tolist(), "torque_max": np.asarray(r.torque_max).tolist(),
         "peak_ratio": r.peak_ratio, "limiting_s": r.limiting_s,
         "limiting_point": np.asarray(r.limiting_point).tolist(),
-        "method": "optimised redundancy (CasADi/IPOPT epigraph, exact re-check)",
+        "method": ("optimised redundancy: all angles free along s, then an exact spline tool angle"
+                   if method == "free" else "optimised redundancy: Fourier tool angle")
+                  + " (CasADi/IPOPT epigraph, exact re-check)",
         "redundancy": "optimal", "full_turn": not args.no_full_turn,
         "turns": np.asarray(r.turns).tolist(), "terms": args.terms, "elbow": r.elbow,
         "fixed_v_max": r.fixed_v_max, "min_sin": r.min_sin,
@@ -173,8 +180,8 @@ def _optimal(args, arm, table, torque_max) -> int:
     fixed = "" if r.fixed_v_max is None else f" ({V / r.fixed_v_max:.2f} x the held tool's {r.fixed_v_max:.5g})"
     lines = [
         f"robopt maxspeed: {arm.name or args.design} on {table.path.name or args.path}",
-        f"  redundancy optimised: tool angle a {args.terms}-harmonic function of s, "
-        f"{'a full turn allowed' if not args.no_full_turn else 'no full turn'}; turns {list(data['turns'])}",
+        f"  {data['method']}",
+        f"  {'a full turn allowed' if not args.no_full_turn else 'no full turn'}; turns {list(data['turns'])}",
         f"  V*        = {V:.6g} {su}{fixed}",
         f"  lap time  = {r.lap_time:.6g} {u['time']}",
         f"  limited by {r.limiting_name} at s = {r.limiting_s:.6g} {lu}; max |T|/Tmax = {r.peak_ratio:.8f}",
