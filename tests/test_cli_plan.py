@@ -10,7 +10,6 @@ follows robopt.planning.timed_motion; an unreachable path exits 1, bad input 2.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np

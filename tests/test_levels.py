@@ -12,7 +12,7 @@ import pytest
 from robopt.errors import InfeasibleError
 from robopt.kinematics import end_effector, jacobian
 from robopt.model import Link, thesis_arm
-from robopt.paths import ArcLengthTable, Circle, Line
+from robopt.paths import Circle, Line
 from robopt.planning import max_speed, path_torques, timed_motion
 from robopt.timeopt import ramped_motion
 

@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robopt.dynamics import inverse_dynamics
 from robopt.model import load_arm, thesis_arm
 from robopt.pickplace.intercept import Belt, earliest_intercept, grasp_state
 from robopt.pickplace.moves import (FINE, LIMIT, ArmModel, JointState, Move, ee_velocity,

@@ -18,13 +18,14 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .validate import number, vector
 
 UNITS = {
     "ft-slug-s": {"length": "ft", "mass": "slug", "inertia": "slug*ft^2", "force": "lb",
@@ -177,22 +178,11 @@ _LOAD_KEYS = {"force", "torque"}
 
 
 def _number(value, field_name, source, *, positive=False, nonneg=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(field_name, value, "must be a number", source)
-    v = float(value)
-    if not math.isfinite(v):
-        raise InputError(field_name, value, "must be a finite number", source)
-    if positive and v <= 0:
-        raise InputError(field_name, value, "must be > 0", source)
-    if nonneg and v < 0:
-        raise InputError(field_name, value, "must be >= 0", source)
-    return v
+    return number(value, field_name, source, positive=positive, nonneg=nonneg)
 
 
 def _vector(value, field_name, source, length):
-    if not isinstance(value, (list, tuple)) or len(value) != length:
-        raise InputError(field_name, value, f"must be a list of {length} numbers", source)
-    return tuple(_number(v, f"{field_name}[{i}]", source) for i, v in enumerate(value))
+    return vector(value, field_name, length, source)
 
 
 def _check_keys(table, allowed, where, source):

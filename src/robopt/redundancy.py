@@ -308,7 +308,7 @@ def casadi_torques(arm, th, om, al):
 def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kind="fourier"):
     """SX (x, par) -> (τ/Tmax stacked (n K,), reach (K,)): the exact IK and dynamics."""
     import casadi as ca
-    n, m, K = arm.n, len(held_idx), sk.size
+    n, m = arm.n, len(held_idx)
     L = arm.lengths
     x = ca.SX.sym("x", m * B)
     par = ca.SX.sym("par", m + 1)

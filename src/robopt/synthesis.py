@@ -30,7 +30,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from . import _dop853 as _d
-from .errors import ConvergenceError, InfeasibleError, InputError
+from .errors import InfeasibleError, InputError
 from .kinematics import end_effector, jacobian
 from .model import Arm
 from .simulate import _params

@@ -11,7 +11,7 @@ from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
 from ..planning import path_torques, timed_motion
 from ..playback import CONTROLLERS, ModelError, playback
-from .common import emit_json, parse_floats
+from .common import emit_json
 
 NAME = "playback"
 HELP = ("Plan the path at a constant speed (exact inverse kinematics and dynamics), then play "

@@ -6,12 +6,11 @@ value and what is allowed; callers that know the file add the ``source``.
 
 from __future__ import annotations
 
-import math
-from numbers import Real
 
 import numpy as np
 
 from robopt.errors import InputError
+from robopt.validate import number, vector
 
 #: Largest number of points accepted from a file, a sketch or a constructor.
 MAX_POINTS = 100_000
@@ -25,28 +24,12 @@ FRAMES = ("absolute", "web")
 
 def as_float(value, field, *, positive=False, nonzero=False, source=None):
     """Return ``value`` as a finite float; bools and strings are refused."""
-    if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
-        raise InputError(field, value, "a number", source)
-    x = float(value)
-    if not math.isfinite(x):
-        raise InputError(field, value, "a finite number", source)
-    if positive and x <= 0.0:
-        raise InputError(field, value, "a number > 0", source)
-    if nonzero and x == 0.0:
-        raise InputError(field, value, "a non-zero number", source)
-    return x
+    return number(value, field, source, positive=positive, nonzero=nonzero)
 
 
 def as_vector(value, field, length=2, *, positive=False, source=None):
     """Return ``value`` as a tuple of ``length`` finite floats."""
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
-        raise InputError(field, value, f"a list of {length} numbers", source)
-    if len(value) != length:
-        raise InputError(field, value, f"a list of exactly {length} numbers", source)
-    return tuple(
-        as_float(v, f"{field}[{i}]", positive=positive, source=source)
-        for i, v in enumerate(value)
-    )
+    return vector(value, field, length, source, positive=positive)
 
 
 def as_points(value, field, *, minimum=2, source=None):
