@@ -156,7 +156,7 @@ def figures(p: Parts) -> list[tuple[str, str, Figure]]:
     a = p.analysis
     if a is not None:
         for name, cap, fn, key in (
-                ("torques", "Torque histories (thesis fig. 20, table 4)", torque_figure, "torque"),
+                ("torques", "Torque histories (as the thesis's table 4)", torque_figure, "torque"),
                 ("angles", "Joint angles", angle_figure, "theta_deg"),
                 ("speeds", "Joint speeds", speed_figure, "omega"),
                 ("ee_speed", "End-effector speed", ee_speed_figure, "ee_speed"),
