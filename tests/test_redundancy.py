@@ -94,3 +94,45 @@ def test_free_method_needs_a_closed_path():
         optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, method="free")
     with pytest.raises(InputError):
         optimise_redundancy(ARM, ELLIPSE, 20.0, method="free", knots=2)
+
+
+# ---- lap="open": one open lap, end poses and rates free (the issue's figures) ----------
+
+@pytest.fixture(scope="module")
+def open_turn():
+    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=True, compare=False, lap="open",
+                               check_samples=4001)
+
+
+@pytest.fixture(scope="module")
+def open_no_turn():
+    return optimise_redundancy(ARM, ELLIPSE, 20.0, full_turn=False, compare=False, lap="open",
+                               check_samples=4001)
+
+
+def test_open_lap_full_turn(open_turn):
+    # Issue figure "about 11.9 ft/s" (1 % for "about"): nodes 11.887, exact spline 11.82.
+    assert open_turn.lap == "open"
+    assert open_turn.v_max >= 11.9 * 0.99
+    assert open_turn.free_v_max >= 11.88
+    assert abs(open_turn.turns[0]) == 1
+    assert _recheck(open_turn) <= 1 + 1e-6
+
+
+def test_open_lap_no_turn(open_no_turn):
+    # Issue figure "about 4.2 ft/s": nodes 4.171, exact spline 4.16.
+    assert open_no_turn.lap == "open"
+    assert open_no_turn.v_max >= 4.2 * 0.99
+    assert open_no_turn.turns[0] == 0
+    assert _recheck(open_no_turn) <= 1 + 1e-6
+
+
+def test_periodic_is_the_default(turn):
+    assert turn.lap == "periodic"
+
+
+def test_bad_lap():
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, ELLIPSE, 20.0, lap="closed")
+    with pytest.raises(InputError):
+        optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, lap="open")

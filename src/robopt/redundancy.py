@@ -62,6 +62,14 @@ PARKS = (0.95, 0.9)
 #: method="free": nodes of the all-angle transcription, knots of the spline held angle.
 FREE_NODES = 200
 KNOTS = 200
+#: lap="open": the tool angle as a clamped cubic B-spline of (coefficients, exact
+#: epigraph samples per coefficient), by full_turn.  Measured: the no-turn lap stalls
+#: at (70, 16); the full turn gives 11.75 with (100, 10), 11.837 with (70, 16); a fit
+#: on ~200 coefficients to the 201 nodes is ill-conditioned (it oscillates).
+OPEN_SPLINE = {True: (70, 14), False: (100, 4)}
+#: lap="open" starts: crank park at this fraction of the centroid; no-turn park point.
+OPEN_CRANK = 0.95
+OPEN_PARK = (1.5, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,10 +120,32 @@ def _spline_basis(s, M, S):
     return out
 
 
+def _open_spline_basis(s, M, S):
+    """Clamped (non-periodic) cubic B-spline, M coefficients, uniform knots on [0, S]."""
+    from scipy.interpolate import BSpline
+    t = _open_knots(M, S)
+    s = np.clip(np.asarray(s, dtype=float), 0.0, S)
+    out = []
+    for d in range(3):
+        b = BSpline.design_matrix(s, t, 3).toarray() if d == 0 else None
+        if b is None:
+            spl = BSpline(t, np.eye(M), 3).derivative(d)
+            b = spl(s)
+        out.append(b)
+    return out
+
+
+def _open_knots(M, S):
+    inner = np.linspace(0.0, S, M - 2)
+    return np.r_[[0.0] * 3, inner, [S] * 3]
+
+
 def _basis(s, B, S, periodic, kind="fourier"):
     """Basis values and first/second s-derivatives, each (N, B)."""
     if kind == "spline":
         return _spline_basis(s, B, S)
+    if kind == "ospline":
+        return _open_spline_basis(s, B, S)
     N = s.size
     out = [np.zeros((N, B)) for _ in range(3)]
     if periodic:
@@ -221,6 +251,7 @@ class RedundancyResult:
     seconds : wall time.
     free_v_max : ``method="free"`` only: V* of the all-angle transcription on its
         nodes (finite differences; an estimate of the attainable V*, not checked).
+    lap : "periodic" or "open" (one open lap: end poses and rates free).
     """
 
     v_max: float
@@ -250,6 +281,7 @@ class RedundancyResult:
     guesses: list = field(default_factory=list)
     seconds: float = 0.0
     free_v_max: float | None = None
+    lap: str = "periodic"
     _arm: Arm = field(default=None, repr=False)
     _table: object = field(default=None, repr=False)
 
@@ -524,6 +556,87 @@ def _free_nodes(arm, table, th0, wind, pair, elbow, tb, min_sin, maxiter):
     return Xs, float(x[-1]), solver.stats()["return_status"]
 
 
+#: lap="open": one-sided fourth-order stencils at the first/last two nodes.
+_D1_END = ((-25 / 12, 4.0, -3.0, 4 / 3, -1 / 4), (-1 / 4, -5 / 6, 3 / 2, -1 / 2, 1 / 12))
+_D2_END = ((15 / 4, -77 / 6, 107 / 6, -13.0, 61 / 12, -5 / 6),
+           (5 / 6, -5 / 4, -1 / 3, 7 / 6, -1 / 2, 1 / 12))
+
+
+def _open_stencils(N, h):
+    """(N, N) sparse fourth-order d/ds, d²/ds² on N uniform nodes 0..S (no wrap)."""
+    from scipy.sparse import lil_matrix
+    D1, D2 = lil_matrix((N, N)), lil_matrix((N, N))
+    for k in range(2, N - 2):
+        for o, c in zip((-2, -1, 1, 2), (1, -8, 8, -1)):
+            D1[k, k + o] = c / (12 * h)
+        for o, c in zip((-2, -1, 0, 1, 2), (-1, 16, -30, 16, -1)):
+            D2[k, k + o] = c / (12 * h * h)
+    for r in range(2):
+        for j, c in enumerate(_D1_END[r]):
+            D1[r, j] = c / h
+            D1[N - 1 - r, N - 1 - j] = -c / h
+        for j, c in enumerate(_D2_END[r]):
+            D2[r, j] = c / (h * h)
+            D2[N - 1 - r, N - 1 - j] = c / (h * h)
+    return D1.tocsc(), D2.tocsc()
+
+
+def _open_nodes(arm, table, th0, tb, maxiter):
+    """Every joint angle free on N nodes s = 0..S of ONE open lap.
+
+    No periodicity and no branch constraint: the end poses and rates are free.
+    θ', θ'' by fourth-order central differences inside, one-sided fourth-order
+    stencils at the first/last two nodes; the end effector on p(s_k); minimise z
+    with ±τ_i(s_k)/Tmax_i ≤ z.  Returns (θ (N, n), z, IPOPT status).
+    """
+    import casadi as ca
+    N, n = th0.shape
+    S = table.total
+    L = arm.lengths
+    h = S / (N - 1)
+    sk = np.linspace(0.0, S, N)
+    pk = table.point_at_s(sk)
+    D1, D2 = (ca.DM(d) for d in _open_stencils(N, h))
+    X = ca.SX.sym("x", N, n)
+    z = ca.SX.sym("z")
+    d1, d2 = ca.mtimes(D1, X), ca.mtimes(D2, X)
+    T = casadi_torques(arm, [X[:, i] for i in range(n)], [d1[:, i] for i in range(n)],
+                       [d2[:, i] for i in range(n)])
+    tau = ca.vertcat(*[T[i] / tb[i] for i in range(n)])
+    ex = sum(L[i] * ca.cos(X[:, i]) for i in range(n)) - ca.DM(pk[:, 0])
+    ey = sum(L[i] * ca.sin(X[:, i]) for i in range(n)) - ca.DM(pk[:, 1])
+    g = ca.vertcat(ex, ey, z - tau, z + tau)
+    nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
+    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-10,
+                      "acceptable_tol": 1e-7, "mu_strategy": "adaptive"},
+            "print_time": 0, "show_eval_warnings": False}
+    solver = ca.nlpsol("redundancy_open", "ipopt", nlp, opts)
+    z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(th0)))))
+    nt = n * N
+    res = solver(x0=np.r_[th0.ravel(order="F"), z0],
+                 lbg=np.zeros(2 * N + 2 * nt),
+                 ubg=np.r_[np.zeros(2 * N), np.full(2 * nt, np.inf)])
+    x = np.asarray(res["x"]).ravel()
+    return x[:-1].reshape((N, n), order="F"), float(x[-1]), solver.stats()["return_status"]
+
+
+def _open_polish(arm, table, C, held_idx, pair, e, tb, msin2, maxiter, per_knot=4):
+    """The exact epigraph (IPOPT, exact Hessian) over open cubic B-spline coefficients."""
+    m, M = C.shape
+    S = table.total
+    K = M * per_knot + 1
+    sk = np.linspace(0.0, S, K)
+    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+    solver, _ = _epigraph_solver(arm, None, held_idx, pair, M, False, S, sk, pk, p1k, p2k, tb,
+                                 maxiter, kind="ospline", hessian="exact")
+    nt = arm.n * K
+    res = solver(x0=np.r_[C.ravel(), 1.0], p=np.r_[np.zeros(m), e],
+                 lbg=np.r_[np.zeros(2 * nt), np.full(K, msin2)],
+                 ubg=np.full(2 * nt + K, np.inf))
+    x = np.asarray(res["x"]).ravel()
+    return x[:-1].reshape(m, M), solver.stats()["return_status"]
+
+
 def _spline_polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot=4):
     """The exact epigraph (IPOPT, exact Hessian) over periodic cubic B-spline coefficients."""
     m, M = C.shape
@@ -546,7 +659,8 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                         check_samples=CHECK_SAMPLES, elbow=None, guesses=None,
                         min_sin=MIN_SIN, maxiter=200, compare=True,
                         offsets=OFFSETS, parks=PARKS, method="ipopt",
-                        periodic=None, nodes=FREE_NODES, knots=KNOTS) -> RedundancyResult:
+                        periodic=None, nodes=FREE_NODES, knots=KNOTS, lap="periodic",
+                        open_knots=None) -> RedundancyResult:
     """Held angles h(s) that maximise the top constant speed V* along ``path``.
 
     Parameters
@@ -586,6 +700,17 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         periodic cubic B-spline on ``knots`` knots fitted to (1) and polished by
         the exact epigraph (4 samples per knot); the better exact V* is returned).
     nodes, knots : grids of ``method="free"``.
+    lap : "periodic" (default; everything above) or "open": ONE open lap of a
+        closed path — every joint angle free on ``nodes`` + 1 nodes s = 0..S, no
+        periodicity and no branch constraint (end poses and rates free), fourth-
+        order central differences inside and one-sided fourth-order stencils at
+        the first/last two nodes, the end effector on p(s_k); started from the
+        crank (the tool from 0.95 × the centroid to p(s), full_turn=True) or with
+        the tool's joint parked at (1.5, 0) (full_turn=False), pair on elbow +1;
+        then the tool angle as a clamped (non-periodic) cubic B-spline of
+        ``open_knots`` coefficients (default by full_turn, ``OPEN_SPLINE``) fitted to the nodes, the first two links by
+        the closed form, polished by the exact epigraph and checked exactly.
+        ``redundancy="tool"`` and n = 3 only.
 
     Returns
     -------
@@ -614,6 +739,19 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     if not isinstance(full_turn, bool):
         raise InputError("full_turn", full_turn, "must be True or False", "redundancy")
     closed = bool(table.path.closed)
+    if lap not in ("periodic", "open"):
+        raise InputError("lap", lap, "must be 'periodic' or 'open'", "redundancy")
+    if lap == "open":
+        if not closed or redundancy != "tool" or arm.n != 3:
+            raise InputError("lap", lap, "'open' needs a closed path, redundancy='tool' and "
+                             "a 3-link arm", "redundancy")
+        M, per_knot = OPEN_SPLINE[full_turn]
+        M = M if open_knots is None else open_knots
+        for name, v, lo in (("nodes", nodes, 40), ("open_knots", M, 8)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or v > 5000:
+                raise InputError(name, v, f"must be an integer from {lo} to 5000", "redundancy")
+        return _open_lap(arm, table, tb, full_turn, int(nodes), int(M), per_knot, min_sin,
+                         maxiter, check_samples, compare, t_start)
     periodic = closed if periodic is None else (bool(periodic) and closed)
     # a closed lap with a non-periodic basis: h(S) − h(0) = 2π turns, rates free
     close_rows = None
@@ -776,6 +914,63 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         peak_torque=np.abs(T).max(axis=0), peak_ratio=float(np.max(np.abs(T) / tb)),
         min_sin=float(sin_rel.min()), fixed_v_max=fixed, guesses=tried,
         seconds=time.perf_counter() - t_start, free_v_max=free_v, _arm=arm, _table=table)
+
+
+def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, check_samples,
+              compare, t_start):
+    """optimise_redundancy(lap="open"): open node transcription, then an exact spline."""
+    S = table.total
+    N = nodes + 1
+    held_idx, pair, e = [2], (0, 1), 1
+    free_arm = _free(arm)
+    s = np.linspace(0.0, S, N)
+    p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    if full_turn:
+        park = OPEN_CRANK * table.point_at_s(np.linspace(0, S, 401)).mean(axis=0)
+        label = f"crank about {OPEN_CRANK:.2f} x centre"
+    else:
+        park = np.asarray(OPEN_PARK, dtype=float)
+        label = f"tool joint parked at ({park[0]:g}, {park[1]:g})"
+    d = p - park
+    ang = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    z = np.zeros((N, 1))
+    th0 = _evaluate(arm, held_idx, pair, e, ang[:, None], z, z, p, p1, p2)[0]
+    tried = []
+    Xn, zf, st = _open_nodes(arm, table, th0, tb, maxiter * 5)
+    free_v = 1 / math.sqrt(zf) if st in _OK and zf > 0 else None
+    src_h = Xn[:, 2] if free_v is not None else ang
+    turns = np.array([float(np.round((src_h[-1] - src_h[0]) / (2 * np.pi)))])
+    tried.append({"label": f"open lap, {label}, free angles on {N} nodes",
+                  "turns": int(turns[0]), "elbow": e, "v_max": free_v or 0.0, "status": st})
+    C = _fit_guess(src_h, s, M, S, False, 0.0, "ospline")[None, :]
+    C, st = _open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, maxiter * 5,
+                         per_knot)
+    ha = HeldAngle(C, np.zeros(1), S, False, "ospline")
+    zmax, where, th, d1, d2, tau = _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb,
+                                                check_samples)
+    tried.append({"label": f"open spline tool angle, {M} coefficients", "turns": int(turns[0]),
+                  "elbow": e, "v_max": 1 / math.sqrt(zmax), "status": st})
+    V = 1.0 / math.sqrt(zmax)
+    T = V * V * tau
+    fixed = None
+    if compare:
+        try:
+            fixed = float(max_speed(arm, table, torque_max=tb, redundancy="tool",
+                                    method="closed", samples=1001).v_max)
+        except Exception:  # noqa: BLE001 - the comparison is informative only
+            fixed = None
+    sc = np.linspace(0.0, S, int(check_samples))
+    sin_rel = np.abs(np.sin(th[:, pair[1]] - th[:, pair[0]]))
+    return RedundancyResult(
+        v_max=V, lap_time=S / V, s=sc, points=table.point_at_s(sc), theta=th, dtheta=d1,
+        ddtheta=d2, torque=T, held=tuple(held_idx), pair=pair, held_angle=ha, turns=turns,
+        elbow=e, redundancy="tool", full_turn=full_turn, limiting_motor=where[1],
+        limiting_name=motor_names(arm.n)[where[1]], limiting_s=where[0],
+        limiting_point=table.point_at_s(np.array([where[0]]))[0], torque_max=tb,
+        peak_torque=np.abs(T).max(axis=0), peak_ratio=float(np.max(np.abs(T) / tb)),
+        min_sin=float(sin_rel.min()), fixed_v_max=fixed, guesses=tried,
+        seconds=time.perf_counter() - t_start, free_v_max=free_v, lap="open",
+        _arm=arm, _table=table)
 
 
 __all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS"]

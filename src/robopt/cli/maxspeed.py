@@ -49,6 +49,10 @@ def register(p):
     p.add_argument("--optimiser", choices=("free", "fourier"), default="free",
                    help="--redundancy optimal on a closed path: 'free' (all angles free along s, "
                         "then an exact spline; best V*, ~20 s) or 'fourier' (faster) (default free)")
+    p.add_argument("--lap", choices=("periodic", "open"), default="periodic",
+                   help="--redundancy optimal on a closed path: 'periodic' (the motion repeats "
+                        "lap after lap) or 'open' (one lap, end poses and rates free; the "
+                        "issue's 11.9 / 4.2 ft/s) (default periodic)")
     p.add_argument("--hold-deg", metavar="A[,B...]",
                    help="held absolute angle(s), degrees (default: the design's initial angles)")
     p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
@@ -147,7 +151,7 @@ def _optimal(args, arm, table, torque_max) -> int:
     method = "free" if (args.optimiser == "free" and table.path.closed) else "ipopt"
     r = optimise_redundancy(arm, table, torque_max, redundancy="tool",
                             full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow,
-                            method=method)
+                            method=method, lap=args.lap)
     V = r.v_max
     motion = Motion(r.s / V, r.s, V, 0.0, r.points, r.theta, V * r.dtheta, V * V * r.ddtheta, None)
     sizing = actuator_sizing(arm, motion, r.torque)
@@ -159,10 +163,12 @@ def _optimal(args, arm, table, torque_max) -> int:
         "peak_torque": r.peak_torque.tolist(), "torque_max": np.asarray(r.torque_max).tolist(),
         "peak_ratio": r.peak_ratio, "limiting_s": r.limiting_s,
         "limiting_point": np.asarray(r.limiting_point).tolist(),
-        "method": ("optimised redundancy: all angles free along s, then an exact spline tool angle"
+        "method": ("optimised redundancy: one open lap, all angles free along s, then an exact "
+                   "open spline tool angle" if args.lap == "open" else
+                   "optimised redundancy: all angles free along s, then an exact spline tool angle"
                    if method == "free" else "optimised redundancy: Fourier tool angle")
                   + " (CasADi/IPOPT epigraph, exact re-check)",
-        "redundancy": "optimal", "full_turn": not args.no_full_turn,
+        "redundancy": "optimal", "full_turn": not args.no_full_turn, "lap": r.lap,
         "turns": np.asarray(r.turns).tolist(), "terms": args.terms, "elbow": r.elbow,
         "fixed_v_max": r.fixed_v_max, "min_sin": r.min_sin,
         "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
