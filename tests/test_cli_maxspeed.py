@@ -109,3 +109,14 @@ def test_optimal_redundancy_from_the_cli(capsys):
     assert data["v_max"] > 3 * 1.7996 and data["peak_ratio"] <= 1 + 1e-6
     assert data["turns"] == [1.0]
     assert data["lap_time"] == pytest.approx(data["path_length"] / data["v_max"])
+
+
+def test_optimal_redundancy_open_lap_reaches_the_issue_figure(capsys):
+    # Issue figure: "about 4.2 ft/s if it may not [turn]" — reached for one open lap
+    # (end pose and rates free); "about" taken as 1 %.
+    import json
+    from robopt.cli import main
+    assert main(["maxspeed", DESIGN, "--path", ELLIPSE, "--torque-max", "20", "--redundancy", "optimal",
+                 "--lap", "open", "--no-full-turn", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["lap"] == "open" and data["v_max"] >= 4.2 * 0.99 and data["peak_ratio"] <= 1 + 1e-6
