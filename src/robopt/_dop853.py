@@ -126,20 +126,8 @@ def _rms(v):
 
 
 @njit(cache=True)
-def _dense(F, y_old, x, out):
-    for d in range(out.shape[0]):
-        v = 0.0
-        for i in range(POWER):
-            v += F[POWER - 1 - i, d]
-            if i % 2 == 0:
-                v *= x
-            else:
-                v *= 1.0 - x
-        out[d] = v + y_old[d]
-
-
-@njit(cache=True)
 def _dense1(F, y_old, x, d):
+    """Component d of the 7th-order dense output at x = (t − t_old) / h."""
     v = 0.0
     for i in range(POWER):
         v += F[POWER - 1 - i, d]
@@ -148,6 +136,12 @@ def _dense1(F, y_old, x, d):
         else:
             v *= 1.0 - x
     return v + y_old[d]
+
+
+@njit(cache=True)
+def _dense(F, y_old, x, out):
+    for d in range(out.shape[0]):
+        out[d] = _dense1(F, y_old, x, d)
 
 
 @njit(cache=True)

@@ -172,6 +172,13 @@ class Station:
         reject = rng.random(products) < p
         return S, reject
 
+    def _return_home(self, last):
+        """The return move after the last catch: charged to that catch's cycle; its duration."""
+        if last is not None:
+            last.ret = self.ret
+            last.cycle_time += self.ret.T
+        return self.ret.T
+
     def run(self, products=None, seed=None, reject_probability=None, policy=None,
             keep=True) -> StationResult:
         sc = self.sc
@@ -194,11 +201,9 @@ class Station:
             if belt.S(t_arm) < S_k:  # not yet detected: nothing waiting
                 belt.set(t_arm, V1)
                 if not at_home:
-                    busy += self.ret.T
-                    if last is not None:
-                        last.ret = self.ret
-                        last.cycle_time += self.ret.T
-                    t_arm += self.ret.T
+                    dt = self._return_home(last)
+                    busy += dt
+                    t_arm += dt
                     state, at_home = self.home, True
                     continue
                 t_arm = max(t_arm, belt.t_of(S_k))
@@ -254,11 +259,9 @@ class Station:
             belt.set(t_arm, V1)
             t_last_product = belt.t_of(S_all[-1])
         if not at_home:
-            busy += self.ret.T
-            if last is not None:
-                last.ret = self.ret
-                last.cycle_time += self.ret.T
-            t_arm += self.ret.T
+            dt = self._return_home(last)
+            busy += dt
+            t_arm += dt
         t_end = max(t_arm, t_last_product)
         cycles = [c.cycle_time if isinstance(c, Catch) else c for c in catches]
         if cycles and not keep:
