@@ -46,27 +46,26 @@ import numpy as np
 
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
-from .paths import ArcLengthTable, EllipticalArc, Line, Path
+from .optimal import (SolverCache, accepted, arm_key, external_torques, ipopt_options,
+                      ipopt_solver, path_key, symbolic_path)
+from .optimal.paths import SPLINE_SAMPLES  # noqa: F401 - kept public here
+from .optimal.symbolic import casadi_torques
+from .paths import ArcLengthTable, Path
 
 DEFAULT_NODES = 201
 #: Grid of the multi-start phase (see ``coarse``).
 COARSE_NODES = 41
 #: Largest growth of the grid from the multi-start grid to the final one.
 REFINE_FACTOR = 5
-#: Samples of the B-spline fit of a general path.
-SPLINE_SAMPLES = 1001
-#: IPOPT statuses counted as converged.
-_OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 #: IPOPT iteration limit per start.
 MAX_ITER = 400
 
-#: IPOPT options of every solver (exact Hessian of the SX graph).
-IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "constr_viol_tol": 1e-10,
-                 "acceptable_tol": 1e-7, "hessian_approximation": "exact",
-                 "mu_strategy": "adaptive"}
+#: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph).
+IPOPT_OPTIONS = ipopt_options()
 
-_SOLVERS: dict = {}
+#: Built solvers, keyed by the arm's dynamics, the path, the node count and the band.
+SOLVERS = SolverCache(maxsize=16)
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,44 +125,6 @@ class FreeTimeResult:
 # the path in CasADi
 # --------------------------------------------------------------------------
 
-def _path_key(path):
-    import json
-    try:
-        text = json.dumps(path.to_dict(), sort_keys=True, default=repr)
-    except Exception:  # noqa: BLE001 - an unusual Path: never share its solver
-        text = f"id {id(path)}"
-    return (type(path).__name__, text)
-
-
-def _casadi_path(path):
-    """(function of an SX u -> (x, y), description)."""
-    import casadi as ca
-    if isinstance(path, EllipticalArc):
-        c = np.asarray(path.center, dtype=float)
-        M = np.asarray(path._m, dtype=float)
-        a0, sw = math.radians(path.start_deg), math.radians(path.sweep_deg)
-
-        def f(u):
-            ph = a0 + sw * u
-            cp, sp = ca.cos(ph), ca.sin(ph)
-            return c[0] + M[0, 0] * cp + M[0, 1] * sp, c[1] + M[1, 0] * cp + M[1, 1] * sp
-        return f, "analytic"
-    if isinstance(path, Line):
-        p0, p1 = np.asarray(path._p0, dtype=float), np.asarray(path._p1, dtype=float)
-
-        def f(u):
-            return p0[0] + (p1[0] - p0[0]) * u, p0[1] + (p1[1] - p0[1]) * u
-        return f, "analytic"
-    ug = np.linspace(0.0, 1.0, SPLINE_SAMPLES)
-    pts = path.point(ug)
-    fx = ca.interpolant("px", "bspline", [ug], pts[:, 0])
-    fy = ca.interpolant("py", "bspline", [ug], pts[:, 1])
-
-    def f(u):
-        return fx(u), fy(u)
-    return f, "bspline fit"
-
-
 # --------------------------------------------------------------------------
 # the NLP
 # --------------------------------------------------------------------------
@@ -171,10 +132,9 @@ def _casadi_path(path):
 def _build(arm, path, N, banded):
     """The IPOPT solver and the layout of its decision vector."""
     import casadi as ca
-    from .redundancy import casadi_torques
     n = arm.n
     L = arm.lengths
-    pfun, kind = _casadi_path(path)
+    pfun, kind = symbolic_path(path)
     nv = 3 * (n + 1)  # per node: θ, Ω, A (n each) and u, U, Au
     X = ca.SX.sym("X", nv, N)
     tf = ca.SX.sym("tf")
@@ -212,7 +172,7 @@ def _build(arm, path, N, banded):
         eq(ey - py)
     # torques: tf² T = M A + c − tf² T_ext (implicit: no mass-matrix solve)
     T = casadi_torques(arm, th, Om, Ac)
-    ext = _casadi_external(arm, th)
+    ext = external_torques(arm, th)
     tf2 = tf * tf
     for i in range(n):
         # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
@@ -222,46 +182,14 @@ def _build(arm, path, N, banded):
         ubg.append(np.full(N, np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
-    opts = {"ipopt": dict(IPOPT_OPTIONS, max_iter=MAX_ITER),
-            "print_time": 0, "show_eval_warnings": False}
-    solver = ca.nlpsol("freetime", "ipopt", nlp, opts)
+    solver = ipopt_solver("freetime", nlp, **IPOPT_OPTIONS, max_iter=MAX_ITER)
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
-def _casadi_external(arm, th):
-    """Generalised gravity/load forces (list of n SX rows), or None for a free arm."""
-    import casadi as ca
-    gx, gy = arm.gravity
-    fx, fy = arm.load_force
-    if not (gx or gy or fx or fy or arm.load_torque):
-        return None
-    n = arm.n
-    q = []
-    for i in range(n):
-        c, s = ca.cos(th[i]), ca.sin(th[i])
-        qi = arm.first_moments[i] * (-gx * s + gy * c) - arm.lengths[i] * (-fx * s + fy * c)
-        if i == n - 1 and arm.load_torque:
-            qi = qi - arm.load_torque
-        q.append(qi)
-    # motor form: T_ext_i = Σ_{k≥i} q_k
-    out, acc = [None] * n, 0
-    for i in range(n - 1, -1, -1):
-        acc = acc + q[i]
-        out[i] = acc
-    return out
-
-
 def _solver(arm, path, N, banded):
-    key = (tuple(arm.lengths), tuple(arm.mass_coeffs.ravel()), tuple(arm.gravity),
-           tuple(arm.load_force), arm.load_torque, _path_key(path), N, banded)
-    if key in _SOLVERS:
-        return _SOLVERS[key], 0.0
-    t0 = time.perf_counter()
-    built = _build(arm, path, N, banded)
-    if len(_SOLVERS) > 16:
-        _SOLVERS.clear()
-    _SOLVERS[key] = built
-    return built, time.perf_counter() - t0
+    """(built solver, build seconds): cached per arm dynamics, path, node count, band."""
+    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded)),
+                       lambda: _build(arm, path, N, banded))
 
 
 # --------------------------------------------------------------------------
@@ -518,7 +446,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         rec.update(lap_time=float(x[-1]), status=status, seconds=dt,
                    iterations=int(stats.get("iter_count", -1)))
         records.append(rec)
-        if status in _OK and (best is None or x[-1] < best[1][-1]):
+        if accepted(status) and (best is None or x[-1] < best[1][-1]):
             best = (label, x, status)
     if best is None:
         raise ConvergenceError("every start failed: " + "; ".join(
@@ -615,7 +543,7 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         path_error_max=err, path_error_between=between, resim_error_max=resim_err,
         resim_end_error=resim_end, peak_ratio=float(np.max(np.abs(T) / tb)), guesses=records,
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
-        converged=status in _OK, message=status, band=float(band), nodes=N, torque_max=tb,
+        converged=accepted(status), message=status, band=float(band), nodes=N, torque_max=tb,
         end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2])
 
 

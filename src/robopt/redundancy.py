@@ -43,6 +43,7 @@ from scipy.optimize import minimize_scalar
 from .dynamics import inverse_dynamics
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
+from .optimal import casadi_torques  # re-exported: robopt.redundancy.casadi_torques
 from .planning import _bounds, _table, max_speed, motor_names
 
 #: Default number of Fourier harmonics (closed path) / polynomial degree (open path).
@@ -310,31 +311,6 @@ def _ik(arm, table, ha, held_idx, pair, elbow, s):
     h, h1, h2 = ha(s)
     p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
     return _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2)
-
-
-def casadi_torques(arm, th, om, al):
-    """Motor torques T (list of n CasADi expressions) from lists of θ, ω, α expressions.
-
-    Q_i = Σ_j c_ij (cos(θ_i − θ_j) α_j + sin(θ_i − θ_j) ω_j²), T_i = Σ_{k≥i} Q_k
-    (no gravity, no load) — the closed form of :func:`robopt.dynamics.inverse_dynamics`.
-    """
-    import casadi as ca
-    n = arm.n
-    C = arm.mass_coeffs
-    Q = []
-    for i in range(n):
-        q = C[i, i] * al[i]
-        for j in range(n):
-            if j != i:
-                d = th[i] - th[j]
-                q = q + C[i, j] * (ca.cos(d) * al[j] + ca.sin(d) * om[j] ** 2)
-        Q.append(q)
-    T = [None] * n
-    acc = 0
-    for i in range(n - 1, -1, -1):
-        acc = acc + Q[i]
-        T[i] = acc
-    return T
 
 
 def _casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kind="fourier"):
@@ -973,4 +949,5 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
         _arm=arm, _table=table)
 
 
-__all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS"]
+__all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS",
+           "casadi_torques"]
