@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from robopt.dynamics import inverse_dynamics
-from robopt.freetime import _SOLVERS, min_time_free
+from robopt.freetime import SOLVERS, min_time_free
 from robopt.model import thesis_arm
 from robopt.paths import Ellipse
 from robopt.redundancy import optimise_redundancy
@@ -46,7 +46,7 @@ def redundancy(arm, terms, method="ipopt"):
 
 def freetime(arm, nodes):
     for end, band in (("free", 0.0), ("free", 0.036), ("rest", 0.0)):
-        _SOLVERS.clear()  # measure the build too
+        SOLVERS.clear()  # measure the build too
         t0 = time.perf_counter()
         r = min_time_free(arm, ELLIPSE, 20.0, nodes=nodes, band=band, end=end, resim_refine=16)
         dt = time.perf_counter() - t0
@@ -58,7 +58,7 @@ def freetime(arm, nodes):
         for g in r.guesses:
             print(f"    {g['label']}: {g['lap_time']:.4f} s, {g['status']}, {g['seconds']:.2f} s")
     # the fastest path to the figure: the single most promising start
-    _SOLVERS.clear()
+    SOLVERS.clear()
     t0 = time.perf_counter()
     r = min_time_free(arm, ELLIPSE, 20.0, nodes=nodes, end="free", max_guesses=1)
     dt = time.perf_counter() - t0

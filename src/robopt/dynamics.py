@@ -23,13 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import _as2d, cg_acceleration
+from .kinematics import as_2d, cg_acceleration
 from .model import Arm
 
 
 def mass_matrix(arm: Arm, theta) -> np.ndarray:
     """(N, n, n) symmetric positive-definite mass matrix M(θ)."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     d = theta[:, :, None] - theta[:, None, :]
     return arm.mass_coeffs * np.cos(d)
 
@@ -42,7 +42,7 @@ def _mat_vec(arm: Arm, c, s, x):
 
 def velocity_terms(arm: Arm, theta, omega) -> np.ndarray:
     """(N, n) velocity-product terms h_i = Σ_j c_ij sin(θ_i − θ_j) ω_j²."""
-    theta, omega = _as2d(theta), _as2d(omega)
+    theta, omega = as_2d(theta), as_2d(omega)
     c, s = np.cos(theta), np.sin(theta)
     return _vel_terms(arm, c, s, omega)
 
@@ -55,7 +55,7 @@ def _vel_terms(arm, c, s, omega):
 
 def external_forces(arm: Arm, theta) -> np.ndarray:
     """(N, n) generalised forces of gravity and of the end-effector load's reaction."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     return _external(arm, np.cos(theta), np.sin(theta))
 
 
@@ -74,13 +74,13 @@ def _external(arm, c, s):
 
 def motor_from_generalised(Q) -> np.ndarray:
     """(N, n) motor torques T from generalised forces Q: T_i = Σ_{k≥i} Q_k."""
-    Q = _as2d(Q)
+    Q = as_2d(Q)
     return np.cumsum(Q[:, ::-1], axis=1)[:, ::-1]
 
 
 def generalised_from_motor(T) -> np.ndarray:
     """(N, n) generalised forces Q_i = T_i − T_{i+1} (T_{n+1} = 0) from motor torques."""
-    T = _as2d(T)
+    T = as_2d(T)
     Q = T.copy()
     Q[:, :-1] -= T[:, 1:]
     return Q
@@ -88,7 +88,7 @@ def generalised_from_motor(T) -> np.ndarray:
 
 def inverse_dynamics(arm: Arm, theta, omega, alpha) -> np.ndarray:
     """(N, n) motor torques (T12, T23, ...) that produce the motion (Lagrange form)."""
-    theta, omega, alpha = _as2d(theta), _as2d(omega), _as2d(alpha)
+    theta, omega, alpha = as_2d(theta), as_2d(omega), as_2d(alpha)
     c, s = np.cos(theta), np.sin(theta)
     Q = _mat_vec(arm, c, s, alpha) + _vel_terms(arm, c, s, omega)
     if any(arm.gravity) or any(arm.load_force) or arm.load_torque:
@@ -98,7 +98,7 @@ def inverse_dynamics(arm: Arm, theta, omega, alpha) -> np.ndarray:
 
 def forward_dynamics(arm: Arm, theta, omega, torque) -> np.ndarray:
     """(N, n) angular accelerations α produced by motor torques ``torque`` (N, n)."""
-    theta, omega, torque = _as2d(theta), _as2d(omega), _as2d(torque)
+    theta, omega, torque = as_2d(theta), as_2d(omega), as_2d(torque)
     c, s = np.cos(theta), np.sin(theta)
     rhs = generalised_from_motor(torque) + _external(arm, c, s) - _vel_terms(arm, c, s, omega)
     M = mass_matrix(arm, theta)
@@ -134,7 +134,7 @@ def newton_euler(arm: Arm, theta, omega, alpha) -> NewtonEuler:
              I_i α_i  = T_i − T_{i+1} + (−r_i u_i) × F_i + ((L_i − r_i) u_i) × (−F_{i+1}),
     with F_{n} = F_L and T_{n} = T_L, the load the tool exerts on the work.
     """
-    theta, omega, alpha = _as2d(theta), _as2d(omega), _as2d(alpha)
+    theta, omega, alpha = as_2d(theta), as_2d(omega), as_2d(alpha)
     acc = cg_acceleration(arm, theta, omega, alpha)
     u = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
     N, n = theta.shape
@@ -155,20 +155,20 @@ def newton_euler(arm: Arm, theta, omega, alpha) -> NewtonEuler:
 
 def kinetic_energy(arm: Arm, theta, omega) -> np.ndarray:
     """(N,) kinetic energy ½ ωᵀ M(θ) ω."""
-    theta, omega = _as2d(theta), _as2d(omega)
+    theta, omega = as_2d(theta), as_2d(omega)
     c, s = np.cos(theta), np.sin(theta)
     return 0.5 * np.sum(omega * _mat_vec(arm, c, s, omega), axis=1)
 
 
 def potential_energy(arm: Arm, theta) -> np.ndarray:
     """(N,) potential energy of gravity, −Σ_i m_i g·p_ci (zero for a horizontal arm)."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     gx, gy = arm.gravity
     return -(arm.first_moments * (gx * np.cos(theta) + gy * np.sin(theta))).sum(axis=1)
 
 
 def motor_power(torque, omega) -> np.ndarray:
     """(N, n) mechanical power of each motor: T_i × relative joint speed (ω_i − ω_{i−1})."""
-    omega = _as2d(omega)
+    omega = as_2d(omega)
     rel = np.diff(omega, axis=1, prepend=0.0)
-    return _as2d(torque) * rel
+    return as_2d(torque) * rel

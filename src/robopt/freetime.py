@@ -224,7 +224,7 @@ def _guess_from_ik(arm, table, N, ik_fun, tmax):
 def _default_guesses(arm, table, N, tmax):
     """[(label, builder)] — builders return (x0, tf0) or raise InfeasibleError."""
     from .planning import path_ik
-    from .redundancy import HeldAngle, _fit_guess, _ik
+    from .redundancy import HeldAngle, fit_held_angle, held_angle_ik
     out = []
     if table.path.closed and arm.n == 3:
         S = table.total
@@ -236,11 +236,11 @@ def _default_guesses(arm, table, N, tmax):
             k = round((ang[-1] - ang[0] + ang[1] - ang[0]) / (2 * np.pi))
             if k == 0:
                 continue
-            C = _fit_guess(ang, sg, 13, S, True, k)[None]
+            C = fit_held_angle(ang, sg, 13, S, True, k)[None]
             ha = HeldAngle(C, np.array([float(k)]), S, True)
             for e in (1, -1):
                 def ik(s, ha=ha, e=e):
-                    th, d1, d2, reach = _ik(arm, table, ha, [2], (0, 1), e, s)
+                    th, d1, d2, reach = held_angle_ik(arm, table, ha, [2], (0, 1), e, s)
                     if reach.min() < 0:
                         raise InfeasibleError("crank guess out of reach")
                     return th, d1, d2
@@ -350,7 +350,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     InputError : bad arguments or an unsupported path.
     ConvergenceError : every start failed.
     """
-    from .planning import _bounds
+    from .planning import torque_bounds
     if not isinstance(arm, Arm) or arm.n < 3:
         raise InputError("arm", getattr(arm, "n", arm), "must be an Arm with at least 3 links "
                          "(a redundant arm)", "freetime")
@@ -365,7 +365,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     if path.frame == "web" and arm.web_speed:
         raise InputError("path.frame", "web", "free-redundancy minimum time supports a web at "
                          "rest or a path in the absolute frame", "freetime")
-    tb, _ = _bounds(arm, torque_max)
+    tb, _ = torque_bounds(arm, torque_max)
     if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not (
             11 <= nodes <= 5000):
         raise InputError("nodes", nodes, "must be an integer from 11 to 5000", "freetime")

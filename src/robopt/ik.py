@@ -631,8 +631,187 @@ def _guess_vector(guess, n: int, fixed: Mapping[int, float]) -> np.ndarray:
     return g
 
 
+# --------------------------------------------------------------------------
+# The held-angle kernel: n − 2 angles given, the other two in closed form,
+# with their rates up to the third derivative (jerk)
+# --------------------------------------------------------------------------
+
+#: |sin| of the pair's relative angle below which its rates are the least-squares
+#: (pseudo-inverse) solution instead of the exact 2×2 solve.
+RATE_SINGULAR_SIN = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class PairIK:
+    """The kernel's answer at N samples (absolute angles, rad; any derivative variable).
+
+    theta : (N, n) angles; the pair's columns continuous (unwrapped) along the samples.
+    rates : tuple of (N, n) arrays, the first, second, third derivatives asked for
+        (as many as target rates were given): held columns as given, the pair's solved.
+    reach : (N,) 1 − cos² of the pair's relative angle before clipping
+        (negative where the target is out of the pair's reach; 0 stretched/folded).
+    sin_pair : (N,) |sin(θ_b − θ_a)| (distance from a singular pose).
+    pair : (a, b) the solved links.   held_index : the held links.   elbow : ±1.
+    """
+
+    theta: np.ndarray
+    rates: tuple
+    reach: np.ndarray
+    sin_pair: np.ndarray
+    pair: tuple
+    held_index: tuple
+    elbow: int
+
+
+def pair_angles(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1):
+    """Closed-form angles of the solved pair with links ``held_index`` at ``held``.
+
+    Any n − 2 links may be held (absolute angles: the tip is Σ L_i u(θ_i) whatever
+    the order), the other two — ``pair`` (a, b), default the two not held in
+    increasing order — reach the rest of the way; ``elbow`` +1 puts θ_b − θ_a in
+    [0, π] (as :func:`analytic_two_link`).  Out-of-reach targets are clipped to the
+    stretched/folded pose (``reach`` < 0 flags them).  Returns ``(theta (N, n),
+    reach (N,))``, the pair's columns unwrapped along the samples.
+    """
+    L = _lengths(lengths_or_arm)
+    n = L.size
+    pts = _points(target)
+    N = pts.shape[0]
+    hidx = [int(i) for i in held_index]
+    a, b = _pair_of(n, hidx, pair)
+    e = _elbow(elbow)
+    h = np.broadcast_to(np.asarray(held, dtype=float), (N, len(hidx)))
+    theta = np.zeros((N, n))
+    theta[:, hidx] = h
+    q = pts.copy()
+    for j, i in enumerate(hidx):
+        q -= L[i] * np.stack([np.cos(h[:, j]), np.sin(h[:, j])], axis=1)
+    La, Lb = L[a], L[b]
+    c = (np.sum(q * q, axis=1) - La * La - Lb * Lb) / (2 * La * Lb)
+    reach = 1.0 - c * c
+    phi = e * np.arccos(np.clip(c, -1.0, 1.0))
+    theta[:, a] = np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(Lb * np.sin(phi), La + Lb * np.cos(phi))
+    theta[:, b] = theta[:, a] + phi
+    theta[:, [a, b]] = np.unwrap(theta[:, [a, b]], axis=0)
+    return theta, reach
+
+
+def pair_rates(lengths_or_arm, theta, pair, target_rates, held_rates=()):
+    """Rates of the solved pair along a motion, up to the third derivative.
+
+    With u(θ) = (cos θ, sin θ), ν(θ) = (−sin θ, cos θ) and the tip p = Σ L_i u(θ_i)::
+
+        J θ'   = p'
+        J θ''  = p''  + Σ_i L_i u_i θ'_i²
+        J θ''' = p''' + Σ_i L_i (3 u_i θ'_i θ''_i + ν_i θ'_i³)
+
+    where J θ^(k) = Σ_i L_i ν_i θ_i^(k); the held links' terms move to the right.
+    ``target_rates``: the tip's first, second, third derivatives, each (N, 2) —
+    one to three of them; ``held_rates``: (N, n) arrays of the same orders
+    (default 0; only the columns not in ``pair`` are read).  Where
+    |sin(θ_b − θ_a)| < :data:`RATE_SINGULAR_SIN` the least-squares solution is
+    used.  Returns a tuple of (N, n) arrays.
+    """
+    L = _lengths(lengths_or_arm)
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    N, n = theta.shape
+    a, b = (int(pair[0]), int(pair[1]))
+    if not 1 <= len(target_rates) <= 3:
+        raise InputError("target_rates", len(target_rates), "must hold 1 to 3 derivatives", "ik")
+    held_cols = [i for i in range(n) if i not in (a, b)]
+    c, s = np.cos(theta), np.sin(theta)
+    Jx, Jy = -s * L, c * L
+    det = Jx[:, a] * Jy[:, b] - Jx[:, b] * Jy[:, a]
+    sing = np.abs(np.sin(theta[:, b] - theta[:, a])) < RATE_SINGULAR_SIN
+    safe = np.where(sing, 1.0, det)
+    Jpinv = None
+    if np.any(sing):
+        Jp = np.stack([np.stack([Jx[sing][:, a], Jx[sing][:, b]], 1),
+                       np.stack([Jy[sing][:, a], Jy[sing][:, b]], 1)], 1)
+        Jpinv = np.linalg.pinv(Jp, rcond=1e-9)
+
+    def solve(rx, ry):
+        xa = (rx * Jy[:, b] - ry * Jx[:, b]) / safe
+        xb = (Jx[:, a] * ry - Jy[:, a] * rx) / safe
+        if Jpinv is not None:
+            xs = np.einsum("nij,nj->ni", Jpinv, np.stack([rx[sing], ry[sing]], 1))
+            xa[sing], xb[sing] = xs[:, 0], xs[:, 1]
+        return xa, xb
+
+    out = []
+    for k, pk in enumerate(target_rates):
+        pk = np.broadcast_to(np.asarray(pk, dtype=float), (N, 2))
+        d = np.zeros((N, n))
+        if k < len(held_rates) and held_rates[k] is not None and held_cols:
+            d[:, held_cols] = np.broadcast_to(np.asarray(held_rates[k], dtype=float),
+                                              (N, n))[:, held_cols]
+        rx = pk[:, 0] - np.sum(Jx[:, held_cols] * d[:, held_cols], axis=1)
+        ry = pk[:, 1] - np.sum(Jy[:, held_cols] * d[:, held_cols], axis=1)
+        if k == 1:
+            w = L * out[0] * out[0]
+            rx, ry = rx + np.sum(c * w, axis=1), ry + np.sum(s * w, axis=1)
+        if k == 2:
+            w3, w1 = L * out[0] ** 3, 3 * L * out[0] * out[1]
+            rx = rx + np.sum(c * w1 - s * w3, axis=1)
+            ry = ry + np.sum(s * w1 + c * w3, axis=1)
+        d[:, a], d[:, b] = solve(rx, ry)
+        out.append(d)
+    return tuple(out)
+
+
+def held_pair_ik(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1,
+                 target_rates=(), held_rates=()) -> PairIK:
+    """The one inverse-kinematics kernel of the planners: held angles at any link
+    indices, the pair in closed form on either branch, rates up to jerk.
+
+    Parameters
+    ----------
+    lengths_or_arm : Arm or (n,) link lengths.
+    target : (N, 2) tip positions (length unit).
+    held_index : the n − 2 held links (0-based).   held : (N, n − 2) or (n − 2,)
+        their absolute angles, rad.
+    pair : the solved links (default the two not held).   elbow : ±1.
+    target_rates : the target's first, second, third derivatives — zero to
+        three (N, 2) arrays (with respect to s, or to t: the kernel does not care).
+    held_rates : the held angles' derivatives of the same orders, each (N, n − 2).
+
+    Returns
+    -------
+    :class:`PairIK`.  Nothing is raised for unreachable targets: check ``reach``.
+    Pick & place's tracking (tool held) is ``held_index=(2, ..., n − 1)``.
+    """
+    L = _lengths(lengths_or_arm)
+    hidx = tuple(int(i) for i in held_index)
+    a, b = _pair_of(L.size, list(hidx), pair)
+    theta, reach = pair_angles(L, target, hidx, held, pair=(a, b), elbow=elbow)
+    N = theta.shape[0]
+    rates = ()
+    if len(target_rates):
+        hr = []
+        for r in held_rates:
+            full = np.zeros((N, L.size))
+            full[:, list(hidx)] = np.broadcast_to(np.asarray(r, dtype=float), (N, len(hidx)))
+            hr.append(full)
+        rates = pair_rates(L, theta, (a, b), target_rates, hr)
+    return PairIK(theta, rates, reach, np.abs(np.sin(theta[:, b] - theta[:, a])), (a, b), hidx,
+                  int(elbow))
+
+
+def _pair_of(n, held_index, pair):
+    if len(set(held_index)) != n - 2 or any(not 0 <= i < n for i in held_index):
+        raise InputError("held_index", held_index, f"must be {n - 2} distinct link indices "
+                         f"from 0 to {n - 1}", "ik")
+    rest = [i for i in range(n) if i not in held_index]
+    if pair is None:
+        return rest[0], rest[1]
+    if sorted(int(p) for p in pair) != rest:
+        raise InputError("pair", pair, f"must be the two links not held ({rest})", "ik")
+    return int(pair[0]), int(pair[1])
+
+
 __all__ = [
-    "IKResult", "UnreachableError", "IKConvergenceError", "NLSYS_STEP",
+    "IKResult", "UnreachableError", "IKConvergenceError", "NLSYS_STEP", "PairIK",
+    "RATE_SINGULAR_SIN", "pair_angles", "pair_rates", "held_pair_ik",
     "newton_fixed_first", "analytic_two_link", "analytic_fixed_first",
     "analytic_fixed_last", "analytic_result", "solve_ik", "reachable_annulus",
 ]

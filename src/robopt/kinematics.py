@@ -16,9 +16,11 @@ import numpy as np
 from .model import Arm
 
 
-def _as2d(a) -> np.ndarray:
+def as_2d(a) -> np.ndarray:
+    """``a`` as a float array of shape (N, n): a single (n,) row becomes (1, n)."""
     a = np.asarray(a, dtype=float)
     return a[None, :] if a.ndim == 1 else a
+
 
 
 def _unit(theta):
@@ -53,21 +55,21 @@ def joint_levers(arm: Arm) -> np.ndarray:
 
 def end_effector(arm: Arm, theta) -> np.ndarray:
     """(N, 2) end-effector position P = Σ L_i (cos θ_i, sin θ_i)."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     L = arm.lengths
     return np.stack([np.cos(theta) @ L, np.sin(theta) @ L], axis=-1)
 
 
 def jacobian(arm: Arm, theta) -> np.ndarray:
     """(N, 2, n) Jacobian ∂P/∂θ of the end effector with respect to absolute angles."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     L = arm.lengths
     return np.stack([-np.sin(theta) * L, np.cos(theta) * L], axis=1)
 
 
 def jacobian_dot(arm: Arm, theta, omega) -> np.ndarray:
     """(N, 2, n) time derivative of :func:`jacobian` along the motion."""
-    theta, omega = _as2d(theta), _as2d(omega)
+    theta, omega = as_2d(theta), as_2d(omega)
     L = arm.lengths
     return np.stack([-np.cos(theta) * L * omega, -np.sin(theta) * L * omega], axis=1)
 
@@ -107,7 +109,7 @@ class Kinematics:
 
 def kinematics(arm: Arm, t, theta, omega, alpha) -> Kinematics:
     """Full kinematic analysis (thesis §4.1.2) over N samples at times ``t`` (N,)."""
-    theta, omega, alpha = _as2d(theta), _as2d(omega), _as2d(alpha)
+    theta, omega, alpha = as_2d(theta), as_2d(omega), as_2d(alpha)
     t = np.atleast_1d(np.asarray(t, dtype=float))
     wj = joint_levers(arm)
     pj, vj, aj = _weighted(wj, theta, omega, alpha)
@@ -124,22 +126,22 @@ def kinematics(arm: Arm, t, theta, omega, alpha) -> Kinematics:
 
 def cg_acceleration(arm: Arm, theta, omega, alpha) -> np.ndarray:
     """(N, n, 2) accelerations of the link CGs (used by the Newton–Euler pass)."""
-    _, _, a = _weighted(arm.lever, _as2d(theta), _as2d(omega), _as2d(alpha))
+    _, _, a = _weighted(arm.lever, as_2d(theta), as_2d(omega), as_2d(alpha))
     return a
 
 
 def joint_positions(arm: Arm, theta) -> np.ndarray:
     """(N, n + 1, 2) positions of J1..Jn and the end effector (for drawing the arm)."""
-    p, _, _ = _weighted(joint_levers(arm), _as2d(theta), None, None)
+    p, _, _ = _weighted(joint_levers(arm), as_2d(theta), None, None)
     return p
 
 
 def relative_joint_angles(theta) -> np.ndarray:
     """(N, n) relative joint angles φ: φ_1 = θ_1, φ_i = θ_i − θ_{i−1}."""
-    theta = _as2d(theta)
+    theta = as_2d(theta)
     return np.diff(theta, axis=1, prepend=0.0)
 
 
 def absolute_from_relative(phi) -> np.ndarray:
     """(N, n) absolute angles from relative joint angles (inverse of the above)."""
-    return np.cumsum(_as2d(phi), axis=1)
+    return np.cumsum(as_2d(phi), axis=1)

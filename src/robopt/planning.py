@@ -47,8 +47,7 @@ import numpy as np
 
 from .dynamics import inverse_dynamics, newton_euler
 from .errors import InfeasibleError, InputError
-from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last
-from .kinematics import jacobian, jacobian_dot
+from .ik import pair_angles, pair_rates
 from .model import Arm
 from .paths import ArcLengthTable, Path
 
@@ -75,7 +74,8 @@ def _fmt(x) -> str:
     return f"{float(x):.6g}"
 
 
-def _table(path, samples=2001) -> ArcLengthTable:
+def path_table(path, samples=2001) -> ArcLengthTable:
+    """The path's arc-length table (an :class:`ArcLengthTable` is returned as is)."""
     if isinstance(path, ArcLengthTable):
         return path
     if isinstance(path, Path):
@@ -141,30 +141,35 @@ class PathIK:
     min_sin: float
 
 
-def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
-    """Closed-form IK at each point; returns theta (N, n), elbow, min_sin."""
+def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
+    """Closed-form IK (the kernel :func:`robopt.ik.pair_angles`) at each point of a path.
+
+    points (N, 2) absolute targets at arc lengths s (N,); ``redundancy``, ``hold``,
+    ``elbow``, ``singular_sin`` as :func:`path_ik`.  Checks reach, angle ranges and
+    interior singularities (InfeasibleError / SingularPathError naming s and the
+    point).  Returns ``(theta (N, n), elbow, min_sin, (a, b) solved pair, held (n − 2,))``.
+    """
     n = arm.n
     if n < 3:
         raise InputError("arm", n, "needs at least 3 links for a held-angle resolution", "planning")
     a, b = _free_pair(n, redundancy)
     held = _held(arm, redundancy, hold)
-    solve = analytic_fixed_first if redundancy == "first" else analytic_fixed_last
+    held_index = [i for i in range(n) if i not in (a, b)]
+    L = arm.lengths
     theta0 = np.asarray(arm.theta0, dtype=float)
     if elbow is None:
         best = None
         for e in (1, -1):
-            try:
-                th = solve(arm, points[0], held, e)[0]
-            except UnreachableError:
+            th, reach = pair_angles(arm, points[:1], held_index, held, pair=(a, b), elbow=e)
+            if reach[0] < -1e-9:
                 break
-            d = np.abs(np.angle(np.exp(1j * (th - theta0)))).sum()
+            d = np.abs(np.angle(np.exp(1j * (th[0] - theta0)))).sum()
             if best is None or d < best[0] - 1e-12:
                 best = (d, e)
         elbow = 1 if best is None else best[1]
     if elbow not in (1, -1):
         raise InputError("elbow", elbow, "must be +1 or -1", "planning")
     # Reachability, sample by sample, so the message names the first bad one.
-    L = arm.lengths
     if redundancy == "first":
         centre = (L[:-2] @ np.stack([np.cos(held), np.sin(held)], axis=1))[None, :]
         lo, hi = abs(L[-2] - L[-1]), L[-2] + L[-1]
@@ -182,7 +187,7 @@ def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
             f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
             f"{a} and {b} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
             f"but it lies {_fmt(d[k])} away")
-    theta = solve(arm, points, held, elbow)
+    theta = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)[0]
     theta = np.unwrap(theta, axis=0)
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
@@ -219,30 +224,14 @@ def _check_angle_bounds(arm, theta, points, s):
                 f"{_fmt(math.degrees(theta[k, i]))} deg, allowed [{lo}, {hi}] deg (absolute)")
 
 
-def _rates(arm, theta, free, vel, acc):
-    """Solve J_free x' = vel and J_free x'' = acc − J̇(x') x' for the free angles.
+def path_rates(arm, theta, free, vel, acc):
+    """First and second rates (N, n) of the solved pair ``free`` (held angles: zero).
 
-    theta (N, n); vel, acc (N, 2).  Returns (N, n) first and second rates
-    (held angles: zero).
+    ``J_free x' = vel`` and ``J_free x'' = acc − J̇(x') x'`` by the kernel
+    :func:`robopt.ik.pair_rates` (least squares at singular samples, allowed
+    only at the path's ends).  theta (N, n); vel, acc (N, 2).
     """
-    N, n = theta.shape
-    free = list(free)
-    J = jacobian(arm, theta)[:, :, free]
-    # Singular samples (allowed only at the path's ends) get the least-squares
-    # (pseudo-inverse) solution; elsewhere an exact 2×2 solve.
-    sing = np.abs(np.sin(theta[:, free[1]] - theta[:, free[0]])) < 1e-9
-    Jinv = np.empty_like(J)
-    if np.any(~sing):
-        Jinv[~sing] = np.linalg.inv(J[~sing])
-    if np.any(sing):
-        Jinv[sing] = np.linalg.pinv(J[sing], rcond=1e-9)
-    d1 = np.zeros((N, n))
-    d1[:, free] = np.einsum("nij,nj->ni", Jinv, vel)
-    Jd = jacobian_dot(arm, theta, d1)
-    rhs = acc - np.einsum("nij,nj->ni", Jd, d1)
-    d2 = np.zeros((N, n))
-    d2[:, free] = np.einsum("nij,nj->ni", Jinv, rhs)
-    return d1, d2
+    return pair_rates(arm, theta, free, (vel, acc))
 
 
 def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool", hold=None,
@@ -274,13 +263,13 @@ def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool
     InfeasibleError : a sample out of reach (names s and the point).
     SingularPathError : an interior sample at a singular pose.
     """
-    table = _table(path)
+    table = path_table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
     pts, p1, p2 = table.frame_at_s(s)
-    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+    theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
-    d1, d2 = _rates(arm, theta, free, p1, p2)
+    d1, d2 = path_rates(arm, theta, free, p1, p2)
     return PathIK(s, pts, theta, d1, d2, free, elbow, redundancy, held, min_sin)
 
 
@@ -313,7 +302,8 @@ class Motion:
         return np.diff(self.omega, axis=1, prepend=0.0)
 
 
-def _web(arm, table, web_speed):
+def web_speed_of(arm, table, web_speed):
+    """v0 (length/s along +y) that moves the path: 0 unless its frame is "web"."""
     if table.path.frame != "web":
         return 0.0
     return float(arm.web_speed if web_speed is None else web_speed)
@@ -338,18 +328,18 @@ def timed_motion(arm: Arm, path, speed: float, *, samples=DEFAULT_SAMPLES, s=Non
     V = float(speed)
     if not (math.isfinite(V) and V > 0):
         raise InputError("speed", speed, "must be a finite number > 0", "planning")
-    table = _table(path)
+    table = path_table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
-    v0 = _web(arm, table, web_speed)
+    v0 = web_speed_of(arm, table, web_speed)
     t = s / V
     pts, p1, p2 = table.frame_at_s(s)
     pts = pts + np.stack([np.zeros_like(t), v0 * t], axis=1)
-    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+    theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
     vel = V * p1 + np.array([0.0, v0])
     acc = V * V * p2
-    omega, alpha = _rates(arm, theta, free, vel, acc)
+    omega, alpha = path_rates(arm, theta, free, vel, acc)
     ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
     return Motion(t, s, V, v0, pts, theta, omega, alpha, ik)
 
@@ -410,7 +400,10 @@ class MaxSpeed:
     torque: np.ndarray = field(repr=False)
 
 
-def _bounds(arm, torque_max):
+def torque_bounds(arm, torque_max):
+    """(Tmax (n,), ω_max (n,)): torque bounds (one value or n; default the links'
+    ``torque_max``) and joint speed bounds (inf where a link has none).  InputError
+    names ``torque_max`` if a bound is missing, not finite or not > 0."""
     n = arm.n
     if torque_max is None:
         tb = arm.torque_bounds()
@@ -429,9 +422,9 @@ def _bounds(arm, torque_max):
 
 def closed_form_applies(arm: Arm, path, web_speed=None) -> bool:
     """True when T = V² τ(s) exactly: no gravity, no load, no web motion."""
-    table = _table(path)
+    table = path_table(path)
     return (not any(arm.gravity) and not any(arm.load_force) and not arm.load_torque
-            and _web(arm, table, web_speed) == 0.0)
+            and web_speed_of(arm, table, web_speed) == 0.0)
 
 
 def _ratios(arm, motion, tb, wb):
@@ -477,9 +470,9 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     InfeasibleError : no speed is feasible (e.g. gravity alone exceeds a
         bound), or the path is unreachable/singular.
     """
-    table = _table(path)
+    table = path_table(path)
     N = _samples(samples)
-    tb, wb = _bounds(arm, torque_max)
+    tb, wb = torque_bounds(arm, torque_max)
     if method not in ("auto", "closed", "bisect"):
         raise InputError("method", method, "must be 'auto', 'closed' or 'bisect'", "planning")
     closed = closed_form_applies(arm, table, web_speed)
@@ -739,5 +732,6 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
 __all__ = [
     "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
     "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
-    "closed_form_applies", "max_speed", "Motor", "actuator_sizing", "check_motors",
+    "closed_form_applies", "max_speed", "path_table", "torque_bounds",
+    "web_speed_of", "solve_path_points", "path_rates", "Motor", "actuator_sizing", "check_motors",
 ]

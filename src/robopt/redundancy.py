@@ -44,7 +44,8 @@ from .dynamics import inverse_dynamics
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
 from .optimal import casadi_torques  # re-exported: robopt.redundancy.casadi_torques
-from .planning import _bounds, _table, max_speed, motor_names
+from .ik import held_pair_ik
+from .planning import max_speed, motor_names, path_table, torque_bounds
 
 #: Default number of Fourier harmonics (closed path) / polynomial degree (open path).
 DEFAULT_TERMS = 6
@@ -180,51 +181,15 @@ def _layout(n, redundancy):
 
 
 def _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2):
-    """θ, θ', θ'' (N, n) and |sin| of the pair's relative angle (N,).
+    """θ, θ', θ'' (N, n) and ``reach`` (N,) by the kernel :func:`robopt.ik.held_pair_ik`.
 
     Unreachable samples are clipped to the nearest stretched/folded pose;
-    ``reach`` (N,) is 1 − cos² of the pair's relative angle before clipping
+    ``reach`` is 1 − cos² of the pair's relative angle before clipping
     (negative when out of reach).
     """
-    N, n = p.shape[0], arm.n
-    L = arm.lengths
-    a, b = pair
-    theta = np.zeros((N, n))
-    theta[:, held_idx] = h
-    q = p.copy()
-    for j, i in enumerate(held_idx):
-        q -= L[i] * np.stack([np.cos(h[:, j]), np.sin(h[:, j])], axis=1)
-    La, Lb = L[a], L[b]
-    r2 = np.sum(q * q, axis=1)
-    c = (r2 - La * La - Lb * Lb) / (2 * La * Lb)
-    reach = 1.0 - c * c
-    cc = np.clip(c, -1.0, 1.0)
-    phi = elbow * np.arccos(cc)
-    theta[:, a] = np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(Lb * np.sin(phi), La + Lb * np.cos(phi))
-    theta[:, b] = theta[:, a] + phi
-    theta[:, [a, b]] = np.unwrap(theta[:, [a, b]], axis=0)
-    cth, sth = np.cos(theta), np.sin(theta)
-    d1 = np.zeros((N, n))
-    d1[:, held_idx] = h1
-    d2 = np.zeros((N, n))
-    d2[:, held_idx] = h2
-    Jx, Jy = -sth * L, cth * L  # (N, n) columns of the Jacobian
-    det = Jx[:, a] * Jy[:, b] - Jx[:, b] * Jy[:, a]
-    det = np.where(np.abs(det) < 1e-12, 1e-12, det)
-
-    def solve(rx, ry):
-        xa = (rx * Jy[:, b] - ry * Jx[:, b]) / det
-        xb = (Jx[:, a] * ry - Jy[:, a] * rx) / det
-        return xa, xb
-
-    hx = np.sum(Jx[:, held_idx] * h1, axis=1)
-    hy = np.sum(Jy[:, held_idx] * h1, axis=1)
-    d1[:, a], d1[:, b] = solve(p1[:, 0] - hx, p1[:, 1] - hy)
-    w2 = d1 * d1 * L
-    rx = p2[:, 0] - np.sum(Jx[:, held_idx] * h2, axis=1) + np.sum(cth * w2, axis=1)
-    ry = p2[:, 1] - np.sum(Jy[:, held_idx] * h2, axis=1) + np.sum(sth * w2, axis=1)
-    d2[:, a], d2[:, b] = solve(rx, ry)
-    return theta, d1, d2, reach
+    r = held_pair_ik(arm, p, held_idx, h, pair=pair, elbow=elbow, target_rates=(p1, p2),
+                     held_rates=(h1, h2))
+    return r.theta, r.rates[0], r.rates[1], r.reach
 
 
 @dataclass(frozen=True, eq=False)
@@ -288,7 +253,7 @@ class RedundancyResult:
 
     def ik_at(self, s):
         """(θ, θ', θ'') (N, n) at arc lengths ``s`` — exact, any s in [0, length]."""
-        return _ik(self._arm, self._table, self.held_angle, list(self.held), self.pair,
+        return held_angle_ik(self._arm, self._table, self.held_angle, list(self.held), self.pair,
                    self.elbow, np.atleast_1d(np.asarray(s, dtype=float)))[:3]
 
     def torque_at(self, s, speed=None):
@@ -307,7 +272,9 @@ def _free(arm):
     return arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
 
 
-def _ik(arm, table, ha, held_idx, pair, elbow, s):
+def held_angle_ik(arm, table, ha, held_idx, pair, elbow, s):
+    """(θ, θ', θ'', reach) at arc lengths ``s`` for the held angle ``ha`` (:class:`HeldAngle`)
+    on the arc-length table ``table``: the exact kernel, any s in [0, length]."""
     h, h1, h2 = ha(s)
     p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
     return _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2)
@@ -424,8 +391,10 @@ def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
     return ca.nlpsol("redundancy", "ipopt", nlp, opts), x.numel() + 1
 
 
-def _fit_guess(values, s, B, S, periodic, turns, kind="fourier"):
-    """Least-squares coefficients (B,) of a held-angle history ``values`` (N,)."""
+def fit_held_angle(values, s, B, S, periodic, turns, kind="fourier"):
+    """Least-squares coefficients (B,) of a held-angle history ``values`` (N,) at arc
+    lengths ``s`` on the basis ``kind`` ("fourier", "spline", "ospline") of B terms
+    over a path of length S (``turns`` whole turns removed first)."""
     B0, _, _ = _basis(s, B, S, periodic, kind)
     y = values - turns * 2 * np.pi * s / S
     return np.linalg.lstsq(B0, y, rcond=None)[0]
@@ -442,7 +411,7 @@ def _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb, check_samples)
     """
     S = table.total
     s = np.linspace(0.0, S, int(check_samples))
-    th, d1, d2, reach = _ik(arm, table, ha, held_idx, pair, e, s)
+    th, d1, d2, reach = held_angle_ik(arm, table, ha, held_idx, pair, e, s)
     if np.any(reach < 0):
         raise InfeasibleError("the optimised redundancy leaves the arm's reach between samples; "
                               "increase samples")
@@ -453,7 +422,7 @@ def _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb, check_samples)
     where = (float(s[k0]), int(j0))
 
     def r_at(x, j):
-        one = _ik(arm, table, ha, held_idx, pair, e, np.array([x]))
+        one = held_angle_ik(arm, table, ha, held_idx, pair, e, np.array([x]))
         return abs(inverse_dynamics(free_arm, *one[:3])[0, j]) / tb[j]
 
     h = s[1] - s[0]
@@ -467,7 +436,7 @@ def _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb, check_samples)
             # and the spline's pieces): sample the cell densely, then Brent there
             lo, hi = max(s[k] - h, 0.0), min(s[k] + h, S)
             xs = np.linspace(lo, hi, 41)
-            one = _ik(arm, table, ha, held_idx, pair, e, xs)
+            one = held_angle_ik(arm, table, ha, held_idx, pair, e, xs)
             rs = np.abs(inverse_dynamics(free_arm, *one[:3])[:, j]) / tb[j]
             i = int(np.argmax(rs))
             if rs[i] > zmax:
@@ -701,8 +670,8 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     if not isinstance(arm, Arm) or arm.n < 3:
         raise InputError("arm", getattr(arm, "n", arm), "must be an Arm with at least 3 links",
                          "redundancy")
-    table = _table(path)
-    tb, _ = _bounds(arm, torque_max)
+    table = path_table(path)
+    tb, _ = torque_bounds(arm, torque_max)
     held_idx, pair = _layout(arm.n, redundancy)
     for name, v, lo in (("terms", terms, 0), ("samples", samples, 16),
                         ("check_samples", check_samples, 101), ("maxiter", maxiter, 1)):
@@ -792,13 +761,13 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                 ang = np.unwrap(np.arctan2(table.point_at_s(sg)[:, 1], table.point_at_s(sg)[:, 0]))
             C = np.zeros((m, B))
             for j in range(m):
-                C[j] = _fit_guess(ang if j == outer else np.full_like(ang, theta0[held_idx[j]]),
+                C[j] = fit_held_angle(ang if j == outer else np.full_like(ang, theta0[held_idx[j]]),
                                   sg, B, S, periodic, turns[j])
             starts.append((f"crank {k:+d} turn about {f:.2f} x centre", turns, C))
     for g in guesses or ():
         vals = np.asarray(g(sg), dtype=float).reshape(sg.size, -1)
         turns = np.asarray(getattr(g, "turns", np.zeros(m)), dtype=float).reshape(m)
-        C = np.stack([_fit_guess(vals[:, j], sg, B, S, periodic, turns[j]) for j in range(m)])
+        C = np.stack([fit_held_angle(vals[:, j], sg, B, S, periodic, turns[j]) for j in range(m)])
         starts.append((getattr(g, "label", "user guess"), turns, C))
     elbows = (1, -1) if elbow is None else (elbow,)
 
@@ -846,7 +815,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     if method == "free":
         # ---- (1) all angles free on nodes, (2) spline held angle, exact epigraph ----
         sn = np.arange(int(nodes)) * (S / int(nodes))
-        thn = _ik(arm, table, ha, held_idx, pair, e, np.r_[sn, S])[0]
+        thn = held_angle_ik(arm, table, ha, held_idx, pair, e, np.r_[sn, S])[0]
         wind = np.round((thn[-1] - thn[0]) / (2 * np.pi))
         Xn, zf, st = _free_nodes(arm, table, thn[:-1], wind, pair, e, tb, min_sin, maxiter * 5)
         rec = {"label": f"free angles on {int(nodes)} nodes", "turns": int(turns[outer]),
@@ -858,7 +827,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         else:
             src = thn[:-1, held_idx].T
         M = int(knots)
-        Cs = np.stack([_fit_guess(src[j], sn, M, S, True, turns[j], "spline") for j in range(m)])
+        Cs = np.stack([fit_held_angle(src[j], sn, M, S, True, turns[j], "spline") for j in range(m)])
         rec = {"label": f"spline held angle, {M} knots", "turns": int(turns[outer]), "elbow": e}
         try:
             Cs, st = _spline_polish(arm, table, Cs, turns, held_idx, pair, e, tb, msin2, maxiter * 5)
@@ -918,7 +887,7 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     turns = np.array([float(np.round((src_h[-1] - src_h[0]) / (2 * np.pi)))])
     tried.append({"label": f"open lap, {label}, free angles on {N} nodes",
                   "turns": int(turns[0]), "elbow": e, "v_max": free_v or 0.0, "status": st})
-    C = _fit_guess(src_h, s, M, S, False, 0.0, "ospline")[None, :]
+    C = fit_held_angle(src_h, s, M, S, False, 0.0, "ospline")[None, :]
     C, st = _open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, maxiter * 5,
                          per_knot)
     ha = HeldAngle(C, np.zeros(1), S, False, "ospline")
@@ -950,4 +919,4 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
 
 
 __all__ = ["optimise_redundancy", "RedundancyResult", "HeldAngle", "DEFAULT_TERMS",
-           "casadi_torques"]
+           "casadi_torques", "fit_held_angle", "held_angle_ik"]

@@ -68,9 +68,12 @@ def torque_arrays(model, n: int):
     raise InputError("torque model", type(model).__name__, "must be a FourierTorque or TabulatedTorque")
 
 
-def _params(arm: Arm) -> np.ndarray:
+def integrator_params(arm: Arm) -> np.ndarray:
+    """The arm as the compiled integrator reads it: web speed, gravity, load, mass
+    coefficients, lengths and first moments, one flat float array."""
     return np.concatenate([[arm.web_speed, *arm.gravity, *arm.load_force, arm.load_torque],
                            arm.mass_coeffs.ravel(), arm.lengths, arm.first_moments])
+
 
 
 def _check_tol(rtol, atol):
@@ -85,7 +88,7 @@ def _run(arm, model, t_end, targets, mode, rtol, atol, max_steps):
     kind, P, brk = torque_arrays(model, arm.n)
     y0 = np.concatenate([arm.theta0, arm.omega0, [0.0]]).astype(float)
     return _d.integrate(y0, float(t_end), np.ascontiguousarray(targets, dtype=float), mode,
-                        float(rtol), float(atol), int(max_steps), _params(arm), kind, P, brk,
+                        float(rtol), float(atol), int(max_steps), integrator_params(arm), kind, P, brk,
                         _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
 
 

@@ -33,7 +33,7 @@ from . import _dop853 as _d
 from .errors import InfeasibleError, InputError
 from .kinematics import end_effector, jacobian
 from .model import Arm
-from .simulate import _params
+from .simulate import integrator_params as _params
 from .torque import fourier_size
 
 

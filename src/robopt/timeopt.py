@@ -49,8 +49,8 @@ from numba import njit
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleError, InputError
 from .model import Arm
-from .planning import (DEFAULT_SAMPLES, SINGULAR_SIN, Motion, PathIK, _bounds, _rates,
-                       _solve_points, _table, _web, path_ik)
+from .planning import (DEFAULT_SAMPLES, SINGULAR_SIN, Motion, PathIK, path_ik, path_rates,
+                       path_table, solve_path_points, torque_bounds, web_speed_of)
 
 #: Default number of grid points of the time-optimal profile.
 DEFAULT_GRID = 1000
@@ -169,14 +169,14 @@ class ProfiledMotion(Motion):
 
 def _motion_from_law(arm, table, t, s, sd, sdd, speed, *, redundancy, hold, elbow, web_speed,
                      singular_sin):
-    v0 = _web(arm, table, web_speed)
+    v0 = web_speed_of(arm, table, web_speed)
     pts = table.point_at_s(s) + np.stack([np.zeros_like(t), v0 * t], axis=1)
-    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+    theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
     p1 = table.tangent_at_s(s)
     vel = p1 * sd[:, None] + np.array([0.0, v0])
     acc = table.second_at_s(s) * (sd * sd)[:, None] + p1 * sdd[:, None]
-    omega, alpha = _rates(arm, theta, free, vel, acc)
+    omega, alpha = path_rates(arm, theta, free, vel, acc)
     ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
     return ProfiledMotion(t, s, float(speed), v0, pts, theta, omega, alpha, ik, sd, sdd)
 
@@ -205,7 +205,7 @@ def ramped_motion(arm: Arm, path, speed: float, *, ramp: float | None = None,
     ω solves ``J_free ω = p'(s) ṡ + (0, v0)`` and α solves
     ``J α = p''(s) ṡ² + p'(s) s̈ − J̇(ω) ω`` (exact, no differencing).
     """
-    table = _table(path)
+    table = path_table(path)
     law = ramp_law(table.total, speed, ramp=ramp, ramp_time=ramp_time, shape=shape)
     if t is None:
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (
@@ -563,7 +563,7 @@ def sampled_motion(arm: Arm, path, result: TimeOptimal, *, samples: int = DEFAUL
     exact path; at a switching instant s̈ is that of the interval that starts
     there.
     """
-    table = _table(path)
+    table = path_table(path)
     if t is None:
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (
                 2 <= samples <= 1_000_000):
@@ -642,12 +642,12 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
     InputError : bad argument, or a moving web.
     InfeasibleError : unreachable/singular path, or no feasible profile.
     """
-    table = _table(path)
-    if _web(arm, table, web_speed) != 0.0:
+    table = path_table(path)
+    if web_speed_of(arm, table, web_speed) != 0.0:
         raise InputError("path.frame", "web", "time-optimal planning needs the web at rest or "
                          "an absolute-frame path (with the web moving the joint path depends "
                          "on the timing); use a ramped constant speed instead", "timeopt")
-    tb, wb = _bounds(arm, torque_max)
+    tb, wb = torque_bounds(arm, torque_max)
     for name, v, lo in (("grid", grid, 3), ("check", check, 4), ("max_solves", max_solves, 1)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= 1_000_000:
             raise InputError(name, v, f"must be an integer from {lo} to 1000000", "timeopt")

@@ -53,6 +53,15 @@ def _plain(obj):
     return obj
 
 
+def write_atomic(path, text: str) -> None:
+    """Write via a temporary file and rename, so a killed run leaves no half file."""
+    from pathlib import Path
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    tmp.replace(path)
+
+
 def to_json(obj) -> str:
     """Serialise with NaN/inf refused (a bug, never silent output)."""
     return json.dumps(_plain(obj), allow_nan=False, separators=(",", ":"))

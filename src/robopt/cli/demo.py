@@ -19,8 +19,7 @@ from ..store import Store
 from ..simulate import simulate
 from ..synthesis import synthesize, thesis_guess
 from ..torque import FourierTorque
-from .common import emit_json, to_json
-from .simulate import _write_atomic
+from .common import emit_json, to_json, write_atomic
 from .synthesize import result_dict, table5_text
 
 NAME = "demo"
@@ -88,9 +87,9 @@ def _cycle(args) -> dict:
     data = to_dict(result, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
                             "synthesis": result_dict(r, arm, args.path, args.segments, 1),
                             "cpu_seconds": {"synthesis": c1 - c0, "analysis": c2 - c1}})
-    _write_atomic(out / "OUTPUT.txt", text)
-    _write_atomic(out / "OUTPUT.csv", to_csv(result))
-    _write_atomic(out / "OUTPUT.json", to_json(data) + "\n")
+    write_atomic(out / "OUTPUT.txt", text)
+    write_atomic(out / "OUTPUT.csv", to_csv(result))
+    write_atomic(out / "OUTPUT.json", to_json(data) + "\n")
     print("[4/5] saving the run in the project store")
     store_path = Path(args.store) if args.store else out / "robopt.db"
     with Store(store_path) as st:

@@ -13,7 +13,7 @@ from ..errors import InputError
 from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
 from ..torque import FourierTorque, TabulatedTorque
-from .common import emit_json, parse_floats, to_json
+from .common import emit_json, parse_floats, to_json, write_atomic
 from .runs import add_record_option, record_run
 
 NAME = "simulate"
@@ -122,8 +122,4 @@ def run(args) -> int:
     return 0
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file and rename, so a killed run leaves no half file."""
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
+_write_atomic = write_atomic  # one implementation: robopt.cli.common

@@ -49,11 +49,12 @@ class Parts:
             if isinstance(src, dict):
                 u.update({k: v for k, v in src.items() if isinstance(v, str)})
         if not u["length"] and self.design:
-            u.update(_units_of(self.design.get("units")))
+            u.update(units_of(self.design.get("units")))
         return u
 
 
-def _units_of(system):
+def units_of(system):
+    """Unit names (length, speed, torque, force, power) of a design's unit system."""
     if system == "m-kg-s":
         return {"length": "m", "speed": "m/s", "torque": "N*m", "force": "N", "power": "W"}
     return {"length": "ft", "speed": "ft/s", "torque": "lb*ft", "force": "lb", "power": "lb*ft/s"}

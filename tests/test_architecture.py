@@ -1,0 +1,66 @@
+"""Architecture rules checked on the source tree (docs/decisions.md, issue #16).
+
+No private name (``_x``) is imported from another module of the package
+(the project's tool /work/shared/tools/private_imports.py does the same walk);
+the core stays free of CLI, web and plotting imports.
+"""
+
+import ast
+import pathlib
+
+import robopt
+
+SRC = pathlib.Path(robopt.__file__).parent
+CORE = ("model.py", "kinematics.py", "dynamics.py", "planning.py", "timeopt.py",
+        "redundancy.py", "freetime.py", "ik.py", "synthesis.py", "optimal", "paths",
+        "pickplace")
+
+
+def private_imports(root=SRC):
+    """``from .x import _name`` anywhere under ``root`` (importing a private *module*,
+    ``from . import _dop853``, is allowed)."""
+    found = []
+    for f in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(f.read_text(), str(f))):
+            if not isinstance(node, ast.ImportFrom) or node.module is None:
+                continue
+            if not (node.level or node.module.startswith("robopt")):
+                continue
+            for a in node.names:
+                if a.name.startswith("_") and not a.name.startswith("__"):
+                    found.append(f"{f.relative_to(root)}:{node.lineno}: from "
+                                 f"{'.' * node.level}{node.module} import {a.name}")
+    return found
+
+
+def test_the_check_finds_a_private_import(tmp_path):
+    # the walk itself can fail: a planted private import is reported, a private module not
+    (tmp_path / "a.py").write_text("from .b import _hidden, shown\nfrom . import _dop853\n"
+                                   "import numpy as _np\n")
+    assert private_imports(tmp_path) == ["a.py:1: from .b import _hidden"]
+
+
+def test_no_private_imports_across_modules():
+    assert private_imports() == []
+
+
+def test_core_has_no_cli_web_or_plotting_imports():
+    bad = []
+    for entry in CORE:
+        paths = [SRC / entry] if entry.endswith(".py") else sorted((SRC / entry).rglob("*.py"))
+        for f in paths:
+            for node in ast.walk(ast.parse(f.read_text(), str(f))):
+                names = []
+                if isinstance(node, ast.ImportFrom):
+                    mod = node.module or ""
+                    names = [mod] + [f"{mod}.{a.name}" for a in node.names]
+                    if node.level:
+                        names = [("." * node.level) + n for n in names]
+                elif isinstance(node, ast.Import):
+                    names = [a.name for a in node.names]
+                for n in names:
+                    tail = n.lstrip(".")
+                    if tail.split(".")[0] in ("cli", "web", "matplotlib", "report") or \
+                            tail.startswith(("robopt.cli", "robopt.web", "robopt.report")):
+                        bad.append(f"{f.relative_to(SRC)}: {n}")
+    assert bad == []
