@@ -62,8 +62,14 @@ def test_level4_relative_curve_at_the_highest_constant_speed():
     assert r.method == "bisection"
     v = _ee_velocity(arm, r.motion) - np.array([0.0, 1.0])
     np.testing.assert_allclose(np.hypot(*v.T), r.v_max, rtol=1e-10)
+    # r.motion is the verified one (4x finer than the bisection's grid): the bound holds
+    # there within the verification tolerance (0.5 %, issue #10), and it is the figure
+    # reported; the bisection's own grid meets it to its tolerance.
     peak = np.abs(path_torques(arm, r.motion)).max() / 20.0
-    assert 1 - 1e-6 < peak <= 1 + 1e-9
+    assert 1 - 1e-6 < peak <= 1 + 0.005
+    assert peak == pytest.approx(r.peak_ratio, rel=1e-12)
+    on_grid = timed_motion(arm, path, r.v_max, samples=401, elbow=r.motion.ik.elbow)
+    assert np.abs(path_torques(arm, on_grid)).max() / 20.0 <= 1 + 1e-9
 
 
 def test_level5_tight_industrial_constraints():

@@ -207,10 +207,11 @@ def test_web_line_bisection_equivalent_absolute_line(arm19):
     V = r.v_max
     assert V > v0
     assert r.peak_torque.max() / 5.0 == pytest.approx(1.0, abs=1e-6)
-    # the absolute path actually traced: from (x, y0) down by L (V − v0)/V at speed V − v0
+    # the absolute path actually traced (r.torque is on the verified fine grid):
+    # from (x, y0) down by L (V − v0)/V at speed V − v0
     L_abs = L * (V - v0) / V
     absline = ArcLengthTable(Line(start=(x, y0), end=(x, y0 - L_abs)))
-    ik = pl.path_ik(arm19, absline, samples=401, hold=0.0)
+    ik = pl.path_ik(arm19, absline, samples=r.check_samples, hold=0.0)
     tau = inverse_dynamics(arm19, ik.theta, ik.dtheta, ik.ddtheta)
     assert np.allclose(r.torque, (V - v0) ** 2 * tau, rtol=0, atol=1e-9)
     # closed-form V* of the same geometry is then consistent with the bound

@@ -360,9 +360,43 @@ def path_torques(arm: Arm, motion: Motion, *, pins=False):
 # Top speed
 # --------------------------------------------------------------------------
 
-@dataclass(frozen=True, eq=False)
+#: A verified figure may exceed its bound by this fraction (issue #10: 0.5 %).
+VERIFY_TOL = 0.005
+#: Fine check: points per solver-grid interval.
+CHECK_FACTOR = 4
+#: Fewest points of the fine check (a 4x finer grid of a very coarse solve proves nothing).
+MIN_CHECK_SAMPLES = 4001
+#: Largest fine-check grid the refinement goes to.
+MAX_CHECK_SAMPLES = 256_001
+#: Half-width (fraction of the path length) of the two samples taken either side of
+#: each breakpoint, so a quantity that jumps there is seen on both sides.
+BREAK_SIDE = 1e-9
+
+
+def path_breaks(table) -> np.ndarray:
+    """(B,) arc lengths of the path's interior breakpoints (``Path.breakpoints``),
+    where p is not analytic (joins of lines and arcs, spline knots)."""
+    bp = np.asarray(getattr(table.path, "breakpoints", np.empty(0)), dtype=float)
+    bp = bp[(bp > 0.0) & (bp < 1.0)]
+    return np.asarray(table.s_of_u(bp), dtype=float) if bp.size else np.empty(0)
+
+
+def check_grid(table, samples: int) -> np.ndarray:
+    """``samples`` equal arc-length steps on [0, length], plus both sides of every
+    breakpoint (s_b ∓ :data:`BREAK_SIDE` × length, and s_b itself); sorted, unique."""
+    S = table.total
+    s = np.linspace(0.0, S, int(samples))
+    bs = path_breaks(table)
+    if bs.size:
+        d = BREAK_SIDE * S
+        s = np.union1d(s, np.clip(np.concatenate([bs - d, bs, bs + d]), 0.0, S))
+    return s
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
 class MaxSpeed:
-    """The fastest constant path speed the motors allow.
+    """The fastest constant path speed the motors allow — every figure from the
+    motion verified on the fine grid.
 
     Attributes
     ----------
@@ -374,12 +408,18 @@ class MaxSpeed:
     limiting_point : (2,) path point p(s) there (in the path's frame).
     method : "closed form" (T = V² τ(s)) or "bisection".
     torque_max : (n,) |T| bounds used.   speed_max : (n,) joint speed bounds (inf if none).
-    peak_torque : (n,) max |T_i| at V* on the samples.
-    overshoot : max over motors of max|T_i| / Tmax_i (and joint speed ratios) at V*
-        on a grid 4× finer; > 1 means the samples missed a peak.
+    peak_torque : (n,) max |T_i| at V* on the fine (verified) grid, torque unit.
+    peak_ratio : max over motors and the fine grid of |T_i| / Tmax_i (and joint
+        speed ratios) at V*; ≤ 1 + :data:`VERIFY_TOL` (``overshoot`` is the old name).
     lap_time : path length / V*, s.
-    samples : N.   path_length : length of the path.
-    motion : :class:`Motion` at V* on the N samples.   torque : (N, n) there.
+    samples : N, the solver grid.   check_samples : points of the fine check.
+    refinements : how often the grid was refined (×4) because the fine check
+        exceeded a bound by more than :data:`VERIFY_TOL`.
+    path_length : length of the path.
+    motion : :class:`Motion` at V* on the fine grid (the verified motion).
+    torque : (M, n) motor torques there.   sizing : :func:`actuator_sizing` of it.
+    converged : True (a MaxSpeed is only returned verified).   message : how.
+    seconds : wall time, s.   starts : 1 (no multi-start).
     """
 
     v_max: float
@@ -392,12 +432,43 @@ class MaxSpeed:
     torque_max: np.ndarray
     speed_max: np.ndarray
     peak_torque: np.ndarray
-    overshoot: float
+    peak_ratio: float
     lap_time: float
     samples: int
     path_length: float
     motion: Motion = field(repr=False)
     torque: np.ndarray = field(repr=False)
+    check_samples: int = 0
+    refinements: int = 0
+    sizing: dict = field(default_factory=dict, repr=False)
+    converged: bool = True
+    message: str = ""
+    seconds: float = 0.0
+    starts: int = 1
+
+    @property
+    def overshoot(self) -> float:
+        """Old name of :attr:`peak_ratio` (max |T|/Tmax on the fine check)."""
+        return self.peak_ratio
+
+    def to_dict(self) -> dict:
+        """The JSON record (``maxspeed --json`` keys; units those of the design)."""
+        return {
+            "v_max": self.v_max,
+            "limiting_motor": {"name": self.limiting_name, "index": self.limiting_motor,
+                               "kind": self.limit_kind},
+            "lap_time": self.lap_time, "path_length": self.path_length,
+            "peak_torque": np.asarray(self.peak_torque).tolist(),
+            "torque_max": np.asarray(self.torque_max).tolist(),
+            "speed_max": [float(v) if math.isfinite(v) else None for v in self.speed_max],
+            "limiting_s": self.limiting_s,
+            "limiting_point": np.asarray(self.limiting_point).tolist(),
+            "method": self.method, "peak_ratio": self.peak_ratio,
+            "overshoot_4x": self.peak_ratio, "samples": self.samples,
+            "check_samples": self.check_samples, "refinements": self.refinements,
+            "web_speed": self.motion.web_speed, "converged": self.converged,
+            "message": self.message, "seconds": self.seconds, "sizing": self.sizing,
+        }
 
 
 def torque_bounds(arm, torque_max):
@@ -445,7 +516,9 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     method : "auto" (closed form when it applies, else bisection), "closed",
         or "bisect".
     rtol : relative width at which the bisection stops.
-    check : re-check the torques on a grid 4× finer (``overshoot``; NaN if not).
+    check : verify on the fine grid (:data:`CHECK_FACTOR` × finer, at least
+        :data:`MIN_CHECK_SAMPLES` points, plus both sides of every breakpoint) and refine until max |T|/Tmax ≤ 1 + :data:`VERIFY_TOL`
+        (``peak_ratio``; NaN if not checked).
     Others : as :func:`timed_motion`.
 
     Returns
@@ -462,14 +535,21 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     halving/doubling from the closed-form estimate of the same path; the
     feasible set is assumed to be an interval [0, V*] above the smallest
     feasible speed found (an unreachable or singular timed path counts as
-    infeasible).  Either way the result is re-checked on a grid 4× finer
-    (``overshoot``).
+    infeasible).  Both grids hold the path's breakpoints and both sides of each
+    (:func:`check_grid`).  Either way the result is verified on a grid 4× finer:
+    if a bound is exceeded there by more than :data:`VERIFY_TOL` the speed is
+    solved again on that grid (closed form: scaled by 1/sqrt(ratio), exact there)
+    and verified on one 4× finer still, up to :data:`MAX_CHECK_SAMPLES` points;
+    every returned figure (peaks, sizing, limiting motor) is from the verified
+    motion.
 
     Raises
     ------
     InfeasibleError : no speed is feasible (e.g. gravity alone exceeds a
-        bound), or the path is unreachable/singular.
+        bound), the path is unreachable/singular, or V* could not be verified.
     """
+    import time
+    t_start = time.perf_counter()
     table = path_table(path)
     N = _samples(samples)
     tb, wb = torque_bounds(arm, torque_max)
@@ -481,7 +561,8 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
                          "web motion", "planning")
     kw = dict(redundancy=redundancy, hold=hold, elbow=elbow, web_speed=web_speed,
               singular_sin=singular_sin)
-    ik = path_ik(arm, table, samples=N, redundancy=redundancy, hold=hold, elbow=elbow,
+    grid = check_grid(table, N)
+    ik = path_ik(arm, table, s=grid, redundancy=redundancy, hold=hold, elbow=elbow,
                  singular_sin=singular_sin)
     kw["elbow"] = ik.elbow
     free_arm = arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
@@ -490,33 +571,59 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     v_est = float(min(vt.min(), vw.min()))
     if not math.isfinite(v_est) or v_est <= 0:
         raise InfeasibleError("the path asks no torque and no joint speed: V* is unbounded")
+    bind = None
     if closed and method != "bisect":
         V, bind = _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb)
         how = "closed form"
     else:
-        V, how, bind = _bisect(arm, table, N, tb, wb, kw, v_est, rtol), "bisection", None
-    if how == "closed form":  # ω = V θ'(s), α = V² θ''(s): no second inverse kinematics
-        motion = Motion(ik.s / V, ik.s, V, 0.0, ik.points, ik.theta, V * ik.dtheta,
-                        V * V * ik.ddtheta, ik)
-    else:
-        motion = timed_motion(arm, table, V, samples=N, **kw)
-    T, rt, rw = _ratios(arm, motion, tb, wb)
+        V, how = _bisect(arm, table, grid, tb, wb, kw, v_est, rtol), "bisection"
+    # the fine check: every figure comes from the motion verified on it
+    M = max(CHECK_FACTOR * (N - 1) + 1, MIN_CHECK_SAMPLES)
+    refinements = 0
+    while True:
+        fine_s = check_grid(table, M)
+        if how == "closed form":  # ω = V θ'(s), α = V² θ''(s) on the fine grid
+            fik = path_ik(arm, table, s=fine_s, redundancy=redundancy, hold=hold,
+                          elbow=ik.elbow, singular_sin=0.0)
+            motion = Motion(fik.s / V, fik.s, V, 0.0, fik.points, fik.theta, V * fik.dtheta,
+                            V * V * fik.ddtheta, fik)
+        else:
+            motion = timed_motion(arm, table, V, s=fine_s, **kw)
+        T, rt, rw = _ratios(arm, motion, tb, wb)
+        ratio = float(max(rt.max(), rw.max()))
+        if not check or ratio <= 1.0 + VERIFY_TOL:
+            break
+        if M >= MAX_CHECK_SAMPLES:
+            raise InfeasibleError(
+                f"V* = {V:.6g} {arm.unit_names['speed']} not verified: on {fine_s.size} "
+                f"points max |T|/Tmax = {ratio:.6g} exceeds 1 + {VERIFY_TOL:g} after "
+                f"{refinements} refinement(s) of the grid; the torque peaks are narrower "
+                "than the grid resolves (a kink in the path?)")
+        # the solver grid missed a peak: solve again on the fine grid, check on a finer one
+        refinements += 1
+        if how == "closed form":  # T = V² τ(s): exact on the fine grid at V / sqrt(ratio)
+            V = V / math.sqrt(ratio)
+        else:
+            V = _bisect(arm, table, fine_s, tb, wb, kw, V / math.sqrt(ratio), rtol)
+        M = CHECK_FACTOR * (M - 1) + 1
     allr = np.concatenate([rt, rw], axis=1)
     k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
     s_bind = float(motion.s[k])
-    if bind is not None:
+    if bind is not None and refinements == 0:
         s_bind, j = bind
     kind = "torque" if j < arm.n else "speed"
     j = int(j % arm.n)
-    overshoot = math.nan
-    if check:
-        fine = timed_motion(arm, table, V, samples=4 * (N - 1) + 1, **kw)
-        _, frt, frw = _ratios(arm, fine, tb, wb)
-        overshoot = float(max(frt.max(), frw.max()))
-    return MaxSpeed(V, j, motor_names(arm.n)[j], kind, s_bind,
-                    table.point_at_s(np.array([s_bind]))[0], how, tb, wb,
-                    np.abs(T).max(axis=0), overshoot, table.total / V, N, table.total,
-                    motion, T)
+    msg = (f"{how}; verified on {motion.s.size} points (max |T|/Tmax = {ratio:.6f})"
+           + (f" after {refinements} grid refinement(s)" if refinements else "")
+           if check else f"{how}; not re-checked")
+    return MaxSpeed(
+        v_max=V, limiting_motor=j, limiting_name=motor_names(arm.n)[j], limit_kind=kind,
+        limiting_s=s_bind, limiting_point=table.point_at_s(np.array([s_bind]))[0], method=how,
+        torque_max=tb, speed_max=wb, peak_torque=np.abs(T).max(axis=0),
+        peak_ratio=ratio if check else math.nan, lap_time=table.total / V, samples=N,
+        path_length=table.total, motion=motion, torque=T, check_samples=int(motion.s.size),
+        refinements=refinements, sizing=actuator_sizing(arm, motion, T), converged=True,
+        message=msg, seconds=time.perf_counter() - t_start)
 
 
 def _bound_columns(arm, free_arm, ik, tb, wb):
@@ -587,22 +694,22 @@ def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb, levels=2, points=17
     return result, where
 
 
-def _feasible(arm, table, N, tb, wb, kw, V) -> bool:
+def _feasible(arm, table, grid, tb, wb, kw, V) -> bool:
     try:
-        m = timed_motion(arm, table, V, samples=N, **kw)
+        m = timed_motion(arm, table, V, s=grid, **kw)
     except InfeasibleError:
         return False
     _, rt, rw = _ratios(arm, m, tb, wb)
     return bool(max(rt.max(), rw.max()) <= 1.0)
 
 
-def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
+def _bisect(arm, table, grid, tb, wb, kw, v_est, rtol) -> float:
     lo = v_est
     # find a feasible speed below the estimate; on a moving web the feasible
     # speeds form a window (too slow and the web carries the path out of reach),
     # so step down finely enough not to jump over a narrow one
     for _ in range(240):
-        if _feasible(arm, table, N, tb, wb, kw, lo):
+        if _feasible(arm, table, grid, tb, wb, kw, lo):
             break
         lo /= 2 ** 0.25
     else:
@@ -611,14 +718,14 @@ def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
                               "the timed path (moving with the web) leaves the arm's reach")
     hi = lo * 2
     for _ in range(60):
-        if not _feasible(arm, table, N, tb, wb, kw, hi):
+        if not _feasible(arm, table, grid, tb, wb, kw, hi):
             break
         lo, hi = hi, hi * 2
     else:
         raise InfeasibleError("no torque bound is reached at any speed: V* is unbounded")
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
-        if _feasible(arm, table, N, tb, wb, kw, mid):
+        if _feasible(arm, table, grid, tb, wb, kw, mid):
             lo = mid
         else:
             hi = mid
@@ -732,6 +839,7 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
 __all__ = [
     "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
     "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
-    "closed_form_applies", "max_speed", "path_table", "torque_bounds",
+    "closed_form_applies", "max_speed", "path_table", "path_breaks", "check_grid",
+    "VERIFY_TOL", "torque_bounds",
     "web_speed_of", "solve_path_points", "path_rates", "Motor", "actuator_sizing", "check_motors",
 ]

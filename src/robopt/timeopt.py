@@ -49,8 +49,9 @@ from numba import njit
 from .dynamics import inverse_dynamics
 from .errors import InfeasibleError, InputError
 from .model import Arm
-from .planning import (DEFAULT_SAMPLES, SINGULAR_SIN, Motion, PathIK, path_ik, path_rates,
-                       path_table, solve_path_points, torque_bounds, web_speed_of)
+from .planning import (DEFAULT_SAMPLES, SINGULAR_SIN, Motion, PathIK, actuator_sizing,
+                       check_grid, path_ik, path_rates, path_table, solve_path_points,
+                       torque_bounds, web_speed_of)
 
 #: Default number of grid points of the time-optimal profile.
 DEFAULT_GRID = 1000
@@ -483,28 +484,39 @@ def _eval_profile(s_grid, x, u, t_grid, s):
     return xs, uj, t_grid[j] + dt
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class TimeOptimal:
-    """The fastest rest-to-rest profile along a path.
+    """The fastest rest-to-rest profile along a path; its figures from the fine check.
 
     Attributes
     ----------
-    lap_time : duration, s.   path_length : length unit.
-    s : (K,) grid arc lengths.   x : (K,) ṡ² at the grid, (length/s)².
+    lap_time : duration, s (exact for the piecewise constant-s̈ profile).
+    path_length : length unit.
+    s : (K,) grid arc lengths (equal steps plus both sides of every breakpoint).
+    x : (K,) ṡ² at the grid, (length/s)².
     u : (K − 1,) s̈ on each grid interval (constant there), length/s².
     t : (K,) time at the grid points, s.
     motion : :class:`ProfiledMotion` at the grid points (α uses the s̈ of the
         interval that starts there; the last point that of the last interval).
     torque : (K, n) motor torques of ``motion``.
     torque_max : (n,) bounds given.   speed_max : (n,) joint speed bounds (inf: none).
-    scale : factor the bounds were tightened by in the last solve (<= 1).
+    scale : factor the bounds were tightened by in the last solve (<= 1; also
+        ``bounds_scale``) so that they hold between grid points.
     overshoot : max over the fine re-check of |T_i| / Tmax_i − 1 (and joint
         speed ratios − 1) for the returned profile; <= 0 means within bounds.
     overshoot_first : the same for the first solve (untightened bounds).
+    peak_ratio : max |T_i| / Tmax_i (and joint speed ratios) on the fine check
+        (= 1 + overshoot; the one meaning of peak_ratio in every planner).
+    peak_torque : (n,) max |T_i| on the fine check (both sides of each grid point).
     check : fine points per grid interval used by the re-check.
     solves : number of TOPP-RA solves.   method : description string.
     fine : :class:`PathCoefficients` on the fine grid; ``fine_t``,
         ``fine_torque`` (M,), (M, n) time and torque there.
+    fine_motion : :class:`ProfiledMotion` on the fine grid, each interior grid
+        point twice (the s̈ of the interval ending, then of the one starting there).
+    fine_motion_torque : its (M', n) torques.   sizing : :func:`actuator_sizing` of it.
+    converged : the fine check holds within ``tol``.   message : how, or why not.
+    seconds : wall time, s.   starts : 1.
     """
 
     lap_time: float
@@ -526,6 +538,35 @@ class TimeOptimal:
     fine: PathCoefficients = field(repr=False)
     fine_t: np.ndarray = field(repr=False)
     fine_torque: np.ndarray = field(repr=False)
+    fine_motion: ProfiledMotion = field(default=None, repr=False)
+    fine_motion_torque: np.ndarray = field(default=None, repr=False)
+    peak_torque: np.ndarray = None
+    sizing: dict = field(default_factory=dict, repr=False)
+    converged: bool = True
+    message: str = ""
+    seconds: float = 0.0
+    starts: int = 1
+
+    @property
+    def peak_ratio(self) -> float:
+        """max |T|/Tmax on the fine check (1 + overshoot)."""
+        return 1.0 + self.overshoot
+
+    @property
+    def bounds_scale(self) -> float:
+        """The factor the bounds were tightened by (``scale``)."""
+        return self.scale
+
+    def to_dict(self) -> dict:
+        """The record's figures (``plan --time-optimal --json`` keys, design units)."""
+        return {"method": self.method, "lap_time": self.lap_time,
+                "path_length": self.path_length, "torque_max": np.asarray(self.torque_max).tolist(),
+                "peak_torque": np.asarray(self.peak_torque).tolist(),
+                "peak_ratio": self.peak_ratio, "overshoot": self.overshoot,
+                "overshoot_first": self.overshoot_first, "bounds_scale": self.scale,
+                "solves": self.solves, "grid_points": int(self.s.size),
+                "check_points": int(self.fine.s.size), "converged": self.converged,
+                "message": self.message, "seconds": self.seconds, "sizing": self.sizing}
 
     def at_s(self, s):
         """(ṡ², s̈, t) at arc lengths s (K,) on the profile (exact between grid points)."""
@@ -579,21 +620,52 @@ def sampled_motion(arm: Arm, path, result: TimeOptimal, *, samples: int = DEFAUL
 
 
 def _recheck(fine, s, x, u, tb, wb):
+    """(max ratio − 1, (n,) peak |T|) on the fine grid; at the grid points both
+    neighbouring intervals' s̈ apply."""
     xs, us, _ = _eval_profile(s, x, u, np.zeros_like(s), fine.s)
-    # At the grid points themselves both neighbouring intervals' s̈ apply.
-    T = fine.torque(us, xs)
-    r = np.abs(T) / tb
-    j = np.searchsorted(s, fine.s)  # grid point index where fine.s == s[j]
-    on = (j < s.size) & (np.abs(s[np.minimum(j, s.size - 1)] - fine.s) <= 1e-12 * s[-1])
-    on &= j > 0
-    if np.any(on):
-        k = np.flatnonzero(on)
-        T2 = fine.a[k] * u[j[k] - 1][:, None] + fine.b[k] * xs[k][:, None] + fine.c[k]
-        r[k] = np.maximum(r[k], np.abs(T2) / tb)
-    ratio = float(r.max())
+    T = np.abs(fine.torque(us, xs))
+    k, j = _grid_sides(fine, s)
+    if k.size:
+        T2 = np.abs(fine.a[k] * u[j - 1][:, None] + fine.b[k] * xs[k][:, None] + fine.c[k])
+        T[k] = np.maximum(T[k], T2)
+    ratio = float((T / tb).max())
     if np.any(np.isfinite(wb)):
         ratio = max(ratio, float((fine.dphi * np.sqrt(xs)[:, None] / wb).max()))
-    return ratio - 1.0
+    return ratio - 1.0, T.max(axis=0)
+
+
+def _grid_sides(fine, s):
+    """Fine indices k that are interior grid points, and their grid indices j."""
+    j = np.searchsorted(s, fine.s)
+    on = (j < s.size) & (np.abs(s[np.minimum(j, s.size - 1)] - fine.s) <= 1e-12 * s[-1])
+    on &= (j > 0) & (j < s.size - 1)
+    k = np.flatnonzero(on)
+    return k, j[k]
+
+
+def _fine_motion(arm, fine, s, x, u, t):
+    """ProfiledMotion on the fine grid, interior grid points twice (s̈ before, after)."""
+    xs, us, ft = _eval_profile(s, x, u, t, fine.s)
+    k, j = _grid_sides(fine, s)
+    idx = np.sort(np.concatenate([np.arange(fine.s.size), k]), kind="stable")
+    uu = us[idx].copy()
+    first = np.r_[True, idx[1:] != idx[:-1]]  # the first copy of a duplicated point
+    dup = np.flatnonzero(~first) - 1          # positions of the first copies
+    jmap = dict(zip(k.tolist(), j.tolist()))
+    for p in dup:
+        uu[p] = u[jmap[int(idx[p])] - 1]
+    ik = fine.ik
+    th, d1, d2 = ik.theta[idx], ik.dtheta[idx], ik.ddtheta[idx]
+    xx = xs[idx]
+    sd = np.sqrt(xx)
+    omega = d1 * sd[:, None]
+    alpha = d2 * xx[:, None] + d1 * uu[:, None]
+    mik = PathIK(fine.s[idx], ik.points[idx], th, omega, alpha, ik.free, ik.elbow,
+                 ik.redundancy, ik.hold, ik.min_sin)
+    m = ProfiledMotion(ft[idx], fine.s[idx], float(sd.max()), 0.0, ik.points[idx], th, omega,
+                       alpha, mik, sd, uu)
+    T = fine.a[idx] * uu[:, None] + fine.b[idx] * xx[:, None] + fine.c[idx]
+    return m, T
 
 
 def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
@@ -658,11 +730,17 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
     if scheme not in (0, 1):
         raise InputError("scheme", scheme, "must be 0 (collocation) or 1 (interpolation)",
                          "timeopt")
+    import time
+    t_start = time.perf_counter()
     L = table.total
     kw = dict(redundancy=redundancy, hold=hold, elbow=elbow, singular_sin=singular_sin)
+    # The grid: equal steps plus both sides of every breakpoint (a curvature jump at a
+    # line-arc join is a switch point); the fine grid splits each interval in ``check``.
+    sg = check_grid(table, int(grid))
+    sf = np.r_[(sg[:-1, None] + np.diff(sg)[:, None] * (np.arange(int(check)) / int(check))
+                [None, :]).ravel(), sg[-1]]
     # One exact evaluation on the fine grid; the grid is every check-th point of it.
-    fine = path_coefficients(arm, table, np.linspace(0.0, L, (int(grid) - 1) * int(check) + 1),
-                             **kw)
+    fine = path_coefficients(arm, table, sf, **kw)
     co = fine.subset(slice(None, None, int(check)))
     s = co.s
     with np.errstate(divide="ignore"):
@@ -673,7 +751,7 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
         topp = _topp_numba if solver == "numba" else _topp_toppra
         x, u = topp(s, co, tb * scale, xmax * scale ** 2, scheme)
         solves += 1
-        over = _recheck(fine, s, x, u, tb, wb)
+        over, peak = _recheck(fine, s, x, u, tb, wb)
         if first is None:
             first = over
         if over <= tol or solves >= max_solves:
@@ -694,9 +772,21 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
     how = "toppra, seidel" if solver == "toppra" else "robopt kernel"
     method = (f"TOPP-RA ({how}, {'interpolation' if scheme else 'collocation'}), "
               f"{grid} grid points, torque re-checked on {check}x finer grid")
-    return TimeOptimal(float(t[-1]), float(L), s, x, u, t, motion, torque, tb, wb, scale,
-                       float(over), float(first), int(check), solves, method, fine, ft,
-                       fine.torque(us, xs))
+    fm, fmT = _fine_motion(arm, fine, s, x, u, t)
+    ok = over <= tol
+    msg = (f"{solves} solve(s); fine check max |T|/Tmax = {1 + over:.6f} on {fine.s.size} "
+           "points" + (f"; bounds tightened by {scale:.6g} to hold between grid points "
+                      f"(the first solve exceeded them by {100 * first:.3g} %)" if scale < 1
+                      else ""))
+    if not ok:
+        msg += f"; NOT within {100 * tol:g} % after {solves} solves (max_solves)"
+    return TimeOptimal(
+        lap_time=float(t[-1]), path_length=float(L), s=s, x=x, u=u, t=t, motion=motion,
+        torque=torque, torque_max=tb, speed_max=wb, scale=scale, overshoot=float(over),
+        overshoot_first=float(first), check=int(check), solves=solves, method=method,
+        fine=fine, fine_t=ft, fine_torque=fine.torque(us, xs), fine_motion=fm,
+        fine_motion_torque=fmT, peak_torque=peak, sizing=actuator_sizing(arm, fm, fmT),
+        converged=bool(ok), message=msg, seconds=time.perf_counter() - t_start)
 
 
 __all__ = [

@@ -63,11 +63,6 @@ def register(p):
     add_record_option(p)
 
 
-def _finite_or_none(x):
-    x = float(x)
-    return x if math.isfinite(x) else None
-
-
 def run(args) -> int:
     arm = load_arm(args.design)
     table = ArcLengthTable(load_path(args.path))
@@ -87,32 +82,18 @@ def run(args) -> int:
         return _optimal(args, arm, table, torque_max)
     r = max_speed(arm, table, torque_max=torque_max, samples=args.samples,
                   redundancy=args.redundancy, hold=hold, elbow=args.elbow)
-    sizing = actuator_sizing(arm, r.motion, r.torque)
+    sizing = r.sizing
     u = arm.unit_names
     held = r.motion.ik.hold
-    data = {
-        "v_max": r.v_max,
-        "limiting_motor": {"name": r.limiting_name, "index": r.limiting_motor,
-                           "kind": r.limit_kind},
-        "lap_time": r.lap_time,
-        "path_length": r.path_length,
-        "peak_torque": r.peak_torque.tolist(),
-        "torque_max": r.torque_max.tolist(),
-        "speed_max": [_finite_or_none(v) for v in r.speed_max],
-        "limiting_s": r.limiting_s,
-        "limiting_point": r.limiting_point.tolist(),
-        "method": r.method,
-        "overshoot_4x": r.overshoot,
+    data = r.to_dict()
+    data.update({
         "redundancy": args.redundancy,
         "hold_deg": np.degrees(held).tolist(),
         "elbow": r.motion.ik.elbow,
-        "samples": r.samples,
         "frame": table.path.frame,
-        "web_speed": r.motion.web_speed,
-        "sizing": sizing,
         "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                   "torque": u["torque"], "power": u["power"], "angle": "deg"},
-    }
+    })
     _record(args, arm, table, data)
     if args.json:
         emit_json(data)
@@ -124,11 +105,13 @@ def run(args) -> int:
         + (f", web {r.motion.web_speed:g} {su}" if r.motion.web_speed else "") + ")",
         f"  held ({args.redundancy}): {', '.join(f'{d:.6g}' for d in np.degrees(held))} deg; "
         f"elbow {r.motion.ik.elbow:+d}; {r.samples} samples; {r.method}",
-        f"  V*        = {r.v_max:.6g} {su}",
+        f"  V*        = {r.v_max:.6g} {su} (verified)",
         f"  lap time  = {r.lap_time:.6g} {u['time']}",
         f"  limited by {r.limiting_name} ({r.limit_kind}) at s = {r.limiting_s:.6g} {lu}, "
         f"point ({r.limiting_point[0]:.6g}, {r.limiting_point[1]:.6g})",
-        f"  re-check on a 4x finer grid: max ratio {r.overshoot:.9f}",
+        f"  verified on {r.check_samples} points (4x finer, both sides of each breakpoint): "
+        f"max |T|/Tmax = {r.peak_ratio:.6f}"
+        + (f" after {r.refinements} grid refinement(s)" if r.refinements else ""),
         "",
         f"  {'motor':6s} {'Tmax':>10s} {'peak |T|':>10s} {'RMS T':>10s} "
         f"{'peak |w|':>10s} {'peak |P|':>10s}",
@@ -137,7 +120,8 @@ def run(args) -> int:
         lines.append(f"  {name:6s} {r.torque_max[i]:10.4g} {sizing['peak_torque'][i]:10.4g} "
                      f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
                      f"{sizing['peak_power'][i]:10.4g}")
-    lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']})")
+    lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']}; peaks from the "
+                 "verified motion)")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
 

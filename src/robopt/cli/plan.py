@@ -168,6 +168,7 @@ def run(args) -> int:
         raise InputError("--ramp", args.ramp, "applies only with --speed", "command line")
     kw = dict(redundancy=args.redundancy, hold=hold, elbow=args.elbow)
     overshoot = None
+    topt = None  # the time-optimal result: its figures come from its fine check
     if args.min_time_free:
         return _min_time_free(args, arm, table, _torque_max(args, arm, True))
     if args.band is not None or args.end != "free":
@@ -187,6 +188,7 @@ def run(args) -> int:
                 raise InputError("--time-optimal", args.path, exc.allowed, "command line") from None
             raise
         motion, torque, method, overshoot = r.motion, r.torque, r.method, r.overshoot
+        topt = r
     else:
         V = _positive(args.speed, "--speed")
         ramp = 0.0 if args.ramp is None else parse_floats(args.ramp, "--ramp", count=1)[0]
@@ -207,8 +209,16 @@ def run(args) -> int:
     T, ne = path_torques(arm, motion, pins=True)
     if torque is None:
         torque = T
-    sizing = actuator_sizing(arm, motion, torque)
-    motor_check = _motor_check(args, arm, motion, torque)
+    if topt is not None:  # sizing, peaks and motor checks from the verified (fine) motion
+        sizing, peak = topt.sizing, np.asarray(topt.peak_torque)
+        motor_check = _motor_check(args, arm, topt.fine_motion, topt.fine_motion_torque)
+        peak_pin = np.linalg.norm(path_torques(arm, topt.fine_motion, pins=True)[1].pin_force,
+                                  axis=2).max(axis=0)
+    else:
+        sizing = actuator_sizing(arm, motion, torque)
+        peak = np.abs(torque).max(axis=0)
+        motor_check = _motor_check(args, arm, motion, torque)
+        peak_pin = ne.pin_force_magnitude.max(axis=0)
     u = arm.unit_names
     within = None if (tb is None or overshoot is None) else bool(overshoot <= 0.005)
     lap = float(motion.t[-1] - motion.t[0])
@@ -227,7 +237,7 @@ def run(args) -> int:
         "ee": motion.points,
         "motors": motor_names(arm.n),
         "torque_max": None if tb is None else np.asarray(tb).tolist(),
-        "peak_torque": np.abs(torque).max(axis=0),
+        "peak_torque": peak,
         "overshoot": overshoot,
         "within_bounds": within,
         "sizing": sizing,
@@ -243,6 +253,10 @@ def run(args) -> int:
     }
     if data["sdot"] is None:
         del data["sdot"]
+    if topt is not None:
+        data.update({k: v for k, v in topt.to_dict().items()
+                     if k in ("peak_ratio", "overshoot_first", "bounds_scale", "solves",
+                              "grid_points", "check_points", "converged", "message")})
     code = 0
     if motor_check is not None:
         data["motor_check"] = motor_check
@@ -252,14 +266,14 @@ def run(args) -> int:
             code = 1
     if within is False:
         print(f"robopt plan: the motion exceeds the torque bounds by {100 * overshoot:.3g} % "
-              "(re-checked on a 4x finer grid)", file=sys.stderr)
+              "(re-checked on a 4x finer grid)" + (f": {topt.message}" if topt else ""),
+              file=sys.stderr)
         code = 1
     _record(args, arm, table, data)
     if args.json:
         emit_json(data)
         return code
     tu, su, lu = u["torque"], u["speed"], u["length"]
-    peak_pin = ne.pin_force_magnitude.max(axis=0)
     lines = [
         f"robopt plan: {arm.name or args.design} on {table.path.name or args.path}",
         f"  path length {table.total:.6g} {lu} ({table.path.frame} frame"
@@ -269,10 +283,15 @@ def run(args) -> int:
         f"elbow {motion.ik.elbow:+d}; {motion.t.size} samples",
         f"  method    : {method}",
         f"  lap time  = {lap:.6g} {u['time']}",
-        f"  peak |T|  = {', '.join(f'{v:.4g}' for v in np.abs(torque).max(axis=0))} {tu}",
+        f"  peak |T|  = {', '.join(f'{v:.4g}' for v in peak)} {tu}"
+        + (" (from the fine check)" if topt is not None else ""),
     ]
     if overshoot is not None:
         lines.append(f"  re-check between samples: max |T|/Tmax - 1 = {overshoot:+.3e}")
+    if topt is not None and topt.scale < 1:
+        lines.append(f"  bounds tightened by a factor {topt.scale:.6g} in the solve so that they "
+                     f"hold between grid points (first solve exceeded them by "
+                     f"{100 * topt.overshoot_first:.3g} %)")
     lines += ["", f"  {'motor':6s} {'Tmax':>10s} {'peak |T|':>10s} {'RMS T':>10s} "
               f"{'peak |w|':>10s} {'peak |P|':>10s} {'peak pin':>10s}"]
     for i, name in enumerate(sizing["motor"]):
