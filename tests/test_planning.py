@@ -222,7 +222,10 @@ def test_gravity_uses_bisection(arm19, ellipse):
     arm = arm19.with_(gravity=(0.0, -1.0))
     r = pl.max_speed(arm, ellipse, torque_max=20.0, hold=0.0, samples=201)
     assert r.method == "bisection"
-    assert np.abs(r.torque).max() <= 20.0 * (1 + 1e-9)
+    # r.torque is the motion verified on the 4x finer grid: within 0.5 % (issue #10),
+    # and the reported peak ratio is exactly its peak
+    assert np.abs(r.torque).max() <= 20.0 * (1 + pl.VERIFY_TOL)
+    assert r.peak_ratio == pytest.approx(np.abs(r.torque).max() / 20.0, rel=1e-14)
     with pytest.raises(InfeasibleError):
         pl.max_speed(arm19.with_(gravity=(0.0, -32.2)), ellipse, torque_max=1.0, hold=0.0,
                      samples=51)

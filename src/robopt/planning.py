@@ -187,8 +187,8 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
             f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
             f"{a} and {b} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
             f"but it lies {_fmt(d[k])} away")
+    # the kernel unwraps the pair's columns; the held ones are constant
     theta = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)[0]
-    theta = np.unwrap(theta, axis=0)
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
     _check_angle_bounds(arm, theta, points, s)
@@ -266,7 +266,7 @@ def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool
     table = path_table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
-    pts, p1, p2 = table.frame_at_s(s)
+    pts, p1, p2 = path_frames(table, s)
     theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
     d1, d2 = path_rates(arm, theta, free, p1, p2)
@@ -333,7 +333,7 @@ def timed_motion(arm: Arm, path, speed: float, *, samples=DEFAULT_SAMPLES, s=Non
          else np.atleast_1d(np.asarray(s, dtype=float)))
     v0 = web_speed_of(arm, table, web_speed)
     t = s / V
-    pts, p1, p2 = table.frame_at_s(s)
+    pts, p1, p2 = path_frames(table, s)
     pts = pts + np.stack([np.zeros_like(t), v0 * t], axis=1)
     theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
@@ -371,6 +371,37 @@ MAX_CHECK_SAMPLES = 256_001
 #: Half-width (fraction of the path length) of the two samples taken either side of
 #: each breakpoint, so a quantity that jumps there is seen on both sides.
 BREAK_SIDE = 1e-9
+
+
+#: Path frames (p, p', p'') on the planners' grids, per arc-length table: a grid is a
+#: function of (table, samples), so repeated questions on one path reuse it.
+_FRAMES: "weakref.WeakKeyDictionary" = None
+
+
+def path_frames(table, s):
+    """``table.frame_at_s(s)`` (p, p', p'', each (N, 2)), remembered per table for the
+    last few grids (the arrays are returned read-only)."""
+    global _FRAMES
+    import weakref
+    if _FRAMES is None:
+        _FRAMES = weakref.WeakKeyDictionary()
+    s = np.asarray(s, dtype=float)
+    key = (s.size, float(s[0]) if s.size else 0.0, float(s[-1]) if s.size else 0.0,
+           hash(s.tobytes()))
+    try:
+        per = _FRAMES.setdefault(table, {})
+    except TypeError:  # not weak-referenceable: no cache
+        return table.frame_at_s(s)
+    hit = per.get(key)
+    if hit is not None and np.array_equal(hit[0], s):
+        return hit[1]
+    out = tuple(np.asarray(a) for a in table.frame_at_s(s))
+    for a in out:
+        a.flags.writeable = False
+    if len(per) >= 8:
+        per.pop(next(iter(per)))
+    per[key] = (s.copy(), out)
+    return out
 
 
 def path_breaks(table) -> np.ndarray:
@@ -839,7 +870,7 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
 __all__ = [
     "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
     "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
-    "closed_form_applies", "max_speed", "path_table", "path_breaks", "check_grid",
+    "closed_form_applies", "max_speed", "path_table", "path_breaks", "check_grid", "path_frames",
     "VERIFY_TOL", "torque_bounds",
     "web_speed_of", "solve_path_points", "path_rates", "Motor", "actuator_sizing", "check_motors",
 ]
