@@ -45,7 +45,7 @@ from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
 from .optimal import casadi_torques  # re-exported: robopt.redundancy.casadi_torques
 from .ik import held_pair_ik
-from .planning import max_speed, motor_names, path_table, torque_bounds
+from .planning import max_speed, motor_names, path_frames, path_table, torque_bounds
 
 #: Default number of Fourier harmonics (closed path) / polynomial degree (open path).
 DEFAULT_TERMS = 6
@@ -276,7 +276,7 @@ def held_angle_ik(arm, table, ha, held_idx, pair, elbow, s):
     """(θ, θ', θ'', reach) at arc lengths ``s`` for the held angle ``ha`` (:class:`HeldAngle`)
     on the arc-length table ``table``: the exact kernel, any s in [0, length]."""
     h, h1, h2 = ha(s)
-    p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    p, p1, p2 = path_frames(table, s)  # one arc-length inversion for the three
     return _evaluate(arm, held_idx, pair, elbow, h, h1, h2, p, p1, p2)
 
 
@@ -571,7 +571,7 @@ def _open_polish(arm, table, C, held_idx, pair, e, tb, msin2, maxiter, per_knot=
     S = table.total
     K = M * per_knot + 1
     sk = np.linspace(0.0, S, K)
-    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+    pk, p1k, p2k = table.frame_at_s(sk)
     solver, _ = _epigraph_solver(arm, None, held_idx, pair, M, False, S, sk, pk, p1k, p2k, tb,
                                  maxiter, kind="ospline", hessian="exact")
     nt = arm.n * K
@@ -588,7 +588,7 @@ def _spline_polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, 
     S = table.total
     K = M * per_knot
     sk = np.arange(K) * (S / K)
-    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+    pk, p1k, p2k = table.frame_at_s(sk)
     solver, _ = _epigraph_solver(arm, None, held_idx, pair, M, True, S, sk, pk, p1k, p2k, tb,
                                  maxiter, kind="spline", hessian="exact")
     nt = arm.n * K
@@ -710,7 +710,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     outer = len(held_idx) - 1 if redundancy == "tool" else 0
     free_arm = _free(arm)
     sk = np.linspace(0.0, S, int(samples), endpoint=not periodic)
-    pk, p1k, p2k = table.point_at_s(sk), table.tangent_at_s(sk), table.second_at_s(sk)
+    pk, p1k, p2k = table.frame_at_s(sk)
 
     # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
     if method not in ("slsqp", "ipopt", "free"):
@@ -869,7 +869,7 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     held_idx, pair, e = [2], (0, 1), 1
     free_arm = _free(arm)
     s = np.linspace(0.0, S, N)
-    p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    p, p1, p2 = table.frame_at_s(s)
     if full_turn:
         park = OPEN_CRANK * table.point_at_s(np.linspace(0, S, 401)).mean(axis=0)
         label = f"crank about {OPEN_CRANK:.2f} x centre"
