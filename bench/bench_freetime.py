@@ -76,8 +76,36 @@ def resimulation(arm, nodes):
           f"{r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s")
 
 
+def issue16(arm, repeats=3):
+    """Issue #16 item 7: optimised redundancy cold (targets <= 3 s, V* 11.12 / 11.82) and
+    free-redundancy minimum time with a cached solver (target <= 1 s); medians."""
+    import statistics
+    for label, kw in (("periodic, free method", dict(method="free")),
+                      ("open lap", dict(lap="open"))):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = optimise_redundancy(arm, ELLIPSE, 20.0, **kw)
+        print(f"optimised redundancy ({label}), cold: V* = {r.v_max:.4f} ft/s, "
+              f"{time.perf_counter() - t0:.1f} s wall, {time.process_time() - c0:.1f} s CPU")
+    for mg in (1, None):
+        min_time_free(arm, ELLIPSE, 20.0, nodes=201, end="free", max_guesses=mg,
+                      resimulate=False)  # builds and caches the solvers
+        ts = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            r = min_time_free(arm, ELLIPSE, 20.0, nodes=201, end="free", max_guesses=mg,
+                              resimulate=False)
+            ts.append(time.perf_counter() - t0)
+        print(f"min time, 201 nodes, end free, {'one start' if mg else 'all starts'}, cached "
+              f"solver: lap {r.lap_time:.4f} s; median {statistics.median(ts):.2f} s, best "
+              f"{min(ts):.2f} s (build {r.seconds_build:.2f} s)")
+
+
 def main():
+    import sys
     arm = thesis_arm()
+    if "--issue16" in sys.argv:
+        issue16(arm)
+        return
     freetime(arm, 201)
     resimulation(arm, 301)
     redundancy(arm, 16)

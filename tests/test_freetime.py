@@ -148,3 +148,14 @@ def test_distance_to_path_wraps_a_closed_path():
     nrm = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.hypot(*d.T)[:, None]
     for off in (1e-6, -1e-3):
         assert np.abs(distance_to_path(ELLIPSE, p + off * nrm) - abs(off)).max() < 1e-12
+
+
+def test_result_vocabulary(exact):
+    # one vocabulary across planners: peak_ratio = max|T|/Tmax, starts, seconds, to_dict
+    d = exact.to_dict()
+    assert d["peak_ratio"] == pytest.approx(
+        float(np.max(np.abs(exact.torque) / exact.torque_max)), rel=1e-12)
+    assert d["peak_torque"] == pytest.approx(np.abs(exact.torque).max(axis=0).tolist())
+    assert exact.starts == len(exact.guesses) >= 1 and d["starts"] == exact.starts
+    assert exact.seconds == pytest.approx(exact.seconds_build + exact.seconds_solve)
+    assert d["lap_time"] == exact.lap_time and d["converged"] is exact.converged

@@ -136,3 +136,15 @@ def test_bad_lap():
         optimise_redundancy(ARM, ELLIPSE, 20.0, lap="closed")
     with pytest.raises(InputError):
         optimise_redundancy(ARM, Line((3.0, 0.5), (1.5, 0.2)), 20.0, lap="open")
+
+
+def test_result_vocabulary(turn):
+    # motion and to_dict: the verified motion at V*, peak_ratio = max|T|/Tmax of it
+    m = turn.motion
+    assert np.allclose(m.omega, turn.v_max * turn.dtheta)
+    assert np.allclose(m.t[-1], turn.lap_time)
+    d = turn.to_dict()
+    assert d["peak_ratio"] == pytest.approx(
+        float(np.max(np.abs(turn.torque) / turn.torque_max)), rel=1e-12)
+    assert d["starts"] == len(turn.guesses) and d["v_max"] == turn.v_max
+    assert d["converged"] is True and "best start" in d["message"]

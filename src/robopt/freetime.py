@@ -120,6 +120,30 @@ class FreeTimeResult:
     U: np.ndarray = field(default=None, repr=False)
     Au: np.ndarray = field(default=None, repr=False)
 
+    @property
+    def starts(self) -> int:
+        """Number of starts tried (each in ``guesses``)."""
+        return len(self.guesses)
+
+    @property
+    def seconds(self) -> float:
+        """Model build plus IPOPT time, s."""
+        return self.seconds_build + self.seconds_solve
+
+    def to_dict(self) -> dict:
+        """The figures (``plan --min-time-free --json`` keys; design units)."""
+        return {"lap_time": self.lap_time, "peak_ratio": self.peak_ratio,
+                "torque_max": np.asarray(self.torque_max).tolist(),
+                "peak_torque": np.abs(self.torque).max(axis=0).tolist(),
+                "path_error_max": self.path_error_max,
+                "path_error_between": self.path_error_between,
+                "resim_error_max": (self.resim_error_max if math.isfinite(self.resim_error_max)
+                                    else None), "band": self.band, "end": self.end,
+                "nodes": self.nodes, "best_guess": self.best_guess,
+                "converged": self.converged, "message": self.message, "starts": self.starts,
+                "seconds": self.seconds, "seconds_build": self.seconds_build,
+                "seconds_solve": self.seconds_solve}
+
 
 # --------------------------------------------------------------------------
 # the path in CasADi

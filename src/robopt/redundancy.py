@@ -251,6 +251,48 @@ class RedundancyResult:
     _arm: Arm = field(default=None, repr=False)
     _table: object = field(default=None, repr=False)
 
+    @property
+    def converged(self) -> bool:
+        """True: a RedundancyResult is only returned after its exact fine-grid check."""
+        return True
+
+    @property
+    def starts(self) -> int:
+        """Number of starts tried (each in ``guesses``)."""
+        return len(self.guesses)
+
+    @property
+    def message(self) -> str:
+        best = max(self.guesses, key=lambda g: g.get("v_max") or 0.0) if self.guesses else {}
+        return (f"V* from the exact check on {self.s.size} points; best start: "
+                f"{best.get('label', '-')}")
+
+    @property
+    def motion(self):
+        """The verified motion at V* (:class:`robopt.planning.Motion`, ω = V θ', α = V² θ'';
+        ``ik`` None: the held angle varies)."""
+        from .planning import Motion
+        V = self.v_max
+        return Motion(self.s / V, self.s, V, 0.0, self.points, self.theta, V * self.dtheta,
+                      V * V * self.ddtheta, None)
+
+    def to_dict(self) -> dict:
+        """The figures (``maxspeed --redundancy optimal --json`` keys; design units)."""
+        return {"v_max": self.v_max, "lap_time": self.lap_time,
+                "limiting_motor": {"name": self.limiting_name, "index": self.limiting_motor,
+                                   "kind": "torque"},
+                "peak_torque": np.asarray(self.peak_torque).tolist(),
+                "torque_max": np.asarray(self.torque_max).tolist(),
+                "peak_ratio": self.peak_ratio, "limiting_s": self.limiting_s,
+                "limiting_point": np.asarray(self.limiting_point).tolist(),
+                "lap": self.lap, "turns": np.asarray(self.turns).tolist(), "elbow": self.elbow,
+                "full_turn": self.full_turn, "fixed_v_max": self.fixed_v_max,
+                "min_sin": self.min_sin, "free_v_max": self.free_v_max,
+                "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                             for k, v in g.items()} for g in self.guesses],
+                "converged": self.converged, "message": self.message, "starts": self.starts,
+                "seconds": self.seconds, "samples": int(self.s.size)}
+
     def ik_at(self, s):
         """(θ, θ', θ'') (N, n) at arc lengths ``s`` — exact, any s in [0, length]."""
         return held_angle_ik(self._arm, self._table, self.held_angle, list(self.held), self.pair,

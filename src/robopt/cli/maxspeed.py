@@ -11,7 +11,6 @@ angle (or no speed is feasible), 2 bad input.
 
 from __future__ import annotations
 
-import math
 import sys
 
 import numpy as np
@@ -128,7 +127,6 @@ def run(args) -> int:
 
 def _optimal(args, arm, table, torque_max) -> int:
     """--redundancy optimal: the tool angle a smooth function of s maximising V*."""
-    from ..planning import Motion
     from ..redundancy import optimise_redundancy
     if not 1 <= args.terms <= 40:
         raise InputError("--terms", args.terms, "must be from 1 to 40", "command line")
@@ -137,31 +135,21 @@ def _optimal(args, arm, table, torque_max) -> int:
                             full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow,
                             method=method, lap=args.lap)
     V = r.v_max
-    motion = Motion(r.s / V, r.s, V, 0.0, r.points, r.theta, V * r.dtheta, V * V * r.ddtheta, None)
-    sizing = actuator_sizing(arm, motion, r.torque)
+    sizing = actuator_sizing(arm, r.motion, r.torque)  # the verified motion at V*
     u = arm.unit_names
-    data = {
-        "v_max": V,
-        "limiting_motor": {"name": r.limiting_name, "index": r.limiting_motor, "kind": "torque"},
-        "lap_time": r.lap_time, "path_length": float(table.total),
-        "peak_torque": r.peak_torque.tolist(), "torque_max": np.asarray(r.torque_max).tolist(),
-        "peak_ratio": r.peak_ratio, "limiting_s": r.limiting_s,
-        "limiting_point": np.asarray(r.limiting_point).tolist(),
+    data = r.to_dict()
+    data.update({
+        "path_length": float(table.total),
         "method": ("optimised redundancy: one open lap, all angles free along s, then an exact "
                    "open spline tool angle" if args.lap == "open" else
                    "optimised redundancy: all angles free along s, then an exact spline tool angle"
                    if method == "free" else "optimised redundancy: Fourier tool angle")
                   + " (CasADi/IPOPT epigraph, exact re-check)",
-        "redundancy": "optimal", "full_turn": not args.no_full_turn, "lap": r.lap,
-        "turns": np.asarray(r.turns).tolist(), "terms": args.terms, "elbow": r.elbow,
-        "fixed_v_max": r.fixed_v_max, "min_sin": r.min_sin,
-        "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
-                     for k, v in g.items()} for g in r.guesses],
-        "seconds": r.seconds, "samples": int(r.s.size), "sizing": sizing,
+        "redundancy": "optimal", "terms": args.terms, "sizing": sizing,
         "theta_deg": np.degrees(r.theta)[:: max(1, r.s.size // 400)],
         "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                   "torque": u["torque"], "power": u["power"], "angle": "deg"},
-    }
+    })
     _record(args, arm, table, data)
     if args.json:
         emit_json(data)
