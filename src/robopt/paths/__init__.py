@@ -2,6 +2,9 @@
 
 Every curve is an immutable :class:`Path` ``p(u)``, ``u`` in [0, 1], with
 ``point(u) -> (N, 2)`` and analytic ``derivative(u, order) -> (N, 2)``.
+:class:`CompositePath` joins exact segments (lines, arcs, Béziers) end to
+end; SVG and DXF drawings become one (:func:`path_from_svg`,
+:func:`path_from_dxf`).
 Lengths are in the design file's units (ft in the thesis); angles in files
 and constructor arguments are degrees (``*_deg``).
 
@@ -14,6 +17,8 @@ TOML path files described in ``docs/paths.md``.
 from ._checks import MAX_FILE_BYTES, MAX_POINTS
 from .arclength import ArcLengthTable, resample_equal_arc
 from .base import Path
+from .bezier import Bezier
+from .composite import CompositePath
 from .curves import Arc, Circle, Ellipse, EllipticalArc, ExpressionPath, Line
 from .expression import CompiledExpression, compile_expression
 from .io import dumps_path, load_path, path_from_dict, save_path
@@ -27,7 +32,8 @@ from .pointfiles import (
     write_points_json,
 )
 from .splines import Polyline, SplinePath
-from .svg import parse_svg_path, path_from_svg, read_svg_file, svg_path_points
+from .dxf import path_from_dxf, read_dxf
+from .svg import composite_from_svg, parse_svg_path, path_from_svg, read_svg_file, svg_path_points
 
 __all__ = [
     "Path",
@@ -37,6 +43,11 @@ __all__ = [
     "EllipticalArc",
     "Ellipse",
     "ExpressionPath",
+    "Bezier",
+    "CompositePath",
+    "composite_from_svg",
+    "path_from_dxf",
+    "read_dxf",
     "Polyline",
     "SplinePath",
     "ArcLengthTable",

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.special import ellipeinc
 
 from robopt.errors import InputError
 
@@ -57,6 +58,10 @@ class Line(Path):
         if order == 2:
             return np.zeros((u.size, 2))
         return np.broadcast_to(self._p1 - self._p0, (u.size, 2)).copy()
+
+    def reversed(self):
+        """The same segment traced from ``end`` to ``start``."""
+        return Line(self._p1, self._p0, frame=self.frame, name=self.name)
 
     def _fields(self):
         return {"start": self._p0.tolist(), "end": self._p1.tolist()}
@@ -121,6 +126,29 @@ class EllipticalArc(Path):
             basis = np.column_stack((-np.cos(phi), -np.sin(phi))) * w**2
         return basis @ self._m.T
 
+    @property
+    def length(self):
+        """The exact length, length units (incomplete elliptic integral of the 2nd kind).
+
+        With ``a >= b`` and ``m = 1 - b^2/a^2``, the speed ``|dp/dphi|`` is
+        ``a sqrt(1 - m sin^2(phi - pi/2))``, so the length is
+        ``a |E(phi1 - pi/2 | m) - E(phi0 - pi/2 | m)|``; for ``b > a`` swap the
+        roles (``b sqrt(1 - m' sin^2 phi)``, ``m' = 1 - a^2/b^2``).
+        """
+        a, b = self.axes
+        phi0 = math.radians(self.start_deg)
+        phi1 = phi0 + math.radians(self.sweep_deg)
+        if a >= b:
+            m, big, shift = 1.0 - (b / a) ** 2, a, math.pi / 2
+        else:
+            m, big, shift = 1.0 - (a / b) ** 2, b, 0.0
+        return big * abs(float(ellipeinc(phi1 - shift, m) - ellipeinc(phi0 - shift, m)))
+
+    def reversed(self):
+        """The same arc traced the other way (end to start)."""
+        return EllipticalArc(self.center, self.axes, self.start_deg + self.sweep_deg, -self.sweep_deg,
+                             self.rotation_deg, frame=self.frame, name=self.name)
+
     def _fields(self):
         d = {
             "center": list(self.center),
@@ -171,6 +199,11 @@ class Arc(EllipticalArc):
     def length(self):
         """The exact length ``r |sweep|``, length units."""
         return self.radius * math.radians(abs(self.sweep_deg))
+
+    def reversed(self):
+        """The same arc traced the other way (end to start)."""
+        return Arc(self.center, self.radius, self.start_deg + self.sweep_deg, -self.sweep_deg,
+                   frame=self.frame, name=self.name)
 
     def _fields(self):
         d = super()._fields()

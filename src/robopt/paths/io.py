@@ -15,7 +15,10 @@ from robopt.errors import InputError
 
 from ._checks import as_float, as_str, as_vector
 from .base import Path
+from .bezier import Bezier
+from .composite import CompositePath
 from .curves import Arc, Circle, Ellipse, EllipticalArc, ExpressionPath, Line
+from .dxf import path_from_dxf
 from .pointfiles import read_text, spline_from_points_file
 from .splines import Polyline, SplinePath
 from .svg import path_from_svg, read_svg_file
@@ -34,12 +37,19 @@ _SCHEMA = {
     "expression": (("x", "y"), ("u_range", "closed")),
     "csv": (("file",), ("scale", "offset", "closed", "smoothing")),
     "json": (("file",), ("scale", "offset", "closed", "smoothing")),
-    "svg": ((), ("file", "d", "id", "scale", "offset", "closed", "smoothing", "samples")),
+    "svg": ((), ("file", "d", "id", "scale", "offset", "closed", "smoothing", "samples", "curve")),
+    "bezier": (("points",), ()),
+    "composite": (("segments",), ("closed", "tolerance")),
+    "dxf": (("file",), ("layer", "scale", "offset", "reverse", "units", "tolerance", "closed")),
 }
+
+#: Segment types allowed in a composite's ``segments`` list.
+SEGMENT_KINDS = ("line", "arc", "circle", "elliptical_arc", "ellipse", "bezier")
 
 _CLASSES = {
     "line": Line, "arc": Arc, "circle": Circle, "elliptical_arc": EllipticalArc,
     "ellipse": Ellipse, "polyline": Polyline, "spline": SplinePath, "expression": ExpressionPath,
+    "bezier": Bezier,
 }
 
 #: Largest ``samples`` accepted for SVG sampling.
@@ -107,11 +117,15 @@ def _build(d, source, base_dir, allow_files):
     fields = {k: d[k] for k in d if k not in _COMMON}
     if kind in _CLASSES:
         return _CLASSES[kind](**fields, **common)
+    if kind == "composite":
+        return _composite(fields, common)
     if not allow_files and "file" in fields:
         raise InputError("file", fields["file"], "no file references here (send the points instead)")
     extra = _import_options(fields)
     if kind == "svg":
         return _svg(fields, extra, source, base_dir, common)
+    if kind == "dxf":
+        return _dxf(fields, extra, base_dir, common)
     name = _resolve(fields["file"], base_dir)
     return spline_from_points_file(name, fmt=kind, **extra, **common)
 
@@ -126,8 +140,8 @@ def _kind(d):
     return key
 
 
-def _check_keys(d, kind, required, optional):
-    allowed = set(_COMMON) | set(required) | set(optional)
+def _check_keys(d, kind, required, optional, common=_COMMON):
+    allowed = set(common) | set(required) | set(optional)
     for key in d:
         if key not in allowed:
             raise InputError(key, d[key], f"a known field for type '{kind}': " + ", ".join(sorted(allowed)))
@@ -150,6 +164,34 @@ def _import_options(fields):
     return out
 
 
+def _composite(fields, common):
+    segs = fields["segments"]
+    if not isinstance(segs, list) or not segs:
+        raise InputError("segments", segs, "a non-empty list of segment tables")
+    built = []
+    for i, seg in enumerate(segs):
+        field = f"segments[{i}]"
+        if not isinstance(seg, dict):
+            raise InputError(field, seg, "a table such as {type = \"line\", start = [x, y], end = [x, y]}")
+        kind = seg.get("type")
+        key = kind.replace("-", "_").lower() if isinstance(kind, str) else kind
+        if key not in SEGMENT_KINDS:
+            raise InputError(f"{field}.type", kind, "one of " + ", ".join(SEGMENT_KINDS))
+        required, optional = _SCHEMA[key]
+        try:
+            _check_keys(seg, key, required, optional, common=("type",))
+            built.append(_CLASSES[key](**{k: v for k, v in seg.items() if k != "type"}))
+        except InputError as exc:
+            raise InputError(f"{field}.{exc.field}", exc.value, exc.allowed) from None
+    extra = {k: fields[k] for k in ("closed", "tolerance") if k in fields}
+    return CompositePath(built, **extra, **common)
+
+
+def _dxf(fields, extra, base_dir, common):
+    opts = {k: fields[k] for k in ("layer", "reverse", "units", "tolerance") if k in fields}
+    return path_from_dxf(_resolve(fields["file"], base_dir), **extra, **opts, **common)
+
+
 def _resolve(file, base_dir):
     file = as_str(file, "file", max_len=4096)
     return file if os.path.isabs(file) else os.path.join(base_dir or os.getcwd(), file)
@@ -165,6 +207,8 @@ def _svg(fields, extra, source, base_dir, common):
         if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_SVG_SAMPLES:
             raise InputError("samples", n, f"an integer from 2 to {MAX_SVG_SAMPLES}")
         extra["samples"] = n
+    if "curve" in fields:
+        extra["curve"] = fields["curve"]
     if "file" in fields:
         element = as_str(fields["id"], "id") if "id" in fields else None
         d = read_svg_file(_resolve(fields["file"], base_dir), element_id=element)
@@ -174,17 +218,19 @@ def _svg(fields, extra, source, base_dir, common):
 
 
 # -- writing --------------------------------------------------------------------------
-def _toml_value(v):
+def _toml_value(v, inline=False):
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (int, float)):
         return repr(float(v))
     if isinstance(v, str):
         return json.dumps(v)
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x, True)}" for k, x in v.items()) + " }"
     if isinstance(v, (list, tuple)):
-        if v and isinstance(v[0], (list, tuple)):
+        if v and isinstance(v[0], (list, tuple, dict)) and not inline:
             return "[\n" + "".join(f"  {_toml_value(p)},\n" for p in v) + "]"
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+        return "[" + ", ".join(_toml_value(x, inline) for x in v) + "]"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 

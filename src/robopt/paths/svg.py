@@ -1,4 +1,8 @@
-"""SVG path data (the ``d`` attribute) to points and to a :class:`SplinePath`.
+"""SVG path data (the ``d`` attribute) to an exact composite path, or to points.
+
+:func:`path_from_svg` returns a :class:`~robopt.paths.composite.CompositePath`
+of exact segments (lines, circular and elliptical arcs, quadratic and cubic
+Béziers) by default, or a :class:`SplinePath` through samples on request.
 
 Supported commands, absolute (upper case) and relative (lower case):
 ``M L H V C S Q T A Z``.  Arcs are converted from SVG's endpoint form to the
@@ -23,7 +27,10 @@ import numpy as np
 
 from robopt.errors import InputError
 
-from ._checks import MAX_POINTS
+from ._checks import MAX_POINTS, as_float, as_vector
+from .bezier import Bezier
+from .composite import CompositePath, segment_length
+from .curves import Arc, EllipticalArc, Line
 from .pointfiles import read_text
 from .splines import SplinePath
 
@@ -88,36 +95,64 @@ class _Scanner:
         return [self.number() for _ in range(_ARGS[cmd.upper()])]
 
 
-# -- segments: callables t (n,) -> points (n, 2) ----------------------------------------
-def _line(p0, p1):
-    def f(t):
-        return p0 + t[:, None] * (p1 - p0)
-    f.straight = True
-    return f
+# -- segments ------------------------------------------------------------------------------
+#: Largest arc radius accepted, as a multiple of the arc's chord (a flatter arc is a line).
+MAX_RADIUS_RATIO = 1e6
 
 
-def _bezier(*ctrl):
-    ctrl = np.array(ctrl)
-    n = len(ctrl) - 1
-    coef = [math.comb(n, k) for k in range(n + 1)]
+class _Mapper:
+    """Maps SVG user coordinates to path coordinates and builds exact segments.
 
-    def f(t):
-        t = t[:, None]
-        return sum(c * (1 - t) ** (n - k) * t**k * p for k, (c, p) in enumerate(zip(coef, ctrl)))
-    return f
+    A point ``(X, Y)`` becomes ``(scale X + ox, -scale Y + oy)`` when ``flip``
+    (y up), else ``(scale X + ox, scale Y + oy)``.
+    """
+
+    def __init__(self, scale=1.0, offset=(0.0, 0.0), flip=False):
+        self.scale = float(scale)
+        self.offset = np.asarray(offset, dtype=float)
+        self.sign = -1.0 if flip else 1.0
+
+    def point(self, p):
+        q = np.array([p[0], self.sign * p[1]]) * self.scale + self.offset
+        if not np.all(np.isfinite(q)):
+            raise InputError("d", p.tolist(), "coordinates whose scaled values are finite numbers")
+        return q
+
+    def line(self, p0, p1):
+        return Line(self.point(p0), self.point(p1))
+
+    def bezier(self, ctrl):
+        return Bezier([self.point(p) for p in ctrl])
+
+    def arc(self, center, rx, ry, phi, theta1, dtheta):
+        """Segment for SVG centre parameters (radians); y flip mirrors the angles."""
+        c = self.point(center)
+        sg = self.sign
+        start, sweep = math.degrees(sg * theta1), math.degrees(sg * dtheta)
+        if rx == ry:
+            return Arc(c, rx * self.scale, start, sweep)
+        return EllipticalArc(c, (rx * self.scale, ry * self.scale), start, sweep, math.degrees(sg * phi))
 
 
 def _angle(ux, uy, vx, vy):
     return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
 
 
-def _arc(p1, p2, rx, ry, phi_deg, large, sweep):
-    """SVG 1.1 F.6.5: endpoint to centre parameterisation; None if degenerate."""
+def _arc(mapper, p1, p2, rx, ry, phi_deg, large, sweep):
+    """SVG 1.1 F.6.5-F.6.6: endpoint to centre parameterisation.
+
+    Returns the exact segment, a :class:`Line` for a zero radius, or None if
+    the end points coincide (the arc is omitted, as the specification says).
+    """
     if np.array_equal(p1, p2):
         return None
     rx, ry = abs(rx), abs(ry)
     if rx == 0.0 or ry == 0.0:
-        return _line(p1, p2)
+        return mapper.line(p1, p2)
+    chord = float(np.hypot(*(p2 - p1)))
+    if max(rx, ry) > MAX_RADIUS_RATIO * chord:
+        raise InputError("d", [rx, ry], f"arc radii at most {MAX_RADIUS_RATIO:g} times the chord "
+                         f"({chord:.6g}); a flatter arc is a straight line: use L")
     phi = math.radians(phi_deg)
     c, s = math.cos(phi), math.sin(phi)
     dx, dy = (p1 - p2) / 2.0
@@ -137,23 +172,33 @@ def _arc(p1, p2, rx, ry, phi_deg, large, sweep):
         dtheta -= 2 * math.pi
     elif sweep and dtheta < 0:
         dtheta += 2 * math.pi
-    rot = np.array([[c, -s], [s, c]]) @ np.diag([rx, ry])
+    return mapper.arc(center, rx, ry, phi, theta1, dtheta)
 
-    def f(t):
-        th = theta1 + t * dtheta
-        return center + np.column_stack((np.cos(th), np.sin(th))) @ rot.T
-    return f
+
+def _curve(mapper, ctrl):
+    """A Bézier segment; None if it has zero length, a Line if it is a straight one."""
+    ctrl = [np.asarray(p, dtype=float) for p in ctrl]
+    if all(np.array_equal(p, ctrl[0]) for p in ctrl):
+        return None
+    # a control point on its end point: a straight line when every point lies on the chord
+    if np.array_equal(ctrl[0], ctrl[1]) or np.array_equal(ctrl[-1], ctrl[-2]):
+        inner = [p for p in ctrl[1:-1] if not (np.array_equal(p, ctrl[0]) or np.array_equal(p, ctrl[-1]))]
+        if not inner:
+            return mapper.line(ctrl[0], ctrl[-1])
+    return mapper.bezier(ctrl)
 
 
 class _Builder:
     """Turns commands into subpaths: lists of (start point, segments, closed)."""
 
-    def __init__(self):
+    def __init__(self, mapper):
+        self.mapper = mapper
         self.subpaths = []
         self.cur = np.zeros(2)
         self.start = np.zeros(2)
         self.last_ctrl = None  # (command kind 'C' or 'Q', control point) for S/T
         self.segments = None
+        self.dropped = 0  # zero-length segments left out
 
     def begin(self, p):
         self.finish()
@@ -161,7 +206,7 @@ class _Builder:
 
     def finish(self, closed=False):
         if self.segments:
-            self.subpaths.append((self.start, self.segments, closed))
+            self.subpaths.append((self.mapper.point(self.start), self.segments, closed))
         self.segments = None
 
     def add(self, seg, end, ctrl=None):
@@ -169,6 +214,8 @@ class _Builder:
             self.segments = []
         if seg is not None:
             self.segments.append(seg)
+        else:
+            self.dropped += 1
         self.cur, self.last_ctrl = end, ctrl
 
     def apply(self, cmd, args):
@@ -180,20 +227,23 @@ class _Builder:
             self.last_ctrl = None
         elif C in "LHV":
             end = self._lhv(C, args, rel)
-            self.add(_line(self.cur, end), end)
+            self.add(self._line(self.cur, end), end)
         elif C in "CS":
             self._cubic(C, args, base)
         elif C in "QT":
             self._quad(C, args, base)
         elif C == "A":
             end = base + args[5:7]
-            self.add(_arc(self.cur, end, *args[:5]), end)
+            self.add(_arc(self.mapper, self.cur, end, *args[:5]), end)
         elif C == "Z":
             if not np.array_equal(self.cur, self.start):
-                self.add(_line(self.cur, self.start), self.start)
+                self.add(self._line(self.cur, self.start), self.start)
             start = self.start
             self.finish(closed=True)
             self.cur, self.start, self.last_ctrl = start, start, None
+
+    def _line(self, p0, p1):
+        return None if np.array_equal(p0, p1) else self.mapper.line(p0, p1)
 
     def _lhv(self, C, args, rel):
         if C == "L":
@@ -213,17 +263,17 @@ class _Builder:
         pts = [base + np.array(args[k:k + 2]) for k in range(0, len(args), 2)]
         c1 = pts.pop(0) if C == "C" else self._reflected("C")
         c2, end = pts
-        self.add(_bezier(self.cur, c1, c2, end), end, ("C", c2))
+        self.add(_curve(self.mapper, (self.cur, c1, c2, end)), end, ("C", c2))
 
     def _quad(self, C, args, base):
         pts = [base + np.array(args[k:k + 2]) for k in range(0, len(args), 2)]
         c1 = pts.pop(0) if C == "Q" else self._reflected("Q")
         end = pts[0]
-        self.add(_bezier(self.cur, c1, end), end, ("Q", c1))
+        self.add(_curve(self.mapper, (self.cur, c1, end)), end, ("Q", c1))
 
 
 def parse_svg_path(d, *, source=None):
-    """Parse path data into subpaths.
+    """Parse path data into subpaths of exact segments.
 
     Parameters
     ----------
@@ -233,19 +283,36 @@ def parse_svg_path(d, *, source=None):
     Returns
     -------
     list of (start, segments, closed)
-        ``start`` is a (2,) array; each segment is a callable mapping
-        ``t`` of shape (n,) in [0, 1] to points (n, 2), SVG coordinates.
+        ``start`` is a (2,) array; each segment is a
+        :class:`~robopt.paths.curves.Line`, :class:`~robopt.paths.curves.Arc`,
+        :class:`~robopt.paths.curves.EllipticalArc` or
+        :class:`~robopt.paths.bezier.Bezier` in SVG coordinates (y down),
+        parameter ``t`` in [0, 1]; calling it, ``seg(t)`` with ``t`` of shape
+        (n,), gives points (n, 2).  Zero-length segments are left out.
     """
+    return _parse(d, source, _Mapper())
+
+
+def _parse(d, source, mapper):
     if not isinstance(d, str):
         raise InputError("d", d, "SVG path data (a string)", source)
-    sc, b = _Scanner(d, source), _Builder()
+    sc, b = _Scanner(d, source), _Builder(mapper)
     if sc.at_end():
         raise InputError("d", d, "non-empty SVG path data", source)
     cmd = sc.command()
     if cmd not in "Mm":
         raise InputError("d", d[:20], "path data starting with M or m", source)
+    count = 0
     while True:
-        b.apply(cmd, np.array(sc.arguments(cmd)))
+        at = sc.i
+        args = np.array(sc.arguments(cmd))
+        count += 1
+        try:
+            b.apply(cmd, args)
+        except InputError as exc:
+            raise InputError("d", f"command {count} ({cmd} {' '.join(f'{a:g}' for a in args)})",
+                             f"{exc.allowed} (near character {at}); or set curve = \"spline\" to "
+                             "sample the drawing", source) from None
         if sc.at_end():
             break
         if sc.at_number() and cmd not in "Zz":
@@ -254,16 +321,26 @@ def parse_svg_path(d, *, source=None):
             cmd = sc.command()
     b.finish()
     if not b.subpaths:
+        if b.dropped:
+            raise InputError("d", d[:40], "path data of positive length", source)
         raise InputError("d", d[:40], "path data that draws at least one segment", source)
     return b.subpaths
+
+
+def _subpaths(d, source, mapper=None):
+    mapper = mapper or _Mapper()
+    if isinstance(d, (list, tuple)):
+        return [sp for part in d for sp in _parse(part, source, mapper)]
+    return _parse(d, source, mapper)
 
 
 def svg_path_points(d, *, samples=2000, source=None):
     """Sample path data into points (SVG coordinates, y down).
 
-    ``d`` may be a list of path data strings (joined in order).  Each segment gets a share of ``samples`` intervals proportional to its
-    length (at least 1 for a line, 8 for a curve), at equal steps of its own
-    parameter; subpaths are joined in order.
+    ``d`` may be a list of path data strings (joined in order).  Each segment
+    gets a share of ``samples`` intervals proportional to its length (at least
+    1 for a line, 8 for a curve), at equal steps of its own parameter;
+    subpaths are joined in order.
 
     Returns
     -------
@@ -271,34 +348,58 @@ def svg_path_points(d, *, samples=2000, source=None):
     closed : bool
         True if the data is one subpath closed with ``Z``.
     """
-    if isinstance(d, (list, tuple)):
-        subpaths = [sp for part in d for sp in parse_svg_path(part, source=source)]
-    else:
-        subpaths = parse_svg_path(d, source=source)
-    probe = np.linspace(0.0, 1.0, 33)
-    lengths = [[np.hypot(*np.diff(seg(probe), axis=0).T).sum() for seg in segs] for _, segs, _ in subpaths]
+    subpaths = _subpaths(d, source)
+    lengths = [[segment_length(seg) for seg in segs] for _, segs, _ in subpaths]
     total = sum(map(sum, lengths))
-    if not total > 0.0:
-        raise InputError("d", d[:40], "path data of positive length", source)
+    if not (total > 0.0 and math.isfinite(total)):
+        raise InputError("d", d[:40], "path data of positive finite length", source)
     pieces = []
     for (start, segs, _), lens in zip(subpaths, lengths):
         pieces.append(start[None, :])
         for seg, length in zip(segs, lens):
-            n = max(1 if _is_line(seg) else 8, math.ceil(samples * length / total))
+            n = max(1 if isinstance(seg, Line) else 8, math.ceil(samples * length / total))
+            if sum(len(p) for p in pieces) + n > MAX_POINTS:
+                raise InputError("samples", samples, f"at most {MAX_POINTS} points in all", source)
             pieces.append(seg(np.linspace(0.0, 1.0, n + 1)[1:]))
     points = np.vstack(pieces)
-    if len(points) > MAX_POINTS:
-        raise InputError("samples", samples, f"at most {MAX_POINTS} points in all", source)
     return points, len(subpaths) == 1 and subpaths[0][2]
 
 
-def _is_line(seg):
-    return getattr(seg, "straight", False)
+#: Values of the ``curve`` option of :func:`path_from_svg`.
+CURVES = ("exact", "spline")
 
 
-def path_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), samples=2000, smoothing=None,
-                  closed=None, source=None, **common):
-    """A :class:`SplinePath` through the sampled SVG path, y flipped.
+def composite_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), closed=None, source=None, **common):
+    """The exact :class:`~robopt.paths.composite.CompositePath` of SVG path data, y flipped.
+
+    Every command becomes its own analytic segment (``M``/``L``/``H``/``V``/``Z``
+    lines, ``A`` circular or elliptical arcs, ``Q``/``T``/``C``/``S`` Béziers).
+    Several subpaths are joined in order by a straight line from the end of
+    one to the start of the next (the pen-up move becomes part of the path).
+    ``closed=None``: closed if the data is one subpath ending in ``Z``.
+    """
+    mapper = _Mapper(as_float(scale, "scale", positive=True), as_vector(offset, "offset"), flip=True)
+    subpaths = _subpaths(d, source, mapper)
+    ends = np.array([p for start, segs, _ in subpaths for p in (start, segs[-1].end)])
+    tol = 1e-9 * float(np.max(np.ptp(ends, axis=0)))
+    segments = []
+    for start, segs, _ in subpaths:
+        if segments and np.hypot(*(segments[-1].end - start)) > tol:
+            segments.append(Line(segments[-1].end, start))
+        segments.extend(segs)
+    if closed is None:
+        closed = len(subpaths) == 1 and subpaths[0][2]
+    try:
+        return CompositePath(segments, closed=closed, **common)
+    except InputError as exc:
+        if exc.field in ("frame", "name"):
+            raise
+        raise InputError("d", exc.value, f"{exc.allowed} ({exc.field})", source) from None
+
+
+def path_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), samples=None, smoothing=None,
+                  closed=None, source=None, curve=None, **common):
+    """The path of SVG path data, y flipped: exact segments, or a spline through samples.
 
     Parameters
     ----------
@@ -308,11 +409,23 @@ def path_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), samples=2000, smoothing=No
         Length units per SVG user unit, > 0.
     offset : (float, float)
         Added after scaling and flipping, length units.
+    curve : {'exact', 'spline'} or None
+        ``'exact'``: a :class:`~robopt.paths.composite.CompositePath` (see
+        :func:`composite_from_svg`).  ``'spline'``: a :class:`SplinePath`
+        through ``samples`` points (see :func:`svg_path_points`), optionally
+        smoothed.  ``None``: ``'spline'`` if ``samples`` or ``smoothing`` is
+        given (they only mean something for it), else ``'exact'``.
     samples, smoothing, closed
-        See :func:`svg_path_points` and :class:`SplinePath`; ``closed=None``
-        takes it from a final ``Z``.
+        See :func:`svg_path_points` and :class:`SplinePath` (``samples``
+        default 2000); ``closed=None`` takes it from a final ``Z``.
     """
-    pts, z_closed = svg_path_points(d, samples=samples, source=source)
+    if curve is None:
+        curve = "spline" if samples is not None or smoothing is not None else "exact"
+    if curve not in CURVES:
+        raise InputError("curve", curve, "'exact' (line, arc and Bézier segments) or 'spline'", source)
+    if curve == "exact":
+        return composite_from_svg(d, scale=scale, offset=offset, closed=closed, source=source, **common)
+    pts, z_closed = svg_path_points(d, samples=2000 if samples is None else samples, source=source)
     mapped = np.column_stack((pts[:, 0], -pts[:, 1])) * float(scale) + np.asarray(offset, dtype=float)
     return SplinePath(mapped, closed=z_closed if closed is None else closed, smoothing=smoothing, **common)
 

@@ -1,0 +1,207 @@
+"""An exact piecewise path: :class:`CompositePath` of analytic segments.
+
+The segments are :class:`~robopt.paths.curves.Line`,
+:class:`~robopt.paths.curves.Arc` / :class:`~robopt.paths.curves.Circle`,
+:class:`~robopt.paths.curves.EllipticalArc` /
+:class:`~robopt.paths.curves.Ellipse` and
+:class:`~robopt.paths.bezier.Bezier`, each with its own exact derivatives.
+
+Parameterisation: segment ``i`` of length ``L_i`` occupies
+``u`` in ``[U_i, U_{i+1}]`` with ``U_{i+1} - U_i = L_i / L`` (``L`` the total
+length), and inside it ``t = (u - U_i) / (U_{i+1} - U_i)`` is the segment's
+own parameter.  So ``p'(u) = q'(t) / w_i`` and ``p''(u) = q''(t) / w_i^2``,
+exactly.  On lines and circular arcs ``|dp/du| = L`` everywhere, so ``u`` is
+proportional to arc length there and ``|dp/du|`` does not jump at a join
+between them; curvature is the segment's own (``1/r`` on an arc, 0 on a line)
+and jumps at the join.  At a join the right-hand segment's values are
+returned (the last segment's at ``u = 1``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import quad
+
+from robopt.errors import InputError
+
+from ._checks import as_bool, as_float
+from .base import Path, as_parameter
+from .bezier import Bezier
+from .curves import EllipticalArc, Line
+
+#: Classes accepted as segments.
+SEGMENT_TYPES = (Line, EllipticalArc, Bezier)
+
+#: Default join tolerance, relative to the largest coordinate extent of the path.
+JOIN_TOLERANCE = 1e-9
+
+#: Most segments in one composite.
+MAX_SEGMENTS = 100_000
+
+
+def segment_length(seg):
+    """The length of one segment, length units.
+
+    Lines, circular and elliptical arcs use their closed forms; Béziers are
+    integrated by adaptive Gauss-Kronrod quadrature (``scipy.integrate.quad``,
+    relative error below 1e-12) of ``|q'(t)|``.
+    """
+    if hasattr(seg, "length"):
+        return float(seg.length)
+
+    def speed(t):
+        return float(np.hypot(*seg.derivative(np.array([t]), 1)[0]))
+    value, _ = quad(speed, 0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=200)
+    return float(value)
+
+
+def reverse_segment(seg):
+    """The segment traced the other way; see the ``reversed`` method of each class."""
+    return seg.reversed()
+
+
+class CompositePath(Path):
+    """Analytic segments joined end to end into one exact path.
+
+    Parameters
+    ----------
+    segments : sequence of Line, Arc, EllipticalArc, Bezier
+        In tracing order; each must start where the previous one ends
+        (within ``tolerance``).  Their own ``frame`` and ``name`` are
+        ignored: the composite's count.
+    closed : bool or None
+        ``None``: closed if the last segment ends at the first one's start
+        (within ``tolerance``).  ``True`` requires that; ``False`` keeps a
+        curve that ends where it starts open (no lap).
+    tolerance : float or None
+        Largest gap accepted at a join, length units; default ``1e-9`` times
+        the largest coordinate extent.  ``p`` may jump by this much there.
+
+    Attributes
+    ----------
+    segments : tuple of Path
+    lengths : ndarray, shape (n,)
+        Length of each segment, length units.
+    total : float
+        Total length, length units.
+    joins : ndarray, shape (n + 1,)
+        ``U_0 = 0 < U_1 < ... < U_n = 1``: where each segment starts and ends.
+    """
+
+    kind = "composite"
+
+    def __init__(self, segments, closed=None, tolerance=None, **common):
+        super().__init__(**common)
+        segs = self._check_segments(segments)
+        lengths = np.array([segment_length(s) for s in segs])
+        for i, length in enumerate(lengths):
+            if not (np.isfinite(length) and length > 0.0):
+                raise InputError(f"segments[{i}]", repr(segs[i]), f"a segment of finite positive length (length {length})")
+        total = float(lengths.sum())
+        if not np.isfinite(total):
+            raise InputError("segments", f"{len(segs)} segments", "a path of finite length")
+        starts = np.array([s.start for s in segs])
+        ends = np.array([s.end for s in segs])
+        extent = float(np.max(np.ptp(np.vstack((starts, ends)), axis=0)))
+        if tolerance is None:
+            tol = JOIN_TOLERANCE * max(extent, np.finfo(float).tiny)
+        else:
+            tol = as_float(tolerance, "tolerance", positive=True)
+        gaps = np.hypot(*(starts[1:] - ends[:-1]).T)
+        if np.any(gaps > tol):
+            i = int(np.argmax(gaps > tol))
+            raise InputError(f"segments[{i + 1}]", starts[i + 1].tolist(),
+                             f"a segment starting where segments[{i}] ends ({ends[i].tolist()}; "
+                             f"gap {gaps[i]:.3g} > tolerance {tol:.3g} length units)")
+        meets = bool(np.hypot(*(ends[-1] - starts[0])) <= tol)
+        if closed is None:
+            closed = meets
+        elif as_bool(closed, "closed") and not meets:
+            raise InputError("closed", True, f"a path that ends where it starts ({ends[-1].tolist()} vs "
+                             f"{starts[0].tolist()})")
+        joins = np.concatenate(([0.0], np.cumsum(lengths) / total))
+        joins[-1] = 1.0
+        for arr in (lengths, joins):
+            arr.flags.writeable = False
+        self._set("segments", segs)
+        self._set("lengths", lengths)
+        self._set("total", total)
+        self._set("joins", joins)
+        self._set("_widths", np.diff(joins))
+        self._set("_closed", bool(closed))
+        self._set("tolerance", None if tolerance is None else tol)
+
+    @staticmethod
+    def _check_segments(segments):
+        if isinstance(segments, (str, bytes, dict)) or not hasattr(segments, "__len__"):
+            raise InputError("segments", segments, "a list of line, arc, elliptical-arc or bezier segments")
+        if not 1 <= len(segments) <= MAX_SEGMENTS:
+            raise InputError("segments", f"{len(segments)} segments", f"1 to {MAX_SEGMENTS} segments")
+        for i, s in enumerate(segments):
+            if not isinstance(s, SEGMENT_TYPES):
+                raise InputError(f"segments[{i}]", type(s).__name__,
+                                 "a Line, Arc, Circle, EllipticalArc, Ellipse or Bezier")
+        return tuple(segments)
+
+    @property
+    def closed(self):
+        return self._closed
+
+    @property
+    def length(self):
+        """The total length, length units (closed forms; quadrature for Béziers)."""
+        return self.total
+
+    @property
+    def breakpoints(self):
+        """The interior joins ``U_1 .. U_{n-1}``, shape (n - 1,).
+
+        Every join is reported (``p''`` and curvature generally jump there, and
+        ``p'`` too at a corner), whether or not anything jumps.
+        """
+        return self.joins[1:-1].copy()
+
+    def segment_at(self, u):
+        """Index of the segment holding each ``u`` (right-hand one at a join), shape (N,)."""
+        return self._index(as_parameter(u))
+
+    def _index(self, u):
+        return np.clip(np.searchsorted(self.joins, u, side="right") - 1, 0, len(self.segments) - 1)
+
+    def _local(self, u):
+        i = self._index(u)
+        t = np.clip((u - self.joins[i]) / self._widths[i], 0.0, 1.0)
+        return i, t
+
+    def _point(self, u):
+        if self._closed:  # p(1) == p(0) exactly
+            u = np.where(u == 1.0, 0.0, u)
+        return self._evaluate(u, 0)
+
+    def _derivative(self, u, order):
+        return self._evaluate(u, order)
+
+    def _evaluate(self, u, order):
+        i, t = self._local(u)
+        out = np.empty((u.size, 2))
+        for k in np.unique(i):
+            sel = i == k
+            seg = self.segments[k]
+            out[sel] = seg.point(t[sel]) if order == 0 else seg.derivative(t[sel], order) / self._widths[k] ** order
+        return out
+
+    def reversed(self):
+        """The same path traced the other way."""
+        return CompositePath([s.reversed() for s in reversed(self.segments)], closed=self._closed,
+                             tolerance=self.tolerance, frame=self.frame, name=self.name)
+
+    def _fields(self):
+        d = {"segments": [s.to_dict() for s in self.segments]}
+        d["closed"] = self._closed
+        if self.tolerance is not None:
+            d["tolerance"] = self.tolerance
+        return d
+
+    def __repr__(self):
+        kinds = ", ".join(s.kind for s in self.segments[:6]) + (", ..." if len(self.segments) > 6 else "")
+        return f"CompositePath({len(self.segments)} segments: {kinds}; length {self.total:.6g})"

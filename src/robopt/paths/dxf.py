@@ -1,0 +1,296 @@
+"""DXF drawings to an exact :class:`~robopt.paths.composite.CompositePath` (with ezdxf).
+
+Entities used (model space, optionally one layer): ``LINE``, ``ARC``,
+``CIRCLE``, ``ELLIPSE``, ``LWPOLYLINE`` (straight and bulge segments) and
+simple 2-D ``POLYLINE`` (no curve or spline fitting).  Annotation entities
+(text, dimensions, points, hatches, ...) are ignored; any other entity
+(``SPLINE``, ``INSERT``, 3-D entities, ...) is refused by name.
+
+Chaining rule (by connectivity, starting in drawing order): the first curve
+entity in the file starts the chain in its own direction.  Then, again and
+again, the first entity in drawing order (among those not yet used) whose
+start or end lies within ``tolerance`` of the chain's end is appended, turned
+round if it was its end that matched.  When nothing meets the chain's end
+and the chain is still a single entity, it is turned round once and the
+search repeats from its other end.  Entities left over are an
+:class:`~robopt.errors.InputError` naming them and the gap.  A ``CIRCLE``
+(or a closed ``ELLIPSE``) must be the only entity.
+
+Units: the drawing's ``$INSUNITS`` header gives the factor to ``units``
+(default ``"ft"``); an unset or unitless header means factor 1.  An explicit
+``scale`` replaces that factor.  A point ``(X, Y)`` of the drawing becomes
+``scale (X, Y) + offset``; DXF's y axis points up, so nothing is flipped.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from robopt.errors import InputError
+
+from ._checks import MAX_FILE_BYTES, as_bool, as_float, as_str, as_vector
+from .composite import CompositePath
+from .curves import Arc, Circle, EllipticalArc, Line
+
+#: Entities used as path segments.
+CURVE_ENTITIES = ("LINE", "ARC", "CIRCLE", "ELLIPSE", "LWPOLYLINE", "POLYLINE")
+
+#: Entities ignored (annotation and layout, no geometry of the path).
+IGNORED_ENTITIES = ("TEXT", "MTEXT", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "POINT",
+                    "HATCH", "LEADER", "MULTILEADER", "MLEADER", "ATTDEF", "VIEWPORT", "IMAGE",
+                    "WIPEOUT", "TOLERANCE")
+
+#: Values of ``units``: name -> ezdxf ``InsertUnits`` code.
+UNITS = {"in": 1, "ft": 2, "mm": 4, "cm": 5, "m": 6}
+
+#: Default join tolerance, relative to the drawing's extent.
+DEFAULT_TOLERANCE = 1e-6
+
+
+def read_dxf(filename):
+    """Open a DXF file with ezdxf; at most :data:`MAX_FILE_BYTES` bytes."""
+    import ezdxf
+
+    name = os.fspath(filename)
+    try:
+        size = os.path.getsize(name)
+    except OSError as exc:
+        raise InputError("file", name, f"a readable DXF file ({exc.strerror})", name) from None
+    if size > MAX_FILE_BYTES:
+        raise InputError("file", name, f"a file of at most {MAX_FILE_BYTES} bytes ({size} bytes)", name)
+    try:
+        return ezdxf.readfile(name)
+    except (OSError, ezdxf.DXFError, ValueError, UnicodeDecodeError) as exc:
+        raise InputError("file", name, f"a valid DXF file ({type(exc).__name__}: {exc})", name) from None
+
+
+def _label(e):
+    return f"{e.dxftype()} #{e.dxf.handle}"
+
+
+def _check_planar(e):
+    """+Z extrusion returns 1.0, -Z (mirrored entity) -1.0; anything else is refused."""
+    ex = e.dxf.get("extrusion", (0.0, 0.0, 1.0))
+    if abs(ex[0]) > 1e-12 or abs(ex[1]) > 1e-12:
+        raise InputError("entity", _label(e), "a 2-D entity in the drawing's XY plane (extrusion along Z)")
+    return 1.0 if ex[2] > 0 else -1.0
+
+
+def _xy(v, mirror=1.0):
+    return np.array([mirror * float(v[0]), float(v[1])])
+
+
+def _bulge_segment(p0, p1, bulge):
+    """A straight or circular segment from ``p0`` to ``p1`` with DXF ``bulge`` = tan(sweep / 4)."""
+    if bulge == 0.0:
+        return Line(p0, p1)
+    sweep = 4.0 * math.atan(bulge)  # > 0: counter-clockwise
+    half = np.hypot(*(p1 - p0)) / 2.0
+    normal = np.array([-(p1 - p0)[1], (p1 - p0)[0]]) / (2.0 * half)  # left of the chord
+    center = (p0 + p1) / 2.0 + normal * half / math.tan(sweep / 2.0)
+    radius = abs(half / math.sin(sweep / 2.0))
+    start = math.degrees(math.atan2(*(p0 - center)[::-1]))
+    return Arc(center, radius, start, math.degrees(sweep))
+
+
+def _polyline_segments(e, vertices, closed, mirror):
+    """Segments of (x, y, bulge) vertices; repeated vertices are skipped."""
+    pts = [(_xy(v, mirror), mirror * float(b)) for v, b in vertices]
+    if closed and len(pts) > 1:
+        pts.append((pts[0][0], 0.0))
+    segs = []
+    for (p0, b), (p1, _) in zip(pts[:-1], pts[1:]):
+        if not np.array_equal(p0, p1):
+            segs.append(_bulge_segment(p0, p1, b))
+    if not segs:
+        raise InputError("entity", _label(e), "a polyline of positive length")
+    return segs
+
+
+def _entity_segments(e):
+    """The segments of one curve entity, in its own direction (drawing units)."""
+    kind = e.dxftype()
+    mirror = _check_planar(e) if kind != "LINE" else 1.0
+    if kind == "LINE":
+        p0, p1 = e.dxf.start, e.dxf.end
+        if abs(p0[2]) > 0 or abs(p1[2]) > 0:
+            raise InputError("entity", _label(e), "a 2-D line (z = 0 at both ends)")
+        if np.array_equal(_xy(p0), _xy(p1)):
+            raise InputError("entity", _label(e), "a line of positive length")
+        return [Line(_xy(p0), _xy(p1))]
+    if kind in ("ARC", "CIRCLE"):
+        c, r = _xy(e.dxf.center, mirror), float(e.dxf.radius)
+        if not r > 0.0:
+            raise InputError("entity", _label(e), f"a radius > 0 (radius {r})")
+        if kind == "CIRCLE":
+            return [Circle(c, r, 180.0, -360.0) if mirror < 0 else Circle(c, r)]
+        a0, a1 = float(e.dxf.start_angle), float(e.dxf.end_angle)
+        sweep = (a1 - a0) % 360.0 or 360.0
+        if mirror < 0:  # mirrored: x -> -x turns angles a -> 180 - a and the sense round
+            return [Arc(c, r, 180.0 - a0, -sweep)]
+        return [Arc(c, r, a0, sweep)]
+    if kind == "ELLIPSE":
+        c, major = _xy(e.dxf.center), _xy(e.dxf.major_axis)
+        if mirror < 0:
+            raise InputError("entity", _label(e), "an ellipse with extrusion +Z (mirror it in the drawing)")
+        a = float(np.hypot(*major))
+        b = a * float(e.dxf.ratio)
+        t0, t1 = float(e.dxf.start_param), float(e.dxf.end_param)
+        sweep = (t1 - t0) % (2 * math.pi) or 2 * math.pi
+        rot = math.degrees(math.atan2(major[1], major[0]))
+        return [EllipticalArc(c, (a, b), math.degrees(t0), math.degrees(sweep), rot)]
+    if kind == "LWPOLYLINE":
+        verts = [((x, y), b) for x, y, b in e.get_points("xyb")]
+        return _polyline_segments(e, verts, e.closed, mirror)
+    # POLYLINE
+    if not e.is_2d_polyline or e.dxf.flags & (2 | 4):
+        raise InputError("entity", _label(e), "a simple 2-D POLYLINE (no 3-D, mesh, curve or spline fit)")
+    verts = [((v.dxf.location[0], v.dxf.location[1]), v.dxf.get("bulge", 0.0)) for v in e.vertices]
+    return _polyline_segments(e, verts, e.is_closed, mirror)
+
+
+def _pieces(doc, layer, source):
+    pieces = []
+    for e in doc.modelspace():
+        kind = e.dxftype()
+        if layer is not None and e.dxf.get("layer", "0") != layer:
+            continue
+        if kind in IGNORED_ENTITIES:
+            continue
+        if kind not in CURVE_ENTITIES:
+            raise InputError("entity", _label(e),
+                             "one of " + ", ".join(CURVE_ENTITIES) + " (explode blocks, convert splines "
+                             "to polylines or arcs, or put the entity on another layer)", source)
+        try:
+            pieces.append((_label(e), _entity_segments(e)))
+        except InputError as exc:
+            raise InputError(exc.field, exc.value, exc.allowed, source) from None
+    if not pieces:
+        where = f"on layer {layer!r}" if layer is not None else "in model space"
+        raise InputError("layer" if layer is not None else "file", layer if layer is not None else source,
+                         f"a drawing with at least one of {', '.join(CURVE_ENTITIES)} {where}", source)
+    return pieces
+
+
+def _reverse(segs):
+    return [s.reversed() for s in reversed(segs)]
+
+
+def chain(pieces, tolerance, *, source=None):
+    """Join ``(label, segments)`` pieces end to end by the rule in the module docstring.
+
+    Returns the list of segments in tracing order.
+    """
+    if len(pieces) > 1:
+        for label, segs in pieces:
+            if any(s.closed for s in segs):
+                raise InputError("entity", label, "a closed CIRCLE or ELLIPSE only as the drawing's "
+                                 "only entity (or split it into arcs)", source)
+    first_label, first = pieces[0]
+    out, used, remaining = list(first), [first_label], list(pieces[1:])
+    turned = False
+    while remaining:
+        end = out[-1].end
+        hit = None
+        for k, (label, segs) in enumerate(remaining):
+            if np.hypot(*(segs[0].start - end)) <= tolerance:
+                hit = (k, segs)
+                break
+            if np.hypot(*(segs[-1].end - end)) <= tolerance:
+                hit = (k, _reverse(segs))
+                break
+        if hit is None:
+            if len(used) == 1 and not turned:
+                out, turned = _reverse(out), True
+                continue
+            gaps = [min(np.hypot(*(s[0].start - end)), np.hypot(*(s[-1].end - end))) for _, s in remaining]
+            names = ", ".join(label for label, _ in remaining[:6]) + (" ..." if len(remaining) > 6 else "")
+            raise InputError("entity", names,
+                             f"entities joined end to end: these do not continue the chain "
+                             f"{used[0]} .. {used[-1]} ending at ({end[0]:.9g}, {end[1]:.9g}) "
+                             f"(nearest gap {min(gaps):.3g} > tolerance {tolerance:.3g} drawing units)", source)
+        k, segs = hit
+        used.append(remaining.pop(k)[0])
+        out.extend(segs)
+    return out
+
+
+def _transform(seg, scale, offset):
+    """A segment mapped by ``scale * p + offset`` (scale > 0)."""
+    if isinstance(seg, Line):
+        return Line(seg.start * scale + offset, seg.end * scale + offset)
+    c = np.asarray(seg.center) * scale + offset
+    if isinstance(seg, Arc):
+        return Arc(c, seg.radius * scale, seg.start_deg, seg.sweep_deg)
+    return EllipticalArc(c, tuple(np.asarray(seg.axes) * scale), seg.start_deg, seg.sweep_deg, seg.rotation_deg)
+
+
+def _drawing_scale(doc, units, source):
+    from ezdxf import units as ezunits
+
+    code = int(doc.header.get("$INSUNITS", 0) or 0)
+    if code == 0:
+        return 1.0
+    try:
+        return float(ezunits.conversion_factor(code, UNITS[units]))
+    except (KeyError, ValueError, TypeError):
+        raise InputError("$INSUNITS", code, "a length unit ezdxf knows (or set 'scale' in the path file)",
+                         source) from None
+
+
+def path_from_dxf(filename, *, layer=None, scale=None, offset=(0.0, 0.0), reverse=False, units="ft",
+                  tolerance=None, closed=None, **common):
+    """The exact path of a DXF drawing's lines, arcs and polylines.
+
+    Parameters
+    ----------
+    filename : str or os.PathLike
+        A DXF file (at most 5 MB).
+    layer : str or None
+        Use only entities on this layer (default: all of model space).
+    scale : float or None
+        Path length units per drawing unit, > 0.  Default: from ``$INSUNITS``
+        to ``units`` (1 if the drawing is unitless).
+    offset : (float, float)
+        Added after scaling, path length units.
+    reverse : bool
+        Trace the chained path the other way.
+    units : {'ft', 'm', 'in', 'mm', 'cm'}
+        The path's length unit, for the ``$INSUNITS`` conversion (ft in the
+        thesis; match the design file).
+    tolerance : float or None
+        Largest gap joined, drawing units; default ``1e-6`` times the drawing's
+        extent.
+    closed : bool or None
+        As for :class:`~robopt.paths.composite.CompositePath`.
+
+    Returns
+    -------
+    CompositePath (or a Circle/EllipticalArc for a single full circle or ellipse)
+    """
+    name = os.fspath(filename)
+    if layer is not None:
+        layer = as_str(layer, "layer", source=name, max_len=255)
+    reverse = as_bool(reverse, "reverse", source=name)
+    if units not in UNITS:
+        raise InputError("units", units, "one of " + ", ".join(UNITS), name)
+    offset = np.array(as_vector(offset, "offset", source=name))
+    doc = read_dxf(name)
+    factor = _drawing_scale(doc, units, name) if scale is None else as_float(scale, "scale", positive=True, source=name)
+    pieces = _pieces(doc, layer, name)
+    ends = np.array([p for _, segs in pieces for s in segs for p in (s.start, s.end)])
+    extent = float(np.max(np.ptp(ends, axis=0)))
+    if not (math.isfinite(extent) and extent > 0.0):
+        raise InputError("file", name, "a drawing of finite positive size", name)
+    tol = DEFAULT_TOLERANCE * extent if tolerance is None else as_float(tolerance, "tolerance", positive=True, source=name)
+    segs = chain(pieces, tol, source=name)
+    if reverse:
+        segs = _reverse(segs)
+    segs = [_transform(s, factor, offset) for s in segs]
+    try:
+        return CompositePath(segs, closed=closed, tolerance=tol * factor, **common)
+    except InputError as exc:
+        raise InputError(exc.field, exc.value, exc.allowed, name) from None
