@@ -37,6 +37,8 @@ from .base import Path
 _MERGE = 1e-9
 #: Relative tolerance for ``s`` just outside [0, total] (then clipped).
 S_TOLERANCE = 1e-9
+#: Arc lengths this close (relative to the total) to a breakpoint's map to its exact ``u``.
+BREAK_SNAP = 1e-12
 #: A speed below this fraction of the mean speed counts as zero (stationary point).
 STATIONARY = 1e-9
 
@@ -78,6 +80,10 @@ class ArcLengthTable:
         Length of the path, length units.
     u, s : ndarray, shape (G,)
         The table: parameter values and the arc length at each.
+    breakpoints_s : ndarray, shape (B,)
+        Arc length at each of the path's :attr:`~Path.breakpoints` (joins,
+        vertices, knots), where curvature may jump; :meth:`u_of_s` maps these
+        to the breakpoints' exact parameters.
 
     Raises
     ------
@@ -101,6 +107,9 @@ class ArcLengthTable:
             raise InputError("path", repr(path), f"a curve of positive finite length (length {self.total})")
         self._check_speed()
         self._inverse = CubicSpline(self.s, self.u)
+        bu = np.asarray(path.breakpoints, dtype=float)
+        self._break_u = bu[(bu > 0.0) & (bu < 1.0)]
+        self.breakpoints_s = self.s_of_u(self._break_u) if self._break_u.size else np.empty(0)
 
     # -- construction checks --------------------------------------------------------
     def _check_finite(self):
@@ -172,42 +181,53 @@ class ArcLengthTable:
                 u = np.clip(u - (self.s_of_u(u) - s) / self._speed(u), 0.0, 1.0)
         u[s == 0.0] = 0.0
         u[s == self.total] = 1.0
+        if self._break_u.size:  # at a breakpoint's arc length, its exact parameter
+            k = np.clip(np.searchsorted(self.breakpoints_s, s), 0, self._break_u.size - 1)
+            for kk in (k, np.maximum(k - 1, 0)):
+                near = np.abs(s - self.breakpoints_s[kk]) <= BREAK_SNAP * self.total
+                u[near] = self._break_u[kk[near]]
         return u
 
     def point_at_s(self, s):
         """``p(s)``, shape (N, 2), length units."""
         return self.path.point(self.u_of_s(s))
 
-    def tangent_at_s(self, s):
-        """``dp/ds``, the unit tangent, shape (N, 2)."""
-        pu = self.path.derivative(self.u_of_s(s), 1)
+    def tangent_at_s(self, s, *, side="right"):
+        """``dp/ds``, the unit tangent, shape (N, 2); ``side`` as in :meth:`frame_at_s`."""
+        pu = self.path.derivative(self.u_of_s(s), 1, side=side)
         return pu / np.hypot(*pu.T)[:, None]
 
-    def second_at_s(self, s):
-        """``d2p/ds2``, shape (N, 2), per length unit (normal times curvature)."""
+    def second_at_s(self, s, *, side="right"):
+        """``d2p/ds2``, shape (N, 2), per length unit (normal times curvature);
+        ``side`` as in :meth:`frame_at_s`."""
         u = self.u_of_s(s)
-        pu, puu = self.path.derivative(u, 1), self.path.derivative(u, 2)
+        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
         sigma = np.hypot(*pu.T)[:, None]
         t = pu / sigma
         return (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
 
-    def frame_at_s(self, s):
+    def frame_at_s(self, s, *, side="right"):
         """``p(s)``, ``p'(s)`` and ``p''(s)`` together, each (N, 2), with one
-        inversion of the arc length (what planners need at every sample)."""
+        inversion of the arc length (what planners need at every sample).
+
+        At a breakpoint's arc length (:attr:`breakpoints_s`) the derivatives
+        are the one-sided limits of ``side``: ``'right'`` (default, the piece
+        that starts there) or ``'left'`` (the piece that ends there)."""
         u = self.u_of_s(s)
         p = self.path.point(u)
-        pu, puu = self.path.derivative(u, 1), self.path.derivative(u, 2)
+        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
         sigma = np.hypot(*pu.T)[:, None]
         t = pu / sigma
         return p, t, (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
 
-    def curvature_at_s(self, s):
+    def curvature_at_s(self, s, *, side="right"):
         """Signed curvature ``x' y'' - y' x''`` (s-derivatives), shape (N,), 1/length.
 
-        Positive where the path turns counter-clockwise.
+        Positive where the path turns counter-clockwise; ``side`` as in
+        :meth:`frame_at_s`.
         """
         u = self.u_of_s(s)
-        pu, puu = self.path.derivative(u, 1), self.path.derivative(u, 2)
+        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
         return (pu[:, 0] * puu[:, 1] - pu[:, 1] * puu[:, 0]) / np.hypot(*pu.T) ** 3
 
     def equal_arc(self, m):

@@ -97,8 +97,10 @@ class Path(abc.ABC):
     def breakpoints(self):
         """Interior parameter values where ``p`` is not analytic, shape (B,).
 
-        Polyline vertices and spline knots; the arc-length table adds them to
-        its sample grid so each quadrature interval sees a smooth integrand.
+        Polyline vertices, spline knots and the joins of a composite path; the
+        arc-length table adds them to its sample grid so each quadrature
+        interval sees a smooth integrand.  At these values ``derivative``
+        gives either one-sided limit (``side``).
         """
         return np.empty(0)
 
@@ -118,7 +120,7 @@ class Path(abc.ABC):
         """
         return self._point(as_parameter(u))
 
-    def derivative(self, u, order=1):
+    def derivative(self, u, order=1, *, side="right"):
         """Derivatives with respect to ``u``.
 
         Parameters
@@ -127,6 +129,11 @@ class Path(abc.ABC):
             Parameter values in [0, 1].
         order : {1, 2}
             1 gives ``dp/du``, 2 gives ``d2p/du2``.
+        side : {'right', 'left'}
+            Which one-sided limit to return at a :attr:`breakpoints` value,
+            where a derivative may jump: ``'right'`` (the default, the piece
+            that starts there) or ``'left'`` (the piece that ends there).
+            Elsewhere both are the same.
 
         Returns
         -------
@@ -135,7 +142,15 @@ class Path(abc.ABC):
         """
         if order not in (1, 2) or isinstance(order, bool):
             raise InputError("order", order, "1 or 2")
+        if side not in ("right", "left"):
+            raise InputError("side", side, "'right' or 'left'")
+        if side == "left":
+            return self._derivative_left(as_parameter(u), order)
         return self._derivative(as_parameter(u), order)
+
+    def _derivative_left(self, u, order):
+        """Left-hand limits of the derivatives; smooth paths need not override."""
+        return self._derivative(u, order)
 
     def __call__(self, u, order=0):
         """``p(u)`` for ``order=0``, else :meth:`derivative`; shape (N, 2)."""

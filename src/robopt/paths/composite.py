@@ -14,7 +14,8 @@ exactly.  On lines and circular arcs ``|dp/du| = L`` everywhere, so ``u`` is
 proportional to arc length there and ``|dp/du|`` does not jump at a join
 between them; curvature is the segment's own (``1/r`` on an arc, 0 on a line)
 and jumps at the join.  At a join the right-hand segment's values are
-returned (the last segment's at ``u = 1``).
+returned (the last segment's at ``u = 1``), or the left-hand one's with
+``derivative(u, order, side="left")``.
 """
 
 from __future__ import annotations
@@ -165,11 +166,11 @@ class CompositePath(Path):
         """Index of the segment holding each ``u`` (right-hand one at a join), shape (N,)."""
         return self._index(as_parameter(u))
 
-    def _index(self, u):
-        return np.clip(np.searchsorted(self.joins, u, side="right") - 1, 0, len(self.segments) - 1)
+    def _index(self, u, side="right"):
+        return np.clip(np.searchsorted(self.joins, u, side=side) - 1, 0, len(self.segments) - 1)
 
-    def _local(self, u):
-        i = self._index(u)
+    def _local(self, u, side="right"):
+        i = self._index(u, side)
         t = np.clip((u - self.joins[i]) / self._widths[i], 0.0, 1.0)
         return i, t
 
@@ -181,8 +182,11 @@ class CompositePath(Path):
     def _derivative(self, u, order):
         return self._evaluate(u, order)
 
-    def _evaluate(self, u, order):
-        i, t = self._local(u)
+    def _derivative_left(self, u, order):
+        return self._evaluate(u, order, side="left")
+
+    def _evaluate(self, u, order, side="right"):
+        i, t = self._local(u, side)
         out = np.empty((u.size, 2))
         for k in np.unique(i):
             sel = i == k

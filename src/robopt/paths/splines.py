@@ -78,8 +78,8 @@ class Polyline(Path):
     def breakpoints(self):
         return self._knots[1:-1].copy()
 
-    def _segment(self, u):
-        return np.clip(np.searchsorted(self._knots, u, side="right") - 1, 0, len(self._knots) - 2)
+    def _segment(self, u, side="right"):
+        return np.clip(np.searchsorted(self._knots, u, side=side) - 1, 0, len(self._knots) - 2)
 
     def _point(self, u):
         i = self._segment(u)
@@ -87,11 +87,14 @@ class Polyline(Path):
         w = ((u - k0) / (k1 - k0))[:, None]
         return (1.0 - w) * self._ring[i] + w * self._ring[i + 1]
 
-    def _derivative(self, u, order):
+    def _derivative(self, u, order, side="right"):
         if order == 2:
             return np.zeros((u.size, 2))
-        i = self._segment(u)
+        i = self._segment(u, side)
         return (self._ring[i + 1] - self._ring[i]) / (self._knots[i + 1] - self._knots[i])[:, None]
+
+    def _derivative_left(self, u, order):
+        return self._derivative(u, order, side="left")
 
     def smoothed(self, smoothing=None):
         """A :class:`SplinePath` through (or, with ``smoothing``, near) the vertices."""
