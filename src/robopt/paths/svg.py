@@ -150,13 +150,17 @@ def _arc(mapper, p1, p2, rx, ry, phi_deg, large, sweep):
     if rx == 0.0 or ry == 0.0:
         return mapper.line(p1, p2)
     chord = float(np.hypot(*(p2 - p1)))
+    if not math.isfinite(chord):
+        raise InputError("d", [p1.tolist(), p2.tolist()], "arc end points whose distance is a finite number")
     if max(rx, ry) > MAX_RADIUS_RATIO * chord:
         raise InputError("d", [rx, ry], f"arc radii at most {MAX_RADIUS_RATIO:g} times the chord "
                          f"({chord:.6g}); a flatter arc is a straight line: use L")
     phi = math.radians(phi_deg)
     c, s = math.cos(phi), math.sin(phi)
-    dx, dy = (p1 - p2) / 2.0
+    # F.6.5 in units of the chord, so that squares cannot overflow (radii <= 1e6 chords)
+    dx, dy = (p1 - p2) / (2.0 * chord)
     x1, y1 = c * dx + s * dy, -s * dx + c * dy
+    rx, ry = rx / chord, ry / chord
     lam = x1**2 / rx**2 + y1**2 / ry**2
     if lam > 1.0:  # F.6.6: radii too small, scale them up
         rx, ry = rx * math.sqrt(lam), ry * math.sqrt(lam)
@@ -164,7 +168,7 @@ def _arc(mapper, p1, p2, rx, ry, phi_deg, large, sweep):
     den = rx**2 * y1**2 + ry**2 * x1**2
     coef = (-1.0 if large == sweep else 1.0) * math.sqrt(max(0.0, num / den))
     cxp, cyp = coef * rx * y1 / ry, -coef * ry * x1 / rx
-    center = np.array([c * cxp - s * cyp, s * cxp + c * cyp]) + (p1 + p2) / 2.0
+    center = chord * np.array([c * cxp - s * cyp, s * cxp + c * cyp]) + (p1 + p2) / 2.0
     ux, uy = (x1 - cxp) / rx, (y1 - cyp) / ry
     theta1 = _angle(1.0, 0.0, ux, uy)
     dtheta = _angle(ux, uy, (-x1 - cxp) / rx, (-y1 - cyp) / ry)
@@ -172,7 +176,7 @@ def _arc(mapper, p1, p2, rx, ry, phi_deg, large, sweep):
         dtheta -= 2 * math.pi
     elif sweep and dtheta < 0:
         dtheta += 2 * math.pi
-    return mapper.arc(center, rx, ry, phi, theta1, dtheta)
+    return mapper.arc(center, rx * chord, ry * chord, phi, theta1, dtheta)
 
 
 def _curve(mapper, ctrl):
@@ -219,6 +223,10 @@ class _Builder:
         self.cur, self.last_ctrl = end, ctrl
 
     def apply(self, cmd, args):
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is caught where points are mapped
+            self._apply(cmd, args)
+
+    def _apply(self, cmd, args):
         rel = cmd.islower()
         base = self.cur if rel else np.zeros(2)
         C = cmd.upper()
@@ -424,6 +432,10 @@ def path_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), samples=None, smoothing=No
     if curve not in CURVES:
         raise InputError("curve", curve, "'exact' (line, arc and Bézier segments) or 'spline'", source)
     if curve == "exact":
+        for field, value in (("samples", samples), ("smoothing", smoothing)):
+            if value is not None:
+                raise InputError(field, value, "only with curve = 'spline' (the exact path has no samples)",
+                                 source)
         return composite_from_svg(d, scale=scale, offset=offset, closed=closed, source=source, **common)
     pts, z_closed = svg_path_points(d, samples=2000 if samples is None else samples, source=source)
     mapped = np.column_stack((pts[:, 0], -pts[:, 1])) * float(scale) + np.asarray(offset, dtype=float)
