@@ -7,14 +7,16 @@ simple 2-D ``POLYLINE`` (no curve or spline fitting).  Annotation entities
 (``SPLINE``, ``INSERT``, 3-D entities, ...) is refused by name.
 
 Chaining rule (by connectivity, starting in drawing order): the first curve
-entity in the file starts the chain in its own direction.  Then, again and
-again, the first entity in drawing order (among those not yet used) whose
-start or end lies within ``tolerance`` of the chain's end is appended, turned
-round if it was its end that matched.  When nothing meets the chain's end
-and the chain is still a single entity, it is turned round once and the
-search repeats from its other end.  Entities left over are an
-:class:`~robopt.errors.InputError` naming them and the gap.  A ``CIRCLE``
-(or a closed ``ELLIPSE``) must be the only entity.
+entity in the file starts the chain, and the path runs in that entity's
+direction.  The chain grows forwards from its end: again and again the first
+entity in drawing order (among those not yet used) with an end point within
+``tolerance`` of the chain's end is appended (turned round if it was its end
+that matched; its start wins if both do).  When nothing meets the end, the
+chain grows backwards from the first entity's start the same way.  Entities
+left over are an :class:`~robopt.errors.InputError` naming them and the
+nearest gap.  A closed chain is a closed path.  A ``CIRCLE`` (or a closed
+``ELLIPSE``) must be the only entity.  Where three or more entities meet, the
+first in drawing order is taken and the others are left over (an error).
 
 Units: the drawing's ``$INSUNITS`` header gives the factor to ``units``
 (default ``"ft"``); an unset or unitless header means factor 1.  An explicit
@@ -28,6 +30,7 @@ import math
 import os
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from robopt.errors import InputError
 
@@ -182,40 +185,47 @@ def _reverse(segs):
 def chain(pieces, tolerance, *, source=None):
     """Join ``(label, segments)`` pieces end to end by the rule in the module docstring.
 
-    Returns the list of segments in tracing order.
+    The candidates near the chain's end come from a k-d tree of all entity
+    end points (:class:`scipy.spatial.cKDTree`), so the chaining takes
+    O(n log n) for n entities.  Returns the list of segments in tracing order.
     """
     if len(pieces) > 1:
         for label, segs in pieces:
             if any(s.closed for s in segs):
                 raise InputError("entity", label, "a closed CIRCLE or ELLIPSE only as the drawing's "
                                  "only entity (or split it into arcs)", source)
-    first_label, first = pieces[0]
-    out, used, remaining = list(first), [first_label], list(pieces[1:])
-    turned = False
-    while remaining:
+    n = len(pieces)
+    ends = np.array([[segs[0].start, segs[-1].end] for _, segs in pieces])  # (n, 2, 2)
+    tree = cKDTree(ends.reshape(-1, 2))
+    free = np.ones(n, dtype=bool)
+    free[0] = False
+    out, used, turned = list(pieces[0][1]), [pieces[0][0]], False
+    for _ in range(2 * n):
+        if not free.any():
+            break
         end = out[-1].end
-        hit = None
-        for k, (label, segs) in enumerate(remaining):
-            if np.hypot(*(segs[0].start - end)) <= tolerance:
-                hit = (k, segs)
-                break
-            if np.hypot(*(segs[-1].end - end)) <= tolerance:
-                hit = (k, _reverse(segs))
-                break
-        if hit is None:
-            if len(used) == 1 and not turned:
-                out, turned = _reverse(out), True
+        near = [k for k in tree.query_ball_point(end, tolerance) if free[k // 2]]
+        if not near:
+            if not turned:  # grow backwards from the first entity's start
+                out, used, turned = _reverse(out), used[::-1], True
                 continue
-            gaps = [min(np.hypot(*(s[0].start - end)), np.hypot(*(s[-1].end - end))) for _, s in remaining]
-            names = ", ".join(label for label, _ in remaining[:6]) + (" ..." if len(remaining) > 6 else "")
+            rest = np.flatnonzero(free)
+            loose = ends[rest].reshape(-1, 2)
+            a, b = out[0].start, end
+            gap = float(min(np.hypot(*(loose - a).T).min(), np.hypot(*(loose - b).T).min()))
+            names = ", ".join(pieces[k][0] for k in rest[:6]) + (" ..." if rest.size > 6 else "")
             raise InputError("entity", names,
-                             f"entities joined end to end: these do not continue the chain "
-                             f"{used[0]} .. {used[-1]} ending at ({end[0]:.9g}, {end[1]:.9g}) "
-                             f"(nearest gap {min(gaps):.3g} > tolerance {tolerance:.3g} drawing units)", source)
-        k, segs = hit
-        used.append(remaining.pop(k)[0])
-        out.extend(segs)
-    return out
+                             f"entities joined end to end: these do not continue the chain of "
+                             f"{len(used)} from ({a[0]:.9g}, {a[1]:.9g}) to ({b[0]:.9g}, {b[1]:.9g}) "
+                             f"(nearest gap {gap:.3g} > tolerance {tolerance:.3g} drawing units)", source)
+        # first in drawing order; its start before its end
+        k = min(near, key=lambda j: (j // 2, j % 2))
+        piece, at_end = k // 2, k % 2 == 1
+        segs = pieces[piece][1]
+        out.extend(_reverse(segs) if at_end else segs)
+        used.append(pieces[piece][0])
+        free[piece] = False
+    return _reverse(out) if turned else out
 
 
 def _transform(seg, scale, offset):
@@ -281,8 +291,9 @@ def path_from_dxf(filename, *, layer=None, scale=None, offset=(0.0, 0.0), revers
     doc = read_dxf(name)
     factor = _drawing_scale(doc, units, name) if scale is None else as_float(scale, "scale", positive=True, source=name)
     pieces = _pieces(doc, layer, name)
-    ends = np.array([p for _, segs in pieces for s in segs for p in (s.start, s.end)])
-    extent = float(np.max(np.ptp(ends, axis=0)))
+    with np.errstate(over="ignore", invalid="ignore"):
+        pts = np.vstack([s.sample(5) for _, segs in pieces for s in segs])
+        extent = float(np.max(np.ptp(pts, axis=0)))
     if not (math.isfinite(extent) and extent > 0.0):
         raise InputError("file", name, "a drawing of finite positive size", name)
     tol = DEFAULT_TOLERANCE * extent if tolerance is None else as_float(tolerance, "tolerance", positive=True, source=name)
