@@ -250,3 +250,19 @@ def test_bad_composite_files_name_the_field(text, field, tmp_path):
     with pytest.raises(InputError) as info:
         load_path(f)
     assert info.value.field == field and info.value.source == str(f)
+
+
+def test_composite_evaluation_is_each_segments_own():
+    path = mixed_path()
+    quad = Bezier([[0, 0], [1, 2], [2, 0]])
+    path = CompositePath(list(path.segments) + [Line(path.end, [0, 0]), quad])
+    t = np.linspace(0, 1, 33)
+    for k, seg in enumerate(path.segments):
+        w = path.joins[k + 1] - path.joins[k]
+        u = path.joins[k] + t * w
+        # points: the right-hand segment at a join is the next one, equal to this one's end to 1e-14
+        np.testing.assert_allclose(path.point(u), seg.point(t), atol=1e-14)
+        inside = slice(1, None) if k else slice(None)  # the left limit at u = 0 is the first segment
+        for order in (1, 2):
+            np.testing.assert_allclose((path.derivative(u, order, side="left") * w**order)[inside],
+                                       seg.derivative(t, order)[inside], rtol=1e-13, atol=1e-12)

@@ -20,6 +20,8 @@ returned (the last segment's at ``u = 1``), or the left-hand one's with
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.integrate import quad
 
@@ -54,6 +56,78 @@ def segment_length(seg):
         return float(np.hypot(*seg.derivative(np.array([t]), 1)[0]))
     value, _ = quad(speed, 0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=200)
     return float(value)
+
+
+_LINE, _ELLIPSE, _CUBIC = 0, 1, 2
+
+
+def _segment_tables(segs):
+    """Per-segment coefficient arrays for vectorised evaluation.
+
+    Lines: start and ``end - start``.  Elliptical (and circular) arcs:
+    centre, the (2, 2) map ``R(rotation) diag(a, b)``, start angle and sweep
+    (radians), whether the arc is a full turn.  Béziers: four cubic control
+    points (a quadratic ``P0, P1, P2`` is raised exactly to degree 3:
+    ``P0, (P0 + 2 P1)/3, (2 P1 + P2)/3, P2``).  The formulas are the segment
+    classes' own.
+    """
+    n = len(segs)
+    kind = np.empty(n, dtype=np.int8)
+    p0, d = np.zeros((n, 2)), np.zeros((n, 2))
+    center, m = np.zeros((n, 2)), np.zeros((n, 2, 2))
+    phi0, sweep, full = np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool)
+    ctrl = np.zeros((n, 4, 2))
+    for k, seg in enumerate(segs):
+        if isinstance(seg, Line):
+            kind[k] = _LINE
+            p0[k], d[k] = seg.start, seg.end - seg.start
+        elif isinstance(seg, EllipticalArc):
+            kind[k] = _ELLIPSE
+            rot = math.radians(seg.rotation_deg)
+            c, s = math.cos(rot), math.sin(rot)
+            center[k] = seg.center
+            m[k] = np.array([[c, -s], [s, c]]) @ np.diag(seg.axes)
+            phi0[k], sweep[k] = math.radians(seg.start_deg), math.radians(seg.sweep_deg)
+            full[k] = seg.closed
+        else:
+            kind[k] = _CUBIC
+            q = seg.points
+            ctrl[k] = q if len(q) == 4 else [q[0], (q[0] + 2 * q[1]) / 3, (2 * q[1] + q[2]) / 3, q[2]]
+    return {"kind": kind, "p0": p0, "d": d, "center": center, "m": m, "phi0": phi0, "sweep": sweep,
+            "full": full, "ctrl": ctrl}
+
+
+def _line_jet(tab, j, t, order):
+    if order == 0:
+        return tab["p0"][j] + t[:, None] * tab["d"][j]
+    if order == 1:
+        return tab["d"][j]
+    return np.zeros((j.size, 2))
+
+
+def _ellipse_jet(tab, j, t, order):
+    if order == 0:
+        t = np.where(tab["full"][j] & (t == 1.0), 0.0, t)
+    w = tab["sweep"][j]
+    phi = tab["phi0"][j] + t * w
+    c, s = np.cos(phi), np.sin(phi)
+    basis = (np.column_stack((c, s)), np.column_stack((-s, c)) * w[:, None],
+             np.column_stack((-c, -s)) * (w * w)[:, None])[order]
+    out = np.einsum("nij,nj->ni", tab["m"][j], basis)
+    return tab["center"][j] + out if order == 0 else out
+
+
+def _cubic_jet(tab, j, t, order):
+    c0, c1, c2, c3 = (tab["ctrl"][j, k] for k in range(4))
+    t1, s1 = t[:, None], (1.0 - t)[:, None]
+    if order == 0:
+        out = s1**3 * c0 + 3 * s1**2 * t1 * c1 + 3 * s1 * t1**2 * c2 + t1**3 * c3
+        out[t == 0.0] = c0[t == 0.0]
+        out[t == 1.0] = c3[t == 1.0]
+        return out
+    if order == 1:
+        return 3 * (s1**2 * (c1 - c0) + 2 * s1 * t1 * (c2 - c1) + t1**2 * (c3 - c2))
+    return 6 * (s1 * (c2 - 2 * c1 + c0) + t1 * (c3 - 2 * c2 + c1))
 
 
 def reverse_segment(seg):
@@ -131,6 +205,7 @@ class CompositePath(Path):
         self._set("_widths", np.diff(joins))
         self._set("_closed", bool(closed))
         self._set("tolerance", None if tolerance is None else tol)
+        self._set("_tables", _segment_tables(segs))
 
     @staticmethod
     def _check_segments(segments):
@@ -186,12 +261,16 @@ class CompositePath(Path):
         return self._evaluate(u, order, side="left")
 
     def _evaluate(self, u, order, side="right"):
+        """Vectorised over segments: each kind's formula applied to its own samples."""
         i, t = self._local(u, side)
         out = np.empty((u.size, 2))
-        for k in np.unique(i):
-            sel = i == k
-            seg = self.segments[k]
-            out[sel] = seg.point(t[sel]) if order == 0 else seg.derivative(t[sel], order) / self._widths[k] ** order
+        kinds = self._tables["kind"][i]
+        for kind, formula in ((_LINE, _line_jet), (_ELLIPSE, _ellipse_jet), (_CUBIC, _cubic_jet)):
+            sel = kinds == kind
+            if np.any(sel):
+                out[sel] = formula(self._tables, i[sel], t[sel], order)
+        if order:
+            out /= (self._widths[i] ** order)[:, None]
         return out
 
     def reversed(self):
