@@ -211,3 +211,13 @@ def test_bad_files_and_options(tmp_path):
     with pytest.raises(InputError, match="known field") as info:
         load_path(tmp_path / "p.toml")
     assert info.value.field == "samples"
+
+
+def test_non_finite_and_huge_coordinates_name_the_entity(tmp_path):
+    f = write(tmp_path, lambda msp: msp.add_line((0, 0), (float("nan"), 1)), "nan.dxf")
+    with pytest.raises(InputError, match=r"LINE #\w+.*finite") as info:
+        path_from_dxf(f)
+    assert info.value.field == "entity"
+    g = write(tmp_path, lambda msp: (msp.add_line((-1e308, 0), (1e308, 0))), "huge.dxf")
+    with pytest.raises(InputError, match="finite"):
+        path_from_dxf(g)

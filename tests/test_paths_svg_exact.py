@@ -188,3 +188,14 @@ def test_arc_centre_at_any_scale(size):
     np.testing.assert_allclose(seg.center, [size / 2, size * math.sqrt(3) / 2], rtol=1e-14)
     assert seg.radius == pytest.approx(size, rel=1e-14)
     assert abs(seg.sweep_deg) == pytest.approx(60.0, rel=1e-13)
+
+
+def test_the_number_of_commands_is_bounded(monkeypatch):
+    import robopt.paths.svg as svg_module
+    monkeypatch.setattr(svg_module, "MAX_SEGMENTS", 10)
+    d = "M 0 0" + " L 1 0 L 0 0" * 6
+    with pytest.raises(InputError, match="at most 10 drawing commands") as info:
+        path_from_svg(d)
+    assert info.value.field == "d"
+    assert len(path_from_svg("M 0 0" + " L 1 0 L 0 0" * 4).segments) == 8
+    assert isinstance(path_from_svg(d, curve="spline"), SplinePath)  # sampling keeps its own, larger bound

@@ -38,8 +38,8 @@ SEGMENT_TYPES = (Line, EllipticalArc, Bezier)
 #: Default join tolerance, relative to the largest coordinate extent of the path.
 JOIN_TOLERANCE = 1e-9
 
-#: Most segments in one composite.
-MAX_SEGMENTS = 100_000
+#: Most segments in one composite (building one costs about 0.3 ms).
+MAX_SEGMENTS = 20_000
 
 
 def segment_length(seg):

@@ -35,7 +35,7 @@ from scipy.spatial import cKDTree
 from robopt.errors import InputError
 
 from ._checks import MAX_FILE_BYTES, as_bool, as_float, as_str, as_vector
-from .composite import CompositePath
+from .composite import MAX_SEGMENTS, CompositePath
 from .curves import Arc, Circle, EllipticalArc, Line
 
 #: Entities used as path segments.
@@ -156,7 +156,7 @@ def _entity_segments(e):
 
 
 def _pieces(doc, layer, source):
-    pieces = []
+    pieces, count = [], 0
     for e in doc.modelspace():
         kind = e.dxftype()
         if layer is not None and e.dxf.get("layer", "0") != layer:
@@ -168,9 +168,15 @@ def _pieces(doc, layer, source):
                              "one of " + ", ".join(CURVE_ENTITIES) + " (explode blocks, convert splines "
                              "to polylines or arcs, or put the entity on another layer)", source)
         try:
-            pieces.append((_label(e), _entity_segments(e)))
+            segs = _entity_segments(e)
         except InputError as exc:
-            raise InputError(exc.field, exc.value, exc.allowed, source) from None
+            if exc.field == "entity":
+                raise InputError(exc.field, exc.value, exc.allowed, source) from None
+            raise InputError("entity", _label(e), f"{exc.field} = {exc.value!r}: {exc.allowed}", source) from None
+        count += len(segs)
+        if count > MAX_SEGMENTS:
+            raise InputError("file", source, f"a drawing of at most {MAX_SEGMENTS} segments", source)
+        pieces.append((_label(e), segs))
     if not pieces:
         where = f"on layer {layer!r}" if layer is not None else "in model space"
         raise InputError("layer" if layer is not None else "file", layer if layer is not None else source,

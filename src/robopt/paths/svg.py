@@ -29,7 +29,7 @@ from robopt.errors import InputError
 
 from ._checks import MAX_POINTS, as_float, as_vector
 from .bezier import Bezier
-from .composite import CompositePath, segment_length
+from .composite import MAX_SEGMENTS, CompositePath, segment_length
 from .curves import Arc, EllipticalArc, Line
 from .pointfiles import read_text
 from .splines import SplinePath
@@ -301,7 +301,7 @@ def parse_svg_path(d, *, source=None):
     return _parse(d, source, _Mapper())
 
 
-def _parse(d, source, mapper):
+def _parse(d, source, mapper, limit=MAX_POINTS):
     if not isinstance(d, str):
         raise InputError("d", d, "SVG path data (a string)", source)
     sc, b = _Scanner(d, source), _Builder(mapper)
@@ -315,6 +315,8 @@ def _parse(d, source, mapper):
         at = sc.i
         args = np.array(sc.arguments(cmd))
         count += 1
+        if count > limit:
+            raise InputError("d", f"more than {limit} commands", f"at most {limit} drawing commands", source)
         try:
             b.apply(cmd, args)
         except InputError as exc:
@@ -335,11 +337,13 @@ def _parse(d, source, mapper):
     return b.subpaths
 
 
-def _subpaths(d, source, mapper=None):
+def _subpaths(d, source, mapper=None, limit=MAX_POINTS):
     mapper = mapper or _Mapper()
-    if isinstance(d, (list, tuple)):
-        return [sp for part in d for sp in _parse(part, source, mapper)]
-    return _parse(d, source, mapper)
+    parts = d if isinstance(d, (list, tuple)) else [d]
+    out = []
+    for part in parts:  # the limit counts commands over all parts
+        out += _parse(part, source, mapper, limit - sum(len(segs) for _, segs, _ in out))
+    return out
 
 
 def svg_path_points(d, *, samples=2000, source=None):
@@ -387,7 +391,7 @@ def composite_from_svg(d, *, scale=1.0, offset=(0.0, 0.0), closed=None, source=N
     ``closed=None``: closed if the data is one subpath ending in ``Z``.
     """
     mapper = _Mapper(as_float(scale, "scale", positive=True), as_vector(offset, "offset"), flip=True)
-    subpaths = _subpaths(d, source, mapper)
+    subpaths = _subpaths(d, source, mapper, limit=MAX_SEGMENTS)
     ends = np.array([p for start, segs, _ in subpaths for p in (start, segs[-1].end)])
     tol = 1e-9 * float(np.max(np.ptp(ends, axis=0)))
     segments = []
