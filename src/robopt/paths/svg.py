@@ -129,8 +129,8 @@ class _Mapper:
         c = self.point(center)
         sg = self.sign
         start, sweep = math.degrees(sg * theta1), math.degrees(sg * dtheta)
-        if rx == ry:
-            return Arc(c, rx * self.scale, start, sweep)
+        if rx == ry:  # a circle: the rotation only shifts the angle
+            return Arc(c, rx * self.scale, math.degrees(sg * (theta1 + phi)), sweep)
         return EllipticalArc(c, (rx * self.scale, ry * self.scale), start, sweep, math.degrees(sg * phi))
 
 
