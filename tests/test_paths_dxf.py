@@ -221,3 +221,58 @@ def test_non_finite_and_huge_coordinates_name_the_entity(tmp_path):
     g = write(tmp_path, lambda msp: (msp.add_line((-1e308, 0), (1e308, 0))), "huge.dxf")
     with pytest.raises(InputError, match="finite"):
         path_from_dxf(g)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+_piece = st.one_of(
+    st.tuples(st.just("line"), st.floats(0.05, 1.0)),
+    st.tuples(st.just("arc"), st.floats(0.05, 0.8), st.floats(-300, 300).filter(lambda t: abs(t) > 5)),
+)
+
+
+@settings(max_examples=25, deadline=None)
+@given(pieces=st.lists(_piece, min_size=2, max_size=7), heading=st.floats(0, 360),
+       seed=st.integers(0, 2**31 - 1), polyline=st.booleans())
+def test_random_seams_survive_shuffling_and_reversal(tmp_path_factory, pieces, heading, seed, polyline):
+    """A tangent-continuous turtle seam of lines and arcs, drawn as shuffled LINE/ARC entities drawn
+    in random directions (or as one LWPOLYLINE with bulges), chains back into the same path."""
+    pos, h = np.array([2.5, 0.0]), math.radians(heading)
+    segs, verts = [], []
+    for p in pieces:
+        if p[0] == "line":
+            new = pos + p[1] * np.array([math.cos(h), math.sin(h)])
+            segs.append(Line(pos, new))
+            verts.append((*pos, 0.0))
+        else:
+            r, turn = p[1], math.radians(p[2])
+            side = 1.0 if turn > 0 else -1.0
+            centre = pos + side * r * np.array([-math.sin(h), math.cos(h)])
+            start = math.degrees(math.atan2(*(pos - centre)[::-1]))
+            arc = Arc(centre, r, start, math.degrees(turn))
+            segs.append(arc)
+            verts.append((*pos, math.tan(turn / 4)))
+            new, h = arc.end, h + turn
+        pos = new
+    verts.append((*pos, 0.0))
+    turtle = CompositePath(segs)
+    rng = np.random.default_rng(seed)
+
+    def build(msp):
+        if polyline:
+            msp.add_lwpolyline(verts, format="xyb")
+            return
+        for k in rng.permutation(len(segs)):
+            seg = segs[k].reversed() if rng.random() < 0.5 else segs[k]
+            if isinstance(seg, Line):
+                msp.add_line(tuple(seg.start), tuple(seg.end))
+            else:  # DXF arcs run counter-clockwise from start to end angle
+                a0, a1 = seg.start_deg, seg.start_deg + seg.sweep_deg
+                msp.add_arc(tuple(seg.center), seg.radius, min(a0, a1), max(a0, a1))
+    path = path_from_dxf(write(tmp_path_factory.mktemp("dxf"), build, insunits=0))
+    assert path.total == pytest.approx(turtle.total, rel=1e-9)
+    u = np.linspace(0, 1, 401)
+    forward = np.abs(path.point(u) - turtle.point(u)).max()
+    backward = np.abs(path.point(u) - turtle.point(1 - u)).max()
+    assert min(forward, backward) < 1e-8
+    assert len(path.breakpoints) == len(segs) - 1
