@@ -130,11 +130,6 @@ def _cubic_jet(tab, j, t, order):
     return 6 * (s1 * (c2 - 2 * c1 + c0) + t1 * (c3 - 2 * c2 + c1))
 
 
-def reverse_segment(seg):
-    """The segment traced the other way; see the ``reversed`` method of each class."""
-    return seg.reversed()
-
-
 class CompositePath(Path):
     """Analytic segments joined end to end into one exact path.
 
