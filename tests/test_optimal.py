@@ -93,6 +93,13 @@ def test_ipopt_options_and_statuses_in_one_place():
     o = ipopt_options(max_iter=7)
     assert o["max_iter"] == 7 and o["print_level"] == 0
     assert "max_iter" not in ipopt_options()
+    # every planner's option set lives here, by name; an unknown one is refused
+    from robopt.optimal.solver import PRESETS
+    assert set(PRESETS) == {"shared", "epigraph", "nodes"}
+    assert ipopt_options("epigraph", max_iter=3)["tol"] == 1e-9
+    assert ipopt_options("nodes")["mu_strategy"] == "adaptive"
+    with pytest.raises(InputError, match="preset"):
+        ipopt_options("fast")
     assert accepted("Solve_Succeeded") and accepted("Solved_To_Acceptable_Level")
     assert not accepted("Infeasible_Problem_Detected")
     assert set(ACCEPTED) == {"Solve_Succeeded", "Solved_To_Acceptable_Level"}

@@ -43,7 +43,7 @@ from scipy.optimize import minimize_scalar
 from .dynamics import inverse_dynamics
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
-from .optimal import casadi_torques  # re-exported: robopt.redundancy.casadi_torques
+from .optimal import accepted, casadi_torques, ipopt_solver  # casadi_torques re-exported
 from .ik import held_pair_ik
 from .planning import max_speed, motor_names, path_frames, path_table, torque_bounds
 
@@ -426,11 +426,8 @@ def _epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k,
     if close_rows is not None:
         g = ca.vertcat(g, ca.mtimes(ca.DM(close_rows), x))
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
-    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-9,
-                      "acceptable_tol": 1e-6, "acceptable_iter": 5,
-                      "hessian_approximation": hessian or HESSIAN},
-            "print_time": 0, "show_eval_warnings": False}
-    return ca.nlpsol("redundancy", "ipopt", nlp, opts), x.numel() + 1
+    return ipopt_solver("redundancy", nlp, "epigraph", max_iter=int(maxiter),
+                        hessian_approximation=hessian or HESSIAN), x.numel() + 1
 
 
 def fit_held_angle(values, s, B, S, periodic, turns, kind="fourier"):
@@ -442,7 +439,6 @@ def fit_held_angle(values, s, B, S, periodic, turns, kind="fourier"):
     return np.linalg.lstsq(B0, y, rcond=None)[0]
 
 
-_OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 def _exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb, check_samples):
@@ -528,10 +524,7 @@ def _free_nodes(arm, table, th0, wind, pair, elbow, tb, min_sin, maxiter):
     br = elbow * ca.sin(th[:, b] - th[:, a])
     g = ca.vertcat(ex, ey, z - tau, z + tau, br)
     nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
-    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-10,
-                      "acceptable_tol": 1e-7, "mu_strategy": "adaptive"},
-            "print_time": 0, "show_eval_warnings": False}
-    solver = ca.nlpsol("redundancy_free", "ipopt", nlp, opts)
+    solver = ipopt_solver("redundancy_free", nlp, "nodes", max_iter=int(maxiter))
     x0p = th0 - ramp
     z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(x0p)))))
     nt = n * N
@@ -594,10 +587,7 @@ def _open_nodes(arm, table, th0, tb, maxiter):
     ey = sum(L[i] * ca.sin(X[:, i]) for i in range(n)) - ca.DM(pk[:, 1])
     g = ca.vertcat(ex, ey, z - tau, z + tau)
     nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
-    opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": int(maxiter), "tol": 1e-10,
-                      "acceptable_tol": 1e-7, "mu_strategy": "adaptive"},
-            "print_time": 0, "show_eval_warnings": False}
-    solver = ca.nlpsol("redundancy_open", "ipopt", nlp, opts)
+    solver = ipopt_solver("redundancy_open", nlp, "nodes", max_iter=int(maxiter))
     z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(th0)))))
     nt = n * N
     res = solver(x0=np.r_[th0.ravel(order="F"), z0],
@@ -863,7 +853,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         rec = {"label": f"free angles on {int(nodes)} nodes", "turns": int(turns[outer]),
                "elbow": e, "v_max": 1 / math.sqrt(zf) if zf > 0 else 0.0, "status": st}
         tried.append(rec)
-        if st in _OK and zf > 0:
+        if accepted(st) and zf > 0:
             free_v = rec["v_max"]
             src = Xn[:, held_idx].T
         else:
@@ -924,7 +914,7 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     th0 = _evaluate(arm, held_idx, pair, e, ang[:, None], z, z, p, p1, p2)[0]
     tried = []
     Xn, zf, st = _open_nodes(arm, table, th0, tb, maxiter * 5)
-    free_v = 1 / math.sqrt(zf) if st in _OK and zf > 0 else None
+    free_v = 1 / math.sqrt(zf) if accepted(st) and zf > 0 else None
     src_h = Xn[:, 2] if free_v is not None else ang
     turns = np.array([float(np.round((src_h[-1] - src_h[0]) / (2 * np.pi)))])
     tried.append({"label": f"open lap, {label}, free angles on {N} nodes",

@@ -11,17 +11,36 @@ IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-10, "constr_viol_tol":
                  "mu_strategy": "adaptive"}
 
 
-def ipopt_options(**overrides) -> dict:
-    """:data:`IPOPT_OPTIONS` with ``overrides`` (IPOPT option names); a new dict."""
-    out = dict(IPOPT_OPTIONS)
+#: Every planner's option set, by name (each complete; callers add ``max_iter`` and the like):
+#: "shared" the free-redundancy transcription's (:data:`IPOPT_OPTIONS`); "epigraph" the
+#: optimised redundancy's epigraph over held-angle coefficients (its Hessian is chosen per
+#: call); "nodes" the all-angle node transcriptions of the optimised redundancy.
+PRESETS = {
+    "shared": IPOPT_OPTIONS,
+    "epigraph": {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
+                 "acceptable_iter": 5},
+    "nodes": {"print_level": 0, "sb": "yes", "tol": 1e-10, "acceptable_tol": 1e-7,
+              "mu_strategy": "adaptive"},
+}
+
+
+def ipopt_options(preset: str = "shared", **overrides) -> dict:
+    """The option set ``preset`` (:data:`PRESETS`) with ``overrides`` (IPOPT option names);
+    a new dict."""
+    if preset not in PRESETS:
+        from ..errors import InputError
+        raise InputError("preset", preset, f"must be one of {sorted(PRESETS)}", "optimal")
+    out = dict(PRESETS[preset])
     out.update(overrides)
     return out
 
 
-def ipopt_solver(name: str, nlp: dict, **overrides):
-    """``casadi.nlpsol(name, "ipopt", nlp, ...)`` with the shared options and ``overrides``."""
+def ipopt_solver(name: str, nlp: dict, preset: str = "shared", **overrides):
+    """``casadi.nlpsol(name, "ipopt", nlp, ...)`` with the options of ``preset`` and
+    ``overrides`` (quiet: no timing print, no evaluation warnings)."""
     import casadi as ca
-    opts = {"ipopt": ipopt_options(**overrides), "print_time": 0, "show_eval_warnings": False}
+    opts = {"ipopt": ipopt_options(preset, **overrides), "print_time": 0,
+            "show_eval_warnings": False}
     return ca.nlpsol(name, "ipopt", nlp, opts)
 
 
@@ -36,5 +55,5 @@ def accepted(status: str) -> bool:
     return status in ACCEPTED
 
 
-__all__ = ["ACCEPTED", "IPOPT_OPTIONS", "ipopt_options", "ipopt_solver", "solve_status",
+__all__ = ["ACCEPTED", "IPOPT_OPTIONS", "PRESETS", "ipopt_options", "ipopt_solver", "solve_status",
            "accepted"]
