@@ -1,0 +1,149 @@
+"""One evaluation: a pure function of (design, jobs, objectives) → a record.
+
+Runs on a Dask worker; takes and returns plain dicts (picklable, JSON-able).
+Every objective is the verified figure the corresponding command prints:
+
+* ``vmax_tool`` — :func:`robopt.planning.max_speed` with the design's motor
+  bounds (as ``robopt maxspeed DESIGN --path P``), accepted only when its
+  re-check on a 4× finer grid stays within the bounds (max ratio <= 1 + 1e-6);
+  otherwise it is run again with 4× the samples, and if that fails too the
+  evaluation fails with the reason.
+* ``vmax_optimal`` — :func:`robopt.redundancy.optimise_redundancy` (the
+  command's defaults), whose V* is re-checked exactly by that function.
+* ``lap_time_optimal`` — :func:`robopt.timeopt.time_optimal` (as ``robopt plan
+  --time-optimal``), accepted when its fine re-check overshoot <= 0.005 (the
+  command's ``within_bounds``).
+* ``moving_mass``, ``motor_cost`` — from the design (exact).
+
+Over several jobs V* is the smallest (the slowest job decides), a lap time
+the largest.  Status: ``ok``; ``infeasible`` (a constraint fails: reach, the
+motors' continuous torque or torque-speed line; ``reason`` says which);
+``failed`` (an error; ``reason`` has the message).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..errors import RobotError
+from ..model import arm_from_dict
+from ..paths import ArcLengthTable, path_from_dict
+from ..planning import Motor, check_motors, max_speed
+
+VMAX_RECHECK = 1.0 + 1e-6
+LAP_RECHECK = 0.005
+
+
+def _reach(arm, table):
+    """None if every path point is within the annulus the arm reaches, else the reason."""
+    pts = table.point_at_s(np.linspace(0.0, table.total, 2001))
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    L = arm.lengths
+    outer, inner = float(L.sum()), float(max(0.0, 2.0 * L.max() - L.sum()))
+    if r.max() > outer:
+        return f"reach: a path point is {r.max():.6g} from joint 1, beyond the reach {outer:.6g}"
+    if r.min() < inner:
+        return f"reach: a path point is {r.min():.6g} from joint 1, inside the dead zone {inner:.6g}"
+    return None
+
+
+def _vmax_tool(arm, table, job, tb):
+    r = None
+    for N in (job["samples"], 4 * (job["samples"] - 1) + 1):
+        r = max_speed(arm, table, torque_max=tb, samples=N, redundancy=job["redundancy"],
+                      hold=job["hold"], elbow=job["elbow"])
+        if r.overshoot <= VMAX_RECHECK:
+            return r
+    raise RobotError(f"V* not verified: the 4x finer re-check reaches {r.overshoot:.6g} x the "
+                     f"bound at {r.samples} samples")
+
+
+def evaluate(task: dict) -> dict:
+    """Evaluate one design for the study's jobs.
+
+    ``task``: ``key``, ``point`` (variable values), ``design`` (design-file
+    dict), ``info`` (from :func:`robopt.study.designs.build_design`),
+    ``jobs`` (list of {path dict, torque_max or None, redundancy, hold (rad)
+    or None, elbow, samples, grid}), ``objectives`` (names), ``constraints``.
+    Returns ``key``, ``point``, ``status``, ``reason``, ``objectives``
+    (name → value, design units), ``checks`` (per job: V* re-check ratio,
+    motor ratios), ``seconds``.
+    """
+    t0 = time.perf_counter()
+    rec = {"key": task["key"], "point": task["point"], "status": "ok", "reason": None,
+           "objectives": {}, "checks": []}
+    try:
+        _run(task, rec)
+    except RobotError as exc:
+        rec.update(status="failed", reason=f"{type(exc).__name__}: {exc}", objectives={})
+    except Exception as exc:  # a bug or numerical breakdown: recorded, the study goes on
+        rec.update(status="failed", reason=f"{type(exc).__name__}: {exc}", objectives={})
+    rec["seconds"] = time.perf_counter() - t0
+    return rec
+
+
+def _run(task, rec):
+    arm = arm_from_dict(task["design"], source="study design")
+    info, objs, cons = task["info"], task["objectives"], task["constraints"]
+    motors = None if info["motor_limits"] is None else [Motor(**d) for d in info["motor_limits"]]
+    values = {}
+    if "moving_mass" in objs:
+        values["moving_mass"] = info["moving_mass"]
+    if "motor_cost" in objs:
+        values["motor_cost"] = info["motor_cost"]
+    need_v = "vmax_tool" in objs or (motors is not None and (cons.get("continuous_torque")
+                                                            or cons.get("torque_speed")))
+    for job in task["jobs"]:
+        table = ArcLengthTable(path_from_dict(job["path"], allow_files=False))
+        if cons.get("reach", True):
+            why = _reach(arm, table)
+            if why is not None:
+                rec.update(status="infeasible", reason=f"{job['name']}: {why}")
+                return
+        tb = None if job["torque_max"] is None else np.asarray(job["torque_max"], float)
+        check = {"job": job["name"]}
+        if need_v:
+            r = _vmax_tool(arm, table, job, tb)
+            check["vmax_recheck"] = r.overshoot
+            check["vmax_tool"] = r.v_max
+            check["limiting_motor"] = r.limiting_name
+            if "vmax_tool" in objs:
+                values["vmax_tool"] = min(values.get("vmax_tool", math.inf), r.v_max)
+            if motors is not None:
+                mc = check_motors(arm, r.motion, motors, r.torque)
+                check["motor_check"] = mc
+                for m in mc:
+                    if cons.get("continuous_torque") and m["rms_ratio"] > 1.0:
+                        rec.update(status="infeasible", reason=(
+                            f"{job['name']}: motor {m['motor']} continuous torque: RMS at V* is "
+                            f"{m['rms_ratio']:.4g} x its continuous rating"))
+                    elif cons.get("torque_speed") and m["curve_ratio"] > 1.0:
+                        rec.update(status="infeasible", reason=(
+                            f"{job['name']}: motor {m['motor']} torque-speed line exceeded "
+                            f"{m['curve_ratio']:.4g} x at V*"))
+        if "lap_time_optimal" in objs:
+            from ..timeopt import time_optimal
+            o = time_optimal(arm, table, torque_max=tb, grid=job["grid"],
+                             redundancy=job["redundancy"], hold=job["hold"], elbow=job["elbow"])
+            check["lap_recheck"] = o.overshoot
+            if not o.overshoot <= LAP_RECHECK:
+                raise RobotError(f"time-optimal lap not verified: the fine re-check exceeds the "
+                                 f"bounds by {100 * o.overshoot:.3g} %")
+            values["lap_time_optimal"] = max(values.get("lap_time_optimal", 0.0), o.lap_time)
+        if "vmax_optimal" in objs:
+            from ..redundancy import optimise_redundancy
+            method = "free" if table.path.closed else "ipopt"
+            o = optimise_redundancy(arm, table, tb if tb is not None else arm.torque_bounds(),
+                                    redundancy="tool", method=method, elbow=job["elbow"])
+            check["vmax_optimal_peak_ratio"] = o.peak_ratio
+            values["vmax_optimal"] = min(values.get("vmax_optimal", math.inf), o.v_max)
+        rec["checks"].append(check)
+        if rec["status"] != "ok":
+            return
+    for k, v in values.items():
+        if v is None or not math.isfinite(v):
+            raise RobotError(f"objective {k} is not a finite number ({v})")
+    rec["objectives"] = {k: float(values[k]) for k in objs}
