@@ -13,11 +13,12 @@ scheduler); each is a pure function of the design and the job
 from .designs import build_design
 from .evaluate import evaluate
 from .methods import fixed_points, pareto_indices, point_key
-from .runner import EvaluationLog, StudyResult, log_path, make_client, run_study, table_rows
+from .runner import (EvaluationLog, StudyResult, log_path, make_client, make_task, run_study,
+                     table_rows)
 from .spec import METHODS, OBJECTIVES, MotorSpec, Study, Variable, load_study, study_from_dict
 
 __all__ = [
     "load_study", "study_from_dict", "Study", "Variable", "MotorSpec", "OBJECTIVES", "METHODS",
     "build_design", "evaluate", "fixed_points", "pareto_indices", "point_key", "run_study",
-    "StudyResult", "EvaluationLog", "log_path", "make_client", "table_rows",
+    "StudyResult", "EvaluationLog", "log_path", "make_client", "make_task", "table_rows",
 ]

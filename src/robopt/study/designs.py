@@ -98,7 +98,9 @@ def build_design(study: Study, point: dict) -> tuple[dict, dict]:
         m, cg, inertia = _combine(m0, cg0, I0, [p for p in pts if p[0] > 0])
         if motors is not None:
             inertia += gear[i] ** 2 * motors[i].rotor_inertia
-        lk.update(length=L, mass=m, cg=min(max(cg, 0.0), L), inertia=inertia)
+        if L < cg <= L * (1 + 1e-12) or -1e-12 * L <= cg < 0.0:  # rounding at the ends only
+            cg = min(max(cg, 0.0), L)
+        lk.update(length=L, mass=m, cg=cg, inertia=inertia)
         if motors is not None:
             lk["torque_max"] = gear[i] * motors[i].peak_torque
             lk["speed_max"] = motors[i].no_load_speed / gear[i]

@@ -151,7 +151,7 @@ def units_of(study: Study) -> dict:
     return {o: (u[OBJECTIVE_UNITS[o]] if OBJECTIVE_UNITS[o] else "price") for o in OBJECTIVES}
 
 
-def _task(study: Study, point: dict, key: str) -> dict:
+def make_task(study: Study, point: dict, key: str) -> dict:
     design, info = build_design(study, point)
     return {"key": key, "point": point, "design": design, "info": info,
             "objectives": list(study.objectives), "constraints": dict(study.constraints),
@@ -220,7 +220,7 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                             progress(count, total, done[k])
                         continue
                     try:
-                        task = _task(study, p, k)
+                        task = make_task(study, p, k)
                     except Exception as exc:  # the design itself is invalid (e.g. cg > length)
                         rec = {"key": k, "point": p, "status": "failed", "objectives": {},
                                "checks": [], "seconds": 0.0,
