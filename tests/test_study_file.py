@@ -227,3 +227,12 @@ def test_pareto_matches_brute_force_dominance():
 def test_point_key_is_stable():
     assert point_key({"a": 1.0, "m": "B"}) == point_key({"m": "B", "a": 1.0 + 1e-15})
     assert point_key({"a": 1.0}) != point_key({"a": 1.001})
+
+
+def test_an_error_inside_an_evaluation_is_a_failed_record():
+    st = study_from_dict(base(), source="s.toml")
+    p = {"link[0].length": 1.5, "motor": "A"}
+    task = task_of(st, p, "k")
+    task["jobs"][0]["path"] = {"type": "circle", "center": [2.0, 0.0], "radius": -1.0}
+    r = evaluate(task)
+    assert r["status"] == "failed" and "radius" in r["reason"] and r["objectives"] == {}

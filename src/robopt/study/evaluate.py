@@ -24,6 +24,7 @@ motors' continuous torque or torque-speed line; ``reason`` says which);
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -70,7 +71,7 @@ def evaluate(task: dict) -> dict:
     or None, elbow, samples, grid}), ``objectives`` (names), ``constraints``.
     Returns ``key``, ``point``, ``status``, ``reason``, ``objectives``
     (name → value, design units), ``checks`` (per job: V* re-check ratio,
-    motor ratios), ``seconds``.
+    motor ratios), ``seconds``, ``worker_pid`` (the process that ran it).
     """
     t0 = time.perf_counter()
     rec = {"key": task["key"], "point": task["point"], "status": "ok", "reason": None,
@@ -82,6 +83,7 @@ def evaluate(task: dict) -> dict:
     except Exception as exc:  # a bug or numerical breakdown: recorded, the study goes on
         rec.update(status="failed", reason=f"{type(exc).__name__}: {exc}", objectives={})
     rec["seconds"] = time.perf_counter() - t0
+    rec["worker_pid"] = os.getpid()
     return rec
 
 
