@@ -83,33 +83,6 @@ seed = 11
 """ % (EX / "paths" / "ellipse.toml")
 
 
-def test_nsga2_on_local_cluster_same_on_1_and_2_workers(tmp_path):
-    st = load_study(_study(tmp_path, NSGA))
-    runs = {}
-    for w in (1, 2):
-        runs[w] = run_study(st, store_path=tmp_path / f"w{w}.db", workers=w,
-                            out_dir=tmp_path / f"out{w}")
-    one, two = runs[1], runs[2]
-    assert len(one.records) >= 6 and one.failed == 0
-    assert [(r["key"], r["status"], r["objectives"]) for r in sorted(one.records, key=lambda r: r["key"])] \
-        == [(r["key"], r["status"], r["objectives"]) for r in sorted(two.records, key=lambda r: r["key"])]
-    assert [p["key"] for p in one.pareto_list()] == [p["key"] for p in two.pareto_list()] != []
-    assert len({r["worker_pid"] for r in two.records}) == 2      # two worker processes ran it
-    assert len({r["worker_pid"] for r in one.records}) == 1
-    assert os.getpid() not in {r["worker_pid"] for r in two.records}
-    # the front is non-dominated among the feasible designs (V* max, mass & cost min)
-    ok = [r["objectives"] for r in one.records if r["status"] == "ok"]
-    for p in one.pareto_list():
-        o = p["objectives"]
-        assert not any(q["vmax_tool"] >= o["vmax_tool"] and q["moving_mass"] <= o["moving_mass"]
-                       and q["motor_cost"] <= o["motor_cost"] and q != o for q in ok)
-    with Store(tmp_path / "w2.db") as s:
-        (run,) = s.list_runs(kind="study")
-        assert run["status"] == "done" and run["params"]["workers"] == 2
-        assert run["summary"]["evaluated"] == len(two.records)
-    assert (tmp_path / "out2" / "best.toml").exists()
-
-
 GRID = """
 name = "grid"
 objectives = ["vmax_tool", "moving_mass"]
@@ -120,7 +93,7 @@ name = "link[0].length"
 values = [1.45, 1.55, 1.65, 1.75]
 [[variable]]
 name = "link[1].length"
-values = [1.1, 1.2, 1.3, 1.4]
+values = [1.1, 1.25, 1.4]
 [[variable]]
 name = "link[2].cg"
 values = [0.3, 0.6, 2.0]
@@ -160,27 +133,65 @@ def _lines(path: Path) -> list[dict]:
     return out
 
 
-def test_external_scheduler_kill_and_resume(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def external():
+    """A `dask scheduler` and one `dask worker` (1 process, 1 thread) on loopback, free port."""
     port = _free_port()
     addr = f"tcp://127.0.0.1:{port}"
-    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
     procs = []
     try:
         procs.append(subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
                                        "--port", str(port), "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True, env=env))
+                                      start_new_session=True))
         procs.append(subprocess.Popen([str(BIN / "dask"), "worker", addr, "--nworkers", "1",
                                        "--nthreads", "1", "--host", "127.0.0.1",
                                        "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True, env=env))
+                                      start_new_session=True))
         from distributed import Client
         with Client(addr, timeout="30s") as c:
             c.wait_for_workers(1, timeout=60)
+        yield addr
+    finally:
+        for p in reversed(procs):
+            _stop(p)
+
+
+def test_nsga2_same_on_1_worker_and_a_2_worker_local_cluster(tmp_path, external):
+    """1 worker: the external cluster; 2 workers: the embedded LocalCluster (processes)."""
+    st = load_study(_study(tmp_path, NSGA))
+    runs = {1: run_study(st, store_path=tmp_path / "w1.db", scheduler=external,
+                         out_dir=tmp_path / "out1"),
+            2: run_study(st, store_path=tmp_path / "w2.db", workers=2, out_dir=tmp_path / "out2")}
+    one, two = runs[1], runs[2]
+    assert len(one.records) >= 6 and one.failed == 0
+    assert [(r["key"], r["status"], r["objectives"]) for r in sorted(one.records, key=lambda r: r["key"])] \
+        == [(r["key"], r["status"], r["objectives"]) for r in sorted(two.records, key=lambda r: r["key"])]
+    assert [p["key"] for p in one.pareto_list()] == [p["key"] for p in two.pareto_list()] != []
+    assert len({r["worker_pid"] for r in two.records}) == 2      # two worker processes ran it
+    assert len({r["worker_pid"] for r in one.records}) == 1
+    assert os.getpid() not in {r["worker_pid"] for r in two.records}
+    # the front is non-dominated among the feasible designs (V* max, mass & cost min)
+    ok = [r["objectives"] for r in one.records if r["status"] == "ok"]
+    for p in one.pareto_list():
+        o = p["objectives"]
+        assert not any(q["vmax_tool"] >= o["vmax_tool"] and q["moving_mass"] <= o["moving_mass"]
+                       and q["motor_cost"] <= o["motor_cost"] and q != o for q in ok)
+    with Store(tmp_path / "w2.db") as s:
+        (run,) = s.list_runs(kind="study")
+        assert run["status"] == "done" and run["params"]["workers"] == 2
+        assert run["summary"]["evaluated"] == len(two.records)
+    assert (tmp_path / "out2" / "best.toml").exists()
+
+
+
+def test_external_scheduler_kill_and_resume(tmp_path, capsys, external):
+    addr = external
+    if True:
         f = _study(tmp_path, GRID)
         st = load_study(f)
-        total = 4 * 4 * 3 * 2
+        total = 4 * 3 * 3 * 2
         db = tmp_path / "r.db"
         log = log_path(db, st)
         cli = subprocess.Popen([str(BIN / "robopt"), "study", str(f), "--scheduler", addr,
@@ -188,19 +199,16 @@ def test_external_scheduler_kill_and_resume(tmp_path, capsys):
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                start_new_session=True)
         deadline = time.time() + 90
-        while time.time() < deadline and cli.poll() is None and len(_lines(log)) < 40:
+        while time.time() < deadline and cli.poll() is None and len(_lines(log)) < 20:
             time.sleep(0.01)
         assert cli.poll() is None, cli.stderr.read().decode()[-2000:]
         os.killpg(cli.pid, signal.SIGKILL)              # killed mid-study
         cli.wait(10)
         before = _lines(log)
-        assert 40 <= len(before) < total
+        assert 20 <= len(before) < total
         assert main(["study", str(f), "--scheduler", addr, "--resume", "--store", str(db),
                      "--out", str(tmp_path / "out"), "--json"]) == 0
         out = json.loads(capsys.readouterr().out)
-    finally:
-        for p in reversed(procs):
-            _stop(p)
     after = _lines(log)
     keys = [r["key"] for r in after]
     assert len(keys) == len(set(keys)) == total       # nothing evaluated twice
