@@ -236,3 +236,4 @@ def test_an_error_inside_an_evaluation_is_a_failed_record():
     task["jobs"][0]["path"] = {"type": "circle", "center": [2.0, 0.0], "radius": -1.0}
     r = evaluate(task)
     assert r["status"] == "failed" and "radius" in r["reason"] and r["objectives"] == {}
+

@@ -86,6 +86,12 @@ def run(args) -> int:
                              "(not with --scheduler)", "command line")
     store = args.store or os.environ.get(ENV_VAR) or DEFAULT_FILE
     out = Path(args.out or study.output or f"study-{study.name}")
+    if args.resume:
+        from ..study import log_path
+        log = log_path(store, study)
+        if not log.exists():
+            print(f"robopt study: --resume: no evaluation log {log} for this study (a changed "
+                  "study file has a new fingerprint); starting afresh", file=sys.stderr)
     result = run_study(study, store_path=store, scheduler=args.scheduler, workers=args.workers,
                        resume=args.resume, out_dir=out, progress=_Progress())
     summary = result.summary()

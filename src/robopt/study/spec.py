@@ -466,6 +466,9 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
         for k in ("steps", "samples"):
             if k in meth:
                 raise InputError(f"method.{k}", meth[k], "does not apply to kind = 'nsga2'", src)
+        if method["population"] * method["generations"] > MAX_EVALUATIONS:
+            raise InputError("method.generations", method["generations"],
+                             f"population x generations must be at most {MAX_EVALUATIONS}", src)
     if mk == "grid":
         count = 1
         for v in variables:
