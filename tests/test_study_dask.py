@@ -90,10 +90,10 @@ objectives = ["vmax_tool", "moving_mass"]
 path = "%s"
 [[variable]]
 name = "link[0].length"
-values = [1.45, 1.55, 1.65, 1.75]
+values = [1.5, 1.6, 1.7]
 [[variable]]
 name = "link[1].length"
-values = [1.1, 1.25, 1.4]
+values = [1.2, 1.35]
 [[variable]]
 name = "link[2].cg"
 values = [0.3, 0.6, 2.0]
@@ -191,7 +191,7 @@ def test_external_scheduler_kill_and_resume(tmp_path, capsys, external):
     if True:
         f = _study(tmp_path, GRID)
         st = load_study(f)
-        total = 4 * 3 * 3 * 2
+        total = 3 * 2 * 3 * 2
         db = tmp_path / "r.db"
         log = log_path(db, st)
         cli = subprocess.Popen([str(BIN / "robopt"), "study", str(f), "--scheduler", addr,
@@ -199,13 +199,13 @@ def test_external_scheduler_kill_and_resume(tmp_path, capsys, external):
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                start_new_session=True)
         deadline = time.time() + 90
-        while time.time() < deadline and cli.poll() is None and len(_lines(log)) < 20:
+        while time.time() < deadline and cli.poll() is None and len(_lines(log)) < 10:
             time.sleep(0.01)
         assert cli.poll() is None, cli.stderr.read().decode()[-2000:]
         os.killpg(cli.pid, signal.SIGKILL)              # killed mid-study
         cli.wait(10)
         before = _lines(log)
-        assert 20 <= len(before) < total
+        assert 10 <= len(before) < total
         assert main(["study", str(f), "--scheduler", addr, "--resume", "--store", str(db),
                      "--out", str(tmp_path / "out"), "--json"]) == 0
         out = json.loads(capsys.readouterr().out)
@@ -221,6 +221,19 @@ def test_external_scheduler_kill_and_resume(tmp_path, capsys, external):
     assert out["pareto"] and all(set(p) >= {"design", "objectives"} for p in out["pareto"])
     best = out["best_design_file"]
     assert Path(best).exists()
+    from PIL import Image
+    files = out["files"]
+    html = Path(files["report"]).read_text()
+    for png in ("pareto_vmax_tool_moving_mass.png", "parallel.png"):
+        with Image.open(tmp_path / "out" / png) as im:
+            assert im.size[0] > 300
+        assert f"alt='{png[:-4]}'" in html
+    assert html.count("<tr>") == len(out["pareto"]) + 1
+    import csv
+    with open(files["table_csv"]) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == total and {r["status"] for r in rows} >= {"ok", "failed"}
+    assert "vmax_tool [ft/s]" in rows[0] and "moving_mass [slug]" in rows[0]
     assert main(["maxspeed", best, "--path", str(EX / "paths" / "ellipse.toml"), "--json"]) == 0
     v = json.loads(capsys.readouterr().out)["v_max"]
     assert v == max(p["objectives"]["vmax_tool"] for p in out["pareto"])

@@ -237,3 +237,33 @@ def test_an_error_inside_an_evaluation_is_a_failed_record():
     r = evaluate(task)
     assert r["status"] == "failed" and "radius" in r["reason"] and r["objectives"] == {}
 
+
+
+class _Stream:
+    def __init__(self, tty):
+        self.tty, self.text = tty, ""
+
+    def isatty(self):
+        return self.tty
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+def test_progress_bar_on_a_terminal_and_lines_otherwise():
+    from robopt.cli.study import Progress
+    recs = [{"status": s} for s in ["ok"] * 30 + ["failed"] * 5 + ["infeasible"] * 5]
+    for tty in (True, False):
+        stream = _Stream(tty)
+        bar = Progress(stream)
+        for i, r in enumerate(recs, 1):
+            bar(i, len(recs), r)
+        last = stream.text.replace("\r", "\n").strip().splitlines()[-1]
+        assert "40/40" in last and "ok 30" in last and "failed 5" in last and "infeasible 5" in last
+        if tty:
+            assert stream.text.count("\r") == 40 and "[" + "#" * 30 + "]" in last
+        else:
+            assert "\r" not in stream.text and len(stream.text.splitlines()) == 20

@@ -45,7 +45,7 @@ def register(p):
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
-class _Progress:
+class Progress:
     """A bar on a terminal, otherwise a line every ~5 % (stderr)."""
 
     def __init__(self, stream=None):
@@ -93,7 +93,7 @@ def run(args) -> int:
             print(f"robopt study: --resume: no evaluation log {log} for this study (a changed "
                   "study file has a new fingerprint); starting afresh", file=sys.stderr)
     result = run_study(study, store_path=store, scheduler=args.scheduler, workers=args.workers,
-                       resume=args.resume, out_dir=out, progress=_Progress())
+                       resume=args.resume, out_dir=out, progress=Progress())
     summary = result.summary()
     if not args.no_report:
         from ..report.study import build_study_report
