@@ -207,11 +207,11 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
             def evaluate_batch(points):
                 from distributed import as_completed
                 keys = [methods.point_key(p) for p in points]
-                futures, fut_key = [], {}
-                total = len(set(keys))
+                futures, fut_key, pending = [], {}, set()
+                total = len(set(keys) - set(records))  # new to this run (the log's included)
                 count = 0
                 for p, k in zip(points, keys):
-                    if k in records or k in fut_key.values():
+                    if k in records or k in pending:
                         continue
                     if k in done:
                         records[k] = done[k]
@@ -238,6 +238,7 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                                       pure=False)
                     futures.append(f)
                     fut_key[f.key] = k
+                    pending.add(k)
                 point_of = dict(zip(keys, points))
                 for f in as_completed(futures):
                     k = fut_key[f.key]
@@ -280,6 +281,7 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                 pass
         raise
     finally:
+        store.close()
         if own and client is not None:
             client.close()
         if cluster is not None:
