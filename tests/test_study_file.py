@@ -267,3 +267,44 @@ def test_progress_bar_on_a_terminal_and_lines_otherwise():
             assert stream.text.count("\r") == 40 and "[" + "#" * 30 + "]" in last
         else:
             assert "\r" not in stream.text and len(stream.text.splitlines()) == 20
+
+
+def test_pickplace_objectives_are_robopt_pickplace_figures(tmp_path, capsys):
+    """A [pickplace] job: cycle_time_mean and reject_rate are what `robopt pickplace` prints for
+    the scenario with the study's design (written back) in place of the scenario's arm."""
+    from robopt.study.runner import write_outputs
+    f = tmp_path / "pp.toml"
+    f.write_text(f'design = "{EX / "pickplace-arm.toml"}"\n'
+                 'objectives = ["cycle_time_mean", "reject_rate", "moving_mass"]\n'
+                 f'[pickplace]\nscenario = "{EX / "pickplace.toml"}"\nproducts = 30\n'
+                 'search_products = 20\n'
+                 '[[variable]]\nname = "link[1].length"\nvalues = [1.25]\n'
+                 '[[variable]]\nname = "link[0].mass"\nvalues = [0.4]\n')
+    st = load_study(f)
+    p = {"link[1].length": 1.25, "link[0].mass": 0.4}
+    rec = evaluate(task_of(st, p, point_key(p)))
+    assert rec["status"] == "ok", rec["reason"]
+    best = write_outputs(st, [rec], [0], 0, tmp_path)["best_design"]
+    scen = (EX / "pickplace.toml").read_text().replace('design = "pickplace-arm.toml"',
+                                                        f'design = "{best}"')
+    assert best in scen
+    (tmp_path / "scen.toml").write_text(scen)
+    code = main(["pickplace", str(tmp_path / "scen.toml"), "--products", "30",
+                 "--search-products", "20", "--json"])
+    assert code in (0, 1)
+    out = json.loads(capsys.readouterr().out)
+    assert rec["objectives"]["cycle_time_mean"] == out["cycle_time_mean"] > 0
+    assert rec["objectives"]["reject_rate"] == out["max_sustained_reject_rate"] > 0
+    # a home far outside the reach makes the design infeasible, with the loader's reason
+    p2 = {"link[1].length": 1.25, "link[0].mass": 0.4}
+    task = task_of(st, p2, "k")
+    task["pickplace"]["scenario"] = task["pickplace"]["scenario"].with_(
+        home=np.array([9.0, 0.0]))
+    r = evaluate(task)
+    assert r["status"] == "infeasible" and "arm.home" in r["reason"]
+
+
+def test_pickplace_objective_needs_a_scenario():
+    with pytest.raises(InputError) as e:
+        study_from_dict(base(objectives=["reject_rate"]), source="s.toml")
+    assert e.value.field == "objectives" and "pickplace" in e.value.allowed

@@ -14,6 +14,12 @@ Every objective is the verified figure the corresponding command prints:
   --time-optimal``), accepted when its fine re-check overshoot <= 0.005 (the
   command's ``within_bounds``).
 * ``moving_mass``, ``motor_cost`` — from the design (exact).
+* ``cycle_time_mean``, ``reject_rate`` — the pick & place station with the
+  study's arm (and its motors' peak torques as the bounds, else the
+  scenario's): ``Station.run`` over ``products`` and
+  :func:`robopt.pickplace.station.max_sustained_reject_rate` over
+  ``search_products`` — what ``robopt pickplace SCENARIO --products N
+  --search-products M`` prints; its reach check is the scenario loader's.
 
 Over several jobs V* is the smallest (the slowest job decides), a lap time
 the largest.  Status: ``ok``; ``infeasible`` (a constraint fails: reach, the
@@ -145,7 +151,38 @@ def _run(task, rec):
         rec["checks"].append(check)
         if rec["status"] != "ok":
             return
+    if task.get("pickplace") is not None and rec["status"] == "ok":
+        if not _pickplace(arm, task["pickplace"], objs, cons, values, rec):
+            return
     for k, v in values.items():
         if v is None or not math.isfinite(v):
             raise RobotError(f"objective {k} is not a finite number ({v})")
     rec["objectives"] = {k: float(values[k]) for k in objs}
+
+
+def _pickplace(arm, pp, objs, cons, values, rec) -> bool:
+    """The pick & place objectives, as ``robopt pickplace`` computes them; False if infeasible."""
+    from ..errors import InputError
+    from ..pickplace.scenario import check_geometry
+    from ..pickplace.station import Station, max_sustained_reject_rate
+    sc = pp["scenario"]
+    tb = arm.torque_bounds()
+    sc = sc.with_(arm=arm, torque_max=sc.torque_max if tb is None else tb)
+    if cons.get("reach", True):
+        try:
+            check_geometry(sc)
+        except InputError as exc:
+            rec.update(status="infeasible", reason=f"pick & place reach: {exc}")
+            return False
+    st = Station(sc)
+    check = {"job": "pickplace"}
+    if "cycle_time_mean" in objs:
+        res = st.run(pp["products"], sc.seed, None, None, keep=False)
+        values["cycle_time_mean"] = res.cycle_time_mean
+        check.update(missed=res.missed, rejects=res.rejects)
+    if "reject_rate" in objs:
+        sust = max_sustained_reject_rate(sc, pp["search_products"], sc.seed, station=st)
+        values["reject_rate"] = sust["rate"]
+        check["reject_probability"] = sust["probability"]
+    rec["checks"].append(check)
+    return True

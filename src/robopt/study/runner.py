@@ -150,13 +150,16 @@ class StudyResult:
 def units_of(study: Study) -> dict:
     from ..model import UNITS
     u = UNITS[study.units]
-    return {o: (u[OBJECTIVE_UNITS[o]] if OBJECTIVE_UNITS[o] else "price") for o in OBJECTIVES}
+    return {o: (u.get(OBJECTIVE_UNITS[o], OBJECTIVE_UNITS[o]) if OBJECTIVE_UNITS[o] else "price")
+            for o in OBJECTIVES}
 
 
 def make_task(study: Study, point: dict, key: str) -> dict:
     design, info = build_design(study, point)
     return {"key": key, "point": point, "design": design, "info": info,
             "objectives": list(study.objectives), "constraints": dict(study.constraints),
+            "pickplace": None if study.pickplace is None else {
+                k: study.pickplace[k] for k in ("scenario", "products", "search_products")},
             "jobs": [{"name": j.name, "path": j.path, "torque_max": j.torque_max,
                       "redundancy": j.redundancy, "hold": j.hold, "elbow": j.elbow,
                       "samples": j.samples, "grid": j.grid} for j in study.jobs]}
@@ -196,7 +199,8 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
             client, cluster = make_client(scheduler, workers)
         with store:
             did = store.save_design(study.name + "-base", plain(study.base))
-            pid = store.save_path(study.jobs[0].name, plain(study.jobs[0].path))
+            pid = (store.save_path(study.jobs[0].name, plain(study.jobs[0].path))
+                   if study.jobs else None)
             run_id = store.start_run("study", did, pid, plain({
                 "study": study.source, "name": study.name, "fingerprint": study.digest(),
                 "method": study.method, "objectives": list(study.objectives),

@@ -26,13 +26,19 @@ OBJECTIVES = {
     "lap_time_optimal": ("min", True, "time-optimal rest-to-rest lap (robopt plan --time-optimal)"),
     "moving_mass": ("min", False, "total moving mass: links and the motors they carry"),
     "motor_cost": ("min", False, "sum of the motors' catalogue prices"),
+    "reject_rate": ("max", False, "highest sustained reject rate of the pick & place station "
+                                  "(robopt pickplace: max_sustained_reject_rate)"),
+    "cycle_time_mean": ("min", False, "mean pick & place cycle time over the shift "
+                                      "(robopt pickplace: cycle_time_mean)"),
 }
+PICKPLACE_OBJECTIVES = ("reject_rate", "cycle_time_mean")
 OBJECTIVE_UNITS = {"vmax_tool": "speed", "vmax_optimal": "speed", "lap_time_optimal": "time",
-                   "moving_mass": "mass", "motor_cost": ""}
+                   "moving_mass": "mass", "motor_cost": "", "reject_rate": "rejects/s",
+                   "cycle_time_mean": "time"}
 METHODS = ("grid", "sobol", "lhs", "nsga2")
 LINK_MODELS = ("given", "tube")
 MAX_EVALUATIONS = 1_000_000
-_TOP = {"name", "description", "design", "job", "link_model", "motor", "catalogue", "motors",
+_TOP = {"name", "description", "design", "job", "pickplace", "link_model", "motor", "catalogue", "motors",
         "variable", "constraints", "objectives", "method", "select", "output"}
 _JOB = {"path", "torque_max", "redundancy", "hold_deg", "elbow", "samples", "grid", "name"}
 _LINK_MODEL = {"kind", "outer_diameter", "wall", "density", "tool_mass", "motors_carried"}
@@ -163,6 +169,7 @@ class Study:
     select: str
     output: str | None
     units: str = "ft-slug-s"
+    pickplace: dict | None = None    # {"scenario": Scenario, "file", "products", "search_products"}
     extra: dict = field(default_factory=dict)
 
     @property
@@ -174,7 +181,11 @@ class Study:
 
     def digest(self) -> str:
         """A fingerprint of everything that decides the evaluations (for --resume)."""
-        data = {"base": self.base, "jobs": [j.__dict__ for j in self.jobs],
+        pp = None if self.pickplace is None else {
+            "file_text": self.pickplace["file_text"], "design": self.pickplace["design_text"],
+            "products": self.pickplace["products"],
+            "search_products": self.pickplace["search_products"]}
+        data = {"base": self.base, "jobs": [j.__dict__ for j in self.jobs], "pickplace": pp,
                 "link_model": self.link_model,
                 "catalogue": {k: v.__dict__ for k, v in sorted(self.catalogue.items())},
                 "motor_choice": self.motor_choice, "gear": self.gear,
@@ -414,12 +425,15 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
     if any(v.kind == "gear" for v in variables) and not has_motors:
         raise InputError("variable", "gear", "gear variables need motors", src)
 
+    pickplace = _pickplace(data.get("pickplace"), base_dir, src) if "pickplace" in data else None
     raw_jobs = data.get("job")
     if isinstance(raw_jobs, dict):
         raw_jobs = [raw_jobs]
-    if not isinstance(raw_jobs, list) or not raw_jobs:
-        raise InputError("job", raw_jobs, "needs a [job] table (or [[job]] tables) with a path",
-                         src)
+    if raw_jobs is None and pickplace is not None:
+        raw_jobs = []
+    if not isinstance(raw_jobs, list) or (not raw_jobs and pickplace is None):
+        raise InputError("job", raw_jobs, "needs a [job] table (or [[job]] tables) with a path, "
+                         "or a [pickplace] scenario", src)
     jobs = tuple(_job(r, f"job[{i}]" if len(raw_jobs) > 1 else "job", n, base_dir, src, has_motors)
                  for i, r in enumerate(raw_jobs))
 
@@ -444,6 +458,11 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
         raise InputError("objectives", objs, "must not repeat a name", src)
     if "motor_cost" in objs and not has_motors:
         raise InputError("objectives", "motor_cost", "needs motors", src)
+    for o in objs:
+        if OBJECTIVES[o][1] and not jobs:
+            raise InputError("objectives", o, "needs a [job] with a path", src)
+        if o in PICKPLACE_OBJECTIVES and pickplace is None:
+            raise InputError("objectives", o, "needs a [pickplace] scenario", src)
 
     meth = data.get("method", {"kind": "grid"})
     _keys(meth, _METHOD, "method", src)
@@ -484,7 +503,26 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
             raise InputError("output", out, "must be a table with dir = \"FOLDER\"", src)
         out = str(base_dir / out["dir"])
     return Study(name, source, base, jobs, link_model, catalogue, choice, tuple(gear), variables,
-                 constraints, tuple(objs), method, select, out, units=arm.units)
+                 constraints, tuple(objs), method, select, out, units=arm.units,
+                 pickplace=pickplace)
+
+
+def _pickplace(raw, base_dir, src) -> dict:
+    """[pickplace]: a scenario file (docs/pickplace.md) whose arm the study replaces."""
+    from ..pickplace.scenario import load_scenario
+    _keys(raw, {"scenario", "products", "search_products"}, "pickplace", src)
+    f = raw.get("scenario")
+    if not isinstance(f, str):
+        raise InputError("pickplace.scenario", f, "must be a scenario file name "
+                         "(docs/pickplace.md)", src)
+    path = base_dir / f
+    sc = load_scenario(path)
+    products = _int(raw.get("products", sc.products), "pickplace.products", src, 1, 1_000_000)
+    search = _int(raw.get("search_products", 300), "pickplace.search_products", src, 1, 100_000)
+    dfile = path.parent / read_toml(path)["design"]
+    return {"scenario": sc, "file": str(path), "file_text": path.read_text(encoding="utf-8"),
+            "design_text": dfile.read_text(encoding="utf-8"), "products": products,
+            "search_products": search}
 
 
 def load_study(filename) -> Study:
