@@ -17,7 +17,7 @@ EX = Path(__file__).resolve().parents[1] / "examples"
 @pytest.fixture(scope="module")
 def client(tmp_path_factory):
     app = create_app(tmp_path_factory.mktemp("web") / "store.db")
-    with TestClient(app, raise_server_exceptions=False) as c:
+    with TestClient(app, raise_server_exceptions=False, base_url="http://127.0.0.1:8000") as c:
         yield c
 
 
@@ -114,7 +114,7 @@ def test_synthesis_job_thesis_ellipse_and_run(client, ex):
     assert j["summary"]["converged"] and j["summary"]["structural_error"] < 0.00077
     run = client.get(f"/api/runs/{j['run_id']}").json()
     res = run["result"]
-    assert run["kind"] == "synthesize" and run["status"] == "done"
+    assert run["kind"] == "synthesis" and run["status"] == "done"  # the CLI's run kind
     assert len(res["synthesis"]["point_errors"]) == 21
     assert len(res["anim"]["t"]) == len(res["anim"]["joints"]) and len(res["anim"]["joints"][0]) == 4
     d = client.get(f"/api/runs/{j['run_id']}/download")
@@ -162,8 +162,8 @@ def test_job_validation_at_the_door(client, ex):
     assert r.status_code == 422 and r.json()["field"] == "kind"
     r = client.post("/api/jobs", json={"kind": "plan", "design": d, "path": p,
                                        "params": {"mode": "time_optimal"}})
-    j = wait(client, r.json()["id"])  # no torque bounds anywhere: the job says so
-    assert j["status"] == "failed" and j["error"]["field"] == "torque_max"
+    # no torque bounds anywhere: refused at submission (was: a failed job)
+    assert r.status_code == 422 and r.json()["field"] == "torque_max"
     r = client.post("/api/jobs", json={"kind": "synthesize", "design": d, "path_id": 999999})
     assert r.status_code == 422 and r.json()["field"] == "path"
 
@@ -222,7 +222,7 @@ def test_queue_bounded_and_cancel():
 
 def test_cancel_synthesis_through_api_and_429(tmp_path, ex):
     app = create_app(tmp_path / "s.db", workers=1, max_queued=0)
-    with TestClient(app, raise_server_exceptions=False) as c:
+    with TestClient(app, raise_server_exceptions=False, base_url="http://127.0.0.1:8000") as c:
         body = {"kind": "synthesize", "design": ex["designs"]["thesis-1984"], "path": ex["paths"]["ellipse"],
                 "params": {"segments": 40, "guess": "auto", "starts": 10, "polish": True}}
         first = c.post("/api/jobs", json=body).json()

@@ -20,6 +20,9 @@ def register(p):
                    help="project store file (default $ROBOPT_STORE or robopt.db)")
     p.add_argument("--workers", type=int, default=2, help="jobs run at once (1 to 2, default 2)")
     p.add_argument("--queue", type=int, default=4, help="jobs waiting at most (default 4; 429 beyond)")
+    p.add_argument("--allow-host", metavar="NAME", action="append", default=[],
+                   help="also serve requests whose Host header names NAME (repeatable; by default only "
+                        "127.0.0.1, localhost, [::1] and the --host given: the DNS rebinding defence)")
 
 
 def run(args) -> int:
@@ -29,6 +32,11 @@ def run(args) -> int:
         raise InputError("--workers", args.workers, "must be 1 or 2", "command line")
     if not 0 <= args.queue <= 100:
         raise InputError("--queue", args.queue, "must be from 0 to 100", "command line")
+    from ..web.app import host_name
+    for name in args.allow_host:
+        if not name or len(name) > 253 or not all(c.isalnum() or c in ".-:[]_" for c in name):
+            raise InputError("--allow-host", name, "must be a host name or address (letters, digits, . - : [ ])",
+                             "command line")
     try:
         loopback = ipaddress.ip_address(args.host).is_loopback
     except ValueError:
@@ -40,7 +48,8 @@ def run(args) -> int:
     from ..store import StoreError
     store = args.store or default_path()
     try:
-        app = create_app(store, workers=args.workers, max_queued=args.queue)
+        app = create_app(store, workers=args.workers, max_queued=args.queue,
+                         allow_hosts=[host_name(args.host), *(host_name(n) for n in args.allow_host)])
     except StoreError as exc:
         raise InputError("--store", store, str(exc), "command line") from None
     import socket
@@ -53,5 +62,6 @@ def run(args) -> int:
     print(f"robopt serve: http://{args.host}:{args.port}/  (API docs /docs; store {os.path.abspath(store)})")
     if not loopback:
         print("robopt serve: warning: listening beyond loopback; the app has no authentication")
-    uvicorn.run(app, host=args.host, port=args.port, log_level="warning")
+    # SIGTERM/Ctrl-C: open connections (event streams) get 1 s, then the workers are terminated
+    uvicorn.run(app, host=args.host, port=args.port, log_level="warning", timeout_graceful_shutdown=1)
     return 0

@@ -7,17 +7,21 @@ fetched from elsewhere at run time.  See docs/web.md for the routes.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import re
+import threading
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
-from fastapi import FastAPI
+from fastapi import FastAPI, Path as PathParam, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import ValidationError
+from sse_starlette.sse import EventSourceResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .. import __version__
@@ -26,7 +30,10 @@ from ..paths import points_from_csv_text, points_from_json_text, path_from_svg, 
 from ..store import Store, plain
 from . import runs
 from .jobs import JobQueue, QueueFull, error_dict, plain_value
-from .models import PARAMS, DesignBody, ImportBody, JobBody, PathBody
+from ..records import RUN_KINDS, run_kind_aliases
+from .models import ID_MAX, PARAMS, DesignBody, ImportBody, JobBody, PathBody
+
+StoreId = Annotated[int, PathParam(ge=1, le=ID_MAX, description="a store id, 1 to 2^63 - 1")]
 
 STATIC = Path(__file__).resolve().parent / "static"
 MAX_BODY = 1_000_000  # bytes
@@ -43,7 +50,11 @@ def _problem(status, message, field=None, value=None, allowed=None, headers=None
 
 
 class BodyLimit:
-    """ASGI middleware: refuse request bodies over ``limit`` bytes with 413."""
+    """ASGI middleware: refuse request bodies over ``limit`` bytes with 413.
+
+    A declared Content-Length over the limit is refused at once; a body without one
+    (chunked) is read here, counting, before the app sees it — so a streamed body
+    over the limit gets 413 too (not the app's parse error)."""
 
     def __init__(self, app, limit: int = MAX_BODY):
         self.app, self.limit = app, limit
@@ -51,40 +62,92 @@ class BodyLimit:
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
+        declared = None
         for k, v in scope.get("headers", []):
             if k == b"content-length":
                 try:
-                    n = int(v)
+                    declared = int(v)
                 except ValueError:
-                    n = -1
-                if n < 0 or n > self.limit:
-                    return await self._reject(send, n)
-        seen = 0
-
-        async def limited():
-            nonlocal seen
+                    declared = -1
+                if declared < 0 or declared > self.limit:
+                    return await _reject(send, 413, "body", declared, f"at most {self.limit} bytes",
+                                         f"request body too large (limit {self.limit} bytes)")
+        if scope.get("method") in ("GET", "HEAD", "OPTIONS"):
+            return await self.app(scope, receive, send)
+        chunks, seen = [], 0
+        while True:
             msg = await receive()
-            if msg["type"] == "http.request":
-                seen += len(msg.get("body", b""))
-                if seen > self.limit:
-                    raise _TooLarge()
-            return msg
-        try:
-            await self.app(scope, limited, send)
-        except _TooLarge:
-            await self._reject(send, seen)
+            if msg["type"] != "http.request":
+                return  # the client went away
+            body = msg.get("body", b"")
+            seen += len(body)
+            if seen > self.limit:
+                return await _reject(send, 413, "body", seen, f"at most {self.limit} bytes",
+                                     f"request body too large (limit {self.limit} bytes)")
+            chunks.append(body)
+            if not msg.get("more_body", False):
+                break
+        whole, replayed = b"".join(chunks), False
 
-    async def _reject(self, send, n):
-        body = json.dumps({"field": "body", "value": n, "allowed": f"at most {self.limit} bytes",
-                           "message": f"request body too large (limit {self.limit} bytes)"}).encode()
-        await send({"type": "http.response.start", "status": 413,
-                    "headers": [(b"content-type", b"application/json"),
-                                (b"content-length", str(len(body)).encode())]})
-        await send({"type": "http.response.body", "body": body})
+        async def replay():
+            nonlocal replayed
+            if not replayed:
+                replayed = True
+                return {"type": "http.request", "body": whole, "more_body": False}
+            return await receive()
+        await self.app(scope, replay, send)
 
 
-class _TooLarge(Exception):
-    pass
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def host_name(value: str) -> str:
+    """The host name of a Host header or of an Origin's authority: no port, no brackets, lower case."""
+    value = value.strip().lower()
+    if value.startswith("["):
+        return value[1:value.find("]")] if "]" in value else value
+    if value.count(":") == 1:
+        value = value.split(":", 1)[0]
+    return value.rstrip(".")
+
+
+class HostCheck:
+    """ASGI middleware, the DNS-rebinding defence: serve only requests whose Host
+    header names an allowed host (loopback names, the ``--host`` given, every
+    ``--allow-host``) — others get 400 — and refuse a cross-site ``Origin`` (403)."""
+
+    def __init__(self, app, allowed):
+        self.app = app
+        self.allowed = {host_name(h) for h in allowed if h}
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        host = origin = None
+        for k, v in scope.get("headers", []):
+            if k == b"host":
+                host = v.decode("latin-1")
+            elif k == b"origin":
+                origin = v.decode("latin-1")
+        allowed = ", ".join(sorted(self.allowed)) + " (robopt serve --allow-host NAME adds one)"
+        if host is None or host_name(host) not in self.allowed:
+            return await _reject(send, 400, "Host", host, allowed,
+                                 f"host {host!r} is not served here (DNS rebinding defence)")
+        if origin is not None:
+            scheme, _, rest = origin.partition("://")
+            if scheme not in ("http", "https") or host_name(rest.split("/", 1)[0]) not in self.allowed:
+                return await _reject(send, 403, "Origin", origin, allowed,
+                                     f"requests from origin {origin!r} are refused (cross-site)")
+        await self.app(scope, receive, send)
+
+
+async def _reject(send, status, field, value, allowed, message):
+    body = json.dumps({"field": field, "value": plain_value(value), "allowed": allowed,
+                       "message": message}).encode()
+    await send({"type": "http.response.start", "status": status,
+                "headers": [(b"content-type", b"application/json"),
+                            (b"content-length", str(len(body)).encode())]})
+    await send({"type": "http.response.body", "body": body})
 
 
 def _validation_response(exc) -> Response:
@@ -102,19 +165,64 @@ def _validation_response(exc) -> Response:
                              "message": e.get("msg")} for e in errs[:20]])
 
 
+async def _events(job):
+    loop = asyncio.get_running_loop()
+    changed = asyncio.Event()
+
+    def wake():
+        loop.call_soon_threadsafe(changed.set)
+    job.listen(wake)
+    try:
+        seq, _ = job.points_since(0)
+        yield {"event": "job", "data": _dumps(job.to_dict())}
+        while True:
+            if job.ended:
+                last, points = job.points_since(seq)
+                if points:
+                    yield {"event": "progress", "data": _dumps({"points": points, "status": job.status})}
+                yield {"event": "end", "data": _dumps(job.to_dict(history=False))}
+                return
+            try:
+                await asyncio.wait_for(changed.wait(), 5.0)
+            except asyncio.TimeoutError:
+                continue
+            changed.clear()
+            last, points = job.points_since(seq)
+            if points or last != seq:
+                seq = last
+                d = job.to_dict(history=False)
+                yield {"event": "progress", "data": _dumps({"points": points, "status": d["status"],
+                                                           "elapsed": d["elapsed"], "seq": seq})}
+            await asyncio.sleep(0.05)  # at most 20 events a second; points in between are batched
+    finally:
+        job.unlisten(wake)
+
+
+def _dumps(data) -> str:
+    return json.dumps(plain(data), allow_nan=False, separators=(",", ":"))
+
+
 def _safe_name(name: str | None, default: str) -> str:
     name = (name or "").strip()
     name = re.sub(r"[^\w .,()+\-]", "_", name)[:120].strip()
     return name or default
 
 
-def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_queued: int = 4) -> FastAPI:
+def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_queued: int = 4,
+               allow_hosts=(), isolate: bool = True) -> FastAPI:
+    """The app.  ``allow_hosts``: host names served besides the loopback names (the
+    ``--host`` given and every ``--allow-host``).  ``isolate``: run each job in a
+    worker process of its own (the default; ``False`` runs jobs on threads)."""
     store = Store(store_path)
+    store_file = str(store.path)
     jobs = JobQueue(workers=workers, max_queued=max_queued)
+
     @asynccontextmanager
     async def lifespan(app):
+        if isolate:
+            threading.Thread(target=jobs.warm_up, daemon=True, name="robopt-forkserver").start()
         yield
-        jobs.shutdown(wait=False)
+        jobs.shutdown()
 
     app = FastAPI(lifespan=lifespan, title="ROBOPT", version=__version__,
                   description="Computer-aided design of high-speed planar robot arms: designs, desired "
@@ -122,6 +230,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
                               "project store. Units are the design's (ft-slug-s or m-kg-s).")
     app.state.store, app.state.jobs = store, jobs
     app.add_middleware(BodyLimit, limit=MAX_BODY)
+    app.add_middleware(HostCheck, allowed=(*LOOPBACK, *allow_hosts))  # outermost: first to run
 
     @app.exception_handler(InputError)
     async def _input_error(request, exc: InputError):
@@ -191,7 +300,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         return _json(store.names("design"))
 
     @app.get("/api/designs/{design_id}", tags=["designs"])
-    def get_design(design_id: int):
+    def get_design(design_id: StoreId):
         return _json(store.get_design(design_id))
 
     # ------------------------------------------------------------------ paths
@@ -230,26 +339,32 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         return _json(store.names("path"))
 
     @app.get("/api/paths/{path_id}", tags=["paths"])
-    def get_path(path_id: int):
+    def get_path(path_id: StoreId):
         return _json(store.get_path(path_id))
 
     # ------------------------------------------------------------------ jobs
     def _resolve(body: JobBody):
+        """Everything a job needs, validated now (422 at submission, never a failed job for bad
+        input): the design and path (or scenario) as plain dicts, and the checked params."""
         if body.design is not None:
-            arm, dname = runs.build_arm(body.design), body.design_name
+            design, dname = body.design, body.design_name
+            arm = runs.build_arm(design)
         elif body.design_id is not None:
             rec = store.get_design(body.design_id)
-            arm, dname = runs.build_arm(rec["data"], f"design {rec['id']}"), rec["name"]
+            design, dname = rec["data"], body.design_name or rec["name"]
+            arm = runs.build_arm(design, f"design {rec['id']}")
         else:
             raise InputError("design", None, "is required: 'design' (the tables) or 'design_id'", "request")
-        path, pname = None, body.path_name
+        path, pdata, pname = None, None, body.path_name
         if body.kind != "pickplace":
             if body.path is not None:
-                path = runs.build_path(body.path)
-                pname = pname or body.path.get("name")
+                pdata = body.path
+                path = runs.build_path(pdata)
+                pname = pname or pdata.get("name")
             elif body.path_id is not None:
                 rec = store.get_path(body.path_id)
-                path, pname = runs.build_path(rec["data"], f"path {rec['id']}"), rec["name"]
+                pdata, pname = rec["data"], pname or rec["name"]
+                path = runs.build_path(pdata, f"path {rec['id']}")
             else:
                 raise InputError("path", None, "is required: 'path' or 'path_id'", "request")
         elif body.scenario is None:
@@ -257,33 +372,57 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         params = PARAMS[body.kind].model_validate(body.params).model_dump(exclude_none=True)
         if body.kind in ("plan", "maxspeed") and arm.n < 3:
             raise InputError("link", arm.n, f"{body.kind} needs at least 3 links", "design")
-        if body.kind == "synthesize" and isinstance(params.get("guess"), list):
-            from ..torque import fourier_size
-            need = fourier_size(arm.n, params.get("terms", 1))
-            if len(params["guess"]) != need:
-                raise InputError("params.guess", params["guess"], f"needs {need} values", "request")
-        if body.kind == "synthesize" and params.get("torque_max") is not None:
-            params["torque_max"] = runs.torque_vector(params["torque_max"], arm).tolist()
+        if body.kind == "synthesize":
+            if isinstance(params.get("guess"), list):
+                from ..torque import fourier_size
+                need = fourier_size(arm.n, params.get("terms", 1))
+                if len(params["guess"]) != need:
+                    raise InputError("params.guess", params["guess"], f"needs {need} values", "request")
+            if params.get("torque_max") is not None:
+                params["torque_max"] = runs.torque_vector(params["torque_max"], arm).tolist()
+        if body.kind in ("plan", "maxspeed"):
+            required = body.kind == "maxspeed" or params.get("mode", "time_optimal") == "time_optimal"
+            runs.torque_vector(params.get("torque_max"), arm, required=required)
+            runs.hold_vector(params.get("hold_deg"), arm)
+            if params.get("ramp"):
+                from ..paths import ArcLengthTable
+                half = 0.5 * ArcLengthTable(path).total
+                if params["ramp"] > half:
+                    raise InputError("ramp", params["ramp"],
+                                     f"must be from 0 to half the path length ({half:.6g})", "request")
         if body.kind == "pickplace":
             runs.build_scenario(body.scenario, arm)  # validate now: 422 at the door, not a failed job
         names = {"design": _safe_name(dname, "") or None, "path": _safe_name(pname, "") or None,
                  "scenario": _safe_name(body.scenario_name, "") or None}
-        return arm, path, params, names
+        target = body.scenario if body.kind == "pickplace" else pdata
+        return design, target, params, names
 
     @app.post("/api/jobs", status_code=202, tags=["jobs"])
     def submit(body: JobBody):
-        """Queue a run (synthesis, exact plan, max speed, pick & place); poll GET /api/jobs/{id}."""
-        arm, path, params, names = _resolve(body)
-        fn = {"synthesize": runs.run_synthesis, "plan": runs.run_plan, "maxspeed": runs.run_maxspeed,
-              "pickplace": runs.run_pickplace}[body.kind]
-        target = body.scenario if body.kind == "pickplace" else path
+        """Queue a run (synthesis, exact plan, max speed, pick & place) in a worker process; follow it
+        by server-sent events at GET /api/jobs/{id}/events (or poll GET /api/jobs/{id})."""
+        design, target, params, names = _resolve(body)
+        label = names.get("path") or names.get("scenario") or ""
         try:
-            job = jobs.submit(body.kind, lambda job: fn(job, store, arm, target, params, names),
-                              label=names.get("path") or names.get("scenario") or "")
+            if isolate:
+                job = jobs.submit(body.kind, runs.execute, label, process=True,
+                                  args=(store_file, body.kind, design, target, params, names))
+            else:
+                job = jobs.submit(body.kind, lambda job: runs.execute(job, store_file, body.kind, design,
+                                                                      target, params, names), label)
         except QueueFull as exc:
             return _problem(429, str(exc), field="jobs", value=jobs.active(),
                             allowed=f"at most {jobs.capacity} queued or running")
         return _json(job.to_dict(), 202, headers={"Location": f"/api/jobs/{job.id}"})
+
+    @app.get("/api/jobs/{job_id}/events", tags=["jobs"])
+    async def job_events(request: Request, job_id: StoreId):
+        """Server-sent events of one job: ``job`` (the whole job with its history, first),
+        ``progress`` ({points: [...], status, elapsed} as they arrive), ``end`` (the final job),
+        after which the stream closes."""
+        job = _job(job_id)
+        return EventSourceResponse(_events(job), ping=10, send_timeout=5,
+                                   headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
     @app.get("/api/jobs", tags=["jobs"])
     def list_jobs():
@@ -296,34 +435,38 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         return job
 
     @app.get("/api/jobs/{job_id}", tags=["jobs"])
-    def get_job(job_id: int, since: int = 0):
+    def get_job(job_id: StoreId, since: int = Query(0, ge=0, le=ID_MAX)):
         d = _job(job_id).to_dict()
         d["history"] = d["history"][max(0, since):] if since < len(d["history"]) else []
         return _json(d)
 
     @app.post("/api/jobs/{job_id}/cancel", tags=["jobs"])
-    def cancel_job(job_id: int):
+    def cancel_job(job_id: StoreId):
         _job(job_id)
         return _json(jobs.cancel(job_id).to_dict(history=False))
 
     @app.delete("/api/jobs/{job_id}", tags=["jobs"])
-    def delete_job(job_id: int):
+    def delete_job(job_id: StoreId):
         return cancel_job(job_id)
 
     # ------------------------------------------------------------------ runs
     @app.get("/api/runs", tags=["runs"])
-    def list_runs(kind: str | None = None, limit: int = 50):
+    def list_runs(kind: str | None = Query(None, max_length=40), limit: int = Query(50, ge=1, le=ID_MAX)):
         if kind is not None and not re.fullmatch(r"[a-z_]{1,40}", kind):
             raise InputError("kind", kind, "must be a run kind such as synthesize, plan, maxspeed, pickplace",
                              "request")
-        return _json(store.list_runs(kind, limit=max(1, min(limit, 500))))
+        limit = min(limit, 500)
+        if kind is None:
+            return _json(store.list_runs(None, limit=limit))
+        found = [r for k in run_kind_aliases(kind) for r in store.list_runs(k, limit=limit)]
+        return _json(sorted(found, key=lambda r: -r["id"])[:limit])
 
     @app.get("/api/runs/{run_id}", tags=["runs"])
-    def get_run(run_id: int):
+    def get_run(run_id: StoreId):
         return _json(store.get_run(run_id))
 
     @app.get("/api/runs/{run_id}/download", tags=["runs"])
-    def download_run(run_id: int):
+    def download_run(run_id: StoreId):
         """The whole run record as a JSON file named by its id (robopt-run-<id>.json)."""
         rec = store.get_run(run_id)
         return _json(rec, headers={"Content-Disposition": f'attachment; filename="robopt-run-{int(run_id)}.json"'})

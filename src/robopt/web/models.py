@@ -1,22 +1,39 @@
 """Request bodies of the JSON API (pydantic): shapes and ranges checked at the door.
 
-The physics of each field (a link's cg on the link, a path's expressions, ...)
-is validated by the package itself (arm_from_dict, path_from_dict, ...), whose
-InputError the API returns as 422 {"field", "value", "allowed", "message"}.
+Every job parameter is checked here, at submission (422 naming the field),
+never at run time: numbers are finite (``allow_inf_nan=False``), booleans are
+not numbers and strings are not numbers (``strict=True``), counts have caps,
+ids are database integers (1 to 2^63 - 1).  The physics of each field (a link's
+cg on the link, a path's expressions, ...) and the checks that need the design
+(``torque_max``/``hold_deg`` lengths, a guess's size) are validated by the
+package itself (arm_from_dict, path_from_dict, ...) in ``app._resolve`` before
+the job is queued; their InputError is returned as 422
+{"field", "value", "allowed", "message"}.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal, Optional, Union
+from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Name = Field(default=None, max_length=200, pattern=r"^[^\x00-\x1f]*$")
-FiniteFloat = float  # finiteness is checked by pydantic's allow_inf_nan=False below
+ID_MAX = 2**63 - 1          # SQLite's INTEGER range: larger ids are refused (422), never a 500
+GUESS_MAX = 1e3             # |value| of a synthesis guess (torque amplitudes, frequencies); thesis: 10, 5
+TORQUE_MAX = 1e6            # a motor's torque bound (design units, lb·ft or N·m)
+SPEED_MAX = 1e3             # a constant tool speed (ft/s or m/s)
+Id = Annotated[int, Field(ge=1, le=ID_MAX)]
+Positive = Annotated[float, Field(gt=0, le=TORQUE_MAX)]
+Degrees = Annotated[float, Field(ge=-3600, le=3600)]
 
 
 class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class StrictParams(Strict):
+    """Job parameters: no coercion (``true`` is not 1.0, "3" is not 3)."""
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 class DesignBody(Strict):
@@ -33,44 +50,56 @@ class PathBody(Strict):
 class ImportBody(Strict):
     format: Literal["csv", "svg", "json"]
     text: str = Field(max_length=1_000_000)
-    scale: float = Field(default=1.0, gt=0)
+    scale: float = Field(default=1.0, gt=0, le=1e6)
     offset: tuple[float, float] = (0.0, 0.0)
     curve: Literal["spline", "polyline"] = "spline"
     name: Optional[str] = Name
 
 
-class SynthesisParams(Strict):
+class SynthesisParams(StrictParams):
     segments: int = Field(default=20, ge=2, le=100)
     terms: int = Field(default=1, ge=1, le=4)
-    guess: Union[Literal["thesis", "auto"], list[float]] = "thesis"
+    guess: Union[Literal["thesis", "auto"],
+                 Annotated[list[Annotated[float, Field(ge=-GUESS_MAX, le=GUESS_MAX)]],
+                           Field(min_length=1, max_length=12 * 13)]] = "thesis"
     starts: int = Field(default=3, ge=0, le=10)
     seed: int = Field(default=0, ge=0, le=2**31)
-    speed: Optional[float] = Field(default=None, gt=0)
-    torque_max: Optional[list[float]] = Field(default=None, max_length=12)
+    speed: Optional[float] = Field(default=None, gt=0, le=SPEED_MAX)
+    torque_max: Optional[Annotated[list[Positive], Field(min_length=1, max_length=12)]] = None
     end_exact: bool = False
     polish: bool = False
 
 
-class PlanParams(Strict):
+TorqueMax = Optional[Union[Positive, Annotated[list[Positive], Field(min_length=1, max_length=12)]]]
+HoldDeg = Optional[Union[Degrees, Annotated[list[Degrees], Field(min_length=1, max_length=12)]]]
+
+
+class PlanParams(StrictParams):
     mode: Literal["time_optimal", "speed"] = "time_optimal"
-    speed: Optional[float] = Field(default=None, gt=0)
-    ramp: Optional[float] = Field(default=None, ge=0)
-    torque_max: Optional[Union[float, list[float]]] = None
+    speed: Optional[float] = Field(default=None, gt=0, le=SPEED_MAX)
+    ramp: Optional[float] = Field(default=None, ge=0, le=1e6)
+    torque_max: TorqueMax = None
     redundancy: Literal["tool", "first"] = "tool"
-    hold_deg: Optional[Union[float, list[float]]] = None
+    hold_deg: HoldDeg = None
     elbow: Optional[Literal[1, -1]] = None
     samples: Optional[int] = Field(default=None, ge=3, le=2001)
 
+    @model_validator(mode="after")
+    def _speed_for_speed_mode(self):
+        if self.mode == "speed" and self.speed is None:
+            raise ValueError("speed is required for mode 'speed' (a tool speed > 0)")
+        return self
 
-class MaxSpeedParams(Strict):
-    torque_max: Optional[Union[float, list[float]]] = None
+
+class MaxSpeedParams(StrictParams):
+    torque_max: TorqueMax = None
     redundancy: Literal["tool", "first"] = "tool"
-    hold_deg: Optional[Union[float, list[float]]] = None
+    hold_deg: HoldDeg = None
     elbow: Optional[Literal[1, -1]] = None
     samples: Optional[int] = Field(default=None, ge=3, le=5001)
 
 
-class PickPlaceParams(Strict):
+class PickPlaceParams(StrictParams):
     products: Optional[int] = Field(default=None, ge=1, le=2000)
     seed: Optional[int] = Field(default=None, ge=0, le=2**31)
     reject_probability: Optional[float] = Field(default=None, ge=0, le=1)
@@ -84,10 +113,10 @@ PARAMS = {"synthesize": SynthesisParams, "plan": PlanParams, "maxspeed": MaxSpee
 class JobBody(Strict):
     kind: Literal["synthesize", "plan", "maxspeed", "pickplace"]
     design: Optional[dict[str, Any]] = None
-    design_id: Optional[int] = Field(default=None, ge=1)
+    design_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX)
     design_name: Optional[str] = Name
     path: Optional[dict[str, Any]] = None
-    path_id: Optional[int] = Field(default=None, ge=1)
+    path_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX)
     path_name: Optional[str] = Name
     scenario: Optional[dict[str, Any]] = None
     scenario_name: Optional[str] = Name

@@ -23,6 +23,7 @@ from ..errors import InputError
 from ..kinematics import joint_positions
 from ..model import Arm, arm_from_dict, arm_to_dict
 from ..paths import ArcLengthTable, Polyline, SplinePath, path_from_dict, points_from_json_data
+from ..records import RUN_KINDS, synthesis_record
 from ..planning import actuator_sizing, max_speed, motor_names, path_torques
 from ..simulate import simulate
 from ..store import Store
@@ -138,8 +139,7 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     sim = simulate(arm0, FourierTorque(tuple(r.x), arm.n), t_end=float(r.times[-1]), samples=201)
     res = analyse(arm0, sim)
     c2 = time.process_time()
-    from ..cli.synthesize import result_dict
-    syn = result_dict(r, arm, names.get("path") or "web", p.get("segments", 20), p.get("terms", 1))
+    syn = synthesis_record(r, arm, names.get("path") or "web", p.get("segments", 20), p.get("terms", 1))
     m = min(len(r.generated), len(r.desired))
     syn["point_errors"] = np.linalg.norm(np.asarray(r.generated[:m]) - np.asarray(r.desired[:m]), axis=1)
     data = to_dict(res, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
@@ -151,7 +151,7 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     summary = {"structural_error": r.structural_error, "initial_error": r.initial_error,
                "converged": r.converged, "lap_time": float(r.times[-1]), "message": r.message,
                "position_rms": r.position_rms, "wall_seconds": time.perf_counter() - t0}
-    rid = _save(store, "synthesize", arm, names.get("design"), path, names.get("path"),
+    rid = _save(store, RUN_KINDS["synthesize"], arm, names.get("design"), path, names.get("path"),
                 {**{k: v for k, v in p.items() if k != "torque_max"}, "source": "web"}, data,
                 {"synthesis": c1 - c0, "analysis": c2 - c1}, summary)
     return rid, summary
@@ -330,6 +330,24 @@ def run_pickplace(job, store: Store, arm: Arm, scenario: dict, p: dict, names: d
                      {k: summary[k] for k in ("products", "rejects", "caught", "missed", "throughput",
                                               "utilisation")})
     return rid, summary
+
+
+# ----------------------------------------------------------------------------- in a worker process
+JOBS = {"synthesize": run_synthesis, "plan": run_plan, "maxspeed": run_maxspeed, "pickplace": run_pickplace}
+
+
+def execute(job, store_path: str, kind: str, design: dict, path, params: dict, names: dict):
+    """A job's whole work, in its worker process: rebuild the inputs (validated by the
+    server at submission; plain dicts cross the process boundary), run, store the run."""
+    arm = build_arm(design)
+    target = path if kind == "pickplace" else build_path(path)
+    store = Store(store_path)
+    try:
+        return JOBS[kind](job, store, arm, target, params, names)
+    finally:
+        close = getattr(store, "close", None)
+        if callable(close):
+            close()
 
 
 # ----------------------------------------------------------------------------- examples
