@@ -150,19 +150,31 @@ async def _reject(send, status, field, value, allowed, message):
     await send({"type": "http.response.body", "body": body})
 
 
+TYPE_TAG = re.compile(r"^(float|int|str|bool|list|dict|tuple|none|literal|function-\w+|json-or-python|"
+                      r"constrained-\w+|tagged-union|nullable|union)(\[.*\])?$", re.I)
+
+
+def _loc(err) -> str:
+    """An error's field path without pydantic's union-member tags ("list[float]", "literal[...]")."""
+    return ".".join(str(p) for p in err.get("loc", ()) if p != "body" and not TYPE_TAG.match(str(p)))
+
+
+def _best(errs):
+    """The error to name first: for a union, the member that got furthest (the longest path)."""
+    return max(errs, key=lambda e: (len(e.get("loc", ())), -errs.index(e))) if errs else {}
+
+
 def _validation_response(exc) -> Response:
     errs = exc.errors()
-    first = errs[0] if errs else {}
-    loc = [str(p) for p in first.get("loc", ()) if p not in ("body",)]
-    field = ".".join(loc) or "body"
+    first = _best(errs)
+    field = _loc(first) or "body"
     msg = first.get("msg", "invalid request")
     ctx = first.get("ctx") or {}
     allowed = msg
     if "expected" in ctx:
         allowed = f"one of {ctx['expected']}"
     return _problem(422, f"field '{field}': {msg}", field=field, value=first.get("input"), allowed=allowed,
-                    errors=[{"field": ".".join(str(p) for p in e.get("loc", ()) if p != "body"),
-                             "message": e.get("msg")} for e in errs[:20]])
+                    errors=[{"field": _loc(e) or "body", "message": e.get("msg")} for e in errs[:20]])
 
 
 async def _events(job):
@@ -219,6 +231,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
 
     @asynccontextmanager
     async def lifespan(app):
+        jobs.reopen()
         if isolate:
             threading.Thread(target=jobs.warm_up, daemon=True, name="robopt-forkserver").start()
         yield
@@ -377,9 +390,12 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
                 from ..torque import fourier_size
                 need = fourier_size(arm.n, params.get("terms", 1))
                 if len(params["guess"]) != need:
-                    raise InputError("params.guess", params["guess"], f"needs {need} values", "request")
+                    raise InputError("guess", params["guess"], f"needs {need} values (n motors × (1 + 3 × terms))",
+                                     "request")
             if params.get("torque_max") is not None:
                 params["torque_max"] = runs.torque_vector(params["torque_max"], arm).tolist()
+        if body.kind == "plan" and params.get("mode") == "speed" and params.get("speed") is None:
+            raise InputError("speed", None, "is required for mode 'speed' (a tool speed > 0)", "request")
         if body.kind in ("plan", "maxspeed"):
             required = body.kind == "maxspeed" or params.get("mode", "time_optimal") == "time_optimal"
             runs.torque_vector(params.get("torque_max"), arm, required=required)

@@ -258,6 +258,11 @@ class JobQueue:
             from multiprocessing import forkserver
             forkserver.ensure_running()
 
+    def reopen(self):
+        """Accept jobs again after :meth:`shutdown` (an app started anew)."""
+        with self._lock:
+            self._closed = False
+
     def _get_ctx(self):
         if self._ctx is None:
             self._ctx = _context()

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field
 
 Name = Field(default=None, max_length=200, pattern=r"^[^\x00-\x1f]*$")
 ID_MAX = 2**63 - 1          # SQLite's INTEGER range: larger ids are refused (422), never a 500
@@ -84,12 +84,6 @@ class PlanParams(StrictParams):
     elbow: Optional[Literal[1, -1]] = None
     samples: Optional[int] = Field(default=None, ge=3, le=2001)
 
-    @model_validator(mode="after")
-    def _speed_for_speed_mode(self):
-        if self.mode == "speed" and self.speed is None:
-            raise ValueError("speed is required for mode 'speed' (a tool speed > 0)")
-        return self
-
 
 class MaxSpeedParams(StrictParams):
     torque_max: TorqueMax = None
@@ -113,10 +107,10 @@ PARAMS = {"synthesize": SynthesisParams, "plan": PlanParams, "maxspeed": MaxSpee
 class JobBody(Strict):
     kind: Literal["synthesize", "plan", "maxspeed", "pickplace"]
     design: Optional[dict[str, Any]] = None
-    design_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX)
+    design_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX, strict=True)
     design_name: Optional[str] = Name
     path: Optional[dict[str, Any]] = None
-    path_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX)
+    path_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX, strict=True)
     path_name: Optional[str] = Name
     scenario: Optional[dict[str, Any]] = None
     scenario_name: Optional[str] = Name
