@@ -205,9 +205,12 @@ def test_synthesis_thesis_ellipse_progress_animation_error(page):
     assert pg.evaluate("window.robopt.job.history[0].iteration") >= 1
     pg.wait_for_function("window.robopt.job.status === 'done'")
     assert "iteration" in pg.inner_text("#ru-progress")
+    # progress came by server-sent events (not polling): the job snapshot, pushes, the end
+    assert pg.evaluate("window.robopt.job.transport") == "sse"
+    assert pg.evaluate("window.robopt.job.events") >= 2
     _shot(pg, "runs")
     # the slides open on the animation: the clock runs
-    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'synthesize'")
+    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'synthesis'")  # the CLI's run kind
     c1 = pg.inner_text("#clock")
     pg.wait_for_timeout(400)
     c2 = pg.inner_text("#clock")
@@ -248,3 +251,23 @@ def test_plan_and_pickplace_slides(page):
     pg.wait_for_timeout(1500)
     assert pg.inner_text("#pp-clock") != c1
     _shot(pg, "slide-pickplace")
+
+
+def test_sse_progress_and_cancel_from_the_page(page):
+    """A long synthesis (100 segments, automatic guesses, 10 starts, polish) followed by events
+    and cancelled from the page's button: the job ends `cancelled` within 1 s of the click."""
+    pg = page
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "synthesize")
+    pg.fill("#ru-segments", "100")
+    pg.select_option("#ru-guess", "auto")
+    pg.fill("#ru-starts", "10")
+    pg.click("#ru-start")
+    pg.wait_for_function("window.robopt.job && window.robopt.job.status === 'running' && "
+                         "window.robopt.job.events >= 1")
+    assert pg.evaluate("window.robopt.job.transport") == "sse"
+    t0 = time.time()
+    pg.click("#ru-cancel")
+    pg.wait_for_function("window.robopt.job.status === 'cancelled'", timeout=5000)
+    assert time.time() - t0 <= 1.5  # 1 s for the cancel plus the event's trip to the page
+    assert "cancelled" in pg.inner_text("#ru-status")

@@ -341,30 +341,67 @@ $("#ru-start").addEventListener("click", async () => {
   try {
     const j = await api("POST", "/api/jobs", jobBody());
     S.job = { id: j.id, history: [], status: j.status }; $("#ru-cancel").disabled = false;
-    status(el, `job ${j.id} ${j.status}`, "busy"); poll(j.id);
+    status(el, `job ${j.id} ${j.status}`, "busy"); follow(j.id);
   } catch (e) { status(el, (e.status === 429 ? "queue full: " : "") + e.message, "bad"); }
 });
 $("#ru-cancel").addEventListener("click", async () => { if (S.job) await api("POST", `/api/jobs/${S.job.id}/cancel`); });
+function showProgress(j) {
+  const p = j.progress;
+  $("#ru-progress").textContent = p ? `iteration ${p.iteration}   error ${p.error === null ? "—" : p.error.toExponential(4)}   ${p.elapsed.toFixed(2)} s ${p.label}` : `elapsed ${fmt(j.elapsed, 3)} s`;
+  chart($("#ru-chart"), S.job.history.map((h) => h.iteration), [{ y: S.job.history.map((h) => Math.log10(Math.max(h.error === null ? 1e-300 : h.error, 1e-300))), name: "log10 error", color: "#4fb3ff" }], "iteration", "log10 F");
+}
+async function jobEnded(id, j) {
+  const el = $("#ru-status");
+  $("#ru-cancel").disabled = true;
+  if (j.status === "done") {
+    const s = j.summary || {};
+    status(el, `job ${id} done: run ${j.run_id}` + (s.structural_error !== undefined ? `, structural error ${s.structural_error.toExponential(4)}` : "") +
+           (s.v_max !== undefined ? `, V* = ${fmt(s.v_max)}` : "") + (s.lap_time !== undefined ? `, lap ${fmt(s.lap_time)} s` : "") +
+           (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : ""), "ok");
+    refreshLists(); await openRun(j.run_id);
+  } else status(el, `job ${id} ${j.status}` + (j.error ? `: ${j.error.message}` : ""), j.status === "cancelled" ? "busy" : "bad");
+}
+// Live progress is pushed by the server (server-sent events, GET /api/jobs/{id}/events);
+// polling GET /api/jobs/{id} is the fallback when the stream cannot be opened.
+function follow(id) {
+  if (!window.EventSource) return poll(id);
+  const es = new EventSource(`/api/jobs/${id}/events`), el = $("#ru-status");
+  S.job.transport = "sse"; S.job.events = 0;
+  const mine = () => S.job && S.job.id === id;
+  es.addEventListener("job", (ev) => {
+    if (!mine()) return es.close();
+    const j = JSON.parse(ev.data); S.job.events++;
+    S.job.history = j.history || []; S.job.status = j.status; S.job.progress = j.progress;
+    showProgress(j); status(el, `job ${id} ${j.status}`, "busy");
+  });
+  es.addEventListener("progress", (ev) => {
+    if (!mine()) return es.close();
+    const d = JSON.parse(ev.data); S.job.events++;
+    S.job.history.push(...d.points); S.job.status = d.status;
+    if (d.points.length) S.job.progress = d.points[d.points.length - 1];
+    showProgress({ progress: S.job.progress, elapsed: d.elapsed }); status(el, `job ${id} ${d.status}`, "busy");
+  });
+  es.addEventListener("end", (ev) => {
+    es.close();
+    if (!mine()) return;
+    const j = JSON.parse(ev.data); S.job.events++; S.job.status = j.status;
+    showProgress({ progress: j.progress || S.job.progress, elapsed: j.elapsed });
+    jobEnded(id, j);
+  });
+  es.onerror = () => {  // the stream failed (not a reconnect): fall back to polling
+    if (es.readyState === EventSource.CLOSED && mine() && ["queued", "running"].includes(S.job.status)) {
+      S.job.transport = "poll"; poll(id);
+    }
+  };
+}
 async function poll(id) {
   const el = $("#ru-status");
   while (S.job && S.job.id === id) {
     let j;
     try { j = await api("GET", `/api/jobs/${id}?since=${S.job.history.length}`); } catch (e) { status(el, e.message, "bad"); return; }
     S.job.history.push(...j.history); S.job.status = j.status;
-    const p = j.progress;
-    $("#ru-progress").textContent = p ? `iteration ${p.iteration}   error ${p.error.toExponential(4)}   ${p.elapsed.toFixed(2)} s ${p.label}` : `elapsed ${fmt(j.elapsed, 3)} s`;
-    chart($("#ru-chart"), S.job.history.map((h) => h.iteration), [{ y: S.job.history.map((h) => Math.log10(Math.max(h.error, 1e-300))), name: "log10 error", color: "#4fb3ff" }], "iteration", "log10 F");
-    if (!["queued", "running"].includes(j.status)) {
-      $("#ru-cancel").disabled = true;
-      if (j.status === "done") {
-        const s = j.summary || {};
-        status(el, `job ${id} done: run ${j.run_id}` + (s.structural_error !== undefined ? `, structural error ${s.structural_error.toExponential(4)}` : "") +
-               (s.v_max !== undefined ? `, V* = ${fmt(s.v_max)}` : "") + (s.lap_time !== undefined ? `, lap ${fmt(s.lap_time)} s` : "") +
-               (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : ""), "ok");
-        refreshLists(); await openRun(j.run_id);
-      } else status(el, `job ${id} ${j.status}` + (j.error ? `: ${j.error.message}` : ""), j.status === "cancelled" ? "busy" : "bad");
-      return;
-    }
+    showProgress(j);
+    if (!["queued", "running"].includes(j.status)) return jobEnded(id, j);
     status(el, `job ${id} ${j.status}`, "busy");
     await new Promise((r) => setTimeout(r, 250));
   }
@@ -374,7 +411,7 @@ async function refreshLists() {
     const jobs = await api("GET", "/api/jobs"), tb = $("#jobs tbody"); tb.innerHTML = "";
     for (const j of jobs.slice(0, 20)) {
       const tr = document.createElement("tr"), p = j.progress;
-      tr.innerHTML = `<td>${j.id}</td><td>${j.kind}</td><td>${j.status}</td><td>${p ? "it " + p.iteration + ", F " + p.error.toExponential(3) : ""}</td><td>${j.run_id || ""}</td><td></td>`;
+      tr.innerHTML = `<td>${j.id}</td><td>${j.kind}</td><td>${j.status}</td><td>${p ? "it " + p.iteration + ", F " + (p.error === null ? "—" : p.error.toExponential(3)) : ""}</td><td>${j.run_id || ""}</td><td></td>`;
       if (["queued", "running"].includes(j.status)) { const b = document.createElement("button"); b.textContent = "cancel"; b.onclick = () => api("POST", `/api/jobs/${j.id}/cancel`).then(refreshLists); tr.lastChild.append(b); }
       tb.append(tr);
     }
