@@ -242,6 +242,10 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
                               "paths, synthesis, exact planning, pick & place, and their runs in the "
                               "project store. Units are the design's (ft-slug-s or m-kg-s).")
     app.state.store, app.state.jobs = store, jobs
+    cache = {}
+    # Quick handlers (no store, no file) are `async def`: they run on the event loop, without a hop
+    # to the thread pool — under 50 parallel clients that hop (GIL hand-overs among 40 threads)
+    # was most of the latency.  Store reads and job submission stay `def` (thread pool).
     app.add_middleware(BodyLimit, limit=MAX_BODY)
     app.add_middleware(HostCheck, allowed=(*LOOPBACK, *allow_hosts))  # outermost: first to run
 
@@ -282,17 +286,19 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
 
     # ------------------------------------------------------------------ meta
     @app.get("/api/health", tags=["meta"])
-    def health():
+    async def health():
         return {"ok": True, "version": __version__, "store": str(store.path),
                 "jobs_active": jobs.active(), "jobs_capacity": jobs.capacity, "workers": jobs.workers}
 
     @app.get("/api/examples", tags=["meta"])
     def examples():
-        return _json(runs.examples())
+        if "examples" not in cache:
+            cache["examples"] = _dumps(runs.examples())
+        return Response(cache["examples"], media_type="application/json")
 
     # ------------------------------------------------------------------ designs
     @app.post("/api/designs/validate", tags=["designs"])
-    def validate_design(body: DesignBody):
+    async def validate_design(body: DesignBody):
         """Validate a design (the design file's tables as JSON) exactly as the CLI does."""
         arm = runs.build_arm(body.design)
         from ..model import arm_to_dict
@@ -441,7 +447,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
                                    headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"})
 
     @app.get("/api/jobs", tags=["jobs"])
-    def list_jobs():
+    async def list_jobs():
         return _json([j.to_dict(history=False) for j in jobs.list()])
 
     def _job(job_id: int):
@@ -451,19 +457,19 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         return job
 
     @app.get("/api/jobs/{job_id}", tags=["jobs"])
-    def get_job(job_id: StoreId, since: int = Query(0, ge=0, le=ID_MAX)):
+    async def get_job(job_id: StoreId, since: int = Query(0, ge=0, le=ID_MAX)):
         d = _job(job_id).to_dict()
         d["history"] = d["history"][max(0, since):] if since < len(d["history"]) else []
         return _json(d)
 
     @app.post("/api/jobs/{job_id}/cancel", tags=["jobs"])
-    def cancel_job(job_id: StoreId):
+    async def cancel_job(job_id: StoreId):
         _job(job_id)
         return _json(jobs.cancel(job_id).to_dict(history=False))
 
     @app.delete("/api/jobs/{job_id}", tags=["jobs"])
-    def delete_job(job_id: StoreId):
-        return cancel_job(job_id)
+    async def delete_job(job_id: StoreId):
+        return await cancel_job(job_id)
 
     # ------------------------------------------------------------------ runs
     @app.get("/api/runs", tags=["runs"])
