@@ -271,3 +271,97 @@ def test_sse_progress_and_cancel_from_the_page(page):
     pg.wait_for_function("window.robopt.job.status === 'cancelled'", timeout=5000)
     assert time.time() - t0 <= 1.5  # 1 s for the cancel plus the event's trip to the page
     assert "cancelled" in pg.inner_text("#ru-status")
+
+
+def _design_cell(pg, field):
+    return pg.locator(f'#tab-design [data-field="{field}"]')
+
+
+def test_start_disabled_while_invalid_and_the_run_uses_the_screen(page):
+    """Issue #15.2: Start is disabled while any field is invalid, every error is listed at once,
+    and the run is made of exactly what is on screen (the request carries it, the record shows it)."""
+    pg = page
+    pg.click("#tabs button[data-tab=design]")
+    _design_cell(pg, "link[1].cg").fill("5")            # off the 1.17 ft link: the package refuses it
+    pg.wait_for_function("window.robopt.forms.design && window.robopt.forms.design.includes('cg')")
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "maxspeed")
+    pg.fill("#ru-tmax", "20, 0")                          # two bad values in the run form as well
+    pg.wait_for_function("document.querySelector('#ru-start').disabled")
+    errors = pg.locator("#ru-errors li").all_inner_texts()
+    assert any(e.startswith("design:") and "cg" in e for e in errors), errors
+    assert any(e.startswith("torque_max") for e in errors), errors  # both shown at once
+    assert pg.locator("#ru-tmax.invalid").count() == 1
+    pg.fill("#ru-tmax", "20")
+    pg.wait_for_function("window.robopt.blocked.length === 1")  # only the design is left
+    assert pg.is_disabled("#ru-start")
+    pg.click("#tabs button[data-tab=design]")
+    _design_cell(pg, "link[1].cg").fill("0.6")
+    _design_cell(pg, "link[0].mass").fill("0.125")        # what is on screen now
+    pg.wait_for_function("window.robopt.forms.design === null")
+    pg.click("#tabs button[data-tab=runs]")
+    pg.wait_for_function("!document.querySelector('#ru-start').disabled")
+    pg.click("#ru-start")
+    pg.wait_for_function("window.robopt.job && window.robopt.job.status === 'done'")
+    req = pg.evaluate("window.robopt.job.request")
+    assert req["design"]["link"][0]["mass"] == 0.125 and req["design"]["link"][1]["cg"] == 0.6
+    assert req["params"]["torque_max"] == [20]
+    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'maxspeed'")
+    design = pg.evaluate("window.robopt.run.result.design")
+    assert design["link"][0]["mass"] == 0.125 and design["link"][1]["cg"] == 0.6
+    assert pg.evaluate("window.robopt.run.result.torque_max") == [20, 20, 20]  # the one bound typed, per motor
+
+
+def test_state_survives_reload_names_typed_open_saved(page, server):
+    """Issue #15.1: the page's design, path, run form and tab survive a reload; a path's name is
+    what the user typed (else its type), never the preset left selected; saved designs and
+    paths reopen from the store."""
+    pg = page
+    pg.click("#tabs button[data-tab=path]")
+    assert pg.input_value("#pa-preset") == "ellipse"
+    pg.select_option("#pa-type", "expression")            # a figure-eight, the ellipse preset was selected
+    pg.fill('#pa-fields [name="x"]', "2.6 + 0.6*sin(2*pi*u)")
+    pg.fill('#pa-fields [name="y"]', "0.4*sin(4*pi*u)")
+    pg.fill("#pa-name", "figure eight")
+    pg.wait_for_function("window.robopt.forms.path === null")
+    pg.click("#pa-save")
+    pg.wait_for_function("document.querySelector('#pa-status').textContent.includes('saved')")
+    pg.fill("#pa-name", "")
+    pg.click("#pa-save")
+    pg.wait_for_function("document.querySelector('#pa-status').textContent.includes('expression path')")
+    names = [p["name"] for p in pg.evaluate("fetch('/api/paths').then(r => r.json())")]
+    assert "figure eight" in names and "expression path" in names and "ellipse" not in names
+    pg.fill("#pa-name", "figure eight")
+    pg.click("#pa-use")
+    pg.click("#tabs button[data-tab=design]")
+    pg.fill("#de-name", "my arm")
+    _design_cell(pg, "link[0].length").fill("1.25")
+    pg.wait_for_function("window.robopt.forms.design === null && window.robopt.design.name === 'my arm'")
+    pg.click("#de-save")
+    pg.wait_for_function("document.querySelector('#de-status').textContent.includes('my arm')")
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "plan-speed")
+    pg.fill("#ru-speed", "0.75")
+    pg.click("#tabs button[data-tab=design]")
+    pg.wait_for_timeout(400)                              # past the 200 ms save of the page state
+    pg.reload()
+    pg.wait_for_function("window.robopt && window.robopt.ready && window.robopt.design")
+    assert pg.evaluate("window.robopt.tab") == "design"
+    assert pg.input_value("#de-name") == "my arm" and _design_cell(pg, "link[0].length").input_value() == "1.25"
+    assert pg.input_value("#pa-type") == "expression" and pg.input_value("#pa-name") == "figure eight"
+    assert pg.input_value('#pa-fields [name="x"]') == "2.6 + 0.6*sin(2*pi*u)"
+    assert pg.evaluate("window.robopt.path.x") == "2.6 + 0.6*sin(2*pi*u)"
+    assert pg.evaluate("window.robopt.pathName") == "figure eight"
+    assert pg.input_value("#ru-kind") == "plan-speed" and pg.input_value("#ru-speed") == "0.75"
+    # open a saved design: the thesis preset first, then "my arm" from the store
+    pg.select_option("#de-preset", "thesis-1984")
+    pg.wait_for_function("document.querySelector('#de-name').value !== 'my arm'")
+    pg.wait_for_function("document.querySelectorAll('#de-open option').length > 1")
+    pg.select_option("#de-open", label="my arm (v1)")
+    pg.wait_for_function("document.querySelector('#de-name').value === 'my arm'")
+    assert _design_cell(pg, "link[0].length").input_value() == "1.25"
+    # and a saved path
+    pg.click("#tabs button[data-tab=path]")
+    pg.wait_for_function("document.querySelectorAll('#pa-open option').length > 2")
+    pg.select_option("#pa-open", label="figure eight (v1)")
+    pg.wait_for_function("window.robopt.pathName.startsWith('figure eight v1')")

@@ -316,7 +316,8 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
 
     @app.get("/api/designs", tags=["designs"])
     def list_designs():
-        return _json(store.names("design"))
+        """Every saved design name with its latest version and that version's ``id`` (to open it)."""
+        return _json(_with_ids("design"))
 
     @app.get("/api/designs/{design_id}", tags=["designs"])
     def get_design(design_id: StoreId):
@@ -355,7 +356,14 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
 
     @app.get("/api/paths", tags=["paths"])
     def list_paths():
-        return _json(store.names("path"))
+        return _json(_with_ids("path"))
+
+    def _with_ids(kind):
+        out = []
+        for row in store.names(kind):
+            versions = store.history(kind, row["name"])
+            out.append({**row, "id": versions[-1]["id"] if versions else None})
+        return out
 
     @app.get("/api/paths/{path_id}", tags=["paths"])
     def get_path(path_id: StoreId):

@@ -9,6 +9,8 @@ const S = window.robopt = {
             fixes: 0, penUpAt: null, dragged: false, down: false },
   job: null, run: null, anim: { t: 0, playing: true, speed: 1, last: null },
   pp: { t: 0, playing: true, speed: 1, last: null },
+  // forms that cannot lie: null = valid, else why not (a form being checked counts as invalid)
+  forms: { design: "being checked", path: null, run: null }, blocked: [],
 };
 
 async function api(method, url, body) {
@@ -32,6 +34,7 @@ function showTab(name) {
   $$(".tab").forEach((t) => t.classList.toggle("active", t.id === "tab-" + name));
   if (name === "sketch") drawSketch();
   if (name === "runs") refreshLists();
+  S.tab = name; remember();
 }
 function updateCurrent() {
   $("#cur-design").textContent = "design: " + (S.designName || (S.design && S.design.name) || "—") +
@@ -140,6 +143,7 @@ $("#sk-newstroke").addEventListener("click", endPolyline);
 $("#sk-lines").addEventListener("input", () => { skGrid(); drawSketch(); });
 function drawSketch() {
   const g = sk.grid || skGrid(), ctx = skCanvas.getContext("2d"), vp = viewport(skCanvas, g.R);
+  if (S.ready) remember();  // the sketch survives a reload
   ctx.clearRect(0, 0, skCanvas.width, skCanvas.height);
   gridLines(ctx, vp, g.R, g.lines); reachCircle(ctx, vp);
   sk.polylines.forEach((pl, i) => { poly(ctx, vp, pl, i % 2 ? "#ffc857" : "#4fb3ff", 2); dots(ctx, vp, pl, "#e6edf3", 2.5); });
@@ -160,6 +164,7 @@ $("#sk-save").addEventListener("click", async () => {
   try {
     const path = sketchPath(), r = await api("POST", "/api/paths", { path, name: path.name });
     S.path = path; S.pathName = `${r.name} v${r.version} (sketch, length ${fmt(r.length)})`; S.pathId = r.id;
+    updateStart(); remember(); refreshSaved();
     status(el, `saved as path ${r.id} “${r.name}” v${r.version}; it is the desired path now`, "ok"); updateCurrent();
   } catch (e) { status(el, e.message, "bad"); }
 });
@@ -216,24 +221,29 @@ function markErrors(scope, e) {
   return !!inp;
 }
 let lastPreview = null;
-const previewPath = debounce(async () => {
+const previewNow = debounce(async () => {
   const req = readPathForm(), el = $("#pa-status");
   try {
     const r = req.kind === "import" ? await api("POST", "/api/paths/import", req.body)
                                     : await api("POST", "/api/paths/preview", { path: req.path });
-    lastPreview = r; markErrors("#pa-fields", null);
+    lastPreview = r; markErrors("#pa-fields", null); S.forms.path = null; updateStart(); remember();
     status(el, `length ${fmt(r.length)}, ${r.closed ? "closed" : "open"}, from (${fmt(r.start[0])}, ${fmt(r.start[1])}) to (${fmt(r.end[0])}, ${fmt(r.end[1])})`, "ok");
     drawPathPreview(r.points);
-  } catch (e) { lastPreview = null; markErrors("#pa-fields", e.data); status(el, e.message, "bad"); drawPathPreview(null); }
+  } catch (e) { lastPreview = null; markErrors("#pa-fields", e.data); status(el, e.message, "bad"); drawPathPreview(null);
+                S.forms.path = e.message; updateStart(); }
 }, 150);
+function previewPath() { S.forms.path = "being checked"; updateStart(); previewNow(); }
 function drawPathPreview(pts) {
   const c = $("#path-preview"), ctx = c.getContext("2d"), R = Math.ceil((S.arm ? S.arm.reach : 3.5) * 2) / 2, vp = viewport(c, R);
   ctx.clearRect(0, 0, c.width, c.height); gridLines(ctx, vp, R, 41); reachCircle(ctx, vp);
   if (pts) { poly(ctx, vp, pts, "#4fb3ff", 2); dots(ctx, vp, [pts[0]], "#5fd38d", 4); dots(ctx, vp, [pts[pts.length - 1]], "#ff6b6b", 3); }
 }
-$("#pa-type").addEventListener("change", () => buildPathForm());
+$("#pa-type").addEventListener("change", () => { $("#pa-preset").value = ""; buildPathForm(); });
 $("#pa-frame").addEventListener("change", previewPath);
-$("#pa-fields").addEventListener("input", previewPath);
+$("#pa-fields").addEventListener("input", () => { $("#pa-preset").value = ""; previewPath(); });
+$("#pa-name").addEventListener("input", () => remember());
+// a path's name is what the user typed, else its type — never the preset left selected
+function typedPathName(p) { return $("#pa-name").value.trim() || (p.type ? `${p.type} path` : "sketch"); }
 $("#pa-preset").addEventListener("change", () => {
   const d = S.examples.paths[$("#pa-preset").value]; if (!d) return;
   $("#pa-type").value = d.type; $("#pa-frame").value = d.frame || "absolute"; buildPathForm(d);
@@ -246,13 +256,14 @@ function pathForUse() {
 }
 $("#pa-use").addEventListener("click", () => {
   const p = pathForUse(); if (!p) { status($("#pa-status"), "fix the path first", "bad"); return; }
-  S.path = p; S.pathId = null; S.pathName = p.name || ($("#pa-preset").value || p.type); updateCurrent();
+  S.path = p; S.pathId = null; S.pathName = typedPathName(p); updateCurrent(); updateStart(); remember();
   status($("#pa-status"), "this is the desired path now", "ok");
 });
 $("#pa-save").addEventListener("click", async () => {
   const p = pathForUse(); if (!p) return;
-  try { const r = await api("POST", "/api/paths", { path: p, name: p.name || $("#pa-preset").value || p.type });
-        S.path = p; S.pathName = `${r.name} v${r.version}`; updateCurrent(); status($("#pa-status"), `saved as path ${r.id} (v${r.version})`, "ok"); }
+  try { const r = await api("POST", "/api/paths", { path: p, name: typedPathName(p) });
+        S.path = p; S.pathName = `${r.name} v${r.version}`; updateCurrent(); updateStart(); remember(); refreshSaved();
+        status($("#pa-status"), `saved as path ${r.id} “${r.name}” (v${r.version})`, "ok"); }
   catch (e) { status($("#pa-status"), e.message, "bad"); }
 });
 
@@ -293,21 +304,47 @@ function readDesign() {
   });
   return d;
 }
-const validateDesign = debounce(async () => {
-  const d = readDesign(), el = $("#de-status");
+const validateNow = debounce(async () => {
+  const d = readDesign(), el = $("#de-status"), seen = JSON.stringify(d);
   try {
     const r = await api("POST", "/api/designs/validate", { design: d });
+    if (JSON.stringify(readDesign()) !== seen) return;  // edited meanwhile: that check is coming
     markErrors("#tab-design", null);
+    const syntax = designSyntaxErrors();
+    if (syntax.length) throw Object.assign(new Error(syntax[0].message), { data: syntax[0] });
+    S.forms.design = null; updateStart(); remember();
     S.design = d; S.arm = { reach: r.reach, n: r.n, units: r.units, torque_bounds: r.torque_bounds };
     status(el, `valid: ${r.n} links, reach ${fmt(r.reach)} ${r.units.length}` + (r.torque_bounds ? `, torque bounds ${r.torque_bounds.join(", ")} ${r.units.torque}` : ", no torque bounds"), "ok");
     $("#de-info").textContent = ""; S.designName = d.name || "design"; updateCurrent(); skGrid(); drawSketch();
   } catch (e) {
+    if (JSON.stringify(readDesign()) !== seen) return;
     S.designError = e.data;
     const placed = markErrors("#tab-design", e.data);
-    status(el, placed ? "fix the field marked in red" : e.message, "bad");
-    $("#de-info").textContent = e.message;
+    // all errors at once: the package's first (physics) error, and every cell that is not a number
+    const syntax = designSyntaxErrors();
+    for (const x of syntax) markMore("#tab-design", x);
+    const n = syntax.filter((x) => !e.data || x.field !== e.data.field).length + 1;
+    status(el, placed ? (n > 1 ? `fix the ${n} fields marked in red` : "fix the field marked in red") : e.message, "bad");
+    $("#de-info").textContent = [e.message, ...syntax.filter((x) => !e.data || x.field !== e.data.field).map((x) => x.message)].join("\n");
+    S.forms.design = e.message; updateStart();
   }
 }, 120);
+function validateDesign() { S.forms.design = "being checked"; updateStart(); validateNow(); }
+function designSyntaxErrors() {
+  const out = [];
+  for (const inp of $$("#tab-design input[type=number]")) {
+    const t = inp.value.trim();
+    if ((t !== "" && !Number.isFinite(Number(t))) || (t === "" && inp.validity.badInput))
+      out.push({ field: inp.dataset.field, allowed: "must be a number", message: `${inp.dataset.field}: must be a number` });
+  }
+  return out;
+}
+function markMore(scope, e) {
+  const inp = document.querySelector(`${scope} [data-field="${CSS.escape(e.field)}"]`);
+  const err = document.querySelector(`${scope} [data-err="${CSS.escape(e.field)}"]`);
+  if (inp) inp.classList.add("invalid");
+  if (err && !err.textContent) err.textContent = e.allowed || e.message;
+}
 $("#tab-design").addEventListener("input", (e) => { if (e.target.id !== "de-preset") validateDesign(); });
 $("#de-units").addEventListener("change", validateDesign);
 $("#de-add").addEventListener("click", () => { const d = readDesign(); d.link.push({ length: 0.5, mass: 0.1, inertia: 0.01, cg: 0.25 }); d.initial.theta_deg.push(0); d.initial.omega.push(0); buildDesignForm(d); });
@@ -319,10 +356,45 @@ $("#de-save").addEventListener("click", async () => {
 
 // ---------------------------------------------------------------- runs
 function showParams() { const k = $("#ru-kind").value; $$(".pgroup").forEach((g) => (g.style.display = g.dataset.kinds.split(" ").includes(k) ? "" : "none")); }
-$("#ru-kind").addEventListener("change", showParams);
+$("#ru-kind").addEventListener("change", () => { showParams(); updateStart(); remember(); });
 function floats(t) { return t.split(",").map((s) => s.trim()).filter((s) => s).map(Number); }
+function runErrors() {
+  const k = $("#ru-kind").value, out = [];
+  for (const g of $$(".pgroup")) {
+    const on = g.dataset.kinds.split(" ").includes(k);
+    for (const inp of g.querySelectorAll("input")) {
+      let msg = "";
+      if (on && inp.id === "ru-tmax") {
+        const v = floats(inp.value), n = S.arm ? S.arm.n : null;
+        if (inp.value.trim() === "" && k !== "plan-speed" && !(S.arm && S.arm.torque_bounds)) msg = "is required: one bound, or one per motor (the design has none)";
+        else if (v.some((x) => !Number.isFinite(x) || x <= 0)) msg = "must be numbers > 0, separated by commas";
+        else if (v.length && n && v.length !== 1 && v.length !== n) msg = `needs 1 or ${n} numbers`;
+      } else if (on && !inp.checkValidity()) msg = inp.validationMessage || "invalid";
+      inp.classList.toggle("invalid", !!msg);
+      if (msg) out.push(`${inp.closest("label").firstChild.textContent.trim()}: ${msg}`);
+    }
+  }
+  return out;
+}
+function updateStart() {
+  const k = $("#ru-kind").value, probs = [];
+  if (S.forms.design) probs.push(`design: ${S.forms.design}`);
+  if (k !== "pickplace") {
+    if (S.forms.path) probs.push(`desired path form: ${S.forms.path}`);
+    if (!S.path) probs.push("no desired path (Sketchpad or Desired path tab)");
+  }
+  const run = runErrors(); S.forms.run = run.length ? run.join("; ") : null; probs.push(...run);
+  S.blocked = probs;
+  $("#ru-start").disabled = probs.length > 0;
+  $("#ru-start").title = probs.length ? "fix first: " + probs.join("; ") : "";
+  const ul = $("#ru-errors"); ul.innerHTML = "";
+  for (const p of probs) { const li = document.createElement("li"); li.textContent = p; ul.append(li); }
+}
+$("#tab-runs").addEventListener("input", () => { updateStart(); remember(); });
 function jobBody() {
-  const k = $("#ru-kind").value, body = { design: S.design, design_name: S.designName };
+  // exactly what is on screen: the design form as read now (Start is enabled only once this very
+  // state has been validated), the current desired path, the run form's values
+  const k = $("#ru-kind").value, d = readDesign(), body = { design: d, design_name: d.name || "design" };
   if (k === "pickplace") {
     return { ...body, kind: "pickplace", scenario: S.examples.scenarios.pickplace,
              params: { products: Number($("#ru-products").value), seed: Number($("#ru-seed").value) } };
@@ -336,11 +408,12 @@ function jobBody() {
 }
 $("#ru-start").addEventListener("click", async () => {
   const el = $("#ru-status");
-  if (!S.design) { status(el, "no valid design (see the Design tab)", "bad"); return; }
-  if ($("#ru-kind").value !== "pickplace" && !S.path) { status(el, "no desired path (Sketchpad or Desired path tab)", "bad"); return; }
+  updateStart();
+  if (S.blocked.length) { status(el, "fix first: " + S.blocked.join("; "), "bad"); return; }
+  if (JSON.stringify(readDesign()) !== JSON.stringify(S.design)) { validateDesign(); status(el, "the design changed: checking it first", "bad"); return; }
   try {
-    const j = await api("POST", "/api/jobs", jobBody());
-    S.job = { id: j.id, history: [], status: j.status }; $("#ru-cancel").disabled = false;
+    const body = jobBody(), j = await api("POST", "/api/jobs", body);
+    S.job = { id: j.id, history: [], status: j.status, request: body }; $("#ru-cancel").disabled = false;
     status(el, `job ${j.id} ${j.status}`, "busy"); follow(j.id);
   } catch (e) { status(el, (e.status === 429 ? "queue full: " : "") + e.message, "bad"); }
 });
@@ -602,16 +675,79 @@ function tick(now) {
   requestAnimationFrame(tick);
 }
 
+// ---------------------------------------------------------------- the page's state survives a reload
+const STATE_KEY = "robopt.page.v1";
+const RUN_INPUTS = ["ru-kind", "ru-segments", "ru-guess", "ru-starts", "ru-tmax", "ru-speed", "ru-ramp", "ru-products", "ru-seed"];
+function rememberNow() {
+  if (!S.ready) return;
+  try {
+    const raw = {}; for (const inp of $$("#pa-fields [name]")) raw[inp.name] = inp.value;
+    const run = {}; for (const id of RUN_INPUTS) run[id] = $("#" + id).value;
+    localStorage.setItem(STATE_KEY, JSON.stringify({
+      tab: S.tab || "sketch", design: readDesign(), path: S.path, pathName: S.pathName,
+      pathForm: { type: $("#pa-type").value, frame: $("#pa-frame").value, raw, name: $("#pa-name").value, preset: $("#pa-preset").value },
+      sketch: { polylines: S.sketch.polylines, name: $("#sk-name").value, curve: $("#sk-curve").value }, run }));
+  } catch (e) { /* storage full or disabled: the page still works, it just forgets */ }
+}
+function restored() {
+  try { return JSON.parse(localStorage.getItem(STATE_KEY) || "null"); } catch (e) { return null; }
+}
+const remember = debounce(rememberNow, 200);
+window.addEventListener("beforeunload", rememberNow);
+// ---------------------------------------------------------------- open saved designs and paths
+async function refreshSaved() {
+  for (const [kind, sel] of [["designs", "#de-open"], ["paths", "#pa-open"]]) {
+    try {
+      const rows = await api("GET", `/api/${kind}`), el = $(sel), keep = el.value;
+      el.innerHTML = '<option value="">—</option>';
+      for (const r of rows) el.append(new Option(`${r.name} (v${r.version})`, String(r.id)));
+      el.value = keep;
+    } catch (e) { /* the list is a convenience */ }
+  }
+}
+$("#de-open").addEventListener("change", async () => {
+  const id = $("#de-open").value; if (!id) return;
+  try { const r = await api("GET", `/api/designs/${id}`); buildDesignForm(r.data); status($("#de-status"), `opened design ${r.id} “${r.name}” v${r.version}`, "ok"); }
+  catch (e) { status($("#de-status"), e.message, "bad"); }
+});
+$("#pa-open").addEventListener("change", async () => {
+  const id = $("#pa-open").value; if (!id) return;
+  try {
+    const r = await api("GET", `/api/paths/${id}`), d = r.data;
+    $("#pa-name").value = r.name; $("#pa-preset").value = "";
+    if (d.polylines) { S.sketch.polylines = d.polylines.map((p) => p.map((q) => [q[0], q[1]])); $("#sk-name").value = r.name; drawSketch(); }
+    else if (PATH_FIELDS[d.type]) { $("#pa-type").value = d.type; $("#pa-frame").value = d.frame || "absolute"; buildPathForm(d); }
+    S.path = d; S.pathName = `${r.name} v${r.version}`; updateCurrent(); updateStart(); remember();
+    status($("#pa-status"), `opened path ${r.id} “${r.name}” v${r.version}; it is the desired path now`, "ok");
+  } catch (e) { status($("#pa-status"), e.message, "bad"); }
+});
+
 // ---------------------------------------------------------------- start
 (async function init() {
   S.examples = await api("GET", "/api/examples");
   for (const k of Object.keys(S.examples.designs)) $("#de-preset").append(new Option(k, k));
   for (const k of Object.keys(S.examples.paths)) $("#pa-preset").append(new Option(k, k));
-  buildDesignForm(S.examples.designs["thesis-1984"]);
-  const ell = S.examples.paths.ellipse;
-  if (ell) { $("#pa-preset").value = "ellipse"; $("#pa-type").value = "ellipse"; buildPathForm(ell); S.path = ell; S.pathName = "ellipse (thesis)"; }
-  else buildPathForm();
-  showParams(); skGrid(); drawSketch(); updateCurrent(); refreshLists();
+  const st = restored();
+  if (st && st.design && Array.isArray(st.design.link)) {
+    buildDesignForm(st.design);
+    const pf = st.pathForm || {};
+    if (PATH_FIELDS[pf.type]) {
+      $("#pa-type").value = pf.type; $("#pa-frame").value = pf.frame || "absolute"; buildPathForm();
+      for (const inp of $$("#pa-fields [name]")) if (pf.raw && pf.raw[inp.name] !== undefined) inp.value = pf.raw[inp.name];
+      $("#pa-name").value = pf.name || ""; if (pf.preset && S.examples.paths[pf.preset]) $("#pa-preset").value = pf.preset;
+      previewPath();
+    } else buildPathForm();
+    S.path = st.path || null; S.pathName = st.pathName || "";
+    if (st.sketch) { S.sketch.polylines = st.sketch.polylines || []; $("#sk-name").value = st.sketch.name || "sketch"; if (st.sketch.curve) $("#sk-curve").value = st.sketch.curve; }
+    for (const id of RUN_INPUTS) if (st.run && st.run[id] !== undefined && st.run[id] !== "") $("#" + id).value = st.run[id];
+  } else {
+    buildDesignForm(S.examples.designs["thesis-1984"]);
+    const ell = S.examples.paths.ellipse;
+    if (ell) { $("#pa-preset").value = "ellipse"; $("#pa-type").value = "ellipse"; buildPathForm(ell); S.path = ell; S.pathName = "ellipse (thesis)"; }
+    else buildPathForm();
+  }
+  showParams(); skGrid(); drawSketch(); updateCurrent(); refreshLists(); refreshSaved(); updateStart();
   S.ready = true;
+  if (st && st.tab) showTab(st.tab);
   requestAnimationFrame(tick);
 })();
