@@ -165,6 +165,8 @@ def test_host_and_origin_checks(app, tmp_path):
     assert r.status_code == 403 and r.json()["field"] == "Origin"
     assert c.get("/", headers={"origin": "null"}).status_code == 403
     assert c.get("/api/health", headers={"origin": "http://127.0.0.1:8000"}).status_code == 200
+    # Starlette's in-process TestClient keeps its default name (peer "testclient", not a socket)
+    assert TestClient(app).get("/api/health").status_code == 200
     exposed = create_app(tmp_path / "s.db", allow_hosts=["robot-lab.local"])
     with TestClient(exposed, base_url="http://robot-lab.local:8000") as c:
         assert c.get("/api/health").status_code == 200
@@ -309,7 +311,8 @@ def test_serve_ends_within_2s_of_sigterm_with_a_job_running(tmp_path, ex):
         while httpx.get(f"{base}/api/jobs/{job['id']}", timeout=5).json()["status"] != "running":
             assert time.time() - t0 < 60
             time.sleep(0.05)
-        assert httpx.get(base + "/api/health", headers={"host": "evil.example"}, timeout=5).status_code == 400
+        for bad in ("evil.example", "testserver"):  # a real socket peer: TestClient's name is refused too
+            assert httpx.get(base + "/api/health", headers={"host": bad}, timeout=5).status_code == 400
         # an open event stream must not hold the shutdown up
         stream = httpx.Client(timeout=10)
         ctx = stream.stream("GET", f"{base}/api/jobs/{job['id']}/events")

@@ -130,7 +130,10 @@ class HostCheck:
             elif k == b"origin":
                 origin = v.decode("latin-1")
         allowed = ", ".join(sorted(self.allowed)) + " (robopt serve --allow-host NAME adds one)"
-        if host is None or host_name(host) not in self.allowed:
+        # Starlette's in-process TestClient (peer "testclient", never a socket address) may use its
+        # default host name "testserver"; no request from the network can look like that
+        in_process = (scope.get("client") or ("",))[0] == "testclient" and host == "testserver"
+        if not in_process and (host is None or host_name(host) not in self.allowed):
             return await _reject(send, 400, "Host", host, allowed,
                                  f"host {host!r} is not served here (DNS rebinding defence)")
         if origin is not None:
