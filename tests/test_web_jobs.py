@@ -338,10 +338,9 @@ def test_serve_ends_within_2s_of_sigterm_with_a_job_running(tmp_path, ex):
             proc.wait(5)
 
 
-def test_serve_refuses_a_bad_allow_host_in_one_line():
-    exe = Path(sys.executable).with_name("robopt")
-    r = subprocess.run([str(exe), "serve", "--allow-host", "evil name/x"], capture_output=True, text=True,
-                       timeout=60)
-    assert r.returncode == 2 and r.stdout == ""
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and "--allow-host" in lines[0] and "evil name/x" in lines[0]
+def test_serve_refuses_a_bad_allow_host_in_one_line(capsys):
+    from robopt.cli import main
+    assert main(["serve", "--allow-host", "evil name/x", "--port", str(_free_port())]) == 2
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert out == "" and len(lines) == 1 and "--allow-host" in lines[0] and "evil name/x" in lines[0]

@@ -183,6 +183,7 @@ def _worker_main(conn, cancel_event, fn, args):
     """Entry point of a job's process: run ``fn(job, *args)`` and send one final message."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C goes to the server, which ends us
+    _die_with_parent()
     try:
         os.nice(10)  # the server's requests come first
     except OSError:
@@ -200,6 +201,17 @@ def _worker_main(conn, cancel_event, fn, args):
         conn.send(msg)
     finally:
         conn.close()
+
+
+def _die_with_parent():
+    """Linux: the kernel kills this worker when its parent (the fork server, which itself ends
+    with the web server) goes — so a server killed with -9 leaves no job computing on."""
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def failure(exc) -> dict:
