@@ -30,7 +30,7 @@ from ..paths import points_from_csv_text, points_from_json_text, path_from_svg, 
 from ..store import Store, plain
 from . import runs
 from .jobs import JobQueue, QueueFull, error_dict, plain_value
-from ..records import RUN_KINDS, run_kind_aliases
+from ..records import run_kind_aliases
 from .models import ID_MAX, PARAMS, DesignBody, ImportBody, JobBody, PathBody
 
 StoreId = Annotated[int, PathParam(ge=1, le=ID_MAX, description="a store id, 1 to 2^63 - 1")]
