@@ -468,7 +468,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         return job
 
     @app.get("/api/jobs/{job_id}", tags=["jobs"])
-    async def get_job(job_id: StoreId, since: int = Query(0, ge=0, le=ID_MAX)):
+    async def get_job(job_id: StoreId, since: int = Query(0, ge=-ID_MAX, le=ID_MAX)):
         d = _job(job_id).to_dict()
         d["history"] = d["history"][max(0, since):] if since < len(d["history"]) else []
         return _json(d)
