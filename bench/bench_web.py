@@ -36,6 +36,7 @@ from pathlib import Path
 import httpx
 
 ROOT = Path(__file__).resolve().parents[1]
+failed: list[float] = []  # requests of the last load() that got no 200 (errors, dropped connections)
 BIG = {"segments": 100, "terms": 4, "guess": "auto", "starts": 10, "polish": True}
 
 
@@ -71,6 +72,7 @@ def start_server(store: str, threads: bool):
 async def load(base: str, clients: int, seconds: float, design: dict, period: float = 0.25) -> list[float]:
     """Each client sends a request every ``period`` s (random phase; 0: back to back)."""
     lat: list[float] = []
+    failed.clear()
     body = json.dumps({"design": design})
     end = time.perf_counter() + seconds
 
@@ -82,13 +84,18 @@ async def load(base: str, clients: int, seconds: float, design: dict, period: fl
                 await asyncio.sleep(max(0.0, nxt - time.perf_counter()))
                 nxt += period
             t = time.perf_counter()
-            if k % 2 == 0:
-                r = await c.get(base + "/api/health")
-            else:
-                r = await c.post(base + "/api/designs/validate", content=body,
-                                 headers={"content-type": "application/json"})
+            try:
+                if k % 2 == 0:
+                    r = await c.get(base + "/api/health")
+                else:
+                    r = await c.post(base + "/api/designs/validate", content=body,
+                                     headers={"content-type": "application/json"})
+                ok = r.status_code == 200
+            except httpx.HTTPError:  # a dropped connection counts, it does not end the bench
+                ok = False
             lat.append(time.perf_counter() - t)
-            assert r.status_code == 200, r.text[:200]
+            if not ok:
+                failed.append(time.perf_counter() - t)
             k += 1
     limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
     async with httpx.AsyncClient(timeout=30, limits=limits) as c:
@@ -98,7 +105,8 @@ async def load(base: str, clients: int, seconds: float, design: dict, period: fl
 
 def stats(lat: list[float]) -> dict:
     q = statistics.quantiles(lat, n=100, method="inclusive")
-    return {"n": len(lat), "p50": 1e3 * statistics.median(lat), "p95": 1e3 * q[94], "max": 1e3 * max(lat)}
+    return {"n": len(lat), "p50": 1e3 * statistics.median(lat), "p95": 1e3 * q[94], "max": 1e3 * max(lat),
+            "failed": len(failed)}
 
 
 def submit_two(base, design, path) -> list[int]:
@@ -157,12 +165,13 @@ def main(argv=None):
     print(f"web API latency, {mode}; health + design validation, a request per client every "
           f"{args.period:g} s, {args.seconds:g} s per phase, "
           f"medians of {args.repeats} repeats (ms)")
-    print(f"{'phase':28s}{'requests':>10s}{'p50':>9s}{'p95':>9s}{'max':>9s}")
+    print(f"{'phase':28s}{'requests':>10s}{'p50':>9s}{'p95':>9s}{'max':>9s}{'failed':>8s}")
     out = {}
     for label, rs in rows.items():
         med = {k: statistics.median(r[k] for r in rs) for k in ("n", "p50", "p95", "max")}
+        med["failed"] = sum(r["failed"] for r in rs)
         out[label] = med
-        print(f"{label:28s}{med['n']:10.0f}{med['p50']:9.1f}{med['p95']:9.1f}{med['max']:9.1f}")
+        print(f"{label:28s}{med['n']:10.0f}{med['p50']:9.1f}{med['p95']:9.1f}{med['max']:9.1f}{med['failed']:8d}")
     return out
 
 
