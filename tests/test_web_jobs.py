@@ -308,9 +308,11 @@ def test_serve_ends_within_2s_of_sigterm_with_a_job_running(tmp_path, ex):
         body = {"kind": "synthesize", "design": ex["designs"]["thesis-1984"], "path": ex["paths"]["ellipse"],
                 "params": {"segments": 100, "terms": 4, "guess": "auto", "starts": 10, "polish": True}}
         job = httpx.post(base + "/api/jobs", json=body, timeout=10).json()
-        while httpx.get(f"{base}/api/jobs/{job['id']}", timeout=5).json()["status"] != "running":
+        while (j := httpx.get(f"{base}/api/jobs/{job['id']}", timeout=5).json())["status"] != "running":
             assert time.time() - t0 < 60
             time.sleep(0.05)
+        worker = j["pid"]
+        assert _alive(worker)
         for bad in ("evil.example", "testserver"):  # a real socket peer: TestClient's name is refused too
             assert httpx.get(base + "/api/health", headers={"host": bad}, timeout=5).status_code == 400
         # an open event stream must not hold the shutdown up
@@ -327,11 +329,14 @@ def test_serve_ends_within_2s_of_sigterm_with_a_job_running(tmp_path, ex):
         took = time.time() - t
         assert took <= 2.0, took
         stream.close()
-        t_end = time.time() + 2.0
+        time.sleep(0.3)
+        assert not _alive(worker)  # the job's worker was terminated by the shutdown
+        # the fork server and resource tracker end by themselves once they see the server gone
+        t_end = time.time() + 10.0
         while any(_alive(p) for p in family) and time.time() < t_end:
             time.sleep(0.05)
         left = [(p, Path(f"/proc/{p}/cmdline").read_bytes()[:200]) for p in family if _alive(p)]
-        assert left == []  # no worker (nor the forkserver) left behind
+        assert left == []  # nothing left behind
     finally:
         if proc.poll() is None:
             proc.kill()

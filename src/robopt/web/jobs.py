@@ -136,7 +136,7 @@ class Job:
                  "created": self.created, "started": self.started, "finished": self.finished,
                  "elapsed": None if self.started is None else (self.finished or now) - self.started,
                  "progress": self.progress, "run_id": self.run_id, "summary": self.summary,
-                 "error": self.error, "points": self.seq}
+                 "error": self.error, "points": self.seq, "pid": self.pid}
             if history:
                 d["history"] = list(self.history)
             return d
