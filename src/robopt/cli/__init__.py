@@ -15,7 +15,7 @@ import sys
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "pickplace", "runs", "report", "serve", "demo"]
+COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "move", "pickplace", "runs", "report", "serve", "demo"]
 
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
