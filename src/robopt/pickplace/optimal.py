@@ -52,6 +52,8 @@ INTERVALS = 60
 FINE_PER_INTERVAL = 16
 #: Tool angles (deg) tried as start classes when the tool angle is free.
 TOOL_GRID_DEG = (0.0, 60.0, 120.0, 180.0, 240.0, 300.0)
+#: Joint-limit excess (rad) accepted on the fine grid (the solver's bound tolerance).
+LIMIT_TOL = 1e-6
 #: Starts tried by default (a seeded sample of the configuration classes).
 MAX_STARTS = 24
 
@@ -390,6 +392,28 @@ def configurations(arm: Arm, p, tool: float | None = None):
     return out
 
 
+def _within_limits(arm: Arm, q) -> bool:
+    for lk, v in zip(arm.links, q):
+        if lk.theta_min_deg is not None and v < math.radians(lk.theta_min_deg):
+            return False
+        if lk.theta_max_deg is not None and v > math.radians(lk.theta_max_deg):
+            return False
+    return True
+
+
+def _into_limits(arm: Arm, q):
+    """q with each angle shifted by whole turns into its joint limits where that is possible."""
+    q = np.array(q, dtype=float)
+    for i, lk in enumerate(arm.links):
+        lo = -math.inf if lk.theta_min_deg is None else math.radians(lk.theta_min_deg)
+        hi = math.inf if lk.theta_max_deg is None else math.radians(lk.theta_max_deg)
+        if math.isfinite(lo) and q[i] < lo:
+            q[i] += 2 * math.pi * math.ceil((lo - q[i]) / (2 * math.pi))
+        elif math.isfinite(hi) and q[i] > hi:
+            q[i] -= 2 * math.pi * math.ceil((q[i] - hi) / (2 * math.pi))
+    return q
+
+
 def _unwrap_to(q_end, q_start, winding):
     """q_end shifted by multiples of 2π per link: nearest to q_start, then + winding·2π."""
     d = np.round((q_end - q_start) / (2 * np.pi))
@@ -519,11 +543,11 @@ def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = 
             cand = _unpack(z, n, intervals, order)
             r, lim, spd, jr = check_move(arm, cand, Tm, jerk_max, torque_speed)
             worst = max(r, spd, jr)
-            if rest and lim <= 1e-9 and worst > LIMIT:
+            if rest and lim <= LIMIT_TOL and worst > LIMIT:
                 cand = cand.scaled(math.sqrt(worst / LIMIT) * (1 + 1e-12))
                 r, lim, spd, jr = check_move(arm, cand, Tm, jerk_max, torque_speed)
                 worst = max(r, spd, jr)
-            if worst <= LIMIT and lim <= 1e-9:
+            if worst <= LIMIT and lim <= LIMIT_TOL:
                 mv = OptimalMove(cand.t, cand.theta, cand.omega, cand.alpha, cand.u, order, r,
                                  label)
                 break
@@ -576,6 +600,8 @@ def start_classes(arm: Arm, start: End, end: End, max_starts: int = MAX_STARTS, 
     """
     c0 = [("given", start.q)] if start.is_joint else configurations(arm, start.p, start.tool)
     c1 = [("given", end.q)] if end.is_joint else configurations(arm, end.p, end.tool)
+    c0 = [(lab, _into_limits(arm, q)) for lab, q in c0 if _within_limits(arm, _into_limits(arm, q))]
+    c1 = [(lab, _into_limits(arm, q)) for lab, q in c1 if _within_limits(arm, _into_limits(arm, q))]
     for c, x, name in ((c0, start, "from"), (c1, end, "to")):
         if not c:
             raise InputError(name, [float(v) for v in x.p], "is out of reach with the tool angle "
@@ -588,7 +614,11 @@ def start_classes(arm: Arm, start: End, end: End, max_starts: int = MAX_STARTS, 
                 w = np.zeros(arm.n)
                 w[-1] = wnd
                 qe = q1 if end.is_joint else _unwrap_to(q1, q0, w)
+                if not (_within_limits(arm, q0) and _within_limits(arm, qe)):
+                    continue
                 out.append((f"{l0} -> {l1}, tool winding {wnd:+d}", q0, qe))
+    if not out:
+        raise InfeasibleError("move: no configurations of the ends within the joint limits")
     if len(out) > max_starts:
         first = out[0]
         rng = np.random.default_rng(seed)
