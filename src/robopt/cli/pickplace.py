@@ -10,6 +10,7 @@ missed, 2 for bad input.
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -34,6 +35,9 @@ def register(parser) -> None:
     parser.add_argument("--reject-probability", type=float, metavar="P",
                         help="override stream.reject_probability")
     parser.add_argument("--policy", choices=("slow", "none"), help="override belt.policy")
+    parser.add_argument("--belt-speed", type=float, metavar="V",
+                        help="override belt.speed V1 (design speed unit, > 0); the product "
+                             "spacing (ft) is kept, so stream.rate scales with V1")
     parser.add_argument("--search-products", type=int, default=300, metavar="N",
                         help="products per run of the sustained-reject-rate search "
                              "(default 300; 0 skips the search)")
@@ -54,6 +58,11 @@ def run(args) -> int:
     if not 0 <= args.search_products <= 100_000:
         raise InputError("--search-products", args.search_products, "must be 0..100000",
                          "command line")
+    if args.belt_speed is not None:
+        v = args.belt_speed
+        if not (math.isfinite(v) and 0 < v <= 100):
+            raise InputError("--belt-speed", v, "must be a speed in (0, 100]", "command line")
+        sc = sc.with_(speed=float(v), rate=sc.rate * v / sc.speed)
     t0 = time.perf_counter()
     st = Station(sc)
     res = st.run(args.products, args.seed, p, args.policy, keep=False)
@@ -67,12 +76,17 @@ def run(args) -> int:
            "missed_list": [{"product": k, "reason": r} for k, r in res.missed_list],
            "max_sustained_reject_rate": None if sust is None else sust["rate"],
            "max_sustained_reject_probability": None if sust is None else sust["probability"],
+           "max_sustained_reject_probability_resolution": None if sust is None else sust["resolution"],
+           "max_sustained_reject_rate_resolution": None if sust is None else sust["rate_resolution"],
+           "belt_speed": sc.speed, "rate": sc.rate,
            "place": sc.place_kind, "policy": args.policy or sc.policy,
            "seed": sc.seed if args.seed is None else args.seed,
            "wall_time": wall,
            "units": {"time": "s", "length": u["length"], "speed": u["speed"],
                      "throughput": "products/s", "max_sustained_reject_rate": "rejects/s",
-                     "utilisation": "fraction of the run", "torque": u["torque"]}}
+                     "utilisation": "fraction of the run", "torque": u["torque"],
+                     "phase_share": "fraction of the run", "belt_speed": u["speed"],
+                     "rate": "products/s"}}
     from ..model import arm_to_dict, read_toml
     record_run(args, "pickplace", design=arm_to_dict(sc.arm), design_name=sc.arm.name or "pickplace arm",
                scenario=read_toml(args.scenario), scenario_name=Path(args.scenario).stem,
@@ -99,8 +113,25 @@ def _text(o) -> str:
               f" loss {100 * o['throughput_loss']:.2f} %)",
               f"plan time mean {1e3 * o['plan_time_mean']:.3g} ms, max "
               f"{1e3 * o['plan_time_max']:.3g} ms; run {o['wall_time']:.3g} s"]
+    lines.append("share of the run: " + ", ".join(f"{k} {100 * v:.1f} %"
+                                                  for k, v in o["phase_share"].items()))
     if o["max_sustained_reject_rate"] is not None:
-        lines.append(f"highest reject rate sustained at full belt speed: "
-                     f"{o['max_sustained_reject_rate']:.4g} rejects/s "
-                     f"(p = {o['max_sustained_reject_probability']:.4g})")
+        res = o["max_sustained_reject_probability_resolution"]
+        p = o["max_sustained_reject_probability"]
+        rate, rres = o["max_sustained_reject_rate"], o["max_sustained_reject_rate_resolution"]
+        if res == 0:
+            lines.append(f"highest reject rate sustained at full belt speed: every product "
+                         f"(p = 1), {rate:.3g} rejects/s")
+        else:
+            lines.append(f"highest reject rate sustained at full belt speed: "
+                         f"{_to(rate, rres)} rejects/s (p = {_to(p, res)}; bisection resolution "
+                         f"{_to(res, res)} in p, {_to(rres, rres)} rejects/s)")
     return "\n".join(lines)
+
+
+def _to(x: float, res: float) -> str:
+    """x printed to the decimals its resolution supports (one significant digit of res)."""
+    if res <= 0 or not math.isfinite(res):
+        return f"{x:.4g}"
+    d = max(0, -math.floor(math.log10(res)))
+    return f"{x:.{d}f}"

@@ -39,7 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InfeasibleError
-from .intercept import earliest_intercept, grasp_state
+from ..ik import UnreachableError
+from .intercept import Intercept, earliest_intercept, grasp_state
 from .moves import LIMIT, ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
     tracking_state
 from .scenario import Scenario
@@ -130,12 +131,15 @@ class StationResult:
     catches: list = field(default_factory=list)
     missed_list: list = field(default_factory=list)
     belt: BeltClock | None = None
+    #: fraction of the run's duration in each phase (intercept, grasp, carry, release,
+    #: return, idle); sums to 1
+    phase_share: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
         keys = ("products", "rejects", "caught", "missed", "missed_reasons", "cycle_time_mean",
                 "cycle_time_max", "utilisation", "belt_slowdown_time", "throughput",
                 "nominal_throughput", "throughput_loss", "duration", "plan_time_mean",
-                "plan_time_max")
+                "plan_time_max", "phase_share")
         return {k: getattr(self, k) for k in keys}
 
 
@@ -161,7 +165,12 @@ class Station:
         # downstream end of the area (latest grasp start) at full speed
         y_late = sc.belt.downstream - sc.belt.direction * sc.speed * sc.grasp_dwell
         g, _ = grasp_state(self.empty, sc.belt, y_late, sc.speed, sc.elbow)
-        self.t_reach = min_time_move(self.empty, self.release_end, g).T
+        try:
+            self.t_reach = min_time_move(self.empty, self.release_end, g).T
+        except InfeasibleError:
+            # no septic move reaches the moving grasp state: estimate with the
+            # rest-to-rest move to the same configuration (the proactive policy only)
+            self.t_reach = min_time_move(self.empty, self.release_end, JointState.rest(g.q)).T
 
     def stream(self, products: int, seed: int, p: float):
         """Belt displacements at which products pass the detector, and the reject flags."""
@@ -171,6 +180,16 @@ class Station:
         S = np.cumsum(gaps)
         reject = rng.random(products) < p
         return S, reject
+
+    def _intercept(self, state, t_arm, y, speed) -> Intercept:
+        """earliest_intercept; a move that cannot be planned is an infeasible plan with
+        its reason (never an abort of the shift)."""
+        sc = self.sc
+        try:
+            return earliest_intercept(self.empty, state, t_arm, sc.belt, y, speed,
+                                      sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
+        except (InfeasibleError, UnreachableError) as exc:
+            return Intercept(False, f"intercept not planned ({exc})")
 
     def _return_home(self, last):
         """The return move after the last catch: charged to that catch's cycle; its duration."""
@@ -192,6 +211,7 @@ class Station:
         V1, d, bl = sc.speed, sc.belt.direction, sc.belt
         t_arm, state, at_home = 0.0, self.home, True
         busy = 0.0
+        phases = {"intercept": 0.0, "grasp": 0.0, "carry": 0.0, "release": 0.0, "return": 0.0}
         catches, missed, plan_times = [], [], []
         last: Catch | None = None
         i = 0
@@ -203,21 +223,20 @@ class Station:
                 if not at_home:
                     dt = self._return_home(last)
                     busy += dt
+                    phases["return"] += dt
                     t_arm += dt
                     state, at_home = self.home, True
                     continue
                 t_arm = max(t_arm, belt.t_of(S_k))
             y = sc.detect_y + d * (belt.S(t_arm) - S_k)
             tp = time.perf_counter()
-            plan = earliest_intercept(self.empty, state, t_arm, bl, y, belt.speed,
-                                      sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
+            plan = self._intercept(state, t_arm, y, belt.speed)
             if not plan.feasible and policy == "slow":
                 for lev in sc.slow_levels:
                     v = lev * V1
                     if v >= belt.speed:
                         continue
-                    trial = earliest_intercept(self.empty, state, t_arm, bl, y, v,
-                                               sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
+                    trial = self._intercept(state, t_arm, y, v)
                     if trial.feasible:
                         plan = trial
                         belt.set(t_arm, v)
@@ -230,12 +249,23 @@ class Station:
             v = belt.speed
             t_ge = plan.t_grasp + sc.grasp_dwell
             y_ge = plan.grasp_y + d * v * sc.grasp_dwell
-            g_end = tracking_state(sc.arm, bl.point(y_ge), bl.velocity(v), plan.held, sc.elbow)
-            carry = min_time_move(self.loaded, g_end, self.release_start)
+            try:
+                g_end = tracking_state(sc.arm, bl.point(y_ge), bl.velocity(v), plan.held, sc.elbow)
+                carry = min_time_move(self.loaded, g_end, self.release_start)
+            except (InfeasibleError, UnreachableError) as exc:
+                # the carry cannot be planned: the intercept is not committed, the reject
+                # is missed with the reason, and the shift goes on
+                missed.append((int(k), f"carry not planned ({exc})"))
+                i += 1
+                continue
             t_rel = t_ge + carry.T + sc.release_dwell
             c = Catch(int(k), plan.t_start, plan.t_grasp, v, plan.grasp_y, plan.held,
                       plan.move, carry, t_rel, cycle_time=t_rel - plan.t_start)
             busy += t_rel - plan.t_start
+            phases["intercept"] += plan.t_grasp - plan.t_start
+            phases["grasp"] += sc.grasp_dwell
+            phases["carry"] += carry.T
+            phases["release"] += sc.release_dwell
             if keep:
                 catches.append(c)
             else:
@@ -261,6 +291,7 @@ class Station:
         if not at_home:
             dt = self._return_home(last)
             busy += dt
+            phases["return"] += dt
             t_arm += dt
         t_end = max(t_arm, t_last_product)
         cycles = [c.cycle_time if isinstance(c, Catch) else c for c in catches]
@@ -282,7 +313,16 @@ class Station:
             duration=t_end,
             plan_time_mean=float(np.mean(plan_times)) if plan_times else 0.0,
             plan_time_max=float(np.max(plan_times)) if plan_times else 0.0,
-            catches=catches if keep else [], missed_list=missed, belt=belt)
+            catches=catches if keep else [], missed_list=missed, belt=belt,
+            phase_share=_shares(phases, t_end))
+
+
+def _shares(phases: dict, t_end: float) -> dict:
+    if t_end <= 0:
+        return {**{k: 0.0 for k in phases}, "idle": 1.0}
+    out = {k: v / t_end for k, v in phases.items()}
+    out["idle"] = max(0.0, 1.0 - sum(out.values()))
+    return out
 
 
 def simulate_station(sc: Scenario, products=None, seed=None, reject_probability=None,
@@ -310,7 +350,10 @@ def max_sustained_reject_rate(sc: Scenario, products: int = 300, seed=None, step
                 lo = mid
             else:
                 hi = mid
-    return {"probability": lo, "rate": lo * sc.rate, "products": int(products), "steps": steps}
+    # the answer is known to the bisection's resolution only: p in [lo, lo + res)
+    res = 0.0 if lo == 1.0 else 0.5 ** steps
+    return {"probability": lo, "rate": lo * sc.rate, "products": int(products), "steps": steps,
+            "resolution": res, "rate_resolution": res * sc.rate}
 
 
 __all__ = ["BeltClock", "Catch", "StationResult", "Station", "simulate_station",
