@@ -509,7 +509,8 @@ def check_move(arm: Arm, mv: OptimalMove, torque_max, jerk_max=None, torque_spee
 
 def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = None,
              jerk_max=None, intervals: int = INTERVALS, torque_speed: str = "none",
-             starts=None, max_starts: int = MAX_STARTS) -> OptimalMove:
+             starts=None, max_starts: int = MAX_STARTS,
+             guess: OptimalMove | None = None) -> OptimalMove:
     """The minimum-time move from ``start`` to ``end`` under |T_i| <= torque_max_i.
 
     ``jerk_max`` (per motor, torque units per s) bounds dT_i/dt (implies ``order=3``);
@@ -525,7 +526,9 @@ def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = 
     order = order or 2
     sk, ek = _kind(start), _kind(end)
     pb = _problem(arm, intervals, order, sk, ek, jerk_max is not None, torque_speed)
-    if starts is None:
+    if guess is not None:
+        starts = [("warm start", guess.theta[0], guess.theta[-1])]
+    elif starts is None:
         starts = start_classes(arm, start, end, max_starts)
     rest = start.at_rest and end.at_rest and not any(arm.gravity)
     best, durations, conv = None, [], 0
@@ -534,7 +537,11 @@ def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = 
         w1 = end.w if end.is_joint else _joint_speed(arm, q1, end.v)
         T0 = _estimate(arm, q0, q1, Tm)
         margin = 1.0
-        z0 = _guess(arm, q0, w0, q1, w1, T0, intervals, order)
+        if guess is not None and guess.t.size == intervals + 1 and guess.order == order:
+            X = np.hstack([guess.theta, guess.omega] + ([guess.alpha] if order == 3 else []))
+            z0 = np.concatenate([[guess.T], X.ravel(), guess.u.ravel()])
+        else:
+            z0 = _guess(arm, q0, w0, q1, w1, T0, intervals, order)
         mv = None
         for _ in range(4):
             ok, z = pb.solve(_par(n, Tm, margin, start, end, order, jerk_max), z0)

@@ -38,12 +38,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InfeasibleError
+from ..errors import InfeasibleError, InputError
 from ..ik import UnreachableError
 from .intercept import Intercept, earliest_intercept, grasp_state
 from .moves import LIMIT, ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
     tracking_state
 from .scenario import Scenario
+
+
+#: Move policies: septic (``smooth``), the precomputed minimum-time library
+#: (``library``; ``optimal`` is the same library, the name the issue uses).
+MOVES = ("smooth", "library", "optimal")
 
 
 class BeltClock:
@@ -134,20 +139,29 @@ class StationResult:
     #: fraction of the run's duration in each phase (intercept, grasp, carry, release,
     #: return, idle); sums to 1
     phase_share: dict = field(default_factory=dict)
+    plan_time_median: float = 0.0
+    #: library moves that failed their check and fell back to the septic move
+    fallbacks: int = 0
+    moves: str = "smooth"
 
     def summary(self) -> dict:
         keys = ("products", "rejects", "caught", "missed", "missed_reasons", "cycle_time_mean",
                 "cycle_time_max", "utilisation", "belt_slowdown_time", "throughput",
                 "nominal_throughput", "throughput_loss", "duration", "plan_time_mean",
-                "plan_time_max", "phase_share")
+                "plan_time_max", "phase_share", "plan_time_median", "fallbacks", "moves")
         return {k: getattr(self, k) for k in keys}
 
 
 class Station:
     """The fixed parts of a scenario, computed once: models, home, release, return."""
 
-    def __init__(self, sc: Scenario):
+    def __init__(self, sc: Scenario, moves: str = "smooth", cache_dir=None, workers: int = 2,
+                 y_points: int | None = None, speed_fractions=None):
+        if moves not in MOVES:
+            raise InputError("moves", moves, f"must be one of {', '.join(MOVES)}", "pickplace")
         self.sc = sc
+        self.moves = moves
+        self.fallbacks = 0
         self.empty = ArmModel.of(sc.arm, sc.torque_max)
         self.loaded = ArmModel.of(sc.arm, sc.torque_max, sc.payload)
         h = hold_toward(sc.home)
@@ -171,6 +185,106 @@ class Station:
             # no septic move reaches the moving grasp state: estimate with the
             # rest-to-rest move to the same configuration (the proactive policy only)
             self.t_reach = min_time_move(self.empty, self.release_end, JointState.rest(g.q)).T
+        self.lib = None
+        if moves in ("library", "optimal"):
+            self._build_library(cache_dir, workers, y_points, speed_fractions)
+
+    # ------------------------------------------------------------------
+    # the move library (moves = "library" / "optimal")
+    # ------------------------------------------------------------------
+    def _build_library(self, cache_dir, workers, y_points, speed_fractions):
+        from .library import SPEED_FRACTIONS, Y_POINTS, Shape, ShapedMove, build_family, move_ratio
+        from .optimal import End, min_time
+        sc = self.sc
+        ny = y_points or Y_POINTS
+        fr = tuple(speed_fractions or SPEED_FRACTIONS)
+        ys = np.linspace(sc.belt.y_lo, sc.belt.y_hi, ny)
+        vs = np.array(fr) * sc.speed
+
+        def grasp(y, v):
+            g, _ = grasp_state(self.empty, sc.belt, y, v, sc.elbow)
+            return g
+
+        def grasp_end(y, v):
+            held = hold_toward(sc.belt.point(y))
+            return tracking_state(sc.arm, sc.belt.point(y), sc.belt.velocity(v), held, sc.elbow)
+
+        rs, rel = self.release_start, self.release_end
+        kw = dict(workers=workers, cache_dir=cache_dir)
+        self.lib = {
+            "home": build_family("intercept-home", self.empty.arm, self.empty.torque_max,
+                                 lambda y, v: (self.home.q, self.home.v, grasp(y, v).q, grasp(y, v).v),
+                                 ys, vs, **kw),
+            "release": build_family("intercept-release", self.empty.arm, self.empty.torque_max,
+                                    lambda y, v: (rel.q, rel.v, grasp(y, v).q, grasp(y, v).v),
+                                    ys, vs, **kw),
+            "carry": build_family("carry", self.loaded.arm, self.loaded.torque_max,
+                                  lambda y, v: (grasp_end(y, v).q, grasp_end(y, v).v, rs.q, rs.v),
+                                  ys, vs, **kw),
+        }
+        # the return home: one optimal move, verified as a shaped move
+        try:
+            mv = min_time(self.empty.arm, End.joint(rel.q, rel.v), End.joint(self.home.q),
+                          self.empty.torque_max, intervals=40)
+            ret = ShapedMove(rel, self.home, mv.T, Shape.of(mv))
+            if move_ratio(self.empty, ret) <= LIMIT and ret.T < self.ret.T:
+                self.ret = ret
+        except InfeasibleError:
+            pass
+
+    def _library_intercept(self, state, at_home, t0, y0, speed):
+        """Earliest grasp with a library move (None: fall back to the septic planner)."""
+        from .library import shaped
+        sc, bl = self.sc, self.sc.belt
+        fam = self.lib["home" if at_home else "release"]
+        t_a, t_b = bl.window(y0, t0, speed, sc.grasp_dwell)
+        if not t_a <= t_b:
+            return None
+        y_at = lambda t: y0 + bl.direction * speed * (t - t0)  # noqa: E731
+        t_g = t_a
+        for _ in range(8):
+            T = fam.time(y_at(t_g), speed)
+            if not math.isfinite(T):
+                return None
+            new = max(t_a, t0 + T)
+            if abs(new - t_g) <= 1e-9:
+                break
+            t_g = new
+        for _ in range(4):
+            if t_g > t_b:
+                return None
+            y = y_at(t_g)
+            try:
+                g, held = grasp_state(self.empty, bl, y, speed, sc.elbow)
+            except (UnreachableError, InfeasibleError):
+                return None
+            T_lib = fam.time(y, speed)
+            if not math.isfinite(T_lib):
+                return None
+            # an idle arm at rest waits and starts just in time; a moving one starts at t0
+            D = T_lib if at_home else t_g - t0
+            mv = shaped(self.empty, fam, state, g, y, speed, T_min=D)
+            if mv is None:
+                return None
+            origin = t_g - mv.T
+            if origin < t0 - 1e-12:  # the verified move needs longer: a later grasp
+                t_g = t0 + mv.T
+                continue
+            r = dwell_ratio(self.loaded, bl.point(y), bl.velocity(speed), sc.grasp_dwell, held,
+                            sc.elbow)
+            if r > LIMIT:
+                return None
+            return Intercept(True, "", max(origin, t0), t_g, mv, y, held, g, 0)
+        return None
+
+    def _carry(self, g_end, y_ge, v):
+        if self.lib is not None:
+            from .library import shaped
+            mv = shaped(self.loaded, self.lib["carry"], g_end, self.release_start, y_ge, v)
+            if mv is not None:
+                return mv
+            self.fallbacks += 1
+        return min_time_move(self.loaded, g_end, self.release_start)
 
     def stream(self, products: int, seed: int, p: float):
         """Belt displacements at which products pass the detector, and the reject flags."""
@@ -181,10 +295,15 @@ class Station:
         reject = rng.random(products) < p
         return S, reject
 
-    def _intercept(self, state, t_arm, y, speed) -> Intercept:
-        """earliest_intercept; a move that cannot be planned is an infeasible plan with
-        its reason (never an abort of the shift)."""
+    def _intercept(self, state, t_arm, y, speed, at_home=True) -> Intercept:
+        """earliest_intercept (the library's first when it is built); a move that cannot be
+        planned is an infeasible plan with its reason (never an abort of the shift)."""
         sc = self.sc
+        if self.lib is not None and (state is self.home or state is self.release_end):
+            plan = self._library_intercept(state, state is self.home, t_arm, y, speed)
+            if plan is not None:
+                return plan
+            self.fallbacks += 1
         try:
             return earliest_intercept(self.empty, state, t_arm, sc.belt, y, speed,
                                       sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
@@ -211,6 +330,7 @@ class Station:
         V1, d, bl = sc.speed, sc.belt.direction, sc.belt
         t_arm, state, at_home = 0.0, self.home, True
         busy = 0.0
+        fallbacks0 = self.fallbacks
         phases = {"intercept": 0.0, "grasp": 0.0, "carry": 0.0, "release": 0.0, "return": 0.0}
         catches, missed, plan_times = [], [], []
         last: Catch | None = None
@@ -251,7 +371,7 @@ class Station:
             y_ge = plan.grasp_y + d * v * sc.grasp_dwell
             try:
                 g_end = tracking_state(sc.arm, bl.point(y_ge), bl.velocity(v), plan.held, sc.elbow)
-                carry = min_time_move(self.loaded, g_end, self.release_start)
+                carry = self._carry(g_end, y_ge, v)
             except (InfeasibleError, UnreachableError) as exc:
                 # the carry cannot be planned: the intercept is not committed, the reject
                 # is missed with the reason, and the shift goes on
@@ -313,6 +433,8 @@ class Station:
             duration=t_end,
             plan_time_mean=float(np.mean(plan_times)) if plan_times else 0.0,
             plan_time_max=float(np.max(plan_times)) if plan_times else 0.0,
+            plan_time_median=float(np.median(plan_times)) if plan_times else 0.0,
+            fallbacks=self.fallbacks - fallbacks0, moves=self.moves,
             catches=catches if keep else [], missed_list=missed, belt=belt,
             phase_share=_shares(phases, t_end))
 
