@@ -121,7 +121,7 @@ def test_bin_release_at_rest():
 def test_deterministic_for_a_seed(station):
     a = station.run(120, 11, 0.2).summary()
     b = station.run(120, 11, 0.2).summary()
-    for k in ("plan_time_mean", "plan_time_max"):
+    for k in ("plan_time_mean", "plan_time_max", "plan_time_median"):  # wall clock
         a.pop(k), b.pop(k)
     assert a == b
     c = station.run(120, 12, 0.2).summary()
