@@ -42,8 +42,10 @@ Y_POINTS = 9
 SPEED_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)
 INTERVALS = 40
 PER_INTERVAL = 16
+#: Largest node-angle difference (rad) between the corner moves of a cell that are blended.
+BLEND_TOL = 0.35
 #: Duration stretches tried when a blended move fails its check.
-STRETCHES = (1.0, 1.01, 1.03, 1.06, 1.1, 1.15)
+STRETCHES = (1.0, 1.01, 1.03, 1.06, 1.1, 1.15, 1.25)
 
 
 @dataclass(frozen=True, eq=False)
@@ -222,16 +224,24 @@ class Family:
                      + lv * ((1 - ly) * c[-1, 0] + ly * c[-1, 1])) if i1 >= i else math.nan
 
     def shape(self, y, v) -> Shape | None:
+        """The blended shape at (y, v); where the cell's corner moves are of different
+        configuration classes (node angles more than :data:`BLEND_TOL` apart) the nearest
+        corner's shape alone (the end correction takes up the difference)."""
         loc = self.locate(y, v)
         if loc is None:
             return None
         i, j, ly, lv = loc
         i2 = min(i + 1, self.vs.size - 1)
-        w = (((i, j), (1 - lv) * (1 - ly)), ((i, j + 1), (1 - lv) * ly),
-             ((i2, j), lv * (1 - ly)), ((i2, j + 1), lv * ly))
-        P = sum(c * self.P[a, b] for (a, b), c in w)
-        D1 = sum(c * self.D1[a, b] for (a, b), c in w)
-        D2 = sum(c * self.D2[a, b] for (a, b), c in w)
+        w = [((i, j), (1 - lv) * (1 - ly)), ((i, j + 1), (1 - lv) * ly),
+             ((i2, j), lv * (1 - ly)), ((i2, j + 1), lv * ly)]
+        used = [(a, c) for a, c in w if c > 0]
+        ref = self.P[used[0][0]]
+        if any(np.max(np.abs(self.P[a] - ref)) > BLEND_TOL for a, _ in used[1:]):
+            a = max(w, key=lambda e: e[1])[0]
+            return Shape(self.P[a], self.D1[a], self.D2[a])
+        P = sum(c * self.P[a] for a, c in w)
+        D1 = sum(c * self.D1[a] for a, c in w)
+        D2 = sum(c * self.D2[a] for a, c in w)
         return Shape(P, D1, D2)
 
 

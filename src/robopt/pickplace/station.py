@@ -41,7 +41,7 @@ import numpy as np
 from ..errors import InfeasibleError, InputError
 from ..ik import UnreachableError
 from .intercept import Intercept, earliest_intercept, grasp_state
-from .moves import LIMIT, ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
+from .moves import FINE, LIMIT, ArmModel, JointState, Move, dwell_ratio, hold_toward, min_time_move, \
     tracking_state
 from .scenario import Scenario
 
@@ -264,6 +264,12 @@ class Station:
             # an idle arm at rest waits and starts just in time; a moving one starts at t0
             D = T_lib if at_home else t_g - t0
             mv = shaped(self.empty, fam, state, g, y, speed, T_min=D)
+            if mv is None and not at_home:
+                # the window opens later than the library move needs: a septic move of
+                # exactly that duration, if it verifies on the fine grid (one kernel call)
+                sep = Move(state, g, D)
+                if self.empty.ratio(state, g, D, FINE) <= LIMIT:
+                    mv = sep
             if mv is None:
                 return None
             origin = t_g - mv.T
