@@ -12,6 +12,11 @@
    (2 kg), ABB IRB 360 delta about 0.375 s (1 kg).
 2. Intercept planning time on examples/pickplace.toml (target <= 10 ms a plan).
 3. A 10,000-product shift of examples/pickplace.toml (target <= 10 s).
+4. (issue #13) The same stroke with the minimum-time moves of robopt.pickplace.optimal, all
+   joints free, configurations free: bang-bang (``optimal``), continuous torque (``smooth``,
+   piecewise-cubic angles) and a torque-rate bound (``jerk``), beside the septic moves, at
+   several placements X; and the station with the move library (plan times, distance of the
+   library's times from direct solves).  ``python bench/bench_pickplace.py optimal``.
 """
 
 from __future__ import annotations
@@ -98,5 +103,63 @@ def main():
           f"plan mean {1e3 * res.plan_time_mean:.2f} ms max {1e3 * res.plan_time_max:.2f} ms")
 
 
+def optimal_strokes(xs=(1.5, 2.0, 2.5, 3.0), jerk=2000.0):
+    from robopt.pickplace.optimal import point_move
+    arm = thesis_arm()
+    print(f"305 mm stroke out and back, rest to rest, |T| <= {TORQUE:g} lb*ft, fig. 19 arm; "
+          f"Epson GX4 0.33-0.35 s (2 kg), ABB IRB 360 about 0.375 s (1 kg)")
+    rows = []
+    for x in xs:
+        a, b = (x, -STROKE_FT / 2), (x, STROKE_FT / 2)
+        t0 = time.perf_counter()
+        opt = point_move(arm, a, b, TORQUE, back=True)
+        t_opt = time.perf_counter() - t0
+        sm = point_move(arm, a, b, TORQUE, back=True, order=3, max_starts=8)
+        jk = point_move(arm, a, b, TORQUE, back=True, jerk_max=jerk, max_starts=8)
+        sep = min(stroke_cycle(x, hold=h)["cycle"] for h in ("toward", "zero"))
+        rows.append((x, opt.T, sm.T, jk.T, sep))
+        print(f"  X = {x:.2f} ft: optimal {opt.T:.4f} s ({t_opt:.1f} s, {opt.converged}/{opt.starts} "
+              f"starts verified), smooth {sm.T:.4f} s (+{100 * (sm.T / opt.T - 1):.0f} %), "
+              f"|dT/dt| <= {jerk:g} lb*ft/s {jk.T:.4f} s (+{100 * (jk.T / opt.T - 1):.0f} %), "
+              f"septic {sep:.4f} s (x{sep / opt.T:.2f})")
+    return rows
+
+
+def library_station(cache_dir="/tmp/robopt-bench-moves", products=2000):
+    sc = load_scenario(SCENARIO)
+    t0 = time.perf_counter()
+    st = Station(sc, "library", cache_dir=cache_dir, workers=2)
+    print(f"move library for {SCENARIO.name}: built or loaded in {time.perf_counter() - t0:.1f} s "
+          f"(cache {cache_dir})")
+    for moves, s in (("smooth", Station(sc)), ("library", st)):
+        s.run(50, 1)
+        r = s.run(products, 1, keep=False)
+        print(f"  {moves:8s} {products} products: caught {r.caught}/{r.rejects}, cycle mean "
+              f"{r.cycle_time_mean:.3f} s max {r.cycle_time_max:.3f} s; plan median "
+              f"{1e3 * r.plan_time_median:.2f} ms, max {1e3 * r.plan_time_max:.2f} ms; "
+              f"fallbacks {r.fallbacks}; share intercept {100 * r.phase_share['intercept']:.1f} %, "
+              f"carry {100 * r.phase_share['carry']:.1f} %, idle {100 * r.phase_share['idle']:.1f} %")
+    # distance of the library's times from direct minimum-time solves, mid-cell
+    from robopt.pickplace.optimal import End, min_time
+    fam = st.lib["carry"]
+    gaps = []
+    for y in 0.5 * (fam.ys[1:] + fam.ys[:-1]):
+        for v in 0.5 * (fam.vs[1:] + fam.vs[:-1]):
+            p = sc.belt.point(y)
+            g = tracking_state(sc.arm, p, sc.belt.velocity(v), hold_toward(p), sc.elbow)
+            d = min_time(st.loaded.arm, End.joint(g.q, g.v),
+                         End.joint(st.release_start.q, st.release_start.v),
+                         st.loaded.torque_max, intervals=40)
+            gaps.append(fam.time(y, v) / d.T - 1)
+    gaps = np.array(gaps)
+    print(f"  carry library time vs direct solve at {gaps.size} mid-cell points: median "
+          f"{100 * np.median(gaps):+.1f} %, worst {100 * gaps.max():+.1f} % / {100 * gaps.min():+.1f} %")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+    if sys.argv[1:] == ["optimal"]:
+        optimal_strokes()
+        library_station()
+    else:
+        main()

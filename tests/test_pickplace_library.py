@@ -115,3 +115,22 @@ def test_sweep_table_and_heatmap(capsys, tmp_path, monkeypatch):
     code = cli.main(["pickplace", SCENARIO, "--sweep", "belt_speed=1:x:2"])
     err = capsys.readouterr().err
     assert code == 2 and "--sweep" in err
+
+
+def test_cli_library_moves(capsys, monkeypatch, lib_station, cache):
+    """A real CLI run with library moves (the cache built above is reused: same key)."""
+    monkeypatch.setattr(cli, "COMMANDS", ["pickplace"])
+    before = sorted(Path(cache).glob("moves-*.npz"))
+    code = cli.main(["pickplace", SCENARIO, "--moves", "library", "--cache-dir", str(cache),
+                     "--library-grid", "4,2", "--products", "80", "--search-products", "0",
+                     "--json"])
+    o = json.loads(capsys.readouterr().out)
+    assert sorted(Path(cache).glob("moves-*.npz")) == before
+    assert o["moves"] == "library" and o["caught"] + o["missed"] == o["rejects"]
+    assert o["plan_time_median"] <= o["plan_time_max"]
+    assert sum(o["phase_share"].values()) == pytest.approx(1.0)
+    ref = lib_station.run(80, o["seed"], None, None, keep=False)
+    assert (o["caught"], o["missed"]) == (ref.caught, ref.missed)
+    assert o["cycle_time_mean"] == pytest.approx(ref.cycle_time_mean, rel=1e-12)
+    code = cli.main(["pickplace", SCENARIO, "--moves", "library", "--library-grid", "1,9"])
+    assert code == 2 and "--library-grid" in capsys.readouterr().err
