@@ -103,7 +103,7 @@ def main():
           f"plan mean {1e3 * res.plan_time_mean:.2f} ms max {1e3 * res.plan_time_max:.2f} ms")
 
 
-def optimal_strokes(xs=(1.5, 2.0, 2.5, 3.0), jerk=2000.0):
+def optimal_strokes(xs=(1.5, 2.0, 2.5, 3.2), jerk=2000.0):
     from robopt.pickplace.optimal import point_move
     arm = thesis_arm()
     print(f"305 mm stroke out and back, rest to rest, |T| <= {TORQUE:g} lb*ft, fig. 19 arm; "
@@ -116,7 +116,13 @@ def optimal_strokes(xs=(1.5, 2.0, 2.5, 3.0), jerk=2000.0):
         t_opt = time.perf_counter() - t0
         sm = point_move(arm, a, b, TORQUE, back=True, order=3, max_starts=8)
         jk = point_move(arm, a, b, TORQUE, back=True, jerk_max=jerk, max_starts=8)
-        sep = min(stroke_cycle(x, hold=h)["cycle"] for h in ("toward", "zero"))
+        seps = []
+        for h in ("toward", "zero"):
+            try:
+                seps.append(stroke_cycle(x, hold=h)["cycle"])
+            except Exception:  # noqa: BLE001 - the septic rule cannot reach this placement
+                pass
+        sep = min(seps) if seps else float("nan")
         rows.append((x, opt.T, sm.T, jk.T, sep))
         print(f"  X = {x:.2f} ft: optimal {opt.T:.4f} s ({t_opt:.1f} s, {opt.converged}/{opt.starts} "
               f"starts verified), smooth {sm.T:.4f} s (+{100 * (sm.T / opt.T - 1):.0f} %), "
