@@ -37,6 +37,9 @@ def register(parser) -> None:
     parser.add_argument("--reject-probability", type=float, metavar="P",
                         help="override stream.reject_probability")
     parser.add_argument("--policy", choices=("slow", "none"), help="override belt.policy")
+    parser.add_argument("--belt-accel", type=float, metavar="A",
+                        help="override belt.acceleration: speed changes ramp at |dV/dt| <= A "
+                             "(length/s^2, > 0)")
     parser.add_argument("--belt-speed", type=float, metavar="V",
                         help="override belt.speed V1 (design speed unit, > 0); the product "
                              "spacing (ft) is kept, so stream.rate scales with V1")
@@ -80,6 +83,11 @@ def run(args) -> int:
         if not (math.isfinite(v) and 0 < v <= 100):
             raise InputError("--belt-speed", v, "must be a speed in (0, 100]", "command line")
         sc = sc.with_(speed=float(v), rate=sc.rate * v / sc.speed)
+    if args.belt_accel is not None:
+        if not (math.isfinite(args.belt_accel) and args.belt_accel > 0):
+            raise InputError("--belt-accel", args.belt_accel, "must be a finite number > 0",
+                             "command line")
+        sc = sc.with_(belt_acceleration=float(args.belt_accel))
     if not 1 <= args.workers <= 8:
         raise InputError("--workers", args.workers, "must be an integer 1..8", "command line")
     grid = parse_floats(args.library_grid, "--library-grid", count=2)
@@ -107,6 +115,7 @@ def run(args) -> int:
            "max_sustained_reject_probability_resolution": None if sust is None else sust["resolution"],
            "max_sustained_reject_rate_resolution": None if sust is None else sust["rate_resolution"],
            "belt_speed": sc.speed, "rate": sc.rate, "moves": args.moves,
+           "belt_acceleration": sc.belt_acceleration,
            "place": sc.place_kind, "policy": args.policy or sc.policy,
            "seed": sc.seed if args.seed is None else args.seed,
            "wall_time": wall,
@@ -114,6 +123,7 @@ def run(args) -> int:
                      "throughput": "products/s", "max_sustained_reject_rate": "rejects/s",
                      "utilisation": "fraction of the run", "torque": u["torque"],
                      "phase_share": "fraction of the run", "belt_speed": u["speed"],
+                     "belt_acceleration": u["length"] + "/s^2",
                      "rate": "products/s"}}
     from ..model import arm_to_dict, read_toml
     record_run(args, "pickplace", design=arm_to_dict(sc.arm), design_name=sc.arm.name or "pickplace arm",

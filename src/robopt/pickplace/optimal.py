@@ -337,8 +337,6 @@ class _Problem:
             if order == 3:
                 eq(X[2 * n:, col] - a)
         obj = T
-        if order == 3:  # tiny smoothing so the jerk is defined where no bound binds
-            obj = obj + 1e-9 * ca.sumsqr(U)
         nlp = {"x": z, "p": par, "f": obj, "g": ca.vertcat(*g)}
         opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
                 "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7,
@@ -673,6 +671,19 @@ def resimulate(arm: Arm, mv: OptimalMove, samples_per_interval: int = 8):
     return dth, dtip, sim
 
 
+def as_order3(mv: OptimalMove) -> OptimalMove:
+    """A bang-bang move as an order-3 guess: node accelerations averaged, jerks differenced."""
+    if mv.order == 3:
+        return mv
+    u = mv.u
+    al = np.vstack([u[:1], 0.5 * (u[1:] + u[:-1]), u[-1:]])
+    al[0] = 0.0
+    al[-1] = 0.0
+    h = np.diff(mv.t)[:, None]
+    return OptimalMove(mv.t, mv.theta, mv.omega, al, np.diff(al, axis=0) / h, 3, mv.ratio,
+                       mv.start_class)
+
+
 def point_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back: bool = False,
                jerk_max=None, order: int | None = None, intervals: int = INTERVALS,
                torque_speed: str = "none", max_starts: int = MAX_STARTS) -> OptimalMove:
@@ -682,8 +693,22 @@ def point_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back:
     reachable(arm, p1, "to")
     s = End.point(p0, tool=tool)
     e = End.point(p1, tool=tool)
-    mv = min_time(arm, s, e, torque_max, jerk_max=jerk_max, order=order, intervals=intervals,
-                  torque_speed=torque_speed, max_starts=max_starts)
+    mv = min_time(arm, s, e, torque_max, intervals=intervals, torque_speed=torque_speed,
+                  max_starts=max_starts)
+    if jerk_max is not None or order == 3:
+        # the smooth variants start from the bang-bang optimum (IPOPT finds poor local
+        # optima of the order-3 problem from the straight-line starts)
+        bang = mv
+        warm = as_order3(bang)
+        try:
+            mv = min_time(arm, s, e, torque_max, jerk_max=jerk_max, order=3, intervals=intervals,
+                          torque_speed=torque_speed, guess=warm)
+        except InfeasibleError:
+            mv = min_time(arm, s, e, torque_max, jerk_max=jerk_max, order=3,
+                          intervals=intervals, torque_speed=torque_speed, max_starts=max_starts)
+        mv = OptimalMove(mv.t, mv.theta, mv.omega, mv.alpha, mv.u, 3, mv.ratio,
+                         bang.start_class + " (smoothed)", bang.starts, bang.converged,
+                         bang.durations)
     if back:
         if any(arm.gravity):
             ret = min_time(arm, End.joint(mv.theta[-1]), End.joint(mv.theta[0]), torque_max,

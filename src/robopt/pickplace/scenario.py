@@ -20,7 +20,7 @@ from .intercept import Belt
 
 TOP = {"design", "description", "arm", "belt", "grasp", "release", "bin", "conveyor2", "stream"}
 ARM = {"torque_max", "elbow", "home", "payload"}
-BELT = {"x", "direction", "speed", "work_area", "detect", "policy", "slow_levels"}
+BELT = {"x", "direction", "speed", "work_area", "detect", "policy", "slow_levels", "acceleration"}
 DWELL = {"dwell"}
 BIN = {"position"}
 CONV2 = {"position", "speed", "angle_deg"}
@@ -60,6 +60,8 @@ class Scenario:
     seed: int
     products: int
     source: str = "<scenario>"
+    #: belt 1's acceleration limit for speed changes (length/s²); None: instantaneous
+    belt_acceleration: float | None = None
 
     def with_(self, **kw) -> "Scenario":
         return replace(self, **kw)
@@ -168,6 +170,10 @@ def scenario_from_dict(data: dict, source: str = "<scenario>", base: Path | None
         raise InputError("belt.slow_levels", list(levels),
                          "must be fractions of belt.speed in [0, 1), decreasing", src)
 
+    acc = b.get("acceleration")
+    if acc is not None:
+        acc = _num(acc, "belt.acceleration", src, 0, lo_open=True)
+
     g = _table(data, "grasp", DWELL, src)
     r = _table(data, "release", DWELL, src)
     gd = _num(g.get("dwell", 0.05), "grasp.dwell", src, 0.0, 10.0)
@@ -210,7 +216,7 @@ def scenario_from_dict(data: dict, source: str = "<scenario>", base: Path | None
     if isinstance(products, bool) or not isinstance(products, int) or not 1 <= products <= MAX_PRODUCTS:
         raise InputError("stream.products", products, f"must be an integer 1..{MAX_PRODUCTS}", src)
     sc = Scenario(arm, tb, int(elbow), home, payload, belt, speed, detect, policy, levels, gd, rd,
-                  kind, place, vplace, rate, jitter, p, seed, products, src)
+                  kind, place, vplace, rate, jitter, p, seed, products, src, acc)
     check_geometry(sc)
     return sc
 

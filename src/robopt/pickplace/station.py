@@ -98,6 +98,103 @@ class BeltClock:
                 tot += max(0.0, min(tb, t_end) - ta)
         return tot
 
+    def settled(self, t: float) -> float:
+        """When the belt runs at :attr:`speed` from (instantaneous changes: ``t``)."""
+        return t
+
+    def planning_S(self, t: float) -> float:
+        """Displacement at ``t`` of the constant-speed motion that coincides with the belt
+        from :meth:`settled` on (instantaneous changes: S(t))."""
+        return self.S(t)
+
+
+class RampBelt:
+    """Belt 1 with speed changes at a bounded acceleration ``accel`` (length/s²).
+
+    Pieces (t0, S0, V0, A): S = S0 + V0 τ + A τ²/2 until the next piece; a change of speed
+    is a ramp piece followed by a constant one.  The station plans with the constant-speed
+    motion that coincides with the belt once the ramp is over (:meth:`planning_S`), and only
+    grasps after it (:meth:`settled`), so no dwell sees a speed change.
+    """
+
+    def __init__(self, speed: float, accel: float):
+        self.accel = float(accel)
+        self.pieces = [(0.0, 0.0, float(speed), 0.0)]
+
+    @property
+    def speed(self) -> float:
+        return self.pieces[-1][2]
+
+    def _piece(self, t):
+        for p in reversed(self.pieces):
+            if t >= p[0]:
+                return p
+        return self.pieces[0]
+
+    def S(self, t: float) -> float:
+        t0, s0, v0, a = self._piece(t)
+        tau = max(0.0, t - t0)
+        return s0 + v0 * tau + 0.5 * a * tau * tau
+
+    def V(self, t: float) -> float:
+        t0, _, v0, a = self._piece(t)
+        return v0 + a * max(0.0, t - t0)
+
+    def t_of(self, S: float) -> float:
+        """When the displacement first reaches S (inf if the belt stops before)."""
+        for k, (t0, s0, v0, a) in enumerate(self.pieces):
+            t1 = self.pieces[k + 1][0] if k + 1 < len(self.pieces) else math.inf
+            s1 = self.S(t1) if math.isfinite(t1) else (math.inf if v0 > 0 else s0)
+            if S <= s0:
+                return t0
+            if S <= s1:
+                if a == 0:
+                    return t0 + (S - s0) / v0
+                disc = max(0.0, v0 * v0 + 2 * a * (S - s0))
+                return t0 + (math.sqrt(disc) - v0) / a
+        return math.inf
+
+    def set(self, t: float, speed: float) -> None:
+        if speed < 0:
+            raise ValueError("belt speed must be >= 0")
+        if speed == self.speed and self.settled(t) == t:
+            return
+        if t < self.pieces[0][0]:
+            raise ValueError("belt speed changes must come in time order")
+        S, V = self.S(t), self.V(t)
+        self.pieces = [p for p in self.pieces if p[0] < t]
+        if speed == V:
+            self.pieces.append((t, S, V, 0.0))
+            return
+        a = self.accel if speed > V else -self.accel
+        tau = abs(speed - V) / self.accel
+        self.pieces.append((t, S, V, a))
+        self.pieces.append((t + tau, S + V * tau + 0.5 * a * tau * tau, float(speed), 0.0))
+
+    def settled(self, t: float) -> float:
+        return max(t, self.pieces[-1][0])
+
+    def planning_S(self, t: float) -> float:
+        tr = self.settled(t)
+        return self.S(tr) - self.speed * (tr - t)
+
+    def slow_time(self, v_full: float, t_end: float) -> float:
+        tot = 0.0
+        for k, (t0, _, v0, a) in enumerate(self.pieces):
+            t1 = min(self.pieces[k + 1][0] if k + 1 < len(self.pieces) else t_end, t_end)
+            if t1 <= t0:
+                continue
+            lim = v_full * (1 - 1e-12)
+            if a == 0:
+                tot += (t1 - t0) if v0 < lim else 0.0
+            else:  # V linear on the piece: the part below v_full
+                tc = t0 + (lim - v0) / a
+                if a > 0:
+                    tot += max(0.0, min(t1, tc) - t0)
+                else:
+                    tot += max(0.0, t1 - max(t0, tc))
+        return tot
+
 
 @dataclass
 class Catch:
@@ -316,6 +413,13 @@ class Station:
         except (InfeasibleError, UnreachableError) as exc:
             return Intercept(False, f"intercept not planned ({exc})")
 
+    @staticmethod
+    def _settled(plan: Intercept, belt, t_arm) -> Intercept:
+        """A grasp must start after the belt has finished changing speed."""
+        if plan.feasible and plan.t_grasp < belt.settled(t_arm) - 1e-12:
+            return Intercept(False, "belt still changing speed")
+        return plan
+
     def _return_home(self, last):
         """The return move after the last catch: charged to that catch's cycle; its duration."""
         if last is not None:
@@ -332,7 +436,8 @@ class Station:
         policy = sc.policy if policy is None else policy
         S_all, flags = self.stream(n, seed, p)
         rej = np.flatnonzero(flags)
-        belt = BeltClock(sc.speed)
+        belt = BeltClock(sc.speed) if sc.belt_acceleration is None else \
+            RampBelt(sc.speed, sc.belt_acceleration)
         V1, d, bl = sc.speed, sc.belt.direction, sc.belt
         t_arm, state, at_home = 0.0, self.home, True
         busy = 0.0
@@ -354,15 +459,23 @@ class Station:
                     state, at_home = self.home, True
                     continue
                 t_arm = max(t_arm, belt.t_of(S_k))
-            y = sc.detect_y + d * (belt.S(t_arm) - S_k)
+            y = sc.detect_y + d * (belt.planning_S(t_arm) - S_k)
             tp = time.perf_counter()
-            plan = self._intercept(state, t_arm, y, belt.speed)
+            plan = self._settled(self._intercept(state, t_arm, y, belt.speed), belt, t_arm)
             if not plan.feasible and policy == "slow":
                 for lev in sc.slow_levels:
                     v = lev * V1
                     if v >= belt.speed:
                         continue
-                    trial = self._intercept(state, t_arm, y, v)
+                    if isinstance(belt, RampBelt):  # the ramp to v starts now
+                        trial_belt = RampBelt(belt.speed, belt.accel)
+                        trial_belt.pieces = list(belt.pieces)
+                        trial_belt.set(t_arm, v)
+                        y_v = sc.detect_y + d * (trial_belt.planning_S(t_arm) - S_k)
+                        trial = self._settled(self._intercept(state, t_arm, y_v, v),
+                                              trial_belt, t_arm)
+                    else:
+                        trial = self._intercept(state, t_arm, y, v)
                     if trial.feasible:
                         plan = trial
                         belt.set(t_arm, v)
@@ -484,5 +597,5 @@ def max_sustained_reject_rate(sc: Scenario, products: int = 300, seed=None, step
             "resolution": res, "rate_resolution": res * sc.rate}
 
 
-__all__ = ["BeltClock", "Catch", "StationResult", "Station", "simulate_station",
+__all__ = ["BeltClock", "RampBelt", "Catch", "StationResult", "Station", "simulate_station",
            "max_sustained_reject_rate"]
