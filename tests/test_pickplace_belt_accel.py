@@ -67,3 +67,35 @@ def test_cli_belt_accel(capsys, monkeypatch):
     assert o["belt_acceleration"] == 0.5 and o["caught"] + o["missed"] == o["rejects"]
     code = cli.main(["pickplace", SCENARIO, "--belt-accel", "0"])
     assert code == 2 and "--belt-accel" in capsys.readouterr().err
+
+
+def test_septic_moves_respect_motor_speed_limits():
+    """With a speed_max on every motor the committed septic moves stay within it (checked
+    independently on a fine grid); moves that would break it are missed with the reason."""
+    from robopt.model import Link
+    sc0 = load_scenario(SCENARIO)
+    free = Station(sc0).run(150, 1, 0.2)
+    peak = 0.0
+    for c in free.catches:
+        for mv in (c.intercept, c.carry):
+            _, q, w, *_ = mv.grid(1025)
+            peak = max(peak, float(np.max(np.abs(np.diff(np.hstack([np.zeros((w.shape[0], 1)), w]), axis=1)))))
+    st0 = Station(sc0)
+    dwell = max(float(np.max(np.abs(np.diff(np.concatenate([[0.0], x.v]))))) for x in
+                (st0.release_start, st0.release_end))
+    _, _, w_ret, *_ = st0.ret.grid(2049)
+    ret = float(np.max(np.abs(np.diff(np.hstack([np.zeros((w_ret.shape[0], 1)), w_ret]), axis=1))))
+    # binding for some intercepts and carries of the free station, not for the return home
+    cap = max(0.7 * peak, 1.05 * dwell, 1.01 * ret)
+    assert cap < peak
+    links = tuple(Link(**{**lk.__dict__, "speed_max": cap}) for lk in sc0.arm.links)
+    sc = sc0.with_(arm=sc0.arm.with_(links=links))
+    res = Station(sc).run(150, 1, 0.2)
+    assert res.caught + res.missed == res.rejects
+    for c in res.catches:
+        for mv in (c.intercept, c.carry):
+            _, q, w, *_ = mv.grid(2049)
+            rel = np.diff(np.hstack([np.zeros((w.shape[0], 1)), w]), axis=1)
+            assert np.max(np.abs(rel)) <= cap * (1 + 1e-6)
+    assert res.missed > free.missed
+    assert any("speed_max" in r for r in res.missed_reasons)

@@ -258,6 +258,8 @@ class Station:
             raise InputError("moves", moves, f"must be one of {', '.join(MOVES)}", "pickplace")
         self.sc = sc
         self.moves = moves
+        self._has_limits = any(lk.theta_min_deg is not None or lk.theta_max_deg is not None
+                               or lk.speed_max is not None for lk in sc.arm.links)
         self.fallbacks = 0
         self.empty = ArmModel.of(sc.arm, sc.torque_max)
         self.loaded = ArmModel.of(sc.arm, sc.torque_max, sc.payload)
@@ -282,6 +284,15 @@ class Station:
             # no septic move reaches the moving grasp state: estimate with the
             # rest-to-rest move to the same configuration (the proactive policy only)
             self.t_reach = min_time_move(self.empty, self.release_end, JointState.rest(g.q)).T
+        try:
+            self.ret = self.stretch_to_limits(self.empty, self.ret, "the return home")
+        except InfeasibleError:
+            # the septic shape cannot keep the limits: the minimum-time move does (it is
+            # solved under them), verified like a library move
+            self.ret = self._optimal_return()
+            why = self.limit_violation(self.ret)
+            if why:
+                raise InfeasibleError(f"the return home breaks {why}") from None
         self.lib = None
         if moves in ("library", "optimal"):
             self._build_library(cache_dir, workers, y_points, speed_fractions)
@@ -328,6 +339,17 @@ class Station:
                 self.ret = ret
         except InfeasibleError:
             pass
+
+    def _optimal_return(self):
+        from .library import Shape, ShapedMove, move_ratio
+        from .optimal import End, min_time
+        rel = self.release_end
+        mv = min_time(self.empty.arm, End.joint(rel.q, rel.v), End.joint(self.home.q),
+                      self.empty.torque_max, intervals=40)
+        ret = ShapedMove(rel, self.home, mv.T, Shape.of(mv))
+        if move_ratio(self.empty, ret) > LIMIT:
+            raise InfeasibleError("the return home: the minimum-time move fails its check")
+        return ret
 
     def _library_intercept(self, state, at_home, t0, y0, speed):
         """Earliest grasp with a library move (None: fall back to the septic planner)."""
@@ -387,7 +409,43 @@ class Station:
             if mv is not None:
                 return mv
             self.fallbacks += 1
-        return min_time_move(self.loaded, g_end, self.release_start)
+        return self.stretch_to_limits(self.loaded, min_time_move(self.loaded, g_end,
+                                                                 self.release_start), "the carry")
+
+    def stretch_to_limits(self, model, mv, what):
+        """The septic move lengthened (×1.03 steps, torques checked on the fine grid) until it
+        keeps the design's joint and speed limits; InfeasibleError if none up to 20× does."""
+        why = self.limit_violation(mv)
+        T = mv.T
+        while why:
+            T *= 1.03
+            if T > 20 * mv.T:
+                raise InfeasibleError(f"{what} (septic) breaks {why} at every duration up to "
+                                      f"{T:.3g} s")
+            cand = Move(mv.start, mv.end, T)
+            if model.ratio(mv.start, mv.end, T, FINE) <= LIMIT:
+                why = self.limit_violation(cand)
+                if not why:
+                    return cand
+        return mv
+
+    def limit_violation(self, mv) -> str:
+        """'' or which of the design's joint limits / motor speed limits the move breaks
+        (checked on the fine grid; only when the design has such limits)."""
+        arm = self.sc.arm
+        if not self._has_limits:
+            return ""
+        t, q, w, *_ = mv.grid(FINE)
+        for i, lk in enumerate(arm.links):
+            if lk.theta_min_deg is not None and np.min(q[:, i]) < math.radians(lk.theta_min_deg) - 1e-9:
+                return f"link {i + 1}'s theta_min_deg"
+            if lk.theta_max_deg is not None and np.max(q[:, i]) > math.radians(lk.theta_max_deg) + 1e-9:
+                return f"link {i + 1}'s theta_max_deg"
+            if lk.speed_max is not None:
+                rel = w[:, i] - (w[:, i - 1] if i else 0.0)
+                if np.max(np.abs(rel)) > lk.speed_max * (1 + 1e-9):
+                    return f"motor T{i + 1}{i + 2}'s speed_max"
+        return ""
 
     def stream(self, products: int, seed: int, p: float):
         """Belt displacements at which products pass the detector, and the reject flags."""
@@ -408,10 +466,12 @@ class Station:
                 return plan
             self.fallbacks += 1
         try:
-            return earliest_intercept(self.empty, state, t_arm, sc.belt, y, speed,
+            plan = earliest_intercept(self.empty, state, t_arm, sc.belt, y, speed,
                                       sc.grasp_dwell, sc.elbow, dwell_model=self.loaded)
         except (InfeasibleError, UnreachableError) as exc:
             return Intercept(False, f"intercept not planned ({exc})")
+        why = self.limit_violation(plan.move) if plan.feasible else ""
+        return Intercept(False, f"intercept breaks {why}") if why else plan
 
     @staticmethod
     def _settled(plan: Intercept, belt, t_arm) -> Intercept:
