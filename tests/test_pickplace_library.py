@@ -73,8 +73,8 @@ def test_library_cached_on_disk(lib_station, cache):
     again = Station(lib_station.sc, "library", cache_dir=cache, workers=1, **GRID)
     assert np.array_equal(again.lib["carry"].T, lib_station.lib["carry"].T, equal_nan=True)
     # the key hashes the bounds: another torque bound names other files
-    from robopt.pickplace.library import _hash
-    assert _hash({"bounds": [20.0]}) != _hash({"bounds": [22.0]})
+    from robopt.pickplace.library import cache_key
+    assert cache_key({"bounds": [20.0]}) != cache_key({"bounds": [22.0]})
 
 
 def test_library_times_near_the_optimum(lib_station):

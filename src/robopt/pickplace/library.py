@@ -245,7 +245,7 @@ class Family:
         return Shape(P, D1, D2)
 
 
-def _hash(obj) -> str:
+def cache_key(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=float).encode()).hexdigest()[:20]
 
 
@@ -256,7 +256,7 @@ def build_family(name, arm, bounds, ends_of, ys, vs, *, intervals=INTERVALS, wor
     everything that determines it."""
     ends = [[tuple(np.asarray(a, dtype=float).tolist() for a in ends_of(y, v)) for y in ys]
             for v in vs]
-    key = _hash({"name": name, "arm": arm_to_dict(arm), "bounds": list(map(float, bounds)),
+    key = cache_key({"name": name, "arm": arm_to_dict(arm), "bounds": list(map(float, bounds)),
                  "ends": ends, "ys": list(map(float, ys)), "vs": list(map(float, vs)),
                  "intervals": intervals, "version": 1})
     path = Path(cache_dir) / f"moves-{name}-{key}.npz" if cache_dir else None
@@ -297,5 +297,5 @@ def shaped(model, fam: Family, start: JointState, end: JointState, y, v, T_min=N
     return None
 
 
-__all__ = ["Shape", "ShapedMove", "Family", "build_family", "shaped", "move_ratio",
+__all__ = ["Shape", "ShapedMove", "Family", "build_family", "shaped", "move_ratio", "cache_key",
            "Y_POINTS", "SPEED_FRACTIONS"]

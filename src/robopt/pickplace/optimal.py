@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, InfeasibleError, InputError
+from ..errors import InfeasibleError, InputError
 from ..model import Arm
 from .moves import LIMIT
 
