@@ -40,22 +40,22 @@ def test_round_trip_with_options():
 
 
 @pytest.mark.parametrize("mutate, field, allowed", [
-    (lambda d: d["link"][0].update(mass=-1.0), "link[0].mass", "> 0"),
-    (lambda d: d["link"][1].update(inertia=0), "link[1].inertia", "> 0"),
-    (lambda d: d["link"][0].update(length=0.0), "link[0].length", "> 0"),
-    (lambda d: d["link"][0].update(cg=2.0), "link[0].cg", "[0, length"),
-    (lambda d: d["link"][0].update(cg=-0.1), "link[0].cg", "[0, length"),
-    (lambda d: d["link"][0].update(mass=float("nan")), "link[0].mass", "finite"),
-    (lambda d: d["link"][0].update(mass=float("inf")), "link[0].mass", "finite"),
-    (lambda d: d["link"][0].update(mass="heavy"), "link[0].mass", "number"),
-    (lambda d: d["link"][0].update(colour="red"), "link[0].colour", "unknown key"),
+    (lambda d: d["link"][0].update(mass=-1.0), "link 1.mass", "> 0"),
+    (lambda d: d["link"][1].update(inertia=0), "link 2.inertia", "> 0"),
+    (lambda d: d["link"][0].update(length=0.0), "link 1.length", "> 0"),
+    (lambda d: d["link"][0].update(cg=2.0), "link 1.cg", "[0, length"),
+    (lambda d: d["link"][0].update(cg=-0.1), "link 1.cg", "[0, length"),
+    (lambda d: d["link"][0].update(mass=float("nan")), "link 1.mass", "finite"),
+    (lambda d: d["link"][0].update(mass=float("inf")), "link 1.mass", "finite"),
+    (lambda d: d["link"][0].update(mass="heavy"), "link 1.mass", "number"),
+    (lambda d: d["link"][0].update(colour="red"), "link 1.colour", "unknown key"),
     (lambda d: d.update(units="furlong-stone-fortnight"), "units", "one of"),
     (lambda d: d.update(initial={"theta_deg": [0.0, 0.0, 0.0]}), "initial.theta_deg", "list of 2"),
     (lambda d: d.update(web={"speed": 1.0, "colour": 2}), "web.colour", "unknown key"),
     (lambda d: d.update(gravity=[0.0]), "gravity", "list of 2"),
     (lambda d: d.update(link=d["link"][:1]), "link", "2 to"),
     (lambda d: d["link"][0].update(theta_min_deg=10.0, theta_max_deg=0.0), "theta_min_deg", "<"),
-    (lambda d: d["link"][0].pop("cg"), "link[0].cg", "required"),
+    (lambda d: d["link"][0].pop("cg"), "link 1.cg", "required"),
 ])
 def test_bad_input_names_field_value_and_allowed(mutate, field, allowed):
     d = _base()

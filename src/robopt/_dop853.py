@@ -152,6 +152,9 @@ def integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, kind, P, brk
     mode 0: targets are times in [0, t_end] (increasing).
     mode 1: targets are path lengths s (increasing); integration stops at the
             last one, t_end being an upper bound on the time.
+    Step budget: at most ``max_steps`` accepted steps and ``4 max_steps`` attempts
+    (accepted + rejected); past it the status is STATUS_MAX_STEPS.  A non-finite
+    step size or state ends with STATUS_NONFINITE.
     Returns (t_at (M,), Y (M, dim), status, nfev, nsteps, t_reached).
     """
     dim = y0.shape[0]
@@ -199,6 +202,7 @@ def integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, kind, P, brk
     h_abs = min(100 * h0, h1, t_end)
     status = STATUS_OK
     nsteps = 0
+    attempts = 0
     while k_next < M_t and t < t_end:
         if nsteps >= max_steps:
             status = STATUS_MAX_STEPS
@@ -206,6 +210,13 @@ def integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, kind, P, brk
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         rejected = False
         while True:
+            attempts += 1
+            if attempts > 4 * max_steps:  # rejected steps count too: a bounded budget
+                status = STATUS_MAX_STEPS
+                break
+            if not np.isfinite(h_abs):  # a NaN step size would never shrink below min_step
+                status = STATUS_NONFINITE
+                break
             if h_abs < min_step:
                 status = STATUS_STEP_SMALL
                 break

@@ -7,24 +7,51 @@ turns it into a one-line message and exit status 2; the web API into a 4xx.
 
 from __future__ import annotations
 
+import re
+
+_LINK_INDEX = re.compile(r"\blink\[(\d+)\]")
+
+
+def field_label(field: str) -> str:
+    """The field as a person reads it: ``link[0].mass`` -> ``link 1.mass`` (links 1..n)."""
+    return _LINK_INDEX.sub(lambda m: f"link {int(m.group(1)) + 1}", str(field))
+
 
 class RobotError(Exception):
     """Base class of all errors raised by robopt on purpose."""
 
 
 class InputError(RobotError, ValueError):
-    """Bad user input: names the source, the field, the value and what is allowed."""
+    """Bad user input: names the source, the field, the value and what is allowed.
 
-    def __init__(self, field: str, value, allowed: str, source: str | None = None):
+    The message is ``SOURCE: field 'FIELD' = VALUE: ALLOWED`` on one line.
+    ``field`` stays the data path (``link[1].cg``, as in the file's tables and
+    the web API's error JSON); the message names links 1..n (``link 2.cg``).
+    """
+
+    def __init__(self, field: str, value, allowed: str, source: str | None = None, *,
+                 label: str | None = None):
         self.field = field
         self.value = value
         self.allowed = allowed
         self.source = source
+        self.label = label or field_label(field)
         where = f"{source}: " if source else ""
+        super().__init__(f"{where}field '{self.label}' = {shown_value(value)}: {allowed}")
+
+
+def shown_value(value, limit: int = 80) -> str:
+    """A short one-line repr of ``value`` (huge integers are not converted to text)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 200:
+        return f"<an integer of about {int(value.bit_length() * 0.30103)} digits>"
+    try:
         shown = repr(value)
-        if len(shown) > 80:
-            shown = shown[:77] + "..."
-        super().__init__(f"{where}field '{field}' = {shown}: {allowed}")
+    except (ValueError, RecursionError):  # a 5000-digit int, a deeply nested list
+        shown = f"<{type(value).__name__}>"
+    shown = shown.replace("\n", " ").replace("\r", " ")
+    if len(shown) > limit:
+        shown = shown[:limit - 3] + "..."
+    return shown
 
 
 class ConvergenceError(RobotError):

@@ -17,15 +17,15 @@ Conventions
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
+from . import files
 from .errors import InputError
-from .validate import number, vector
+from .validate import MAX_MAGNITUDE, choice, keys, link_field, number, string, vector
 
 UNITS = {
     "ft-slug-s": {"length": "ft", "mass": "slug", "inertia": "slug*ft^2", "force": "lb",
@@ -177,67 +177,82 @@ _WEB_KEYS = {"speed", "x"}
 _LOAD_KEYS = {"force", "torque"}
 
 
-def _number(value, field_name, source, *, positive=False, nonneg=False):
-    return number(value, field_name, source, positive=positive, nonneg=nonneg)
+#: Bounds of the design file's numbers (design units; docs/limits.md).  Values
+#: outside them are refused at input: they are no arm, and would overflow later.
+LIMITS = {
+    "length": (0, 1e6), "mass": (0, 1e9), "inertia": (0, 1e9),
+    "angle_deg": 1e5, "torque_max": (0, 1e12), "speed_max": (0, 1e9),
+    "omega": 1e6, "speed": 1e6, "position": 1e6, "gravity": 1e6, "force": 1e12, "torque": 1e12,
+}
 
 
-def _vector(value, field_name, source, length):
-    return vector(value, field_name, length, source)
+def _number(value, field_name, source, *, positive=False, nonneg=False, limit=None):
+    if isinstance(limit, tuple):  # (0, hi): > 0 and <= hi
+        return number(value, field_name, source, positive=True, hi=limit[1])
+    return number(value, field_name, source, positive=positive, nonneg=nonneg,
+                  max_abs=limit if limit is not None else MAX_MAGNITUDE)
+
+
+def _vector(value, field_name, source, length, limit=None, per_link=False):
+    return vector(value, field_name, length, source, per_link=per_link,
+                  max_abs=limit if limit is not None else MAX_MAGNITUDE)
 
 
 def _check_keys(table, allowed, where, source):
-    if not isinstance(table, dict):
-        raise InputError(where, table, "must be a table", source)
-    for key in table:
-        if key not in allowed:
-            raise InputError(f"{where}.{key}" if where else key, table[key],
-                             f"unknown key; allowed: {', '.join(sorted(allowed))}", source)
+    keys(table, allowed, where, source)
 
 
 def arm_from_dict(data: dict, source: str = "<design>") -> Arm:
-    """Build and validate an :class:`Arm` from a parsed design file (see docs/design-file.md)."""
+    """Build and validate an :class:`Arm` from a parsed design file (see docs/design-file.md).
+
+    Numbers are checked against :data:`LIMITS`; messages name links 1..n.
+    """
+    if not isinstance(data, dict):
+        raise InputError("design", data, "must be a table of fields (a design file)", source)
     _check_keys(data, _TOP_KEYS, "", source)
-    units = data.get("units", "ft-slug-s")
-    if units not in UNITS:
-        raise InputError("units", units, f"must be one of {', '.join(UNITS)}", source)
+    units = choice(data.get("units", "ft-slug-s"), "units", UNITS, source)
     raw_links = data.get("link")
     if not isinstance(raw_links, list) or not (2 <= len(raw_links) <= MAX_LINKS):
         raise InputError("link", raw_links, f"needs 2 to {MAX_LINKS} [[link]] tables", source)
     links = []
     for i, raw in enumerate(raw_links):
-        where = f"link[{i}]"
+        where = link_field(i)
         _check_keys(raw, _LINK_KEYS, where, source)
         for key in ("length", "mass", "inertia", "cg"):
             if key not in raw:
                 raise InputError(f"{where}.{key}", None, "is required", source)
-        kw = {k: _number(raw[k], f"{where}.{k}", source, positive=True)
+        kw = {k: _number(raw[k], f"{where}.{k}", source, limit=LIMITS[k])
               for k in ("length", "mass", "inertia")}
-        kw["cg"] = _number(raw["cg"], f"{where}.cg", source)
+        kw["cg"] = _number(raw["cg"], f"{where}.cg", source, limit=LIMITS["length"][1])
         for k in ("theta_min_deg", "theta_max_deg"):
             if k in raw:
-                kw[k] = _number(raw[k], f"{where}.{k}", source)
+                kw[k] = _number(raw[k], f"{where}.{k}", source, limit=LIMITS["angle_deg"])
         for k in ("torque_max", "speed_max"):
             if k in raw:
-                kw[k] = _number(raw[k], f"{where}.{k}", source, positive=True)
+                kw[k] = _number(raw[k], f"{where}.{k}", source, limit=LIMITS[k])
+        if "name" in raw:
+            string(raw["name"], f"{where}.name", source, max_len=200)
         links.append(Link(**kw))
     n = len(links)
     initial = data.get("initial", {})
     _check_keys(initial, _INITIAL_KEYS, "initial", source)
     theta0 = tuple(math.radians(v) for v in
-                   _vector(initial.get("theta_deg", [0.0] * n), "initial.theta_deg", source, n))
-    omega0 = _vector(initial.get("omega", [0.0] * n), "initial.omega", source, n)
+                   _vector(initial.get("theta_deg", [0.0] * n), "initial.theta_deg", source, n,
+                           LIMITS["angle_deg"], per_link=True))
+    omega0 = _vector(initial.get("omega", [0.0] * n), "initial.omega", source, n, LIMITS["omega"],
+                     per_link=True)
     web = data.get("web", {})
     _check_keys(web, _WEB_KEYS, "web", source)
-    web_speed = _number(web.get("speed", 0.0), "web.speed", source)
-    web_x = _number(web["x"], "web.x", source) if "x" in web else None
-    gravity = _vector(data.get("gravity", [0.0, 0.0]), "gravity", source, 2)
+    web_speed = _number(web.get("speed", 0.0), "web.speed", source, limit=LIMITS["speed"])
+    web_x = _number(web["x"], "web.x", source, limit=LIMITS["position"]) if "x" in web else None
+    gravity = _vector(data.get("gravity", [0.0, 0.0]), "gravity", source, 2, LIMITS["gravity"])
     load = data.get("load", {})
     _check_keys(load, _LOAD_KEYS, "load", source)
-    load_force = _vector(load.get("force", [0.0, 0.0]), "load.force", source, 2)
-    load_torque = _number(load.get("torque", 0.0), "load.torque", source)
-    name = data.get("name", "")
-    if not isinstance(name, str) or len(name) > 200:
-        raise InputError("name", name, "must be a string of at most 200 characters", source)
+    load_force = _vector(load.get("force", [0.0, 0.0]), "load.force", source, 2, LIMITS["force"])
+    load_torque = _number(load.get("torque", 0.0), "load.torque", source, limit=LIMITS["torque"])
+    name = string(data.get("name", ""), "name", source, max_len=200)
+    if "description" in data:
+        string(data["description"], "description", source, max_len=10_000)
     arm = Arm(links=tuple(links), units=units, theta0=theta0, omega0=omega0,
               web_speed=web_speed, gravity=gravity, load_force=load_force,
               load_torque=load_torque, name=name, workspace_x=web_x)
@@ -250,7 +265,7 @@ def validate_arm(arm: Arm, source: str = "<arm>") -> None:
     if not 2 <= arm.n <= MAX_LINKS:
         raise InputError("link", arm.n, f"needs 2 to {MAX_LINKS} links", source)
     for i, lk in enumerate(arm.links):
-        where = f"link[{i}]"
+        where = link_field(i)
         for key in ("length", "mass", "inertia"):
             v = getattr(lk, key)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -269,31 +284,20 @@ def validate_arm(arm: Arm, source: str = "<arm>") -> None:
     for i, (lk, th) in enumerate(zip(arm.links, arm.theta0)):
         d = math.degrees(th)
         if lk.theta_min_deg is not None and d < lk.theta_min_deg - 1e-9:
-            raise InputError(f"initial.theta_deg[{i}]", d,
-                             f"below link[{i}].theta_min_deg = {lk.theta_min_deg}", source)
+            raise InputError(f"initial.theta_deg[{i}]", d, label=f"initial.theta_deg (link {i + 1})",
+                             allowed=f"below link {i + 1} theta_min_deg = {lk.theta_min_deg}", source=source)
         if lk.theta_max_deg is not None and d > lk.theta_max_deg + 1e-9:
-            raise InputError(f"initial.theta_deg[{i}]", d,
-                             f"above link[{i}].theta_max_deg = {lk.theta_max_deg}", source)
+            raise InputError(f"initial.theta_deg[{i}]", d, label=f"initial.theta_deg (link {i + 1})",
+                             allowed=f"above link {i + 1} theta_max_deg = {lk.theta_max_deg}", source=source)
 
 
 def read_toml(filename: str | Path, max_bytes: int = MAX_FILE_BYTES) -> dict:
-    """Parse a TOML file, turning every failure into an InputError naming the file."""
-    path = Path(filename)
-    src = str(path)
-    try:
-        size = path.stat().st_size
-    except OSError as exc:
-        raise InputError("file", src, f"cannot be read ({exc.strerror})", src) from None
-    if size > max_bytes:
-        raise InputError("file", size, f"is larger than the limit of {max_bytes} bytes", src)
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:  # a folder, a device, no permission
-        raise InputError("file", src, f"cannot be read ({exc.strerror or exc})", src) from None
-    except UnicodeDecodeError:
-        raise InputError("file", src, "must be UTF-8 text", src) from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("toml", str(exc), "must be valid TOML", src) from None
+    """Parse a TOML file, turning every failure into an InputError naming the file.
+
+    Bounded (:mod:`robopt.files`): only a regular file of at most ``max_bytes``
+    is read; nesting and dotted keys are checked before parsing.
+    """
+    return files.read_toml(filename, limit=max_bytes)
 
 
 def load_arm(filename: str | Path) -> Arm:

@@ -26,7 +26,7 @@ MAX_STEPS = 200_000
 MAX_SAMPLES = 1_000_000
 
 _STATUS_TEXT = {
-    _d.STATUS_MAX_STEPS: "the integrator reached its step limit",
+    _d.STATUS_MAX_STEPS: "integration did not finish within the step budget (max_steps)",
     _d.STATUS_STEP_SMALL: "the step size fell below round-off (the motion is singular or stiff)",
     _d.STATUS_NONFINITE: "the state became non-finite",
     _d.STATUS_SHORT: "the motion ended before the requested path length",

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import json
 import os
-import tomllib
 
 from robopt.errors import InputError
+from robopt.files import parse_toml
 
 from ._checks import as_float, as_str, as_vector
 from .base import Path
@@ -63,10 +63,7 @@ def load_path(filename, **options):
     """
     name = os.fspath(filename)
     text = read_text(name)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("toml", os.path.basename(name), f"valid TOML ({exc})", name) from None
+    data = parse_toml(text, name)
     return path_from_dict(data, source=name, base_dir=os.path.dirname(os.path.abspath(name)), **options)
 
 

@@ -18,6 +18,7 @@ import os
 
 import numpy as np
 
+from robopt import files
 from robopt.errors import InputError
 
 from ._checks import MAX_FILE_BYTES, MAX_POINTS, as_points
@@ -25,20 +26,11 @@ from .splines import SplinePath
 
 
 def read_text(filename, *, field="file", source=None, limit=MAX_FILE_BYTES):
-    """Read a UTF-8 text file of at most ``limit`` bytes."""
-    name = os.fspath(filename)
+    """Read a UTF-8 text file of at most ``limit`` bytes (bounded: :func:`robopt.files.read_text`)."""
     try:
-        size = os.path.getsize(name)
-        if size > limit:
-            raise InputError(field, name, f"a file of at most {limit} bytes (it has {size})", source)
-        with open(name, "rb") as fh:
-            data = fh.read(limit + 1)
-    except OSError as exc:
-        raise InputError(field, name, f"a readable file ({exc.strerror or exc})", source) from None
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(field, name, "a UTF-8 text file", source) from None
+        return files.read_text(filename, limit=limit, field=field, source=source)
+    except InputError as exc:  # the caller names the source (or adds it later)
+        raise InputError(exc.field, exc.value, exc.allowed, source) from None
 
 
 def _number(text, field, source):
@@ -66,8 +58,12 @@ def _header_columns(row):
 
 def points_from_csv_text(text, *, source=None):
     """Parse CSV text into points, shape (K, 2), length units."""
-    rows = [(n, r) for n, r in enumerate(csv.reader(io.StringIO(text)), start=1)
-            if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    try:
+        rows = [(n, r) for n, r in enumerate(csv.reader(io.StringIO(text)), start=1)
+                if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    except csv.Error as exc:  # a field over csv.field_size_limit(), a NUL byte
+        raise InputError("csv", str(exc)[:80], f"CSV fields of at most {csv.field_size_limit()} "
+                         "characters, no NUL bytes", source) from None
     if not rows:
         raise InputError("points", "", "at least 2 rows of x, y", source)
     cols = _header_columns(rows[0][1])
@@ -104,10 +100,7 @@ def points_from_json_data(data, *, source=None):
 
 def points_from_json_text(text, *, source=None):
     """Parse JSON text into points, shape (K, 2)."""
-    try:
-        data = json.loads(text)
-    except (json.JSONDecodeError, RecursionError) as exc:
-        raise InputError("json", text[:60], f"valid JSON ({exc})", source) from None
+    data = files.parse_json(text, source)
     return points_from_json_data(data, source=source)
 
 
