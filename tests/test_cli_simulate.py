@@ -66,7 +66,7 @@ def test_bad_design_file_exit_2_in_a_real_process(tmp_path):
     r = subprocess.run([sys.executable, "-m", "robopt", "simulate", str(bad), "--fourier", "0,0,0,0,0,0,0,0"],
                        capture_output=True, text=True)
     assert r.returncode == 2
-    assert "link[0].mass" in r.stderr and "-1" in r.stderr and "> 0" in r.stderr
+    assert "link 1.mass" in r.stderr and "-1" in r.stderr and "> 0" in r.stderr
     assert "Traceback" not in r.stderr and r.stdout == ""
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..analysis import analyse, fourier_text, printout, to_csv, to_dict
 from ..errors import InputError
+from ..files import read_text
 from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
 from ..torque import FourierTorque, TabulatedTorque
@@ -48,15 +49,7 @@ def register(p):
 
 
 def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
-    path = Path(filename)
-    try:
-        if path.stat().st_size > MAX_TABLE_BYTES:
-            raise InputError("torque-table", filename, f"file larger than {MAX_TABLE_BYTES} bytes", filename)
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError("torque-table", filename, f"cannot be read ({exc.strerror})", filename) from None
-    except UnicodeDecodeError:
-        raise InputError("torque-table", filename, "must be UTF-8 text (CSV)", filename) from None
+    text = read_text(filename, limit=MAX_TABLE_BYTES, field="torque-table")  # bounded, regular files only
     rows = []
     for lineno, line in enumerate(text.splitlines(), 1):
         parts = [x.strip() for x in line.replace(";", ",").split(",")]

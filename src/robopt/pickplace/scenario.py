@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import Arm, load_arm, read_toml
+from ..validate import integer, number, string
 from .intercept import Belt
 
 TOP = {"design", "description", "arm", "belt", "grasp", "release", "bin", "conveyor2", "stream"}
@@ -66,9 +67,10 @@ class Scenario:
 
 
 def _num(v, field, src, lo=None, hi=None, lo_open=False, what=""):
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise InputError(field, v, "must be a finite number" + what, src)
-    v = float(v)
+    try:  # one validation layer: finite, no overflow from huge integers, |v| <= MAX_MAGNITUDE
+        v = number(v, field, src)
+    except InputError as exc:
+        raise InputError(field, exc.value, exc.allowed + what, src) from None
     if lo is not None and (v < lo or (lo_open and v == lo)):
         raise InputError(field, v, f"must be {'>' if lo_open else '>='} {lo:g}" + what, src)
     if hi is not None and v > hi:
@@ -108,6 +110,8 @@ def scenario_from_dict(data: dict, source: str = "<scenario>", base: Path | None
     for k in data:
         if k not in TOP:
             raise InputError(k, data[k], f"unknown key; allowed: {', '.join(sorted(TOP))}", src)
+    if "description" in data:
+        string(data["description"], "description", src, max_len=10_000)
     design = data.get("design")
     if not isinstance(design, str) or not design:
         raise InputError("design", design, "is required: the design file (TOML), relative to "
@@ -204,8 +208,7 @@ def scenario_from_dict(data: dict, source: str = "<scenario>", base: Path | None
     jitter = _num(s.get("jitter", 0.0), "stream.jitter", src, 0.0, 0.99)
     p = _num(s.get("reject_probability", 0.05), "stream.reject_probability", src, 0.0, 1.0)
     seed = s.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise InputError("stream.seed", seed, "must be an integer >= 0", src)
+    seed = integer(seed, "stream.seed", src, lo=0, hi=2**63 - 1)
     products = s.get("products", 1000)
     if isinstance(products, bool) or not isinstance(products, int) or not 1 <= products <= MAX_PRODUCTS:
         raise InputError("stream.products", products, f"must be an integer 1..{MAX_PRODUCTS}", src)
