@@ -60,3 +60,15 @@ class ConvergenceError(RobotError):
 
 class InfeasibleError(RobotError):
     """The request cannot be met (unreachable point, torque bound, ...)."""
+
+
+class NonFiniteError(ConvergenceError):
+    """A computed result is not finite (NaN or infinite): nothing is written as JSON.
+
+    ``field`` is the key path of the first non-finite value (``peak.torque[1]``).
+    """
+
+    def __init__(self, field: str, value):
+        self.field, self.value = field, value
+        super().__init__(f"the result is not finite: {field} = {value!r}; no JSON written "
+                         "(the inputs are too large for a finite answer: see docs/limits.md)")

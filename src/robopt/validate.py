@@ -35,7 +35,7 @@ Stable public functions (keep these names and signatures):
     the data path of a per-link field: ``link_field(0, "mass") == "link[0].mass"``.
 
 Constants: :data:`MAX_MAGNITUDE` (default bound on |x| of any number),
-:data:`MAX_DEPTH`, :data:`MAX_ITEMS`.
+:data:`MAX_DEPTH`, :data:`MAX_ITEMS`, :data:`MAX_STARTS`, :data:`MAX_GUESS`.
 """
 
 from __future__ import annotations
@@ -57,6 +57,13 @@ MAX_DEPTH = 32
 
 #: Largest number of values (leaves and containers) in one parsed file.
 MAX_ITEMS = 2_000_000
+
+#: Largest ``--starts`` of ``synthesize`` on the command line (the web API allows 10).
+MAX_STARTS = 100
+
+#: Largest |x| of a Fourier design vector given as a guess (lb*ft or N*m, rad/s):
+#: beyond it one trial integration already needs millions of steps.
+MAX_GUESS = 1e4
 
 _FLOAT_MAX_BITS = 1024  # |int| >= 2**1024 does not fit a float
 

@@ -20,6 +20,18 @@ COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "pic
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """ArgumentParser whose refusals are one line: ``robopt CMD: error: ...`` and exit 2.
+
+    Every subparser (and nested ones such as ``runs list``) is of this class, since
+    ``add_subparsers`` makes parsers of the parent's class.
+    """
+
+    def error(self, message):
+        text = " ".join(str(message).split())
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {text} (see '{self.prog} --help')\n")
+
+
 def _modules():
     mods = []
     for name in COMMANDS:
@@ -28,7 +40,7 @@ def _modules():
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="robopt",
         description="Computer-aided design of high-speed planar robot arms (ROBOPT). "
                     "Units are those of the design file (ft-slug-s or m-kg-s); "

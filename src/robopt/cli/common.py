@@ -2,20 +2,22 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, NonFiniteError
+from ..validate import MAX_MAGNITUDE
 
 MAX_LIST = 10_000
 
 
 def parse_floats(text: str, option: str, *, count: int | None = None,
-                 minimum: int = 1) -> list[float]:
-    """Parse 'a,b,c' into finite floats; InputError naming the option otherwise."""
+                 minimum: int = 1, max_abs: float = MAX_MAGNITUDE) -> list[float]:
+    """Parse 'a,b,c' into finite floats with |x| <= max_abs; InputError naming the option otherwise."""
     if text is None:
         raise InputError(option, text, "is required", "command line")
     parts = [p.strip() for p in str(text).split(",") if p.strip() != ""]
@@ -29,6 +31,9 @@ def parse_floats(text: str, option: str, *, count: int | None = None,
             raise InputError(option, text, "must be comma-separated numbers", "command line") from None
         if not math.isfinite(v):
             raise InputError(option, text, "values must be finite", "command line")
+        if abs(v) > max_abs:
+            raise InputError(option, text, f"values must be of magnitude at most {max_abs:g} "
+                             "(docs/limits.md)", "command line")
         out.append(v)
     if count is not None and len(out) != count:
         raise InputError(option, text, f"needs exactly {count} comma-separated numbers", "command line")
@@ -53,9 +58,28 @@ def _plain(obj):
     return obj
 
 
+def first_non_finite(obj, path: str = "") -> tuple[str, float] | None:
+    """(key path, value) of the first NaN/inf float in a JSON-ready structure, or None."""
+    stack = [(path, obj)]
+    while stack:
+        where, node = stack.pop()
+        if isinstance(node, dict):
+            stack.extend((f"{where}.{k}" if where else str(k), v) for k, v in reversed(list(node.items())))
+        elif isinstance(node, (list, tuple)):
+            stack.extend((f"{where}[{i}]", v) for i, v in reversed(list(enumerate(node))))
+        elif isinstance(node, float) and not math.isfinite(node):
+            return where or "result", node
+    return None
+
+
 def to_json(obj) -> str:
-    """Serialise with NaN/inf refused (a bug, never silent output)."""
-    return json.dumps(_plain(obj), allow_nan=False, separators=(",", ":"))
+    """Serialise; a NaN/inf anywhere raises :class:`~robopt.errors.NonFiniteError` (exit 1,
+    one line naming the key) — never a ValueError traceback, never non-standard JSON."""
+    data = _plain(obj)
+    bad = first_non_finite(data)
+    if bad is not None:
+        raise NonFiniteError(*bad)
+    return json.dumps(data, allow_nan=False, separators=(",", ":"))
 
 
 def emit_json(obj, stream=None) -> None:
@@ -80,3 +104,19 @@ def torque_bounds_option(text, arm, *, required: bool, design: str = "design"):
         raise InputError("--torque-max", None, "is required: the design does not give "
                          "torque_max for every link", design)
     return tb
+
+
+def count_option(lo: int, hi: int):
+    """An argparse ``type=`` for a bounded count: an integer in [lo, hi] (docs/limits.md);
+    anything else is a one-line refusal, exit 2."""
+    def parse(text):
+        text = str(text).strip()
+        if len(text) > 20 or not text.lstrip("+-").isdigit():
+            raise argparse.ArgumentTypeError(f"{text[:40]!r}: must be an integer from {lo} to {hi}")
+        value = int(text)
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{value}: must be an integer from {lo} to {hi} "
+                                             "(docs/limits.md)")
+        return value
+    parse.__name__ = "integer"
+    return parse

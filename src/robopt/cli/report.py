@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 import time
 from pathlib import Path
 
 from ..errors import InputError
+from ..files import read_json
 from .common import emit_json
 from .runs import add_store_option, open_store
 
@@ -19,6 +19,11 @@ HELP = ("Build the report of a run: an HTML page with the design data, character
 EXAMPLE = "robopt report 7 --out reports/run-7\n  robopt report results/demo/OUTPUT.json --format png"
 
 MAX_JSON_BYTES = 200_000_000
+
+#: Top-level keys of the results robopt writes (one is needed to make a report of a JSON file).
+RESULT_KEYS = {"t", "theta_deg", "desired", "generated", "times", "x", "structural_error", "v_max",
+               "lap_time", "peak_torque", "motion", "design", "result", "kind", "status",
+               "products", "caught", "sizing", "actuator_sizing", "pick_place", "analysis", "method"}
 
 
 def register(p):
@@ -37,16 +42,14 @@ def register(p):
 def _load(args):
     f = Path(args.run_id)
     if f.suffix.lower() == ".json" or (not args.run_id.strip().isdigit() and f.exists()):
-        try:
-            if f.stat().st_size > MAX_JSON_BYTES:
-                raise InputError("RUN_ID", args.run_id, f"file larger than {MAX_JSON_BYTES} bytes", "command line")
-            data = json.loads(f.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InputError("RUN_ID", args.run_id, f"cannot be read ({exc.strerror})", "command line") from None
-        except (UnicodeDecodeError, json.JSONDecodeError):
-            raise InputError("RUN_ID", args.run_id, "must be a JSON result file", "command line") from None
+        # bounded, regular files only, depth checked, NaN/Infinity refused (robopt.files)
+        data = read_json(f, limit=MAX_JSON_BYTES, source=args.run_id)
         if not isinstance(data, dict):
             raise InputError("RUN_ID", args.run_id, "must hold a JSON object", "command line")
+        if not RESULT_KEYS & set(data):
+            raise InputError("RUN_ID", args.run_id, "must be a robopt result (OUTPUT.json, --json "
+                             "output or a run record): none of its keys is one robopt writes",
+                             "command line")
         return data, f.stem
     store = open_store(args)
     try:

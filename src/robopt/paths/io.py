@@ -62,7 +62,7 @@ def load_path(filename, **options):
     Path
     """
     name = os.fspath(filename)
-    text = read_text(name)
+    text = read_text(name, source=name)
     data = parse_toml(text, name)
     return path_from_dict(data, source=name, base_dir=os.path.dirname(os.path.abspath(name)), **options)
 
