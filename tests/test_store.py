@@ -121,7 +121,7 @@ def test_migration_from_version_1_keeps_data(tmp_path):
     conn.execute("INSERT INTO results (run_id, size, data) VALUES (1, 9, '{\"a\": 1}')")
     conn.close()
     with Store(path) as s:
-        assert s.schema_version == 2
+        assert s.schema_version == 3
         rec = s.get_run(1)
         assert rec["status"] == "done" and rec["result"] == {"a": 1} and rec["summary"] == {"peak": 2}
         assert rec["cpu"] == {} and rec["design"]["data"] == {"m": 1}
@@ -130,7 +130,7 @@ def test_migration_from_version_1_keeps_data(tmp_path):
         s.finish_run(rid, {}, {"analysis": 1.0})
         assert s.get_run(rid)["cpu"] == {"analysis": 1.0}
     with Store(path) as s:  # reopening does not migrate twice
-        assert s.schema_version == 2 and len(s.list_runs()) == 2
+        assert s.schema_version == 3 and len(s.list_runs()) == 2
 
 
 def test_refuses_newer_schema_and_foreign_files(tmp_path):
@@ -199,11 +199,10 @@ def test_writer_killed_mid_transaction_loses_nothing_committed(tmp_path):
             assert rec["status"] == "done" and rec["result"]["i"] == i and len(rec["result"]["t"]) == 2000
             assert rec["cpu"] == {"analysis": 0.01 * i}
         half = s.get_run(started)
-        assert half["status"] == "running" and half["result"] is None and half["cpu"] == {}
+        # the killed writer's run is marked 'abandoned' when the store is opened
+        assert half["status"] == "abandoned" and half["result"] is None and half["cpu"] == {}
         assert [r["id"] for r in s.list_runs(status="done")] == sorted(done, reverse=True)
-        assert s.stale_runs() == [started]
-        assert s.abandon_stale() == [started]
-        assert s.get_run(started)["status"] == "failed"
+        assert s.abandoned == [started] and s.stale_runs() == [] and s.abandon_stale() == []
         rid = s.start_run("analysis")  # the write lock was released by the kill
         s.finish_run(rid, {"ok": True})
         assert s.conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"

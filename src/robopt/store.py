@@ -39,11 +39,13 @@ import numpy as np
 
 from .errors import InputError, RobotError
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 DEFAULT_FILE = "robopt.db"
 ENV_VAR = "ROBOPT_STORE"
 COMPRESS_OVER = 4096
-STATUSES = ("running", "done", "failed")
+STATUSES = ("running", "done", "failed", "abandoned")
+TIMEOUT_ENV_VAR = "ROBOPT_STORE_TIMEOUT"  # seconds to wait for a locked store (default 30)
+DEFAULT_TIMEOUT = 30.0
 ENTITY_TABLES = {"design": "designs", "path": "paths", "scenario": "scenarios"}
 
 
@@ -86,7 +88,23 @@ ALTER TABLE runs ADD COLUMN label TEXT;
 CREATE INDEX runs_status ON runs (status, id);
 """
 
-MIGRATIONS = {1: MIGRATE_1_2}  # from version k to k + 1
+
+
+def migrate_2_3(c) -> None:
+    """Version 2 -> 3: run statuses are checked in Python (:data:`STATUSES`), not by a CHECK
+    constraint, so new statuses (``abandoned``, ...) need no table rebuild.  Removing a CHECK
+    constraint by editing the schema text is the procedure SQLite documents for it
+    (sqlite.org/lang_altertable.html, "making other kinds of table schema changes")."""
+    old = "CHECK (status IN ('running', 'done', 'failed'))"
+    sv = c.execute("PRAGMA schema_version").fetchone()[0]
+    c.execute("PRAGMA writable_schema = ON")
+    c.execute("UPDATE sqlite_master SET sql = replace(sql, ?, '') WHERE type = 'table' AND name = 'runs'",
+              (old,))
+    c.execute(f"PRAGMA schema_version = {sv + 1}")
+    c.execute("PRAGMA writable_schema = OFF")
+
+
+MIGRATIONS = {1: MIGRATE_1_2, 2: migrate_2_3}  # from version k to k + 1 (SQL text or a function)
 
 
 def create_schema_v1(conn: sqlite3.Connection) -> None:
@@ -144,6 +162,44 @@ def default_path() -> str:
     return os.environ.get(ENV_VAR) or DEFAULT_FILE
 
 
+def default_timeout() -> float:
+    """Seconds to wait for a locked store: ``$ROBOPT_STORE_TIMEOUT`` or 30."""
+    text = os.environ.get(TIMEOUT_ENV_VAR)
+    if not text:
+        return DEFAULT_TIMEOUT
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and 0 <= value <= 86_400):
+        raise InputError(TIMEOUT_ENV_VAR, text, "must be a number of seconds in [0, 86400]", "environment")
+    return value
+
+
+def write_fallback(record: dict, kind: str, reason: str, folder: str | os.PathLike | None = None) -> Path:
+    """Write a run that could not be stored to ``robopt-unsaved-KIND-UTC-PID.json`` (in
+    ``folder``, else the current folder, else the temporary folder); returns the file.
+
+    The JSON holds ``kind``, ``reason`` and the record's fields (design, path, params,
+    result, cpu, summary); non-finite numbers become null."""
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in str(kind))[:40] or "run"
+    name = f"robopt-unsaved-{safe}-{stamp}-{os.getpid()}.json"
+    text = dumps({"kind": kind, "reason": reason, "saved": now(), **record}) + "\n"
+    import tempfile
+    last = None
+    for d in ([folder] if folder is not None else []) + [os.getcwd(), tempfile.gettempdir()]:
+        target = Path(d) / name
+        try:
+            tmp = target.with_suffix(".json.tmp")
+            tmp.write_text(text, encoding="utf-8")
+            tmp.replace(target)
+            return target
+        except OSError as exc:
+            last = exc
+    raise StoreError(f"the run could not be stored nor written to a fallback file ({last})")
+
+
 def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -156,8 +212,10 @@ class Store:
     serialises its connection); processes each open their own.
     """
 
-    def __init__(self, path: str | os.PathLike | None = None, *, timeout: float = 30.0,
+    def __init__(self, path: str | os.PathLike | None = None, *, timeout: float | None = None,
                  create: bool = True):
+        if timeout is None:
+            timeout = default_timeout()
         self.path = Path(path if path is not None else default_path())
         if not create and not self.path.exists():
             raise InputError("store", str(self.path), "no such store file (run something first, "
@@ -165,23 +223,57 @@ class Store:
         if self.path.parent and not self.path.parent.exists():
             raise InputError("store", str(self.path), "its folder does not exist", "store")
         self._lock = threading.RLock()
+        self.timeout = timeout
+        self.conn = None
         try:
             self.conn = sqlite3.connect(str(self.path), timeout=timeout, isolation_level=None,
                                         check_same_thread=False)
             self.conn.execute(f"PRAGMA busy_timeout = {int(timeout * 1000)}")
             mode = self.conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"{self.path}: not a robopt store ({exc})") from None
-        self.journal_mode = mode
-        self.conn.execute("PRAGMA synchronous = FULL")
-        self.conn.execute("PRAGMA foreign_keys = ON")
-        self.conn.row_factory = sqlite3.Row
-        self._upgrade()
+            self.journal_mode = mode
+            self.conn.execute("PRAGMA synchronous = FULL")
+            self.conn.execute("PRAGMA foreign_keys = ON")
+            self.conn.row_factory = sqlite3.Row
+            self._upgrade()
+        except sqlite3.Error as exc:
+            if self.conn is not None:
+                self.conn.close()
+            raise self.fault(exc) from None
+        except StoreError:
+            self.conn.close()
+            raise
+        #: ids of the runs found stale (process gone) and marked 'abandoned' on open
+        self.abandoned = self._abandon_on_open()
+
+    def fault(self, exc: BaseException) -> StoreError:
+        """A one-line StoreError saying what is wrong with the store file (locked, read-only,
+        damaged) for an sqlite3 error."""
+        text = str(exc)
+        low = text.lower()
+        if "locked" in low or "busy" in low:
+            why = (f"the store is locked by another process (waited {self.timeout:g} s; "
+                   f"raise ${TIMEOUT_ENV_VAR})")
+        elif "readonly" in low or "read-only" in low:
+            why = "the store file (or its folder) is read-only"
+        elif "unable to open" in low:
+            why = "the store file cannot be opened (its folder is missing or not writable)"
+        elif isinstance(exc, sqlite3.DatabaseError) and not isinstance(exc, sqlite3.OperationalError):
+            why = f"the store file is damaged or not a robopt store ({text})"
+        else:
+            why = f"the store cannot be used ({text})"
+        return StoreError(f"{self.path}: {why}")
+
+    def _abandon_on_open(self) -> list[int]:
+        try:
+            return self.abandon_stale()
+        except (sqlite3.Error, StoreError):  # a read-only or busy store: leave them for later
+            return []
 
     # -- plumbing ------------------------------------------------------------
     def close(self) -> None:
         with self._lock:
-            self.conn.close()
+            if self.conn is not None:
+                self.conn.close()
 
     def __enter__(self):
         return self
@@ -218,8 +310,12 @@ class Store:
                     c.execute(stmt)
                 v = 1
             while v < SCHEMA_VERSION:
-                for stmt in _statements(MIGRATIONS[v]):
-                    c.execute(stmt)
+                step = MIGRATIONS[v]
+                if callable(step):
+                    step(c)
+                else:
+                    for stmt in _statements(step):
+                        c.execute(stmt)
                 v += 1
                 c.execute(f"PRAGMA user_version = {v}")
 
@@ -321,6 +417,8 @@ class Store:
                   (run_id, len(blob), blob))
 
     def _mark(self, c, run_id: int, status: str, *, cpu=None, summary=None, message=None) -> None:
+        if status not in STATUSES:
+            raise InputError("status", status, f"must be one of {', '.join(STATUSES)}", "store")
         cur = c.execute("UPDATE runs SET status = ?, finished = ?, cpu = coalesce(?, cpu), "
                         "summary = coalesce(?, summary), message = ? WHERE id = ? AND status = 'running'",
                         (status, now(), None if cpu is None else dumps(cpu),
@@ -472,11 +570,15 @@ class Store:
         return out
 
     def abandon_stale(self) -> list[int]:
-        """Mark the stale runs 'failed' ("interrupted"); returns their ids."""
+        """Mark the stale runs 'abandoned' (their process is gone); returns their ids.
+
+        Called when a store is opened (``Store.abandoned`` lists what it marked)."""
         ids = self.stale_runs()
         for rid in ids:
             try:
-                self.fail_run(rid, "interrupted: the process running it is gone")
+                with self._tx() as c:
+                    self._mark(c, rid, "abandoned",
+                               message="abandoned: the process running it is gone (killed or crashed)")
             except StoreError:
                 pass
         return ids

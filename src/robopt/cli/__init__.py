@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import sqlite3
 import sys
 
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
@@ -116,6 +117,13 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # files the user named: unreadable input, unwritable output
         where = f" '{exc.filename}'" if exc.filename else ""
         print(f"robopt {args.command}: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except sqlite3.Error as exc:  # a store damaged or locked after it was opened
+        print(f"robopt {args.command}: error: the store cannot be used ({exc})", file=sys.stderr)
+        return EXIT_INPUT
+    except (RecursionError, MemoryError) as exc:  # a limit missed by the validators: still one line
+        print(f"robopt {args.command}: error: the input is too large or too deeply nested "
+              f"({type(exc).__name__}); see docs/limits.md", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print(f"robopt {args.command}: interrupted", file=sys.stderr)

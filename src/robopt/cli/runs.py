@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import sqlite3
 
 from ..errors import InputError
-from ..store import ENV_VAR, DEFAULT_FILE, Store, StoreError, plain
+from ..store import ENV_VAR, DEFAULT_FILE, Store, StoreError, plain, write_fallback
 from .common import emit_json
 
 NAME = "runs"
@@ -177,15 +178,26 @@ def record_run(args, kind: str, *, design: dict | None = None, design_name: str 
     target = getattr(args, "store", None) or os.environ.get(ENV_VAR)
     if not target:
         return None
+    st = None
     try:
         st = Store(target, create=True)
-    except StoreError as exc:
-        raise InputError("store", target, str(exc), "--store") from None
-    with st:
         did = st.save_design(design_name or "design", plain(design)) if design is not None else None
         pid = st.save_path(path_name or "path", plain(path)) if path is not None else None
         sid = st.save_scenario(scenario_name or "scenario", plain(scenario)) if scenario is not None else None
         with st.run(kind, did, pid, plain(params or {}), scenario_id=sid) as h:
             h.finish(plain(result), cpu or {}, plain(summary or {}))
-        print(f"robopt {args.command}: run {h.id} recorded in {target}", file=sys.stderr)
-        return h.id
+    except (StoreError, sqlite3.Error) as exc:
+        # a damaged, read-only or locked store: the computed result is kept in a fallback file
+        fault = exc if isinstance(exc, StoreError) else st.fault(exc) if st else StoreError(str(exc))
+        saved = write_fallback({"design": design, "path": path, "scenario": scenario, "params": params,
+                                "result": result, "cpu": cpu, "summary": summary}, kind, str(fault))
+        raise InputError("--store", target, f"{fault}; the result was written to {saved}",
+                         "store") from None
+    finally:
+        if st is not None:
+            try:
+                st.close()
+            except sqlite3.Error:
+                pass
+    print(f"robopt {args.command}: run {h.id} recorded in {target}", file=sys.stderr)
+    return h.id
