@@ -117,7 +117,7 @@ def _kind(d):
     if "type" not in d:
         raise InputError("type", None, "one of " + ", ".join(sorted(_SCHEMA)))
     kind = d["type"]
-    key = kind.replace("-", "_").lower() if isinstance(kind, str) else kind
+    key = kind.replace("-", "_").lower() if isinstance(kind, str) else None  # a list is no type
     if key not in _SCHEMA:
         raise InputError("type", kind, "one of " + ", ".join(sorted(_SCHEMA)))
     return key

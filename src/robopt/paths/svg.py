@@ -22,6 +22,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from robopt.errors import InputError
+from robopt.validate import MAX_MAGNITUDE
 
 from ._checks import MAX_POINTS
 from .pointfiles import read_text
@@ -70,8 +71,8 @@ class _Scanner:
             self.error("a number")
         self.i = m.end()
         value = float(m.group())
-        if not math.isfinite(value):
-            self.error("a finite number")
+        if not math.isfinite(value) or abs(value) > MAX_MAGNITUDE:  # one bound: robopt.validate
+            self.error(f"a finite number of magnitude at most {MAX_MAGNITUDE:g}")
         return value
 
     def flag(self):
@@ -335,7 +336,7 @@ def read_svg_file(filename, *, element_id=None):
         or ``transform`` attributes (not applied, so refused).
     """
     name = os.fspath(filename)
-    text = read_text(name)
+    text = read_text(name, source=name)
     if "<!ENTITY" in text:
         raise InputError("file", name, "an SVG file without <!ENTITY declarations", name)
     try:
