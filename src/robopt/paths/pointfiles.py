@@ -115,7 +115,7 @@ def read_points(filename, *, fmt=None):
     """
     name = os.fspath(filename)
     fmt = fmt or os.path.splitext(name)[1].lower().lstrip(".")
-    text = read_text(name, source=name)
+    text = read_text(name)
     if fmt == "csv":
         return points_from_csv_text(text, source=name)
     if fmt == "json":
