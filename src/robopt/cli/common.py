@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -105,18 +104,3 @@ def torque_bounds_option(text, arm, *, required: bool, design: str = "design"):
                          "torque_max for every link", design)
     return tb
 
-
-def count_option(lo: int, hi: int):
-    """An argparse ``type=`` for a bounded count: an integer in [lo, hi] (docs/limits.md);
-    anything else is a one-line refusal, exit 2."""
-    def parse(text):
-        text = str(text).strip()
-        if len(text) > 20 or not text.lstrip("+-").isdigit():
-            raise argparse.ArgumentTypeError(f"{text[:40]!r}: must be an integer from {lo} to {hi}")
-        value = int(text)
-        if not lo <= value <= hi:
-            raise argparse.ArgumentTypeError(f"{value}: must be an integer from {lo} to {hi} "
-                                             "(docs/limits.md)")
-        return value
-    parse.__name__ = "integer"
-    return parse

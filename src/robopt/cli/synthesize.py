@@ -12,8 +12,8 @@ from ..analysis import fourier_text, torque_names
 from ..model import arm_to_dict, load_arm
 from ..paths import load_path
 from ..synthesis import synthesize
-from ..validate import MAX_GUESS, MAX_STARTS
-from .common import count_option, emit_json, parse_floats, torque_bounds_option
+from ..validate import MAX_GUESS, MAX_STARTS, integer
+from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "synthesize"
@@ -31,7 +31,7 @@ def register(p):
     p.add_argument("--guess", metavar="X1,...", help="initial design vector (tried first)")
     p.add_argument("--speed", type=float, help="constant desired speed SPD along the path (length/s)")
     p.add_argument("--speed-weight", type=float, default=1.0, help="weight of the speed term (default 1)")
-    p.add_argument("--starts", type=count_option(0, MAX_STARTS), default=3,
+    p.add_argument("--starts", type=int, default=3,
                    help=f"further starts: thesis pattern, x2, random (default 3, at most {MAX_STARTS})")
     p.add_argument("--seed", type=int, default=0, help="seed of the random starts (default 0)")
     p.add_argument("--torque-max", metavar="T1,T2,...", help="|torque| bound per motor (default: the design's)")
@@ -82,6 +82,7 @@ def table5_text(r) -> str:
 def run(args) -> int:
     arm = load_arm(args.design)
     path = load_path(args.path)
+    integer(args.starts, "--starts", "command line", lo=0, hi=MAX_STARTS)  # bounded work (docs/limits.md)
     guess = parse_floats(args.guess, "--guess", max_abs=MAX_GUESS) if args.guess is not None else None
     tmax = (torque_bounds_option(args.torque_max, arm, required=True, design=args.design)
             if args.torque_max is not None else None)
