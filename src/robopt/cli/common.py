@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 from ..errors import InputError, NonFiniteError
-from ..validate import MAX_MAGNITUDE
+from ..validate import MAX_MAGNITUDE, torque_bounds
 
 MAX_LIST = 10_000
 
@@ -97,7 +97,7 @@ def torque_bounds_option(text, arm, *, required: bool, design: str = "design"):
                              "command line")
         if any(v <= 0 for v in tm):
             raise InputError("--torque-max", text, "values must be > 0", "command line")
-        return np.array(tm * arm.n if len(tm) == 1 else tm, dtype=float)
+        return torque_bounds(tm, arm.n, "--torque-max", "command line")  # the one normalisation
     tb = arm.torque_bounds()
     if tb is None and required:
         raise InputError("--torque-max", None, "is required: the design does not give "
