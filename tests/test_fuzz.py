@@ -31,17 +31,23 @@ N = int(os.environ.get("ROBOPT_FUZZ_EXAMPLES", "40"))
 FUZZ = settings(max_examples=N, deadline=None, derandomize=not os.environ.get("ROBOPT_FUZZ_RANDOM"),
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 FEW = settings(FUZZ, max_examples=max(1, N * 3 // 8))
+MANY = settings(FUZZ, max_examples=N * 5)  # the in-memory loaders are fast: explore more
 
 # --------------------------------------------------------------------------- values
+SPECIAL = [1e308, -1e308, 10 ** 400, -(10 ** 400), 2 ** 1024, 2 ** 63, float("nan"), float("inf"),
+           1e16, 1e-308, 0, -1, 0.5]
 hostile_numbers = st.one_of(
+    st.sampled_from(SPECIAL),
     st.floats(allow_nan=True, allow_infinity=True),
     st.integers(min_value=-(10 ** 30), max_value=10 ** 30),
-    st.sampled_from([0, -1, 1e308, -1e308, 1e-308, 10 ** 400, -(10 ** 400), 2 ** 63, 1e15, 1e16]),
 )
-leaves = st.one_of(hostile_numbers, st.booleans(), st.text(max_size=12), st.none())
-values = st.recursive(leaves, lambda kids: st.one_of(st.lists(kids, max_size=4),
-                                                     st.dictionaries(st.text(max_size=6), kids, max_size=3)),
-                      max_leaves=8)
+leaves = st.one_of(hostile_numbers, st.booleans(), st.text(max_size=12))
+containers = st.recursive(leaves, lambda kids: st.one_of(st.lists(kids, max_size=4),
+                                                         st.dictionaries(st.text(max_size=6), kids, max_size=3)),
+                          max_leaves=8)
+# numbers most often (most fields are numbers), then wrong types and nested values
+values = st.one_of(st.sampled_from(SPECIAL), hostile_numbers, st.lists(hostile_numbers, max_size=4),
+                   leaves, containers)
 
 
 def mutate(base: dict, draw_keys, draw_values):
@@ -85,7 +91,7 @@ DESIGN["link"][0]["torque_max"] = 20.0
 D_PATHS = key_paths(DESIGN)
 
 
-@FUZZ
+@MANY
 @given(st.lists(st.sampled_from(D_PATHS), min_size=1, max_size=3), st.lists(values, min_size=3, max_size=3))
 def test_design_dicts(keys, vals):
     contract_loader(lambda d: arm_from_dict(d, "fuzz.toml"), mutate(DESIGN, keys, vals))
@@ -100,7 +106,7 @@ PATHS = [
 ]
 
 
-@FUZZ
+@MANY
 @given(st.sampled_from(PATHS), st.lists(st.sampled_from(["type", "center", "axes", "start", "end", "x", "y",
                                                           "u_range", "points", "d", "scale", "closed",
                                                           "name", "frame", "samples", "file"]),
