@@ -14,7 +14,7 @@ import pytest
 
 from robopt import store as store_mod
 from robopt.cli import common, main
-from robopt.errors import ConvergenceError, NonFiniteError
+from robopt.errors import ConvergenceError, InputError, NonFiniteError
 from robopt.model import load_arm, thesis_arm
 from robopt.simulate import simulate, simulate_to_lengths
 from robopt.store import Store
@@ -293,3 +293,18 @@ def test_stale_running_run_is_abandoned_on_open(tmp_path):
 def test_argparse_refusals_are_one_line(argv, capsys):
     line = refused(capsys, *argv)
     assert line.startswith("robopt") and ": error: " in line and "usage:" not in line
+
+
+def test_ids_beyond_sqlite_integers_are_refused(tmp_path, capsys):
+    db = tmp_path / "robopt.db"
+    with Store(db) as s:
+        s.start_run("analysis")
+        big = 2 ** 63  # one past the largest SQLite INTEGER
+        for call in (lambda: s.get_run(big), lambda: s.get_design(big), lambda: s.list_runs(limit=big),
+                     lambda: s.start_run("analysis", design_id=big)):
+            with pytest.raises(InputError, match="9223372036854775807"):
+                call()
+    huge = "9" * 20
+    refused(capsys, "runs", "show", huge, "--store", db, needle="run id")
+    refused(capsys, "runs", "list", "--limit", huge, "--store", db, needle="limit")
+    refused(capsys, "report", huge, "--store", db, needle="run id")

@@ -46,6 +46,7 @@ COMPRESS_OVER = 4096
 STATUSES = ("running", "done", "failed", "abandoned")
 TIMEOUT_ENV_VAR = "ROBOPT_STORE_TIMEOUT"  # seconds to wait for a locked store (default 30)
 DEFAULT_TIMEOUT = 30.0
+MAX_ID = 2 ** 63 - 1  # the largest SQLite INTEGER: ids and limits beyond it are refused
 ENTITY_TABLES = {"design": "designs", "path": "paths", "scenario": "scenarios"}
 
 
@@ -350,6 +351,8 @@ class Store:
 
     def _get_entity(self, kind: str, key, version: int | None = None) -> dict:
         table = ENTITY_TABLES[kind]
+        if isinstance(key, int) and not isinstance(key, bool) and not 1 <= key <= MAX_ID:
+            raise InputError(f"{kind}_id", key, f"must be an integer from 1 to {MAX_ID}", "store")
         with self._lock:
             if isinstance(key, int):
                 row = self.conn.execute(f"SELECT * FROM {table} WHERE id = ?", (key,)).fetchone()
@@ -402,6 +405,9 @@ class Store:
             raise InputError("kind", kind, "must be a non-empty string", "store")
         with self._tx() as c:
             for col, ref in (("design", design_id), ("path", path_id), ("scenario", scenario_id)):
+                if ref is not None and (isinstance(ref, bool) or not isinstance(ref, int)
+                                        or not 1 <= ref <= MAX_ID):
+                    raise InputError(f"{col}_id", ref, f"must be an integer from 1 to {MAX_ID}", "store")
                 if ref is not None and c.execute(f"SELECT 1 FROM {ENTITY_TABLES[col]} WHERE id = ?",
                                                  (ref,)).fetchone() is None:
                     raise InputError(f"{col}_id", ref, f"no such {col} in {self.path}", "store")
@@ -515,8 +521,8 @@ class Store:
         if design:
             where.append("d.name = ?")
             args.append(design)
-        if not isinstance(limit, int) or limit < 1:
-            raise InputError("limit", limit, "must be a positive integer", "store")
+        if isinstance(limit, bool) or not isinstance(limit, int) or not 1 <= limit <= MAX_ID:
+            raise InputError("limit", limit, f"must be an integer from 1 to {MAX_ID}", "store")
         sql = self._SELECT + (("WHERE " + " AND ".join(where) + " ") if where else "") + \
             "ORDER BY r.id DESC LIMIT ?"
         with self._lock:
@@ -693,8 +699,8 @@ def _run_id(value) -> int:
         rid = int(str(value).strip().lstrip("#"))
     except (TypeError, ValueError):
         raise InputError("run", value, "must be a run id (a positive integer)", "store") from None
-    if rid < 1:
-        raise InputError("run", value, "must be a run id (a positive integer)", "store")
+    if not 1 <= rid <= MAX_ID:  # SQLite integers are 64-bit: a larger id is no run
+        raise InputError("run", value, f"must be a run id (an integer from 1 to {MAX_ID})", "store")
     return rid
 
 
