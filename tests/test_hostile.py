@@ -308,3 +308,16 @@ def test_ids_beyond_sqlite_integers_are_refused(tmp_path, capsys):
     refused(capsys, "runs", "show", huge, "--store", db, needle="run id")
     refused(capsys, "runs", "list", "--limit", huge, "--store", db, needle="limit")
     refused(capsys, "report", huge, "--store", db, needle="run id")
+
+
+@pytest.mark.parametrize("option", ["--speed=1e308", "--payload=1e308", "--noise=1e308", "--noise-dt=1e-320",
+                                    "--omega-n=1e308"])
+def test_float_options_of_every_command_bounded(option, capsys):
+    # found by a sweep of every float option: these reached numpy/scipy as LinAlgError,
+    # OverflowError or "cannot convert float NaN to integer"
+    name = option.split("=")[0]
+    refused(capsys, "playback", D, "--path", LINE, "--speed", "1", option, "--json", needle=name)
+
+
+def test_simulate_at_only_time_zero(capsys):
+    refused(capsys, "simulate", D, "--fourier", X, "--at", "0", needle="time > 0")

@@ -106,6 +106,8 @@ def sample_times(t_end: float | None = None, at=None, samples: int = 201) -> np.
             raise InputError("at", at, f"must be 1 to {MAX_SAMPLES} finite times >= 0")
         if np.any(np.diff(t) < 0):
             raise InputError("at", at, "times must be in increasing order")
+        if t[-1] <= 0:
+            raise InputError("at", at, "needs a time > 0 (the last time ends the integration)")
         return t
     if t_end is None or not np.isfinite(t_end) or t_end <= 0:
         raise InputError("t_end", t_end, "must be a finite time > 0")

@@ -52,6 +52,10 @@ from .errors import InputError
 #: values are refused at input: they overflow later (1e308 squared, 1/1e-308).
 MAX_MAGNITUDE = 1e15
 
+#: Smallest non-zero |x| of a number option on the command line (subnormal values overflow
+#: when inverted: 1 / 1e-320 is inf).
+MIN_MAGNITUDE = 1e-300
+
 #: Largest nesting of lists/tables in a parsed file (a design needs 3).
 MAX_DEPTH = 32
 

@@ -74,6 +74,28 @@ def _value_options(parser: argparse.ArgumentParser) -> dict[str, set[str]]:
     return out
 
 
+def check_number_options(parser: argparse.ArgumentParser, args) -> None:
+    """Every ``type=float`` option of the chosen subcommand: |x| <= MAX_MAGNITUDE (so not
+    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE) — one check for every command
+    (docs/limits.md).  NaN is refused by each command's own check."""
+    from ..validate import MAX_MAGNITUDE, MIN_MAGNITUDE
+    for action in parser._actions:
+        if not isinstance(action, argparse._SubParsersAction) or args.command not in action.choices:
+            continue
+        for a in action.choices[args.command]._actions:
+            if a.type is not float or not a.option_strings:
+                continue
+            value = getattr(args, a.dest, None)
+            values = value if isinstance(value, list) else [value]
+            for v in values:
+                if v is None:
+                    continue
+                # NaN is left to the command's own check (it names its field); inf is too large
+                if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
+                    raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
+                                     f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
+
+
 def normalise_argv(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
     """Join ``--opt -1.8,1.3`` into ``--opt=-1.8,1.3`` so values may start with '-'."""
     table = _value_options(parser)
@@ -101,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
+        check_number_options(parser, args)
         return int(args._run(args) or 0)
     except InputError as exc:
         print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
