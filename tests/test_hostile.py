@@ -182,7 +182,7 @@ def test_integrator_terminates_on_overflowing_torques():
 
 def test_integrator_step_budget_reported():
     arm = thesis_arm()
-    with pytest.raises(ConvergenceError, match="step budget"):
+    with pytest.raises(ConvergenceError, match="did not finish within 5 steps"):
         simulate(arm, FourierTorque(X_THESIS, 3), t_end=1.0, max_steps=5)
 
 

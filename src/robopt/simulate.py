@@ -26,7 +26,8 @@ MAX_STEPS = 200_000
 MAX_SAMPLES = 1_000_000
 
 _STATUS_TEXT = {
-    _d.STATUS_MAX_STEPS: "integration did not finish within the step budget (max_steps)",
+    _d.STATUS_MAX_STEPS: "integration did not finish within {max_steps} steps (the step budget, "
+                         "max_steps; docs/limits.md)",
     _d.STATUS_STEP_SMALL: "the step size fell below round-off (the motion is singular or stiff)",
     _d.STATUS_NONFINITE: "the state became non-finite",
     _d.STATUS_SHORT: "the motion ended before the requested path length",
@@ -129,7 +130,8 @@ def simulate(arm: Arm, model, t_end: float | None = None, at=None, samples: int 
     t = sample_times(t_end, at, samples)
     t_at, Y, status, nfev, nsteps, _ = _run(arm, model, t[-1], t, 0, rtol, atol, max_steps)
     if status != _d.STATUS_OK:
-        raise ConvergenceError(f"simulation failed before t = {t[-1]:g} s: {_STATUS_TEXT[status]}")
+        raise ConvergenceError(f"simulation failed before t = {t[-1]:g} s: "
+                               + _STATUS_TEXT[status].format(max_steps=int(max_steps)))
     return _finish(arm, model, t_at, Y, nfev, nsteps)
 
 
