@@ -147,6 +147,9 @@ def test_devices_as_design_table_scenario_csv(dev, tmp_path, capsys):
     p = tmp_path / "c.toml"
     p.write_text(f'type = "csv"\nfile = "{dev}"\n')
     refused(capsys, "maxspeed", D, "--path", p, "--torque-max", "20", needle="regular file")
+    from robopt.paths.dxf import read_dxf
+    with pytest.raises(InputError, match="regular file"):
+        read_dxf(dev)
 
 
 def test_named_pipe_is_refused_without_blocking(tmp_path, capsys):

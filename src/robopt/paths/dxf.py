@@ -32,6 +32,7 @@ import os
 import numpy as np
 from scipy.spatial import cKDTree
 
+from robopt import files
 from robopt.errors import InputError
 
 from ._checks import MAX_FILE_BYTES, as_bool, as_float, as_str, as_vector
@@ -58,12 +59,8 @@ def read_dxf(filename):
     import ezdxf
 
     name = os.fspath(filename)
-    try:
-        size = os.path.getsize(name)
-    except OSError as exc:
-        raise InputError("file", name, f"a readable DXF file ({exc.strerror})", name) from None
-    if size > MAX_FILE_BYTES:
-        raise InputError("file", name, f"a file of at most {MAX_FILE_BYTES} bytes ({size} bytes)", name)
+    # bounded: only a regular file of at most MAX_FILE_BYTES (a device or pipe is refused)
+    files.read_bytes(name, limit=MAX_FILE_BYTES, source=name)
     try:
         return ezdxf.readfile(name)
     except (OSError, ezdxf.DXFError, ValueError, UnicodeDecodeError) as exc:
