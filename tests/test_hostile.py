@@ -106,7 +106,7 @@ def test_expression_and_svg_numbers_out_of_range(tmp_path, capsys):
     refused(capsys, "maxspeed", D, "--path", p, "--torque-max", "20", needle="u_range")
     s = tmp_path / "s.toml"
     s.write_text('type = "svg"\nd = "M 0 0 A 1e308 1e308 0 0 1 1 1"\n')
-    refused(capsys, "maxspeed", D, "--path", s, "--torque-max", "20", needle="magnitude")
+    refused(capsys, "maxspeed", D, "--path", s, "--torque-max", "20", needle="radii at most")
 
 
 # --------------------------------------------------------------------------- types

@@ -25,15 +25,16 @@ def _msg(fn, *a, **k):
                          ids=["bool", "str", "none", "list", "table", "nan", "inf", "400 digits",
                               "5000 digits", "1e308", "2e15"])
 def test_number_refuses_non_numbers_and_huge_values(value):
-    text, exc = _msg(v.number, value, "mass", "d.toml")
+    text, exc = _msg(v.number, value, "mass", "d.toml", max_abs=v.MAX_MAGNITUDE)
     assert text.startswith("d.toml: field 'mass' = ") and "must be" in text and "\n" not in text
     assert len(text) < 300  # a 5000-digit integer is not printed
 
 
 def test_number_accepts_and_bounds():
     assert v.number(3, "x") == 3.0 and isinstance(v.number(np.float32(0.5), "x"), float)
-    assert v.number(1e15, "x") == 1e15  # the default magnitude bound is inclusive
-    assert v.number(1e20, "x", max_abs=None) == 1e20
+    assert v.number(1e15, "x", max_abs=1e15) == 1e15  # the magnitude bound is inclusive
+    assert v.number(1e200, "x") == 1e200  # by default any finite value (curves at any scale)
+    assert "10 digits" not in _msg(v.number, 10 ** 400, "x")[0]  # beyond float range: always refused
     assert "> 0" in _msg(v.number, 0.0, "x", positive=True)[0]
     assert ">= 0" in _msg(v.number, -1e-300, "x", nonneg=True)[0]
     assert "<= 2" in _msg(v.number, 2.5, "x", lo=0, hi=2)[0]
@@ -120,3 +121,11 @@ def test_toml_and_json_depth_and_dotted_keys_checked_before_parsing():
     assert "NaN and Infinity" in _msg(files.parse_json, '{"a": NaN}', "f")[0]
     assert files.parse_json('{"points": [[1.5, 2.5]]}', "f") == {"points": [[1.5, 2.5]]}
     assert math.isnan(files.parse_toml("a = nan", "f")["a"])  # TOML's nan reaches the validators
+
+
+def test_magnitudes_of_parsed_data_name_the_key_path():
+    v.magnitudes({"center": [2.0, 0.0], "u_range": [0, 6.28]}, "path")
+    text, exc = _msg(v.magnitudes, {"u_range": [0, 1e308]}, "path", "p.toml")
+    assert exc.field == "u_range[1]" and "at most 1e+15" in text
+    assert _msg(v.magnitudes, {"a": {"b": [float("nan")]}}, "path")[1].field == "a.b[0]"
+    v.magnitudes({"flag": True, "name": "x" * 10})  # only numbers are checked

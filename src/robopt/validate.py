@@ -28,6 +28,8 @@ Stable public functions (keep these names and signatures):
     a dict, and only known keys (required ones present).
 ``torque_bounds(values, n, field, source=None)``
     one |T| bound for every motor or one per motor, each > 0: an (n,) array.
+``magnitudes(obj, field, source=None, *, max_abs)``
+    every number in parsed data finite and within ``max_abs`` (path files).
 ``nesting(obj, field, source=None, *, max_depth, max_items)``
     parsed JSON/TOML no deeper than ``max_depth`` and with at most ``max_items``
     values in all.
@@ -85,11 +87,12 @@ def _range_text(lo, hi, lo_open=False, hi_open=False) -> str:
 
 def number(value, field: str, source: str | None = None, *, positive: bool = False,
            nonneg: bool = False, nonzero: bool = False, lo: float | None = None,
-           hi: float | None = None, max_abs: float | None = MAX_MAGNITUDE) -> float:
-    """``value`` as a finite float; bools, strings, lists and huge numbers are refused.
+           hi: float | None = None, max_abs: float | None = None) -> float:
+    """``value`` as a finite float; bools, strings, lists and integers beyond float range are refused.
 
     ``positive`` (> 0), ``nonneg`` (>= 0), ``nonzero``, ``lo``/``hi`` (inclusive)
-    and ``max_abs`` (|x| <= max_abs; None for no bound beyond finiteness).
+    and ``max_abs`` (|x| <= max_abs; None: any finite value — the Python API's curves
+    accept any scale; file loaders pass :data:`MAX_MAGNITUDE` or use :func:`magnitudes`).
     """
     if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
         raise InputError(field, value, "must be a number", source)
@@ -135,7 +138,7 @@ def integer(value, field: str, source: str | None = None, *, lo: int | None = No
 
 def vector(value, field: str, length: int, source: str | None = None, *,
            positive: bool = False, lo: float | None = None, hi: float | None = None,
-           max_abs: float | None = MAX_MAGNITUDE, per_link: bool = False) -> tuple[float, ...]:
+           max_abs: float | None = None, per_link: bool = False) -> tuple[float, ...]:
     """``value`` as a tuple of ``length`` finite floats (elements checked as :func:`number`).
 
     ``per_link``: element i belongs to link i + 1, and the message says so
@@ -243,6 +246,25 @@ def nesting(obj, field: str = "file", source: str | None = None, *, max_depth: i
             raise InputError(field, f"nested {depth} deep", f"lists/tables nested at most {max_depth} deep",
                              source)
         stack.extend((c, depth + 1) for c in children)
+
+
+def magnitudes(obj, field: str = "file", source: str | None = None, *,
+               max_abs: float = MAX_MAGNITUDE) -> None:
+    """Refuse any number in parsed data (dicts, lists) with |x| > ``max_abs``, non-finite,
+    or an integer beyond float range; the message names the key path (``u_range[1]``).
+
+    For loaders whose values reach constructors that accept any finite value (path files).
+    Iterative, so safe on any parsed input.
+    """
+    stack = [(field, obj, True)]
+    while stack:
+        where, node, top = stack.pop()
+        if isinstance(node, Mapping):
+            stack.extend((k if top else f"{where}.{k}", v, False) for k, v in node.items())
+        elif isinstance(node, (list, tuple)):
+            stack.extend((f"{where}[{i}]", v, False) for i, v in enumerate(node))
+        elif isinstance(node, (Real, np.floating, np.integer)) and not isinstance(node, bool):
+            number(node, where, source, max_abs=max_abs)
 
 
 def _kind(value) -> str:

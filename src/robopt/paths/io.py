@@ -12,6 +12,7 @@ import os
 
 from robopt.errors import InputError
 from robopt.files import parse_toml
+from robopt.validate import magnitudes
 
 from ._checks import as_float, as_str, as_vector
 from .base import Path
@@ -107,6 +108,7 @@ def path_from_dict(d, *, source=None, base_dir=None, allow_files=True):
 def _build(d, source, base_dir, allow_files):
     if not isinstance(d, dict):
         raise InputError("path", type(d).__name__, "a table of fields")
+    magnitudes(d, "path")  # every number of a path file: finite, |x| <= MAX_MAGNITUDE (docs/limits.md)
     kind = _kind(d)
     required, optional = _SCHEMA[kind]
     _check_keys(d, kind, required, optional)

@@ -20,6 +20,7 @@ import numpy as np
 
 from robopt import files
 from robopt.errors import InputError
+from robopt.validate import MAX_MAGNITUDE, magnitudes
 
 from ._checks import MAX_FILE_BYTES, MAX_POINTS, as_points
 from .splines import SplinePath
@@ -38,8 +39,8 @@ def _number(text, field, source):
         value = float(text)
     except ValueError:
         raise InputError(field, text, "a number", source) from None
-    if not np.isfinite(value):
-        raise InputError(field, text, "a finite number", source)
+    if not np.isfinite(value) or abs(value) > MAX_MAGNITUDE:
+        raise InputError(field, text, f"a finite number of magnitude at most {MAX_MAGNITUDE:g}", source)
     return value
 
 
@@ -101,6 +102,7 @@ def points_from_json_data(data, *, source=None):
 def points_from_json_text(text, *, source=None):
     """Parse JSON text into points, shape (K, 2)."""
     data = files.parse_json(text, source)
+    magnitudes(data, "points", source)  # |x| <= MAX_MAGNITUDE, as every number from a file
     return points_from_json_data(data, source=source)
 
 

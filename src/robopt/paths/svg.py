@@ -26,7 +26,6 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from robopt.errors import InputError
-from robopt.validate import MAX_MAGNITUDE
 
 from ._checks import MAX_POINTS, as_float, as_vector
 from .bezier import Bezier
@@ -78,8 +77,8 @@ class _Scanner:
             self.error("a number")
         self.i = m.end()
         value = float(m.group())
-        if not math.isfinite(value) or abs(value) > MAX_MAGNITUDE:  # one bound: robopt.validate
-            self.error(f"a finite number of magnitude at most {MAX_MAGNITUDE:g}")
+        if not math.isfinite(value):
+            self.error("a finite number")
         return value
 
     def flag(self):

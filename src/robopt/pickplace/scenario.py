@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import Arm, load_arm, read_toml
-from ..validate import integer, number, string
+from ..validate import MAX_MAGNITUDE, integer, number, string
 from .intercept import Belt
 
 TOP = {"design", "description", "arm", "belt", "grasp", "release", "bin", "conveyor2", "stream"}
@@ -68,7 +68,7 @@ class Scenario:
 
 def _num(v, field, src, lo=None, hi=None, lo_open=False, what=""):
     try:  # one validation layer: finite, no overflow from huge integers, |v| <= MAX_MAGNITUDE
-        v = number(v, field, src)
+        v = number(v, field, src, max_abs=MAX_MAGNITUDE)
     except InputError as exc:
         raise InputError(field, exc.value, exc.allowed + what, src) from None
     if lo is not None and (v < lo or (lo_open and v == lo)):
