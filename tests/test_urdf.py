@@ -125,4 +125,4 @@ def test_export_cli_stdout_and_bad_input(capsys, tmp_path):
                    "[[link]]\nlength = 1\nmass = 1\ninertia = 1\ncg = 0\n")
     assert main(["export", str(bad), "--format", "urdf"]) == 2
     err = capsys.readouterr().err
-    assert "link[0].length" in err and "Traceback" not in err
+    assert "link 1.length" in err and "Traceback" not in err
