@@ -26,7 +26,8 @@ MAX_STEPS = 200_000
 MAX_SAMPLES = 1_000_000
 
 _STATUS_TEXT = {
-    _d.STATUS_MAX_STEPS: "the integrator reached its step limit",
+    _d.STATUS_MAX_STEPS: "integration did not finish within {max_steps} steps (the step budget, "
+                         "max_steps; docs/limits.md)",
     _d.STATUS_STEP_SMALL: "the step size fell below round-off (the motion is singular or stiff)",
     _d.STATUS_NONFINITE: "the state became non-finite",
     _d.STATUS_SHORT: "the motion ended before the requested path length",
@@ -109,6 +110,8 @@ def sample_times(t_end: float | None = None, at=None, samples: int = 201) -> np.
             raise InputError("at", at, f"must be 1 to {MAX_SAMPLES} finite times >= 0")
         if np.any(np.diff(t) < 0):
             raise InputError("at", at, "times must be in increasing order")
+        if t[-1] <= 0:
+            raise InputError("at", at, "needs a time > 0 (the last time ends the integration)")
         return t
     if t_end is None or not np.isfinite(t_end) or t_end <= 0:
         raise InputError("t_end", t_end, "must be a finite time > 0")
@@ -130,7 +133,8 @@ def simulate(arm: Arm, model, t_end: float | None = None, at=None, samples: int 
     t = sample_times(t_end, at, samples)
     t_at, Y, status, nfev, nsteps, _ = _run(arm, model, t[-1], t, 0, rtol, atol, max_steps)
     if status != _d.STATUS_OK:
-        raise ConvergenceError(f"simulation failed before t = {t[-1]:g} s: {_STATUS_TEXT[status]}")
+        raise ConvergenceError(f"simulation failed before t = {t[-1]:g} s: "
+                               + _STATUS_TEXT[status].format(max_steps=int(max_steps)))
     return _finish(arm, model, t_at, Y, nfev, nsteps)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import sqlite3
 import sys
 
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
@@ -20,6 +21,18 @@ COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "mov
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """ArgumentParser whose refusals are one line: ``robopt CMD: error: ...`` and exit 2.
+
+    Every subparser (and nested ones such as ``runs list``) is of this class, since
+    ``add_subparsers`` makes parsers of the parent's class.
+    """
+
+    def error(self, message):
+        text = " ".join(str(message).split())
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {text} (see '{self.prog} --help')\n")
+
+
 def _modules():
     mods = []
     for name in COMMANDS:
@@ -28,7 +41,7 @@ def _modules():
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="robopt",
         description="Computer-aided design of high-speed planar robot arms (ROBOPT). "
                     "Units are those of the design file (ft-slug-s or m-kg-s); "
@@ -61,6 +74,28 @@ def _value_options(parser: argparse.ArgumentParser) -> dict[str, set[str]]:
     return out
 
 
+def check_number_options(parser: argparse.ArgumentParser, args) -> None:
+    """Every ``type=float`` option of the chosen subcommand: |x| <= MAX_MAGNITUDE (so not
+    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE) — one check for every command
+    (docs/limits.md).  NaN is refused by each command's own check."""
+    from ..validate import MAX_MAGNITUDE, MIN_MAGNITUDE
+    for action in parser._actions:
+        if not isinstance(action, argparse._SubParsersAction) or args.command not in action.choices:
+            continue
+        for a in action.choices[args.command]._actions:
+            if a.type is not float or not a.option_strings:
+                continue
+            value = getattr(args, a.dest, None)
+            values = value if isinstance(value, list) else [value]
+            for v in values:
+                if v is None:
+                    continue
+                # NaN is left to the command's own check (it names its field); inf is too large
+                if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
+                    raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
+                                     f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
+
+
 def normalise_argv(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
     """Join ``--opt -1.8,1.3`` into ``--opt=-1.8,1.3`` so values may start with '-'."""
     table = _value_options(parser)
@@ -88,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_INPUT
     try:
+        check_number_options(parser, args)
         return int(args._run(args) or 0)
     except InputError as exc:
         print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
@@ -104,6 +140,13 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # files the user named: unreadable input, unwritable output
         where = f" '{exc.filename}'" if exc.filename else ""
         print(f"robopt {args.command}: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except sqlite3.Error as exc:  # a store damaged or locked after it was opened
+        print(f"robopt {args.command}: error: the store cannot be used ({exc})", file=sys.stderr)
+        return EXIT_INPUT
+    except (RecursionError, MemoryError) as exc:  # a limit missed by the validators: still one line
+        print(f"robopt {args.command}: error: the input is too large or too deeply nested "
+              f"({type(exc).__name__}); see docs/limits.md", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print(f"robopt {args.command}: interrupted", file=sys.stderr)

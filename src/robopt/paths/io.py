@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import json
 import os
-import tomllib
 
 from robopt.errors import InputError
+from robopt.files import parse_toml
+from robopt.validate import magnitudes
 
 from ._checks import as_float, as_str, as_vector
 from .base import Path
@@ -72,11 +73,8 @@ def load_path(filename, **options):
     Path
     """
     name = os.fspath(filename)
-    text = read_text(name)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("toml", os.path.basename(name), f"valid TOML ({exc})", name) from None
+    text = read_text(name, source=name)
+    data = parse_toml(text, name)
     return path_from_dict(data, source=name, base_dir=os.path.dirname(os.path.abspath(name)), **options)
 
 
@@ -110,6 +108,7 @@ def path_from_dict(d, *, source=None, base_dir=None, allow_files=True):
 def _build(d, source, base_dir, allow_files):
     if not isinstance(d, dict):
         raise InputError("path", type(d).__name__, "a table of fields")
+    magnitudes(d, "path")  # every number of a path file: finite, |x| <= MAX_MAGNITUDE (docs/limits.md)
     kind = _kind(d)
     required, optional = _SCHEMA[kind]
     _check_keys(d, kind, required, optional)
@@ -134,7 +133,7 @@ def _kind(d):
     if "type" not in d:
         raise InputError("type", None, "one of " + ", ".join(sorted(_SCHEMA)))
     kind = d["type"]
-    key = kind.replace("-", "_").lower() if isinstance(kind, str) else kind
+    key = kind.replace("-", "_").lower() if isinstance(kind, str) else None  # a list is no type
     if key not in _SCHEMA:
         raise InputError("type", kind, "one of " + ", ".join(sorted(_SCHEMA)))
     return key
