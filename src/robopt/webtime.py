@@ -172,7 +172,7 @@ def _node_function(arm: Arm, redundancy: str):
     return ca.Function("node", [t, c, u, p, par], [ca.vertcat(*T), ca.vertcat(*dphi)])
 
 
-def _build(arm, redundancy, K, start, end):
+def _build(arm, redundancy, K, start, end, speed_rows):
     import casadi as ca
     n = arm.n
     node = _node_function(arm, redundancy)
@@ -187,8 +187,9 @@ def _build(arm, redundancy, K, start, end):
     fmap = node.map(K - 1)
     T0, W0 = fmap(t[:-1].T, c[:-1].T, u.T, P[:, :-1], ca.repmat(par, 1, K - 1))
     T1, W1 = fmap(t[1:].T, c[1:].T, u.T, P[:, 1:], ca.repmat(par, 1, K - 1))
-    g = [t[0], (t[1:] - t[:-1]) * (c[:-1] + c[1:]) - 2 * ds,
-         ca.vec(T0), ca.vec(T1), ca.vec(W0), ca.vec(W1)]
+    g = [t[0], (t[1:] - t[:-1]) * (c[:-1] + c[1:]) - 2 * ds, ca.vec(T0), ca.vec(T1)]
+    if speed_rows:
+        g += [ca.vec(W0), ca.vec(W1)]
     if start in ("web", "rest"):
         g.append(c[0] - c0)
     if end == "periodic":
@@ -201,14 +202,14 @@ def _build(arm, redundancy, K, start, end):
     return ca.nlpsol("webtime", "ipopt", nlp, opts)
 
 
-def _solver(arm, redundancy, K, start, end):
+def _solver(arm, redundancy, K, start, end, speed_rows):
     key = (tuple(arm.lengths), tuple(np.asarray(arm.mass_coeffs).ravel()), tuple(arm.gravity),
            tuple(arm.load_force), arm.load_torque, tuple(arm.first_moments), redundancy, K,
-           start, end)
+           start, end, speed_rows)
     if key in _SOLVERS:
         return _SOLVERS[key], 0.0
     t0 = time.perf_counter()
-    s = _build(arm, redundancy, K, start, end)
+    s = _build(arm, redundancy, K, start, end, speed_rows)
     if len(_SOLVERS) > 16:
         _SOLVERS.clear()
     _SOLVERS[key] = s
@@ -414,7 +415,7 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
         for stage in (first, then):
             if stage is None:
                 continue
-            solver, tb_ = _solver(arm, redundancy, K, start, stage)
+            solver, tb_ = _solver(arm, redundancy, K, start, stage, bool(np.any(np.isfinite(wb))))
             t_build += tb_
             res, status = _solve_once(solver, x, pvec, K, n, tb, wb, start, stage)
             solves += 1
@@ -468,8 +469,7 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
 
 def _solve_once(solver, x0, pvec, K, n, tb, wb, start, end):
     """One IPOPT solve; (x, status) or (None, status) when not accepted."""
-    ng = 1 + (K - 1) + 4 * (K - 1) * n
-    lbg, ubg = _g_bounds(K, n, tb, wb, start, end, ng)
+    lbg, ubg = _g_bounds(K, n, tb, wb, start, end)
     res = solver(x0=x0, p=pvec, lbx=np.zeros(2 * K), ubx=np.full(2 * K, np.inf), lbg=lbg,
                  ubg=ubg)
     status = solver.stats()["return_status"]
@@ -527,12 +527,13 @@ def _choose_elbow(arm, redundancy, hold, p0, elbow):
     return best[1]
 
 
-def _g_bounds(K, n, tb, wb, start, end, ng):
+def _g_bounds(K, n, tb, wb, start, end):
     lo = [np.zeros(1), np.zeros(K - 1), np.tile(-tb, K - 1), np.tile(-tb, K - 1)]
     hi = [np.zeros(1), np.zeros(K - 1), np.tile(tb, K - 1), np.tile(tb, K - 1)]
-    w = np.where(np.isfinite(wb), wb, 1e20)
-    lo += [np.tile(-w, K - 1), np.tile(-w, K - 1)]
-    hi += [np.tile(w, K - 1), np.tile(w, K - 1)]
+    if np.any(np.isfinite(wb)):
+        w = np.where(np.isfinite(wb), wb, 1e20)
+        lo += [np.tile(-w, K - 1), np.tile(-w, K - 1)]
+        hi += [np.tile(w, K - 1), np.tile(w, K - 1)]
     extra = int(start in ("web", "rest")) + int(end in ("periodic", "web", "rest"))
     lo.append(np.zeros(extra))
     hi.append(np.zeros(extra))
