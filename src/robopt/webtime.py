@@ -439,6 +439,10 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     x, solver = solved
     while True:
         c, t = np.maximum(x[:K], 0.0), x[K:]
+        # the boundary equalities hold to IPOPT's tolerance: state them exactly
+        c[0] = c_fix
+        if end in ("web", "rest"):
+            c[-1] = 0.0 if end == "web" else c_fix
         motion, ratio = _verify(arm, table, redundancy, hold, elbow, v0, s, c, t, tb, wb, check)
         if ratio <= 1.0 + tol or solves >= max_solves:
             break
