@@ -47,8 +47,7 @@ import numpy as np
 
 from .dynamics import inverse_dynamics, newton_euler
 from .errors import InfeasibleError, InputError
-from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last
-from .kinematics import jacobian, jacobian_dot
+from .ik import pair_angles, pair_rates
 from .model import Arm
 from .paths import ArcLengthTable, Path
 
@@ -75,7 +74,8 @@ def _fmt(x) -> str:
     return f"{float(x):.6g}"
 
 
-def _table(path, samples=2001) -> ArcLengthTable:
+def path_table(path, samples=2001) -> ArcLengthTable:
+    """The path's arc-length table (an :class:`ArcLengthTable` is returned as is)."""
     if isinstance(path, ArcLengthTable):
         return path
     if isinstance(path, Path):
@@ -141,30 +141,35 @@ class PathIK:
     min_sin: float
 
 
-def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
-    """Closed-form IK at each point; returns theta (N, n), elbow, min_sin."""
+def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
+    """Closed-form IK (the kernel :func:`robopt.ik.pair_angles`) at each point of a path.
+
+    points (N, 2) absolute targets at arc lengths s (N,); ``redundancy``, ``hold``,
+    ``elbow``, ``singular_sin`` as :func:`path_ik`.  Checks reach, angle ranges and
+    interior singularities (InfeasibleError / SingularPathError naming s and the
+    point).  Returns ``(theta (N, n), elbow, min_sin, (a, b) solved pair, held (n − 2,))``.
+    """
     n = arm.n
     if n < 3:
         raise InputError("arm", n, "needs at least 3 links for a held-angle resolution", "planning")
     a, b = _free_pair(n, redundancy)
     held = _held(arm, redundancy, hold)
-    solve = analytic_fixed_first if redundancy == "first" else analytic_fixed_last
+    held_index = [i for i in range(n) if i not in (a, b)]
+    L = arm.lengths
     theta0 = np.asarray(arm.theta0, dtype=float)
     if elbow is None:
         best = None
         for e in (1, -1):
-            try:
-                th = solve(arm, points[0], held, e)[0]
-            except UnreachableError:
+            th, reach = pair_angles(arm, points[:1], held_index, held, pair=(a, b), elbow=e)
+            if reach[0] < -1e-9:
                 break
-            d = np.abs(np.angle(np.exp(1j * (th - theta0)))).sum()
+            d = np.abs(np.angle(np.exp(1j * (th[0] - theta0)))).sum()
             if best is None or d < best[0] - 1e-12:
                 best = (d, e)
         elbow = 1 if best is None else best[1]
     if elbow not in (1, -1):
         raise InputError("elbow", elbow, "must be +1 or -1", "planning")
     # Reachability, sample by sample, so the message names the first bad one.
-    L = arm.lengths
     if redundancy == "first":
         centre = (L[:-2] @ np.stack([np.cos(held), np.sin(held)], axis=1))[None, :]
         lo, hi = abs(L[-2] - L[-1]), L[-2] + L[-1]
@@ -182,8 +187,8 @@ def _solve_points(arm, points, s, redundancy, hold, elbow, singular_sin):
             f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
             f"{a} and {b} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
             f"but it lies {_fmt(d[k])} away")
-    theta = solve(arm, points, held, elbow)
-    theta = np.unwrap(theta, axis=0)
+    # the kernel unwraps the pair's columns; the held ones are constant
+    theta = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)[0]
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
     _check_angle_bounds(arm, theta, points, s)
@@ -219,30 +224,14 @@ def _check_angle_bounds(arm, theta, points, s):
                 f"{_fmt(math.degrees(theta[k, i]))} deg, allowed [{lo}, {hi}] deg (absolute)")
 
 
-def _rates(arm, theta, free, vel, acc):
-    """Solve J_free x' = vel and J_free x'' = acc − J̇(x') x' for the free angles.
+def path_rates(arm, theta, free, vel, acc):
+    """First and second rates (N, n) of the solved pair ``free`` (held angles: zero).
 
-    theta (N, n); vel, acc (N, 2).  Returns (N, n) first and second rates
-    (held angles: zero).
+    ``J_free x' = vel`` and ``J_free x'' = acc − J̇(x') x'`` by the kernel
+    :func:`robopt.ik.pair_rates` (least squares at singular samples, allowed
+    only at the path's ends).  theta (N, n); vel, acc (N, 2).
     """
-    N, n = theta.shape
-    free = list(free)
-    J = jacobian(arm, theta)[:, :, free]
-    # Singular samples (allowed only at the path's ends) get the least-squares
-    # (pseudo-inverse) solution; elsewhere an exact 2×2 solve.
-    sing = np.abs(np.sin(theta[:, free[1]] - theta[:, free[0]])) < 1e-9
-    Jinv = np.empty_like(J)
-    if np.any(~sing):
-        Jinv[~sing] = np.linalg.inv(J[~sing])
-    if np.any(sing):
-        Jinv[sing] = np.linalg.pinv(J[sing], rcond=1e-9)
-    d1 = np.zeros((N, n))
-    d1[:, free] = np.einsum("nij,nj->ni", Jinv, vel)
-    Jd = jacobian_dot(arm, theta, d1)
-    rhs = acc - np.einsum("nij,nj->ni", Jd, d1)
-    d2 = np.zeros((N, n))
-    d2[:, free] = np.einsum("nij,nj->ni", Jinv, rhs)
-    return d1, d2
+    return pair_rates(arm, theta, free, (vel, acc))
 
 
 def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool", hold=None,
@@ -274,13 +263,13 @@ def path_ik(arm: Arm, path, *, samples=DEFAULT_SAMPLES, s=None, redundancy="tool
     InfeasibleError : a sample out of reach (names s and the point).
     SingularPathError : an interior sample at a singular pose.
     """
-    table = _table(path)
+    table = path_table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
-    pts, p1, p2 = table.frame_at_s(s)
-    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+    pts, p1, p2 = path_frames(table, s)
+    theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
-    d1, d2 = _rates(arm, theta, free, p1, p2)
+    d1, d2 = path_rates(arm, theta, free, p1, p2)
     return PathIK(s, pts, theta, d1, d2, free, elbow, redundancy, held, min_sin)
 
 
@@ -313,7 +302,8 @@ class Motion:
         return np.diff(self.omega, axis=1, prepend=0.0)
 
 
-def _web(arm, table, web_speed):
+def web_speed_of(arm, table, web_speed):
+    """v0 (length/s along +y) that moves the path: 0 unless its frame is "web"."""
     if table.path.frame != "web":
         return 0.0
     return float(arm.web_speed if web_speed is None else web_speed)
@@ -338,18 +328,18 @@ def timed_motion(arm: Arm, path, speed: float, *, samples=DEFAULT_SAMPLES, s=Non
     V = float(speed)
     if not (math.isfinite(V) and V > 0):
         raise InputError("speed", speed, "must be a finite number > 0", "planning")
-    table = _table(path)
+    table = path_table(path)
     s = (np.linspace(0.0, table.total, _samples(samples)) if s is None
          else np.atleast_1d(np.asarray(s, dtype=float)))
-    v0 = _web(arm, table, web_speed)
+    v0 = web_speed_of(arm, table, web_speed)
     t = s / V
-    pts, p1, p2 = table.frame_at_s(s)
+    pts, p1, p2 = path_frames(table, s)
     pts = pts + np.stack([np.zeros_like(t), v0 * t], axis=1)
-    theta, elbow, min_sin, free, held = _solve_points(arm, pts, s, redundancy, hold, elbow,
+    theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
     vel = V * p1 + np.array([0.0, v0])
     acc = V * V * p2
-    omega, alpha = _rates(arm, theta, free, vel, acc)
+    omega, alpha = path_rates(arm, theta, free, vel, acc)
     ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
     return Motion(t, s, V, v0, pts, theta, omega, alpha, ik)
 
@@ -370,9 +360,74 @@ def path_torques(arm: Arm, motion: Motion, *, pins=False):
 # Top speed
 # --------------------------------------------------------------------------
 
-@dataclass(frozen=True, eq=False)
+#: A verified figure may exceed its bound by this fraction (issue #10: 0.5 %).
+VERIFY_TOL = 0.005
+#: Fine check: points per solver-grid interval.
+CHECK_FACTOR = 4
+#: Fewest points of the fine check (a 4x finer grid of a very coarse solve proves nothing).
+MIN_CHECK_SAMPLES = 4001
+#: Largest fine-check grid the refinement goes to.
+MAX_CHECK_SAMPLES = 256_001
+#: Half-width (fraction of the path length) of the two samples taken either side of
+#: each breakpoint, so a quantity that jumps there is seen on both sides.
+BREAK_SIDE = 1e-9
+
+
+#: Path frames (p, p', p'') on the planners' grids, per arc-length table: a grid is a
+#: function of (table, samples), so repeated questions on one path reuse it.
+_FRAMES: "weakref.WeakKeyDictionary" = None
+
+
+def path_frames(table, s):
+    """``table.frame_at_s(s)`` (p, p', p'', each (N, 2)), remembered per table for the
+    last few grids (the arrays are returned read-only)."""
+    global _FRAMES
+    import weakref
+    if _FRAMES is None:
+        _FRAMES = weakref.WeakKeyDictionary()
+    s = np.asarray(s, dtype=float)
+    key = (s.size, float(s[0]) if s.size else 0.0, float(s[-1]) if s.size else 0.0,
+           hash(s.tobytes()))
+    try:
+        per = _FRAMES.setdefault(table, {})
+    except TypeError:  # not weak-referenceable: no cache
+        return table.frame_at_s(s)
+    hit = per.get(key)
+    if hit is not None and np.array_equal(hit[0], s):
+        return hit[1]
+    out = tuple(np.asarray(a) for a in table.frame_at_s(s))
+    for a in out:
+        a.flags.writeable = False
+    if len(per) >= 8:
+        per.pop(next(iter(per)))
+    per[key] = (s.copy(), out)
+    return out
+
+
+def path_breaks(table) -> np.ndarray:
+    """(B,) arc lengths of the path's interior breakpoints (``Path.breakpoints``),
+    where p is not analytic (joins of lines and arcs, spline knots)."""
+    bp = np.asarray(getattr(table.path, "breakpoints", np.empty(0)), dtype=float)
+    bp = bp[(bp > 0.0) & (bp < 1.0)]
+    return np.asarray(table.s_of_u(bp), dtype=float) if bp.size else np.empty(0)
+
+
+def check_grid(table, samples: int) -> np.ndarray:
+    """``samples`` equal arc-length steps on [0, length], plus both sides of every
+    breakpoint (s_b ∓ :data:`BREAK_SIDE` × length, and s_b itself); sorted, unique."""
+    S = table.total
+    s = np.linspace(0.0, S, int(samples))
+    bs = path_breaks(table)
+    if bs.size:
+        d = BREAK_SIDE * S
+        s = np.union1d(s, np.clip(np.concatenate([bs - d, bs, bs + d]), 0.0, S))
+    return s
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
 class MaxSpeed:
-    """The fastest constant path speed the motors allow.
+    """The fastest constant path speed the motors allow — every figure from the
+    motion verified on the fine grid.
 
     Attributes
     ----------
@@ -384,12 +439,18 @@ class MaxSpeed:
     limiting_point : (2,) path point p(s) there (in the path's frame).
     method : "closed form" (T = V² τ(s)) or "bisection".
     torque_max : (n,) |T| bounds used.   speed_max : (n,) joint speed bounds (inf if none).
-    peak_torque : (n,) max |T_i| at V* on the samples.
-    overshoot : max over motors of max|T_i| / Tmax_i (and joint speed ratios) at V*
-        on a grid 4× finer; > 1 means the samples missed a peak.
+    peak_torque : (n,) max |T_i| at V* on the fine (verified) grid, torque unit.
+    peak_ratio : max over motors and the fine grid of |T_i| / Tmax_i (and joint
+        speed ratios) at V*; ≤ 1 + :data:`VERIFY_TOL` (``overshoot`` is the old name).
     lap_time : path length / V*, s.
-    samples : N.   path_length : length of the path.
-    motion : :class:`Motion` at V* on the N samples.   torque : (N, n) there.
+    samples : N, the solver grid.   check_samples : points of the fine check.
+    refinements : how often the grid was refined (×4) because the fine check
+        exceeded a bound by more than :data:`VERIFY_TOL`.
+    path_length : length of the path.
+    motion : :class:`Motion` at V* on the fine grid (the verified motion).
+    torque : (M, n) motor torques there.   sizing : :func:`actuator_sizing` of it.
+    converged : True (a MaxSpeed is only returned verified).   message : how.
+    seconds : wall time, s.   starts : 1 (no multi-start).
     """
 
     v_max: float
@@ -402,15 +463,49 @@ class MaxSpeed:
     torque_max: np.ndarray
     speed_max: np.ndarray
     peak_torque: np.ndarray
-    overshoot: float
+    peak_ratio: float
     lap_time: float
     samples: int
     path_length: float
     motion: Motion = field(repr=False)
     torque: np.ndarray = field(repr=False)
+    check_samples: int = 0
+    refinements: int = 0
+    sizing: dict = field(default_factory=dict, repr=False)
+    converged: bool = True
+    message: str = ""
+    seconds: float = 0.0
+    starts: int = 1
+
+    @property
+    def overshoot(self) -> float:
+        """Old name of :attr:`peak_ratio` (max |T|/Tmax on the fine check)."""
+        return self.peak_ratio
+
+    def to_dict(self) -> dict:
+        """The JSON record (``maxspeed --json`` keys; units those of the design)."""
+        return {
+            "v_max": self.v_max,
+            "limiting_motor": {"name": self.limiting_name, "index": self.limiting_motor,
+                               "kind": self.limit_kind},
+            "lap_time": self.lap_time, "path_length": self.path_length,
+            "peak_torque": np.asarray(self.peak_torque).tolist(),
+            "torque_max": np.asarray(self.torque_max).tolist(),
+            "speed_max": [float(v) if math.isfinite(v) else None for v in self.speed_max],
+            "limiting_s": self.limiting_s,
+            "limiting_point": np.asarray(self.limiting_point).tolist(),
+            "method": self.method, "peak_ratio": self.peak_ratio,
+            "overshoot_4x": self.peak_ratio, "samples": self.samples,
+            "check_samples": self.check_samples, "refinements": self.refinements,
+            "web_speed": self.motion.web_speed, "converged": self.converged,
+            "message": self.message, "seconds": self.seconds, "sizing": self.sizing,
+        }
 
 
-def _bounds(arm, torque_max):
+def torque_bounds(arm, torque_max):
+    """(Tmax (n,), ω_max (n,)): torque bounds (one value or n; default the links'
+    ``torque_max``) and joint speed bounds (inf where a link has none).  InputError
+    names ``torque_max`` if a bound is missing, not finite or not > 0."""
     n = arm.n
     if torque_max is None:
         tb = arm.torque_bounds()
@@ -429,9 +524,9 @@ def _bounds(arm, torque_max):
 
 def closed_form_applies(arm: Arm, path, web_speed=None) -> bool:
     """True when T = V² τ(s) exactly: no gravity, no load, no web motion."""
-    table = _table(path)
+    table = path_table(path)
     return (not any(arm.gravity) and not any(arm.load_force) and not arm.load_torque
-            and _web(arm, table, web_speed) == 0.0)
+            and web_speed_of(arm, table, web_speed) == 0.0)
 
 
 def _ratios(arm, motion, tb, wb):
@@ -452,7 +547,9 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     method : "auto" (closed form when it applies, else bisection), "closed",
         or "bisect".
     rtol : relative width at which the bisection stops.
-    check : re-check the torques on a grid 4× finer (``overshoot``; NaN if not).
+    check : verify on the fine grid (:data:`CHECK_FACTOR` × finer, at least
+        :data:`MIN_CHECK_SAMPLES` points, plus both sides of every breakpoint) and refine until max |T|/Tmax ≤ 1 + :data:`VERIFY_TOL`
+        (``peak_ratio``; NaN if not checked).
     Others : as :func:`timed_motion`.
 
     Returns
@@ -469,17 +566,24 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     halving/doubling from the closed-form estimate of the same path; the
     feasible set is assumed to be an interval [0, V*] above the smallest
     feasible speed found (an unreachable or singular timed path counts as
-    infeasible).  Either way the result is re-checked on a grid 4× finer
-    (``overshoot``).
+    infeasible).  Both grids hold the path's breakpoints and both sides of each
+    (:func:`check_grid`).  Either way the result is verified on a grid 4× finer:
+    if a bound is exceeded there by more than :data:`VERIFY_TOL` the speed is
+    solved again on that grid (closed form: scaled by 1/sqrt(ratio), exact there)
+    and verified on one 4× finer still, up to :data:`MAX_CHECK_SAMPLES` points;
+    every returned figure (peaks, sizing, limiting motor) is from the verified
+    motion.
 
     Raises
     ------
     InfeasibleError : no speed is feasible (e.g. gravity alone exceeds a
-        bound), or the path is unreachable/singular.
+        bound), the path is unreachable/singular, or V* could not be verified.
     """
-    table = _table(path)
+    import time
+    t_start = time.perf_counter()
+    table = path_table(path)
     N = _samples(samples)
-    tb, wb = _bounds(arm, torque_max)
+    tb, wb = torque_bounds(arm, torque_max)
     if method not in ("auto", "closed", "bisect"):
         raise InputError("method", method, "must be 'auto', 'closed' or 'bisect'", "planning")
     closed = closed_form_applies(arm, table, web_speed)
@@ -488,7 +592,8 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
                          "web motion", "planning")
     kw = dict(redundancy=redundancy, hold=hold, elbow=elbow, web_speed=web_speed,
               singular_sin=singular_sin)
-    ik = path_ik(arm, table, samples=N, redundancy=redundancy, hold=hold, elbow=elbow,
+    grid = check_grid(table, N)
+    ik = path_ik(arm, table, s=grid, redundancy=redundancy, hold=hold, elbow=elbow,
                  singular_sin=singular_sin)
     kw["elbow"] = ik.elbow
     free_arm = arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
@@ -497,33 +602,59 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     v_est = float(min(vt.min(), vw.min()))
     if not math.isfinite(v_est) or v_est <= 0:
         raise InfeasibleError("the path asks no torque and no joint speed: V* is unbounded")
+    bind = None
     if closed and method != "bisect":
         V, bind = _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb)
         how = "closed form"
     else:
-        V, how, bind = _bisect(arm, table, N, tb, wb, kw, v_est, rtol), "bisection", None
-    if how == "closed form":  # ω = V θ'(s), α = V² θ''(s): no second inverse kinematics
-        motion = Motion(ik.s / V, ik.s, V, 0.0, ik.points, ik.theta, V * ik.dtheta,
-                        V * V * ik.ddtheta, ik)
-    else:
-        motion = timed_motion(arm, table, V, samples=N, **kw)
-    T, rt, rw = _ratios(arm, motion, tb, wb)
+        V, how = _bisect(arm, table, grid, tb, wb, kw, v_est, rtol), "bisection"
+    # the fine check: every figure comes from the motion verified on it
+    M = max(CHECK_FACTOR * (N - 1) + 1, MIN_CHECK_SAMPLES)
+    refinements = 0
+    while True:
+        fine_s = check_grid(table, M)
+        if how == "closed form":  # ω = V θ'(s), α = V² θ''(s) on the fine grid
+            fik = path_ik(arm, table, s=fine_s, redundancy=redundancy, hold=hold,
+                          elbow=ik.elbow, singular_sin=0.0)
+            motion = Motion(fik.s / V, fik.s, V, 0.0, fik.points, fik.theta, V * fik.dtheta,
+                            V * V * fik.ddtheta, fik)
+        else:
+            motion = timed_motion(arm, table, V, s=fine_s, **kw)
+        T, rt, rw = _ratios(arm, motion, tb, wb)
+        ratio = float(max(rt.max(), rw.max()))
+        if not check or ratio <= 1.0 + VERIFY_TOL:
+            break
+        if M >= MAX_CHECK_SAMPLES:
+            raise InfeasibleError(
+                f"V* = {V:.6g} {arm.unit_names['speed']} not verified: on {fine_s.size} "
+                f"points max |T|/Tmax = {ratio:.6g} exceeds 1 + {VERIFY_TOL:g} after "
+                f"{refinements} refinement(s) of the grid; the torque peaks are narrower "
+                "than the grid resolves (a kink in the path?)")
+        # the solver grid missed a peak: solve again on the fine grid, check on a finer one
+        refinements += 1
+        if how == "closed form":  # T = V² τ(s): exact on the fine grid at V / sqrt(ratio)
+            V = V / math.sqrt(ratio)
+        else:
+            V = _bisect(arm, table, fine_s, tb, wb, kw, V / math.sqrt(ratio), rtol)
+        M = CHECK_FACTOR * (M - 1) + 1
     allr = np.concatenate([rt, rw], axis=1)
     k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
     s_bind = float(motion.s[k])
-    if bind is not None:
+    if bind is not None and refinements == 0:
         s_bind, j = bind
     kind = "torque" if j < arm.n else "speed"
     j = int(j % arm.n)
-    overshoot = math.nan
-    if check:
-        fine = timed_motion(arm, table, V, samples=4 * (N - 1) + 1, **kw)
-        _, frt, frw = _ratios(arm, fine, tb, wb)
-        overshoot = float(max(frt.max(), frw.max()))
-    return MaxSpeed(V, j, motor_names(arm.n)[j], kind, s_bind,
-                    table.point_at_s(np.array([s_bind]))[0], how, tb, wb,
-                    np.abs(T).max(axis=0), overshoot, table.total / V, N, table.total,
-                    motion, T)
+    msg = (f"{how}; verified on {motion.s.size} points (max |T|/Tmax = {ratio:.6f})"
+           + (f" after {refinements} grid refinement(s)" if refinements else "")
+           if check else f"{how}; not re-checked")
+    return MaxSpeed(
+        v_max=V, limiting_motor=j, limiting_name=motor_names(arm.n)[j], limit_kind=kind,
+        limiting_s=s_bind, limiting_point=table.point_at_s(np.array([s_bind]))[0], method=how,
+        torque_max=tb, speed_max=wb, peak_torque=np.abs(T).max(axis=0),
+        peak_ratio=ratio if check else math.nan, lap_time=table.total / V, samples=N,
+        path_length=table.total, motion=motion, torque=T, check_samples=int(motion.s.size),
+        refinements=refinements, sizing=actuator_sizing(arm, motion, T), converged=True,
+        message=msg, seconds=time.perf_counter() - t_start)
 
 
 def _bound_columns(arm, free_arm, ik, tb, wb):
@@ -594,22 +725,22 @@ def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb, levels=2, points=17
     return result, where
 
 
-def _feasible(arm, table, N, tb, wb, kw, V) -> bool:
+def _feasible(arm, table, grid, tb, wb, kw, V) -> bool:
     try:
-        m = timed_motion(arm, table, V, samples=N, **kw)
+        m = timed_motion(arm, table, V, s=grid, **kw)
     except InfeasibleError:
         return False
     _, rt, rw = _ratios(arm, m, tb, wb)
     return bool(max(rt.max(), rw.max()) <= 1.0)
 
 
-def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
+def _bisect(arm, table, grid, tb, wb, kw, v_est, rtol) -> float:
     lo = v_est
     # find a feasible speed below the estimate; on a moving web the feasible
     # speeds form a window (too slow and the web carries the path out of reach),
     # so step down finely enough not to jump over a narrow one
     for _ in range(240):
-        if _feasible(arm, table, N, tb, wb, kw, lo):
+        if _feasible(arm, table, grid, tb, wb, kw, lo):
             break
         lo /= 2 ** 0.25
     else:
@@ -618,14 +749,14 @@ def _bisect(arm, table, N, tb, wb, kw, v_est, rtol) -> float:
                               "the timed path (moving with the web) leaves the arm's reach")
     hi = lo * 2
     for _ in range(60):
-        if not _feasible(arm, table, N, tb, wb, kw, hi):
+        if not _feasible(arm, table, grid, tb, wb, kw, hi):
             break
         lo, hi = hi, hi * 2
     else:
         raise InfeasibleError("no torque bound is reached at any speed: V* is unbounded")
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
-        if _feasible(arm, table, N, tb, wb, kw, mid):
+        if _feasible(arm, table, grid, tb, wb, kw, mid):
             lo = mid
         else:
             hi = mid
@@ -739,5 +870,7 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
 __all__ = [
     "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
     "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
-    "closed_form_applies", "max_speed", "Motor", "actuator_sizing", "check_motors",
+    "closed_form_applies", "max_speed", "path_table", "path_breaks", "check_grid", "path_frames",
+    "VERIFY_TOL", "torque_bounds",
+    "web_speed_of", "solve_path_points", "path_rates", "Motor", "actuator_sizing", "check_motors",
 ]
