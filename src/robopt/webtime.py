@@ -63,8 +63,9 @@ import numpy as np
 
 from .dynamics import inverse_dynamics
 from .errors import ConvergenceError, InfeasibleError, InputError
-from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last
+from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last, held_pair_ik
 from .model import Arm
+from .optimal import SolverCache, accepted, arm_key, ipopt_solver, solve_status
 from .paths import ArcLengthTable, Path
 
 DEFAULT_GRID = 201
@@ -72,12 +73,10 @@ DEFAULT_CHECK = 8
 DEFAULT_TOL = 5e-3
 STARTS = ("web", "rest")
 ENDS = ("free", "web", "rest", "periodic")
-#: IPOPT statuses accepted as converged.
-OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-IPOPT_OPTIONS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "constr_viol_tol": 1e-9,
-                 "acceptable_tol": 1e-7, "max_iter": 500, "mu_strategy": "adaptive"}
+#: IPOPT settings over the shared ones (robopt.optimal.IPOPT_OPTIONS).
+IPOPT_OVERRIDES = {"tol": 1e-9, "constr_viol_tol": 1e-9, "max_iter": 500}
 
-_SOLVERS: dict = {}
+_SOLVERS = SolverCache()
 
 
 # --------------------------------------------------------------------------
@@ -135,8 +134,7 @@ def _node_function(arm: Arm, redundancy: str):
     (wx, wy) the held links' offset (see :func:`_wrist`).
     """
     import casadi as ca
-    from .freetime import _casadi_external as casadi_external  # TODO: optimal layer
-    from .redundancy import casadi_torques
+    from .optimal import motor_torques
     n = arm.n
     L = np.asarray(arm.lengths, dtype=float)
     held, pair = _layout(n, redundancy)
@@ -163,10 +161,7 @@ def _node_function(arm: Arm, redundancy: str):
         th[i] = par[4 + k]
     th[a], th[b] = th_a, th_b
     om[a], om[b], al[a], al[b] = wa, wb, aa, ab
-    T = casadi_torques(arm, th, om, al)
-    ext = casadi_external(arm, th)
-    if ext is not None:
-        T = [T[i] - ext[i] for i in range(n)]
+    T = motor_torques(arm, th, om, al)
     # relative joint rates (for speed bounds): φ_i' = ω_i − ω_{i−1}
     dphi = [om[0]] + [om[i] - om[i - 1] for i in range(1, n)]
     return ca.Function("node", [t, c, u, p, par], [ca.vertcat(*T), ca.vertcat(*dphi)])
@@ -198,22 +193,14 @@ def _build(arm, redundancy, K, start, end, speed_rows):
         g.append(c[-1] - (0 if end == "web" else c0))
     nlp = {"x": ca.vertcat(c, t), "p": ca.vertcat(ca.vec(P), ds, par, c0), "f": t[-1],
            "g": ca.vertcat(*g)}
-    opts = {"ipopt": dict(IPOPT_OPTIONS), "print_time": 0, "show_eval_warnings": False}
-    return ca.nlpsol("webtime", "ipopt", nlp, opts)
+    return ipopt_solver("webtime", nlp, **IPOPT_OVERRIDES)
 
 
 def _solver(arm, redundancy, K, start, end, speed_rows):
-    key = (tuple(arm.lengths), tuple(np.asarray(arm.mass_coeffs).ravel()), tuple(arm.gravity),
-           tuple(arm.load_force), arm.load_torque, tuple(arm.first_moments), redundancy, K,
-           start, end, speed_rows)
-    if key in _SOLVERS:
-        return _SOLVERS[key], 0.0
-    t0 = time.perf_counter()
-    s = _build(arm, redundancy, K, start, end, speed_rows)
-    if len(_SOLVERS) > 16:
-        _SOLVERS.clear()
-    _SOLVERS[key] = s
-    return s, time.perf_counter() - t0
+    """The built NLP for this arm, resolution, grid and boundary kinds (cached; the
+    path, web speed, bounds and held angles are parameters)."""
+    key = ("webtime", arm_key(arm), redundancy, K, start, end, speed_rows)
+    return _SOLVERS.get(key, lambda: _build(arm, redundancy, K, start, end, speed_rows))
 
 
 # --------------------------------------------------------------------------
@@ -221,23 +208,23 @@ def _solver(arm, redundancy, K, start, end, speed_rows):
 # --------------------------------------------------------------------------
 
 def _numeric_state(arm, table, redundancy, hold, elbow, v0, s, t, sd, sdd):
-    """θ, ω, α (N, n) and absolute targets X (N, 2) at (s, t, ṡ, s̈) samples."""
-    n = arm.n
-    L = np.asarray(arm.lengths, dtype=float)
-    held, pair = _layout(n, redundancy)
+    """θ, ω, α (N, n) and absolute targets X (N, 2) at (s, t, ṡ, s̈) samples, by the
+    planners' IK kernel (:func:`robopt.ik.held_pair_ik`)."""
+    held, pair = _layout(arm.n, redundancy)
     p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
-    X = p + np.stack([np.zeros_like(t), v0 * t], axis=1)
-    solve = analytic_fixed_last if redundancy == "tool" else analytic_fixed_first
-    theta = solve(arm, X, hold, elbow)
-    theta = np.unwrap(theta, axis=0)
-    a, b = pair
-    vel = (p1[:, 0] * sd, p1[:, 1] * sd + v0)
-    acc = (p2[:, 0] * sd * sd + p1[:, 0] * sdd, p2[:, 1] * sd * sd + p1[:, 1] * sdd)
-    (wa, wb), (aa, ab) = _pair_state(L, pair, theta[:, a], theta[:, b], vel, acc, np)
-    omega = np.zeros_like(theta)
-    alpha = np.zeros_like(theta)
-    omega[:, a], omega[:, b], alpha[:, a], alpha[:, b] = wa, wb, aa, ab
-    return theta, omega, alpha, X
+    web = np.stack([np.zeros_like(t), np.full_like(t, v0)], axis=1)
+    X = p + web * t[:, None]
+    vel = p1 * sd[:, None] + web
+    acc = p2 * (sd * sd)[:, None] + p1 * sdd[:, None]
+    ik = held_pair_ik(arm, X, held, hold, pair=pair, elbow=elbow, target_rates=(vel, acc))
+    if np.any(ik.reach < -1e-12):
+        k = int(np.argmax(ik.reach < -1e-12))
+        raise InfeasibleError(
+            f"the fabric carries the path out of reach: at t = {t[k]:.4g} s (s = {s[k]:.4g}) the "
+            f"tip would have to be at ({X[k, 0]:.4g}, {X[k, 1]:.4g}), beyond the solved links' "
+            f"reach with the {redundancy} held")
+    omega, alpha = ik.rates
+    return ik.theta, omega, alpha, X
 
 
 def _profile_at(s_grid, c, t_grid, s):
@@ -476,10 +463,10 @@ def _solve_once(solver, x0, pvec, K, n, tb, wb, start, end):
     lbg, ubg = _g_bounds(K, n, tb, wb, start, end)
     res = solver(x0=x0, p=pvec, lbx=np.zeros(2 * K), ubx=np.full(2 * K, np.inf), lbg=lbg,
                  ubg=ubg)
-    status = solver.stats()["return_status"]
+    status, _ = solve_status(solver)
     x = np.asarray(res["x"]).ravel()
     t = x[K:]
-    if status not in OK_STATUS or not np.all(np.isfinite(x)) or not np.all(np.diff(t) > 0):
+    if not accepted(status) or not np.all(np.isfinite(x)) or not np.all(np.diff(t) > 0):
         return None, status
     return x, status
 
@@ -577,12 +564,8 @@ def _verify(arm, table, redundancy, hold, elbow, v0, s, c, t, tb, wb, check):
     K = s.size
     sf = np.linspace(0.0, s[-1], (K - 1) * check + 1)
     sd, sdd, tf, j = _profile_at(s, c, t, sf)
-    try:
-        theta, omega, alpha, X = _numeric_state(arm, table, redundancy, hold, elbow, v0, sf, tf,
-                                                sd, sdd)
-    except UnreachableError as exc:
-        raise InfeasibleError(f"the fabric carries the path out of reach during the motion "
-                              f"({exc})") from None
+    theta, omega, alpha, X = _numeric_state(arm, table, redundancy, hold, elbow, v0, sf, tf,
+                                            sd, sdd)
     torque = inverse_dynamics(arm, theta, omega, alpha)
     ratio = float((np.abs(torque) / tb).max())
     # at interior grid points both neighbouring intervals' s̈ apply
