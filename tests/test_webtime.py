@@ -133,7 +133,17 @@ def test_out_of_reach_named(arm):
 
 @pytest.mark.parametrize("kw, field", [({"start": "moving"}, "start"), ({"end": "x"}, "end"),
                                        ({"grid": 2}, "grid"), ({"torque_max": [1, 2]}, "torque_max"),
-                                       ({"web_speed": float("nan")}, "web_speed")])
+                                       ({"web_speed": float("nan")}, "web_speed"),
+                                       ({"method": "newton"}, "method")])
 def test_bad_arguments(arm, kw, field):
     with pytest.raises(InputError, match=field):
         web_time_optimal(arm, _ellipse("web"), **{"torque_max": 20, **kw})
+
+
+@pytest.mark.parametrize("end", ["web", "free"])
+def test_sequential_is_the_collocation_optimum(arm, end):
+    """The fast fixed-point profile and the (s, t) NLP optimum agree (IPOPT tol 1e-9)."""
+    kw = dict(torque_max=20, grid=GRID, web_speed=0.3, end=end)
+    seq = web_time_optimal(arm, _ellipse("web"), method="sequential", **kw)
+    nlp = web_time_optimal(arm, _ellipse("web"), method="collocation", **kw)
+    assert seq.lap_time == pytest.approx(nlp.lap_time, rel=1e-6)

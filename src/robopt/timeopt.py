@@ -403,11 +403,18 @@ def _x_range(al, be, ga, m, lo_n, hi_n, d2, tiny):
 
 @njit(cache=True)
 def _topp_kernel(al, be, ga, d2, x_end):
-    """Backward controllable sets K (J+1, 2), forward greedy x (J+1,), u (J,)."""
+    """Backward controllable sets K (J+1, 2), forward greedy x (J+1,), u (J,); from rest
+    to ṡ² = x_end."""
+    return _topp_kernel_between(al, be, ga, d2, 0.0, x_end, x_end)
+
+
+@njit(cache=True)
+def _topp_kernel_between(al, be, ga, d2, x_start, x_end_lo, x_end_hi):
+    """As :func:`_topp_kernel` from ṡ² = x_start to ṡ² in [x_end_lo, x_end_hi]."""
     J, m = al.shape
     K = np.empty((J + 1, 2))
-    K[J, 0] = x_end
-    K[J, 1] = x_end
+    K[J, 0] = x_end_lo
+    K[J, 1] = x_end_hi
     tiny = 1e-13
     for j in range(J - 1, -1, -1):
         lo, hi = _x_range(al[j], be[j], ga[j], m, K[j + 1, 0], K[j + 1, 1], d2[j], tiny)
@@ -419,8 +426,8 @@ def _topp_kernel(al, be, ga, d2, x_end):
         K[j, 1] = max(hi, lo)
     x = np.empty(J + 1)
     u = np.empty(J)
-    x[0] = 0.0
-    if x[0] < K[0, 0] - 1e-12:
+    x[0] = x_start
+    if x[0] < K[0, 0] - 1e-12 or x[0] > K[0, 1] + 1e-12 * max(1.0, K[0, 1]):
         return K, np.full(J + 1, np.nan), np.full(J, np.nan)
     for j in range(J):
         amax = 0.0
@@ -456,6 +463,43 @@ def _topp_numba(s, co, tb, xmax, scheme):
                               "exceeds a bound)")
     x[-1] = 0.0
     return x, np.diff(x) / np.diff(s) / 2
+
+
+def topp_profile(s, a, b, c, torque_max, *, speed_max_sq=None, x_start=0.0, x_end=0.0,
+                 scheme=1):
+    """TOPP-RA on given torque coefficients ``T = a s̈ + b ṡ² + c`` (robopt's kernel).
+
+    Parameters
+    ----------
+    s : (K,) grid, increasing (arc length).   a, b, c : (K, n) coefficients at s.
+    torque_max : (n,) bounds.   speed_max_sq : optional (K,) upper bound on ṡ².
+    x_start : ṡ² at s[0].   x_end : ṡ² at s[-1], or None for a free end.
+    scheme : 1 interpolation (bounds at both ends of each interval), 0 collocation.
+
+    Returns
+    -------
+    x (K,) ṡ² and u (K − 1,) the constant s̈ of each interval; raises
+    InfeasibleError when no profile satisfies the bounds.
+    """
+    s = np.asarray(s, dtype=float)
+    co = PathCoefficients(s, None, np.asarray(a, float), np.asarray(b, float),
+                          np.asarray(c, float), None)
+    xmax = np.full(s.size, np.inf) if speed_max_sq is None else np.asarray(speed_max_sq, float)
+    al, be, ga, d2 = _stage_constraints(s, co, np.asarray(torque_max, float), xmax, scheme)
+    lo, hi = (0.0, 1e300) if x_end is None else (float(x_end), float(x_end))
+    _, x, u = _topp_kernel_between(al, be, ga, d2, float(x_start), lo, hi)
+    if not np.all(np.isfinite(x)):
+        raise InfeasibleError("no profile satisfies the torque bounds along the path "
+                              "(empty controllable set)")
+    if x_end is not None:
+        x[-1] = float(x_end)
+    return x, np.diff(x) / np.diff(s) / 2
+
+
+def interval_times(s, x) -> np.ndarray:
+    """(K,) time at each grid point of a profile with ṡ² = x linear in s on each
+    interval (constant s̈): Δt = 2 Δs / (ṡ_j + ṡ_{j+1})."""
+    return _interval_times(np.asarray(s, float), np.asarray(x, float), None)
 
 
 def _interval_times(s, x, u):
@@ -792,5 +836,5 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
 __all__ = [
     "DEFAULT_GRID", "DEFAULT_CHECK", "DEFAULT_TOL", "RAMP_SHAPES", "RampLaw", "ramp_law",
     "ProfiledMotion", "ramped_motion", "PathCoefficients", "path_coefficients",
-    "TimeOptimal", "time_optimal", "sampled_motion",
+    "TimeOptimal", "time_optimal", "sampled_motion", "topp_profile", "interval_times",
 ]

@@ -67,12 +67,14 @@ from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last, hel
 from .model import Arm
 from .optimal import SolverCache, accepted, arm_key, ipopt_solver, solve_status
 from .paths import ArcLengthTable, Path
+from .timeopt import interval_times, topp_profile
 
 DEFAULT_GRID = 201
 DEFAULT_CHECK = 8
 DEFAULT_TOL = 5e-3
 STARTS = ("web", "rest")
 ENDS = ("free", "web", "rest", "periodic")
+METHODS = ("sequential", "collocation")
 #: IPOPT settings over the shared ones (robopt.optimal.IPOPT_OPTIONS).
 IPOPT_OVERRIDES = {"tol": 1e-9, "constr_viol_tol": 1e-9, "max_iter": 500}
 
@@ -319,7 +321,8 @@ def _bounds(arm, torque_max):
 def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
                      redundancy: str = "tool", hold=None, elbow=None, web_speed=None,
                      start: str = "web", end: str = "free", check: int = DEFAULT_CHECK,
-                     tol: float = DEFAULT_TOL, max_solves: int = 4) -> WebTimeOptimal:
+                     tol: float = DEFAULT_TOL, max_solves: int = 4,
+                     method: str = "sequential") -> WebTimeOptimal:
     """Time-optimal motion along ``path`` with the tip on the moving web.
 
     Parameters
@@ -335,6 +338,10 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     start : "web" or "rest"; end : "free", "web", "rest" or "periodic".
     check : fine points per interval for the verification (>= 2).
     tol : allowed relative overshoot on the fine check (0 < tol < 0.1).
+    method : "sequential" (default): TOPP-RA with the coefficients evaluated at the
+        profile's own times, iterated to a fixed point (~6 iterations; fast);
+        "collocation": the (s, t) collocation NLP (CasADi/IPOPT) warm-started from it.
+        The two agree to the NLP tolerance on the cases tested (tests/test_webtime.py).
 
     Returns
     -------
@@ -360,6 +367,8 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
             raise InputError(name, v, f"must be an integer from {lo} to {hi}", "webtime")
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and 0 < tol < 0.1):
         raise InputError("tol", tol, "must be a number in (0, 0.1)", "webtime")
+    if method not in METHODS:
+        raise InputError("method", method, f"must be one of {', '.join(METHODS)}", "webtime")
     if start not in STARTS:
         raise InputError("start", start, f"must be one of {', '.join(STARTS)}", "webtime")
     if end not in ENDS:
@@ -387,75 +396,172 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     wx, wy = _wrist(np.asarray(arm.lengths, dtype=float), held, hold, redundancy)
     par = np.concatenate([[v0, float(elbow), wx, wy], hold])
     P = np.concatenate([p, p1, p2], axis=1).T  # (6, K)
-    pvec = np.concatenate([P.ravel(order="F"), np.diff(s), par, [c_fix]])
-    c_guess, t_guess = _guess(arm, table, s, tb, v0, hold, elbow, redundancy, c_fix, start)
-    x0 = np.concatenate([c_guess, t_guess])
-    t_build = 0.0
-    # Warm starts, in order: from the web-at-rest optimum, for a free or periodic end
-    # first the solution with the end at rest relative to the web (a better-posed
-    # problem that IPOPT solves in ~15 iterations) continued to the requested end, then
-    # the requested end directly.
-    plans = [("web", end), (end, None)] if end in ("free", "periodic") else [(end, None)]
-    statuses, scale, solves, solved = [], 1.0, 0, None
-    for first, then in plans:
-        x = x0
-        for stage in (first, then):
-            if stage is None:
-                continue
-            solver, tb_ = _solver(arm, redundancy, K, start, stage, bool(np.any(np.isfinite(wb))))
-            t_build += tb_
-            res, status = _solve_once(solver, x, pvec, K, n, tb, wb, start, stage)
-            solves += 1
-            statuses.append(f"{stage}: {status}")
-            if res is None:
-                x = None
-                break
-            x = res
-        if x is not None:
-            solved = (x, solver)
-            break
-    if solved is None:
-        if any("Infeasible" in st for st in statuses):
-            raise InfeasibleError(
-                f"no motion along the path on the web at v0 = {v0:g} found within the torque "
-                f"bounds {tb.tolist()} (start = {start}, end = {end}; IPOPT from "
-                f"{len(plans)} warm starts: {'; '.join(statuses)}); a slower web, a nearer seam "
-                f"or --min-time-free may help")
-        raise ConvergenceError(f"the web time-optimal solve did not converge "
-                               f"({'; '.join(statuses)}); try another --grid or --elbow")
-    x, solver = solved
+    x_end = {"free": None, "web": 0.0, "rest": c_fix ** 2, "periodic": c_fix ** 2}[end]
+    ctx = dict(arm=arm, table=table, redundancy=redundancy, hold=hold, elbow=elbow, v0=v0, s=s,
+               wb=wb, start=start, end=end, c_fix=c_fix)
+    t_build, solves, scale, notes = 0.0, 0, 1.0, []
+    colloc = None
+    if method == "sequential":
+        c, t, iters = _sequential(ctx, tb, c_fix ** 2, x_end)
+        solves += 1
+        notes.append(f"sequential TOPP, {iters} iterations")
+    else:
+        colloc = _Collocation(ctx, par, P)
+        c, t = colloc.first(tb)
+        solves, t_build = colloc.solves, colloc.build_seconds
+        notes.extend(colloc.statuses)
     while True:
-        c, t = np.maximum(x[:K], 0.0), x[K:]
-        # the boundary equalities hold to IPOPT's tolerance: state them exactly
-        c[0] = c_fix
-        if end in ("web", "rest"):
-            c[-1] = 0.0 if end == "web" else c_fix
         motion, ratio = _verify(arm, table, redundancy, hold, elbow, v0, s, c, t, tb, wb, check)
         if ratio <= 1.0 + tol or solves >= max_solves:
             break
         scale /= ratio
-        guess = np.concatenate([c * math.sqrt(1.0 / ratio), t * math.sqrt(ratio)])
-        res, status = _solve_once(solver, guess, pvec, K, n, tb * scale, wb, start, end)
-        solves += 1
-        statuses.append(f"{end} (bounds x{scale:.4f}): {status}")
-        if res is None:
-            break
-        x = res
-    ok = True
-    status = statuses[-1]
+        if colloc is None:
+            c, t, iters = _sequential(ctx, tb * scale, c_fix ** 2, x_end)
+            notes.append(f"bounds x{scale:.4f}: {iters} iterations")
+            solves += 1
+        else:
+            res = colloc.again(tb * scale, c * math.sqrt(1.0 / ratio), t * math.sqrt(ratio))
+            solves = colloc.solves
+            notes.append(colloc.statuses[-1])
+            if res is None:
+                break
+            c, t = res
     if ratio > 1.0 + tol:
         raise ConvergenceError(
             f"the verified motion exceeds the torque bounds by {100 * (ratio - 1):.2f} % after "
             f"{solves} solves; use a finer --grid")
     peak = np.abs(motion["torque"]).max(axis=0)
-    method = (f"direct collocation in (s, t), {K} points, CasADi/IPOPT; torque verified on "
-              f"{check}x finer grid")
+    how = ("sequential TOPP-RA in (s, t) (coefficients at the profile's own times, iterated "
+           "to a fixed point)" if method == "sequential" else
+           "direct collocation in (s, t), CasADi/IPOPT")
     return WebTimeOptimal(
         lap_time=float(t[-1]), path_length=float(L), web_speed=v0, s=s, t=t, sd=c,
         motion=motion, torque_max=tb, torque_peak=peak, peak_ratio=float(ratio), scale=scale,
-        start=start, end=end, redundancy=redundancy, converged=ok, message=status,
+        start=start, end=end, redundancy=redundancy, converged=True, message="; ".join(notes),
         solves=solves, seconds=time.perf_counter() - t_start, build_seconds=t_build,
-        method=method)
+        method=f"{how}, {K} points, torque verified on {check}x finer grid")
+
+
+def _coefficients(ctx, t, sd_prev):
+    """T = A s̈ + B ṡ² + D ṡ + C at the grid's (s, t): exact (T is a quadratic in ṡ and
+    affine in s̈ at a fixed configuration), from four evaluations of the inverse
+    dynamics; returns A, B, C + D ṡ_prev (the coupling frozen at the last profile)
+    and the largest ṡ² the joint speed bounds allow (inf: none)."""
+    arm, s = ctx["arm"], ctx["s"]
+    K = s.size
+
+    def at(sd, sdd):
+        th, om, al, _ = _numeric_state(arm, ctx["table"], ctx["redundancy"], ctx["hold"],
+                                       ctx["elbow"], ctx["v0"], s, t, np.full(K, sd),
+                                       np.full(K, sdd))
+        return inverse_dynamics(arm, th, om, al), om
+    C, om0 = at(0.0, 0.0)
+    A = at(0.0, 1.0)[0] - C
+    P, om1 = at(1.0, 0.0)
+    M = at(-1.0, 0.0)[0]
+    B, D = (P + M) / 2 - C, (P - M) / 2
+    xmax = np.full(K, np.inf)
+    wb = ctx["wb"]
+    if np.any(np.isfinite(wb)):
+        # relative joint rates φ̇ = g1 ṡ + g0 within ±wb: ṡ <= min over joints
+        g0 = np.diff(om0, axis=1, prepend=0.0)
+        g1 = np.diff(om1, axis=1, prepend=0.0) - g0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hi = np.where(g1 > 0, (wb - g0) / g1, np.where(g1 < 0, (-wb - g0) / g1, np.inf))
+        hi = np.where(np.isfinite(wb)[None, :], hi, np.inf)
+        xmax = np.maximum(hi.min(axis=1), 0.0) ** 2
+    return A, B, C + D * sd_prev[:, None], xmax
+
+
+def _sequential(ctx, tb, x_start, x_end, max_iter=60, rtol=1e-10):
+    """TOPP-RA on the coefficients frozen at the last profile's times, iterated until the
+    times stop changing; returns ṡ (K,), t (K,), iterations.  At the fixed point the
+    constraints are the true torques of the returned motion."""
+    s = ctx["s"]
+    t = np.zeros(s.size)
+    sd = np.zeros(s.size)
+    for it in range(1, max_iter + 1):
+        A, B, Ce, xmax = _coefficients(ctx, t, sd)
+        x, _ = topp_profile(s, A, B, Ce, tb, speed_max_sq=xmax, x_start=x_start, x_end=x_end)
+        t_new = interval_times(s, x)
+        change = float(np.abs(t_new - t).max())
+        t, sd = t_new, np.sqrt(np.maximum(x, 0.0))
+        if change <= rtol * (1.0 + t[-1]):
+            return sd, t, it
+    raise ConvergenceError(
+        f"the sequential web time-optimal profile did not settle in {max_iter} iterations "
+        f"(last change of the times {change:.3g} s); try method='collocation'")
+
+
+class _Collocation:
+    """The (s, t) collocation NLP, warm-started from the sequential profile (or, failing
+    that, the web-at-rest optimum)."""
+
+    def __init__(self, ctx, par, P):
+        self.ctx = ctx
+        s = ctx["s"]
+        self.K, self.n = s.size, ctx["arm"].n
+        self.pvec = np.concatenate([P.ravel(order="F"), np.diff(s), par, [ctx["c_fix"]]])
+        self.statuses, self.solves, self.build_seconds = [], 0, 0.0
+        self.speed_rows = bool(np.any(np.isfinite(ctx["wb"])))
+        self.solver = None
+
+    def _run(self, stage, x0, tb):
+        ctx = self.ctx
+        solver, built = _solver(ctx["arm"], ctx["redundancy"], self.K, ctx["start"], stage,
+                                self.speed_rows)
+        self.build_seconds += built
+        res, status = _solve_once(solver, x0, self.pvec, self.K, self.n, tb, ctx["wb"],
+                                  ctx["start"], stage)
+        self.solves += 1
+        self.statuses.append(f"{stage}: {status}")
+        return res, solver
+
+    def first(self, tb):
+        ctx = self.ctx
+        end = ctx["end"]
+        x_end = {"free": None, "web": 0.0}.get(end, ctx["c_fix"] ** 2)
+        try:
+            c, t, _ = _sequential(ctx, tb, ctx["c_fix"] ** 2, x_end)
+        except (ConvergenceError, InfeasibleError):
+            c, t = _guess(ctx["arm"], ctx["table"], ctx["s"], tb, ctx["v0"], ctx["hold"],
+                          ctx["elbow"], ctx["redundancy"], ctx["c_fix"], ctx["start"])
+        x0 = np.concatenate([c, t])
+        plans = [("web", end), (end, None)] if end in ("free", "periodic") else [(end, None)]
+        for first, then in plans:
+            x = x0
+            for stage in (first, then):
+                if stage is None:
+                    continue
+                res, solver = self._run(stage, x, tb)
+                if res is None:
+                    x = None
+                    break
+                x = res
+            if x is not None:
+                self.solver = solver
+                return self._split(x)
+        if any("Infeasible" in st for st in self.statuses):
+            raise InfeasibleError(
+                f"no motion along the path on the web at v0 = {ctx['v0']:g} found within the "
+                f"torque bounds {tb.tolist()} (start = {ctx['start']}, end = {end}; IPOPT: "
+                f"{'; '.join(self.statuses)}); a slower web, a nearer seam or --min-time-free "
+                f"may help")
+        raise ConvergenceError(f"the web time-optimal solve did not converge "
+                               f"({'; '.join(self.statuses)}); try another --grid or --elbow")
+
+    def again(self, tb, c, t):
+        res, _ = self._run(self.ctx["end"], np.concatenate([c, t]), tb)
+        return None if res is None else self._split(res)
+
+    def _split(self, x):
+        K, ctx = self.K, self.ctx
+        c, t = np.maximum(x[:K], 0.0), x[K:]
+        # the boundary equalities hold to IPOPT's tolerance: state them exactly
+        c[0] = ctx["c_fix"]
+        if ctx["end"] in ("web", "rest"):
+            c[-1] = 0.0 if ctx["end"] == "web" else ctx["c_fix"]
+        return c, t
 
 
 def _solve_once(solver, x0, pvec, K, n, tb, wb, start, end):
