@@ -70,7 +70,7 @@ from .paths import ArcLengthTable, Path
 from .timeopt import interval_times, topp_profile
 
 DEFAULT_GRID = 201
-DEFAULT_CHECK = 8
+DEFAULT_CHECK = 4
 DEFAULT_TOL = 5e-3
 STARTS = ("web", "rest")
 ENDS = ("free", "web", "rest", "periodic")
@@ -209,11 +209,14 @@ def _solver(arm, redundancy, K, start, end, speed_rows):
 # the numeric evaluation (verification)
 # --------------------------------------------------------------------------
 
-def _numeric_state(arm, table, redundancy, hold, elbow, v0, s, t, sd, sdd):
+def _numeric_state(arm, table, redundancy, hold, elbow, v0, s, t, sd, sdd, path_data=None):
     """θ, ω, α (N, n) and absolute targets X (N, 2) at (s, t, ṡ, s̈) samples, by the
-    planners' IK kernel (:func:`robopt.ik.held_pair_ik`)."""
+    planners' IK kernel (:func:`robopt.ik.held_pair_ik`).  ``path_data``: optional
+    (p, p', p'') at s, each (N, 2), to skip their evaluation."""
     held, pair = _layout(arm.n, redundancy)
-    p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    if path_data is None:
+        path_data = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
+    p, p1, p2 = path_data
     web = np.stack([np.zeros_like(t), np.full_like(t, v0)], axis=1)
     X = p + web * t[:, None]
     vel = p1 * sd[:, None] + web
@@ -398,7 +401,7 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     P = np.concatenate([p, p1, p2], axis=1).T  # (6, K)
     x_end = {"free": None, "web": 0.0, "rest": c_fix ** 2, "periodic": c_fix ** 2}[end]
     ctx = dict(arm=arm, table=table, redundancy=redundancy, hold=hold, elbow=elbow, v0=v0, s=s,
-               wb=wb, start=start, end=end, c_fix=c_fix)
+               wb=wb, start=start, end=end, c_fix=c_fix, path_data=(p, p1, p2))
     t_build, solves, scale, notes = 0.0, 0, 1.0, []
     colloc = None
     if method == "sequential":
@@ -444,28 +447,29 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
 
 def _coefficients(ctx, t, sd_prev):
     """T = A s̈ + B ṡ² + D ṡ + C at the grid's (s, t): exact (T is a quadratic in ṡ and
-    affine in s̈ at a fixed configuration), from four evaluations of the inverse
-    dynamics; returns A, B, C + D ṡ_prev (the coupling frozen at the last profile)
-    and the largest ṡ² the joint speed bounds allow (inf: none)."""
+    affine in s̈ at a fixed configuration), from the inverse dynamics at four (ṡ, s̈)
+    — (0, 0), (0, 1), (1, 0), (−1, 0) — in one vectorised pass; returns A, B,
+    C + D ṡ_prev (the coupling frozen at the last profile) and the largest ṡ² the
+    joint speed bounds allow (inf: none)."""
     arm, s = ctx["arm"], ctx["s"]
     K = s.size
-
-    def at(sd, sdd):
-        th, om, al, _ = _numeric_state(arm, ctx["table"], ctx["redundancy"], ctx["hold"],
-                                       ctx["elbow"], ctx["v0"], s, t, np.full(K, sd),
-                                       np.full(K, sdd))
-        return inverse_dynamics(arm, th, om, al), om
-    C, om0 = at(0.0, 0.0)
-    A = at(0.0, 1.0)[0] - C
-    P, om1 = at(1.0, 0.0)
-    M = at(-1.0, 0.0)[0]
-    B, D = (P + M) / 2 - C, (P - M) / 2
+    p, p1, p2 = ctx["path_data"]
+    rep = lambda a: np.concatenate([a] * 4)  # noqa: E731
+    sd = np.repeat([0.0, 0.0, 1.0, -1.0], K)
+    sdd = np.repeat([0.0, 1.0, 0.0, 0.0], K)
+    th, om, al, _ = _numeric_state(arm, ctx["table"], ctx["redundancy"], ctx["hold"],
+                                   ctx["elbow"], ctx["v0"], rep(s), rep(t), sd, sdd,
+                                   path_data=(rep(p), rep(p1), rep(p2)))
+    T = inverse_dynamics(arm, th, om, al).reshape(4, K, -1)
+    C, A = T[0], T[1] - T[0]
+    B, D = (T[2] + T[3]) / 2 - C, (T[2] - T[3]) / 2
     xmax = np.full(K, np.inf)
     wb = ctx["wb"]
     if np.any(np.isfinite(wb)):
         # relative joint rates φ̇ = g1 ṡ + g0 within ±wb: ṡ <= min over joints
-        g0 = np.diff(om0, axis=1, prepend=0.0)
-        g1 = np.diff(om1, axis=1, prepend=0.0) - g0
+        om = om.reshape(4, K, -1)
+        g0 = np.diff(om[0], axis=1, prepend=0.0)
+        g1 = np.diff(om[2], axis=1, prepend=0.0) - g0
         with np.errstate(divide="ignore", invalid="ignore"):
             hi = np.where(g1 > 0, (wb - g0) / g1, np.where(g1 < 0, (-wb - g0) / g1, np.inf))
         hi = np.where(np.isfinite(wb)[None, :], hi, np.inf)
