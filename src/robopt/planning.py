@@ -185,7 +185,7 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
         raise InfeasibleError(
             f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
             f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
-            f"{a} and {b} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
+            f"{a + 1} and {b + 1} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
             f"but it lies {_fmt(d[k])} away")
     # the kernel unwraps the pair's columns; the held ones are constant
     theta = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)[0]
@@ -198,7 +198,7 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
         k = 1 + int(np.argmin(interior))
         raise SingularPathError(
             f"path crosses a singularity at s = {_fmt(s[k])} (sample {k}), point "
-            f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): links {a} and {b} are "
+            f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): links {a + 1} and {b + 1} are "
             f"{'stretched' if np.cos(theta[k, b] - theta[k, a]) > 0 else 'folded'} "
             f"(|sin| = {sin_rel[k]:.3g} < {singular_sin:g}); hold another angle or change "
             f"the redundancy")
@@ -219,7 +219,7 @@ def _check_angle_bounds(arm, theta, points, s):
         if np.any(bad):
             k = int(np.argmax(bad))
             raise InfeasibleError(
-                f"link {i} leaves its angle range at s = {_fmt(s[k])} (sample {k}), point "
+                f"link {i + 1} leaves its angle range at s = {_fmt(s[k])} (sample {k}), point "
                 f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): theta = "
                 f"{_fmt(math.degrees(theta[k, i]))} deg, allowed [{lo}, {hi}] deg (absolute)")
 
@@ -451,6 +451,11 @@ class MaxSpeed:
     torque : (M, n) motor torques there.   sizing : :func:`actuator_sizing` of it.
     converged : True (a MaxSpeed is only returned verified).   message : how.
     seconds : wall time, s.   starts : 1 (no multi-start).
+    window : (V_lo, V_hi) the feasible constant speeds found by the bisection (a
+        moving web: too slow and the fabric carries the path out of reach), length/s;
+        None for the closed form (feasible from 0 to V*).
+    window_limits : {"low": ..., "high": ...} what closes each end of the window
+        ("kind" reach/torque/speed, "motor", "s", "detail"); None where open.
     """
 
     v_max: float
@@ -476,6 +481,8 @@ class MaxSpeed:
     message: str = ""
     seconds: float = 0.0
     starts: int = 1
+    window: tuple | None = None
+    window_limits: dict = field(default_factory=dict, repr=False)
 
     @property
     def overshoot(self) -> float:
@@ -499,6 +506,8 @@ class MaxSpeed:
             "check_samples": self.check_samples, "refinements": self.refinements,
             "web_speed": self.motion.web_speed, "converged": self.converged,
             "message": self.message, "seconds": self.seconds, "sizing": self.sizing,
+            "window": None if self.window is None else [float(v) for v in self.window],
+            "window_limits": self.window_limits,
         }
 
 
@@ -606,8 +615,10 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     if closed and method != "bisect":
         V, bind = _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb)
         how = "closed form"
+        window, limits = None, {}
     else:
-        V, how = _bisect(arm, table, grid, tb, wb, kw, v_est, rtol), "bisection"
+        v_lo, V, limits = speed_window(arm, table, grid, tb, wb, kw, v_est, rtol)
+        window, how = (v_lo, V), "bisection"
     # the fine check: every figure comes from the motion verified on it
     M = max(CHECK_FACTOR * (N - 1) + 1, MIN_CHECK_SAMPLES)
     refinements = 0
@@ -635,7 +646,9 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
         if how == "closed form":  # T = V² τ(s): exact on the fine grid at V / sqrt(ratio)
             V = V / math.sqrt(ratio)
         else:
-            V = _bisect(arm, table, fine_s, tb, wb, kw, V / math.sqrt(ratio), rtol)
+            v_lo, V, limits = speed_window(arm, table, fine_s, tb, wb, kw, V / math.sqrt(ratio),
+                                           rtol)
+            window = (v_lo, V)
         M = CHECK_FACTOR * (M - 1) + 1
     allr = np.concatenate([rt, rw], axis=1)
     k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
@@ -654,7 +667,8 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
         peak_ratio=ratio if check else math.nan, lap_time=table.total / V, samples=N,
         path_length=table.total, motion=motion, torque=T, check_samples=int(motion.s.size),
         refinements=refinements, sizing=actuator_sizing(arm, motion, T), converged=True,
-        message=msg, seconds=time.perf_counter() - t_start)
+        message=msg, seconds=time.perf_counter() - t_start,
+        window=None if window is None else (float(window[0]), float(V)), window_limits=limits)
 
 
 def _bound_columns(arm, free_arm, ik, tb, wb):
@@ -725,42 +739,135 @@ def _refine_closed(arm, free_arm, table, ik, vt, vw, tb, wb, levels=2, points=17
     return result, where
 
 
-def _feasible(arm, table, grid, tb, wb, kw, V) -> bool:
+def _probe(arm, table, grid, tb, wb, kw, V):
+    """(feasible, limit) at constant speed V; limit None or {"kind", "detail", ...}:
+    "reach" (the timed path — moving with the web — leaves the arm's reach or is
+    singular), "torque" or "speed" (the motor and place that exceed its bound)."""
     try:
         m = timed_motion(arm, table, V, s=grid, **kw)
-    except InfeasibleError:
-        return False
+    except InfeasibleError as exc:
+        return False, {"kind": "reach", "speed": float(V), "detail": str(exc)}
     _, rt, rw = _ratios(arm, m, tb, wb)
-    return bool(max(rt.max(), rw.max()) <= 1.0)
+    allr = np.concatenate([rt, rw], axis=1)
+    r = float(allr.max())
+    if r <= 1.0:
+        return True, None
+    k, j = np.unravel_index(int(np.argmax(allr)), allr.shape)
+    kind = "torque" if j < arm.n else "speed"
+    name = motor_names(arm.n)[int(j % arm.n)]
+    return False, {"kind": kind, "motor": name, "speed": float(V), "s": float(m.s[k]),
+                   "ratio": r, "detail": f"{kind} bound of {name} exceeded at s = "
+                                         f"{_fmt(m.s[k])} (|{'T' if kind == 'torque' else 'φ̇'}|"
+                                         f"/max = {r:.4g})"}
+
+
+def _feasible(arm, table, grid, tb, wb, kw, V) -> bool:
+    return _probe(arm, table, grid, tb, wb, kw, V)[0]
+
+
+class EmptyWindowError(InfeasibleError):
+    """No constant speed is feasible; ``limits`` gives the reason at each end."""
+
+    def __init__(self, message, limits):
+        super().__init__(message)
+        self.limits = limits
+
+
+#: Constant speeds scanned for the feasible window: from ``WINDOW_TOP`` × the
+#: closed-form estimate down by ``WINDOW_STEP`` per probe over ``WINDOW_DECADES``.
+WINDOW_TOP, WINDOW_STEP, WINDOW_DECADES = 4.0, 2 ** 0.25, 5
+
+
+def speed_window(arm, table, grid, tb, wb, kw, v_est, rtol):
+    """The feasible constant speeds [V_lo, V_hi] and what closes each end.
+
+    On a moving web the feasible speeds form a window: too slow and the fabric
+    carries the path out of reach, too fast and a torque bound is exceeded.  The
+    speeds from WINDOW_TOP·v_est down over WINDOW_DECADES decades are probed
+    (ratio WINDOW_STEP), the fastest feasible run kept and both its ends bisected
+    to ``rtol``.  Returns ``(V_lo, V_hi, limits)`` with ``limits = {"low": ...,
+    "high": ...}`` (see :func:`_probe`; "low" None when feasible down to the scan's
+    end).  Raises :class:`EmptyWindowError` naming the limit at each end of the scan
+    when no probed speed is feasible.
+    """
+    top = WINDOW_TOP * v_est
+    count = int(math.ceil(WINDOW_DECADES * math.log(10) / math.log(WINDOW_STEP))) + 1
+    speeds = top / WINDOW_STEP ** np.arange(count)
+    probes = [_probe(arm, table, grid, tb, wb, kw, V) for V in speeds]
+    ok = [p[0] for p in probes]
+    if not any(ok):
+        # between the slowest speed failing by a bound and the fastest failing by reach a
+        # narrow window may hide: probe that gap finely before calling the window empty
+        kinds = [p[1]["kind"] for p in probes]
+        gap = [k for k in range(count - 1) if kinds[k] != "reach" and kinds[k + 1] == "reach"]
+        if gap:
+            k = gap[-1]
+            fine = np.geomspace(speeds[k], speeds[k + 1], 66)[1:-1]
+            more = [_probe(arm, table, grid, tb, wb, kw, V) for V in fine]
+            speeds = np.concatenate([speeds[:k + 1], fine, speeds[k + 1:]])
+            probes = probes[:k + 1] + more + probes[k + 1:]
+            ok = [p[0] for p in probes]
+            count = speeds.size
+    if not any(ok):
+        # the informative limits: the fastest speed that fails by reach (slower is worse:
+        # the fabric moves further during the lap) and the slowest that fails by a bound
+        reach = [p[1] for p in probes if p[1]["kind"] == "reach"]
+        bound = [p[1] for p in probes if p[1]["kind"] != "reach"]
+        unit = arm.unit_names["speed"]
+        span = f"from {_fmt(speeds[-1])} to {_fmt(speeds[0])} {unit}"
+        if reach and bound:
+            lo_lim, hi_lim = reach[0], bound[-1]
+            why = (f"at V = {_fmt(lo_lim['speed'])} {unit} and slower {lo_lim['detail']}; at "
+                   f"V = {_fmt(hi_lim['speed'])} {unit} and faster {hi_lim['detail']}")
+        elif reach:
+            lo_lim = hi_lim = reach[0]
+            why = (f"the path leaves the arm's reach at every speed (at {_fmt(lo_lim['speed'])} "
+                   f"{unit}: {lo_lim['detail']})")
+        else:
+            lo_lim = hi_lim = bound[-1]
+            why = (f"a bound is exceeded at every speed (at {_fmt(lo_lim['speed'])} {unit}: "
+                   f"{lo_lim['detail']}): gravity, the load or the web motion alone?")
+        raise EmptyWindowError(f"no constant speed is feasible {span}: {why}",
+                               {"low": lo_lim, "high": hi_lim})
+    i = ok.index(True)  # the fastest feasible probe
+    if i == 0:
+        hi = top * 2
+        for _ in range(60):
+            feas, lim = _probe(arm, table, grid, tb, wb, kw, hi)
+            if not feas:
+                break
+            hi *= 2
+        else:
+            raise InfeasibleError("no torque bound is reached at any speed: V* is unbounded")
+        v_hi = _bisect_edge(arm, table, grid, tb, wb, kw, hi / 2, hi, rtol)
+    else:
+        v_hi = _bisect_edge(arm, table, grid, tb, wb, kw, speeds[i], speeds[i - 1], rtol)
+    hi_lim = _probe(arm, table, grid, tb, wb, kw, v_hi * (1 + 4 * rtol))[1] \
+        or (probes[i - 1][1] if i > 0 else None)
+    j = i
+    while j + 1 < count and ok[j + 1]:
+        j += 1
+    if j + 1 >= count:
+        return float(speeds[-1]), v_hi, {"low": None, "high": hi_lim}
+    v_lo = _bisect_edge(arm, table, grid, tb, wb, kw, speeds[j], speeds[j + 1], rtol)
+    lo_lim = _probe(arm, table, grid, tb, wb, kw, v_lo * (1 - 4 * rtol))[1] or probes[j + 1][1]
+    return v_lo, v_hi, {"low": lo_lim, "high": hi_lim}
+
+
+def _bisect_edge(arm, table, grid, tb, wb, kw, good, bad, rtol) -> float:
+    """The feasible end of [good, bad] (either order) to relative width rtol."""
+    while abs(bad - good) > rtol * max(good, bad):
+        mid = 0.5 * (good + bad)
+        if _feasible(arm, table, grid, tb, wb, kw, mid):
+            good = mid
+        else:
+            bad = mid
+    return float(good)
 
 
 def _bisect(arm, table, grid, tb, wb, kw, v_est, rtol) -> float:
-    lo = v_est
-    # find a feasible speed below the estimate; on a moving web the feasible
-    # speeds form a window (too slow and the web carries the path out of reach),
-    # so step down finely enough not to jump over a narrow one
-    for _ in range(240):
-        if _feasible(arm, table, grid, tb, wb, kw, lo):
-            break
-        lo /= 2 ** 0.25
-    else:
-        raise InfeasibleError(f"no feasible speed found down to V = {lo:.3g}: the bounds are "
-                              "exceeded even at low speed (gravity, load or web motion), or "
-                              "the timed path (moving with the web) leaves the arm's reach")
-    hi = lo * 2
-    for _ in range(60):
-        if not _feasible(arm, table, grid, tb, wb, kw, hi):
-            break
-        lo, hi = hi, hi * 2
-    else:
-        raise InfeasibleError("no torque bound is reached at any speed: V* is unbounded")
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        if _feasible(arm, table, grid, tb, wb, kw, mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    """V* = the top of the feasible window (see :func:`speed_window`)."""
+    return speed_window(arm, table, grid, tb, wb, kw, v_est, rtol)[1]
 
 
 # --------------------------------------------------------------------------
