@@ -87,7 +87,7 @@ def test_level5_tight_industrial_constraints():
     lk = links[0]
     ranged = tight.with_(links=(Link(**{**lk.__dict__, "theta_min_deg": -5.0, "theta_max_deg": 5.0}),
                                 *links[1:]))
-    with pytest.raises(InfeasibleError, match="link 0 leaves its angle range"):
+    with pytest.raises(InfeasibleError, match="link 1 leaves its angle range"):
         max_speed(ranged, path, torque_max=20.0, samples=401)
     # and the workspace: a curve beyond the reach is refused, naming the point
     with pytest.raises(InfeasibleError, match="unreachable"):
