@@ -42,6 +42,8 @@ from ..planning import Motor, check_motors, max_speed
 
 VMAX_RECHECK = 1.0 + 1e-6
 LAP_RECHECK = 0.005
+#: points per node interval of the free-redundancy lap's torque re-check
+FREE_FINE_PER_INTERVAL = 8
 
 
 def _reach(arm, table):
@@ -148,8 +150,15 @@ def _run(task, rec):
                                     redundancy="tool", method=method, elbow=job["elbow"])
             check["vmax_optimal_peak_ratio"] = o.peak_ratio
             values["vmax_optimal"] = min(values.get("vmax_optimal", math.inf), o.v_max)
+        if "lap_free" in objs:
+            o = _lap_free(arm, table, tb, job)
+            check.update(o)
+            values["lap_free"] = max(values.get("lap_free", 0.0), o["lap_free"])
         rec["checks"].append(check)
         if rec["status"] != "ok":
+            return
+    if "cycle_305mm" in objs:
+        if not _cycle(arm, task.get("move"), cons, values, rec):
             return
     if task.get("pickplace") is not None and rec["status"] == "ok":
         if not _pickplace(arm, task["pickplace"], objs, cons, values, rec):
@@ -158,6 +167,70 @@ def _run(task, rec):
         if v is None or not math.isfinite(v):
             raise RobotError(f"objective {k} is not a finite number ({v})")
     rec["objectives"] = {k: float(values[k]) for k in objs}
+
+
+def _fine_peak_ratio(arm, r, tb, per_interval=FREE_FINE_PER_INTERVAL):
+    """max |T_i|/Tmax_i of the free-redundancy motion between its nodes: the angular
+    accelerations are linear in time on each interval (the transcription's controls), so
+    θ is cubic there; the torques are robopt.dynamics' of that exact motion."""
+    from ..dynamics import inverse_dynamics
+    h = np.diff(r.t)[:, None, None]
+    s = np.linspace(0.0, 1.0, per_interval + 1)[None, :, None] * h      # (K, P+1, 1)
+    a0, a1 = r.alpha[:-1, None, :], r.alpha[1:, None, :]
+    w0, q0 = r.omega[:-1, None, :], r.theta[:-1, None, :]
+    j = (a1 - a0) / h
+    al = a0 + j * s
+    om = w0 + a0 * s + j * s ** 2 / 2
+    th = q0 + w0 * s + a0 * s ** 2 / 2 + j * s ** 3 / 6
+    n = arm.n
+    T = inverse_dynamics(arm, th.reshape(-1, n), om.reshape(-1, n), al.reshape(-1, n))
+    return float(np.max(np.abs(T) / np.asarray(tb, float)))
+
+
+def _lap_free(arm, table, tb, job) -> dict:
+    """lap_free as ``robopt plan --min-time-free [--samples N] [--end E]`` prints it, accepted
+    when IPOPT converged and the torques between the nodes (the exact piecewise-cubic motion)
+    stay within 1 + ``free_recheck`` of the bounds (the transcription bounds them only at
+    the nodes)."""
+    from ..freetime import min_time_free
+    r = min_time_free(arm, table.path, tb, nodes=job["free_nodes"], end=job["free_end"],
+                      resimulate=False)
+    if not r.converged:
+        raise RobotError(f"free-redundancy lap not converged: IPOPT {r.message}")
+    ratio = _fine_peak_ratio(arm, r, r.torque_max)
+    tol = job.get("free_recheck", 0.05)
+    if not ratio <= 1.0 + tol:
+        raise RobotError(f"free-redundancy lap not verified: between the nodes the torques reach "
+                         f"{ratio:.6g} x the bounds (allowed 1 + {tol:g}, job.free_recheck); use "
+                         f"more free_nodes")
+    return {"lap_free": float(r.lap_time), "lap_free_fine_ratio": ratio,
+            "lap_free_path_error": float(r.path_error_between)}
+
+
+def _cycle(arm, mv, cons, values, rec) -> bool:
+    """cycle_305mm as ``robopt move DESIGN --from X,Y --to X,Y --return`` prints it
+    (``duration``); False if a stroke end is out of reach (with ``reach``)."""
+    from ..errors import InputError
+    from ..pickplace.optimal import check_move, point_move, reachable
+    p0, p1 = np.asarray(mv["from"], float), np.asarray(mv["to"], float)
+    if cons.get("reach", True):
+        try:
+            reachable(arm, p0, "move.from")
+            reachable(arm, p1, "move.to")
+        except InputError as exc:
+            rec.update(status="infeasible", reason=f"305 mm stroke reach: {exc}")
+            return False
+    tm = mv["torque_max"]
+    tm = arm.torque_bounds() if tm is None else np.asarray(tm, float)
+    if tm is None:
+        raise RobotError("cycle_305mm: the design does not bound every motor's torque")
+    m = point_move(arm, p0, p1, tm, tool=mv["tool"], back=True, intervals=mv["intervals"],
+                   max_starts=mv["starts"])
+    ratio, lim, spd, _ = check_move(arm, m, tm)
+    values["cycle_305mm"] = float(m.T)
+    rec["checks"].append({"job": "move", "cycle_peak_ratio": ratio, "cycle_speed_ratio": spd,
+                          "cycle_joint_limit_excess": lim, "cycle_start_class": m.start_class})
+    return True
 
 
 def _pickplace(arm, pp, objs, cons, values, rec) -> bool:

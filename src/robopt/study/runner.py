@@ -162,7 +162,10 @@ def make_task(study: Study, point: dict, key: str) -> dict:
                 k: study.pickplace[k] for k in ("scenario", "products", "search_products")},
             "jobs": [{"name": j.name, "path": j.path, "torque_max": j.torque_max,
                       "redundancy": j.redundancy, "hold": j.hold, "elbow": j.elbow,
-                      "samples": j.samples, "grid": j.grid} for j in study.jobs]}
+                      "samples": j.samples, "grid": j.grid, "free_nodes": j.free_nodes,
+                      "free_end": j.free_end, "free_recheck": j.free_recheck}
+                     for j in study.jobs],
+            "move": study.move}
 
 
 def run_study(study: Study, *, store_path, scheduler: str | None = None,

@@ -30,17 +30,30 @@ OBJECTIVES = {
                                   "(robopt pickplace: max_sustained_reject_rate)"),
     "cycle_time_mean": ("min", False, "mean pick & place cycle time over the shift "
                                       "(robopt pickplace: cycle_time_mean)"),
+    "cycle_305mm": ("min", False, "305 mm (1.0 ft) stroke out and back, rest to rest, minimum "
+                                  "time (robopt move --return: duration)"),
+    "lap_free": ("min", True, "free-redundancy minimum-time lap (robopt plan --min-time-free: "
+                              "lap_time)"),
 }
 PICKPLACE_OBJECTIVES = ("reject_rate", "cycle_time_mean")
 OBJECTIVE_UNITS = {"vmax_tool": "speed", "vmax_optimal": "speed", "lap_time_optimal": "time",
                    "moving_mass": "mass", "motor_cost": "", "reject_rate": "rejects/s",
-                   "cycle_time_mean": "time"}
+                   "cycle_time_mean": "time", "cycle_305mm": "time", "lap_free": "time"}
 METHODS = ("grid", "sobol", "lhs", "nsga2")
 LINK_MODELS = ("given", "tube")
 MAX_EVALUATIONS = 1_000_000
-_TOP = {"name", "description", "design", "job", "pickplace", "link_model", "motor", "catalogue", "motors",
+_TOP = {"name", "description", "design", "job", "pickplace", "move", "link_model", "motor", "catalogue", "motors",
         "variable", "constraints", "objectives", "method", "select", "output"}
-_JOB = {"path", "torque_max", "redundancy", "hold_deg", "elbow", "samples", "grid", "name"}
+_JOB = {"path", "torque_max", "redundancy", "hold_deg", "elbow", "samples", "grid", "name",
+        "free_nodes", "free_end", "free_recheck"}
+_MOVE = {"from", "to", "tool_deg", "torque_max", "intervals", "starts"}
+#: the 305 mm stroke of the 25/305/25 mm cycle: 1.0 ft (issue #13), within 0.5 %
+STROKE_FT = 1.0
+STROKE_TOL = 0.005
+#: default placement (issue #13): from (2, -0.5) ft to (2, 0.5) ft
+MOVE_FROM_FT = (2.0, -0.5)
+MOVE_TO_FT = (2.0, 0.5)
+_FT = {"ft-slug-s": 1.0, "m-kg-s": 0.3048}
 _LINK_MODEL = {"kind", "outer_diameter", "wall", "density", "tool_mass", "motors_carried"}
 _MOTOR = {"name", "peak_torque", "continuous_torque", "no_load_speed", "mass", "rotor_inertia",
           "price"}
@@ -148,6 +161,9 @@ class Job:
     elbow: int | None = None
     samples: int = 1001
     grid: int = 1000
+    free_nodes: int = 201
+    free_end: str = "free"
+    free_recheck: float = 0.05
 
 
 @dataclass(frozen=True)
@@ -170,6 +186,8 @@ class Study:
     output: str | None
     units: str = "ft-slug-s"
     pickplace: dict | None = None    # {"scenario": Scenario, "file", "products", "search_products"}
+    move: dict | None = None         # {"from", "to", "tool" (rad) | None, "torque_max" | None,
+                                     #  "intervals", "starts"} (cycle_305mm)
     extra: dict = field(default_factory=dict)
 
     @property
@@ -185,15 +203,24 @@ class Study:
             "file_text": self.pickplace["file_text"], "design": self.pickplace["design_text"],
             "products": self.pickplace["products"],
             "search_products": self.pickplace["search_products"]}
-        data = {"base": self.base, "jobs": [j.__dict__ for j in self.jobs], "pickplace": pp,
+        jobs = [{k: v for k, v in j.__dict__.items()
+                 if k not in _JOB_NEW or v != _JOB_NEW[k]} for j in self.jobs]
+        data = {"base": self.base, "jobs": jobs, "pickplace": pp,
                 "link_model": self.link_model,
                 "catalogue": {k: v.__dict__ for k, v in sorted(self.catalogue.items())},
                 "motor_choice": self.motor_choice, "gear": self.gear,
                 "variables": [v.__dict__ for v in self.variables],
                 "constraints": self.constraints, "objectives": self.objectives,
                 "method": self.method}
+        if self.move is not None:   # absent for studies without it: their fingerprints stay
+            data["move"] = self.move
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+#: Job fields added after the first release, with their defaults (kept out of the
+#: fingerprint at the default, so older evaluation logs still resume)
+_JOB_NEW = {"free_nodes": 201, "free_end": "free", "free_recheck": 0.05}
 
 
 def _motor(raw, where, src) -> MotorSpec:
@@ -278,8 +305,55 @@ def _job(raw, where, n, base_dir, src, motors: bool) -> Job:
         raise InputError(f"{where}.elbow", elbow, "must be 1 or -1", src)
     samples = _int(raw.get("samples", 1001), f"{where}.samples", src, 11, 100_000)
     grid = _int(raw.get("grid", 1000), f"{where}.grid", src, 3, 100_000)
+    free_nodes = _int(raw.get("free_nodes", 201), f"{where}.free_nodes", src, 11, 2001)
+    free_end = _str(raw.get("free_end", "free"), f"{where}.free_end", src, ("free", "rest"))
+    free_recheck = number(raw.get("free_recheck", 0.05), f"{where}.free_recheck", src, nonneg=True)
+    if free_recheck > 1.0:
+        raise InputError(f"{where}.free_recheck", free_recheck, "must be from 0 to 1 (a fraction "
+                         "of the torque bounds)", src)
     name = raw.get("name", path.name or Path(pf).stem)
-    return Job(str(name), path.to_dict(), tm, red, hold, elbow, samples, grid)
+    return Job(str(name), path.to_dict(), tm, red, hold, elbow, samples, grid, free_nodes,
+               free_end, free_recheck)
+
+
+def _point2(v, fieldname, src):
+    if not isinstance(v, list) or len(v) != 2:
+        raise InputError(fieldname, v, "must be [x, y] (design length unit)", src)
+    return tuple(number(x, fieldname, src) for x in v)
+
+
+def _move(raw, n, units, base_has_bounds, motors, src) -> dict:
+    """[move]: the placement of the 305 mm stroke (cycle_305mm), as ``robopt move`` takes it."""
+    _keys(raw, _MOVE, "move", src)
+    ft = _FT.get(units, 1.0)
+    p0 = _point2(raw["from"], "move.from", src) if "from" in raw else \
+        tuple(ft * x for x in MOVE_FROM_FT)
+    p1 = _point2(raw["to"], "move.to", src) if "to" in raw else \
+        tuple(ft * x for x in MOVE_TO_FT)
+    stroke = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
+    want = STROKE_FT * ft
+    if abs(stroke - want) > STROKE_TOL * want:
+        raise InputError("move.to", list(p1), f"must be 305 mm ({want:g} design length units) "
+                         f"from move.from = {list(p0)} within {100 * STROKE_TOL:g} %; it is "
+                         f"{stroke:.6g}", src)
+    tool = None
+    if "tool_deg" in raw:
+        tool = math.radians(number(raw["tool_deg"], "move.tool_deg", src))
+    tm = None
+    if "torque_max" in raw:
+        if motors:
+            raise InputError("move.torque_max", raw["torque_max"], "not allowed with motors: the "
+                             "bounds are the motors' peak torques times the gear ratios", src)
+        v = raw["torque_max"]
+        tm = ((number(v, "move.torque_max", src, positive=True),) * n
+              if not isinstance(v, list) else vector(v, "move.torque_max", n, src, positive=True))
+    elif not motors and not base_has_bounds:
+        raise InputError("move.torque_max", None, "is required: the study has no motors and the "
+                         "base design does not bound every motor's torque", src)
+    intervals = _int(raw.get("intervals", 60), "move.intervals", src, 10, 400)
+    starts = _int(raw.get("starts", 24), "move.starts", src, 1, 500)
+    return {"from": p0, "to": p1, "tool": tool, "torque_max": tm, "intervals": intervals,
+            "starts": starts}
 
 
 def _variable(raw, where, n, catalogue, link_model, src) -> Variable:
@@ -429,11 +503,13 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
     raw_jobs = data.get("job")
     if isinstance(raw_jobs, dict):
         raw_jobs = [raw_jobs]
-    if raw_jobs is None and pickplace is not None:
+    raw_objs = data.get("objectives")
+    wants_move = isinstance(raw_objs, list) and "cycle_305mm" in raw_objs
+    if raw_jobs is None and (pickplace is not None or wants_move):
         raw_jobs = []
-    if not isinstance(raw_jobs, list) or (not raw_jobs and pickplace is None):
+    if not isinstance(raw_jobs, list) or (not raw_jobs and pickplace is None and not wants_move):
         raise InputError("job", raw_jobs, "needs a [job] table (or [[job]] tables) with a path, "
-                         "or a [pickplace] scenario", src)
+                         "a [pickplace] scenario or the cycle_305mm objective", src)
     jobs = tuple(_job(r, f"job[{i}]" if len(raw_jobs) > 1 else "job", n, base_dir, src, has_motors)
                  for i, r in enumerate(raw_jobs))
 
@@ -458,6 +534,12 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
         raise InputError("objectives", objs, "must not repeat a name", src)
     if "motor_cost" in objs and not has_motors:
         raise InputError("objectives", "motor_cost", "needs motors", src)
+    move = None
+    if "move" in data and "cycle_305mm" not in objs:
+        raise InputError("move", data["move"], "applies only with the cycle_305mm objective", src)
+    if "cycle_305mm" in objs:
+        move = _move(data.get("move", {}), n, arm.units, arm.torque_bounds() is not None,
+                     has_motors, src)
     for o in objs:
         if OBJECTIVES[o][1] and not jobs:
             raise InputError("objectives", o, "needs a [job] with a path", src)
@@ -504,7 +586,7 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
         out = str(base_dir / out["dir"])
     return Study(name, source, base, jobs, link_model, catalogue, choice, tuple(gear), variables,
                  constraints, tuple(objs), method, select, out, units=arm.units,
-                 pickplace=pickplace)
+                 pickplace=pickplace, move=move)
 
 
 def _pickplace(raw, base_dir, src) -> dict:
