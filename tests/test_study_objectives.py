@@ -122,3 +122,41 @@ def test_move_only_with_cycle_objective_and_fingerprint_stable():
     assert study_from_dict(d, source="s.toml").digest() == a
     d["job"]["free_nodes"] = 101
     assert study_from_dict(d, source="s.toml").digest() != a
+
+
+def test_example_cycle_study_loads():
+    from robopt.study import fixed_points, load_study
+    st = load_study("examples/study-cycle.toml")
+    assert st.objectives == ("cycle_305mm", "lap_free", "motor_cost")
+    assert st.move["from"] == (2.0, -0.5) and st.move["starts"] == 24
+    assert st.jobs[0].free_nodes == 201 and st.jobs[0].free_end == "free"
+    assert len(fixed_points(st)) == 2 * 2 * 3
+
+
+def test_cycle_305mm_is_unit_invariant(tmp_path):
+    """The same arm in m-kg-s (exact conversions: 1 ft = 0.3048 m, 1 slug = 14.593902937 kg,
+    1 lb*ft = 1.3558179483 N*m) gets the default stroke in metres and the same time (s),
+    up to IPOPT's tolerance on the differently scaled problem (1e-4)."""
+    import tomli_w
+    from robopt.model import arm_to_dict, load_arm
+    ft, slug, lbft = 0.3048, 14.593902937, 1.3558179483
+    d = arm_to_dict(load_arm(EX / "thesis-1984.toml"))
+    d["units"] = "m-kg-s"
+    for lk in d["link"]:
+        lk.update(length=lk["length"] * ft, cg=lk["cg"] * ft, mass=lk["mass"] * slug,
+                  inertia=lk["inertia"] * slug * ft * ft)
+    (tmp_path / "si.toml").write_text(tomli_w.dumps(d))
+    out = {}
+    for name, design, tm, var in (("ft", str(EX / "thesis-1984.toml"), 20.0, 1.5),
+                                  ("si", str(tmp_path / "si.toml"), 20.0 * lbft, 1.5 * ft)):
+        s = base(design=design, objectives=["cycle_305mm"], constraints={},
+                 variable=[{"name": "link[0].length", "values": [var]}],
+                 move={"starts": 3, "intervals": 30, "torque_max": tm})
+        del s["motor"], s["motors"], s["job"]
+        st = study_from_dict(s, source="s.toml")
+        if name == "si":
+            assert st.move["from"] == pytest.approx((2 * ft, -0.5 * ft), rel=1e-15)
+        rec = _eval(st, {"link[0].length": var})
+        assert rec["status"] == "ok", rec["reason"]
+        out[name] = rec["objectives"]["cycle_305mm"]
+    assert out["si"] == pytest.approx(out["ft"], rel=1e-4)

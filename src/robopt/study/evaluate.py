@@ -13,6 +13,14 @@ Every objective is the verified figure the corresponding command prints:
 * ``lap_time_optimal`` — :func:`robopt.timeopt.time_optimal` (as ``robopt plan
   --time-optimal``), accepted when its fine re-check overshoot <= 0.005 (the
   command's ``within_bounds``).
+* ``lap_free`` — :func:`robopt.freetime.min_time_free` (as ``robopt plan
+  --min-time-free [--samples N] [--end E]``: ``lap_time``), accepted when IPOPT
+  converged and the torques of the exact piecewise-cubic motion between the
+  nodes stay within 1 + the job's ``free_recheck`` of the bounds.
+* ``cycle_305mm`` — :func:`robopt.pickplace.optimal.point_move` out and back
+  (as ``robopt move DESIGN --from X,Y --to X,Y --return``: ``duration``), the
+  1.0 ft stroke of the study's ``[move]``; the move is verified by its own fine
+  check (min_time keeps only verified moves), re-run here for the log.
 * ``moving_mass``, ``motor_cost`` — from the design (exact).
 * ``cycle_time_mean``, ``reject_rate`` — the pick & place station with the
   study's arm (and its motors' peak torques as the bounds, else the
