@@ -8,6 +8,7 @@ evaluation log), and serially in this process without Dask.
 
     python bench/bench_study.py            # N = 64 (lap/vmax), 8 (vmax_optimal skipped by default)
     python bench/bench_study.py --optimal  # also vmax_optimal on 4 points
+    python bench/bench_study.py --kinds cycle_305mm,lap_free   # only these kinds (8 points)
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ min = 0.8
 max = 1.0
 [[variable]]
 name = "motor"
-[method]
+{extra}[method]
 kind = "sobol"
 samples = {n}
 seed = 1
@@ -54,24 +55,35 @@ seed = 1
 KINDS = {"mass+cost only": ('"moving_mass", "motor_cost"', 256),
          "vmax_tool": ('"vmax_tool", "moving_mass"', 64),
          "lap_time_optimal": ('"lap_time_optimal", "moving_mass"', 64),
-         "vmax_optimal": ('"vmax_optimal", "moving_mass"', 4)}
+         "vmax_optimal": ('"vmax_optimal", "moving_mass"', 4),
+         "cycle_305mm": ('"cycle_305mm", "moving_mass"', 8),
+         "lap_free": ('"lap_free", "moving_mass"', 8)}
+#: kinds run only when asked for (--optimal, --kinds): seconds per evaluation
+OPT_IN = ("vmax_optimal", "cycle_305mm", "lap_free")
 
 
 def study(kind, tmp):
     from robopt.study import load_study
     objs, n = KINDS[kind]
     f = Path(tmp) / f"{kind.replace(' ', '_').replace('+', '_')}.toml"
-    f.write_text(BODY.format(kind=kind.replace(" ", "_").replace("+", "_"), ex=EX, objs=objs, n=n))
+    extra = "[move]\nstarts = 24\n" if kind == "cycle_305mm" else ""
+    f.write_text(BODY.format(kind=kind.replace(" ", "_").replace("+", "_"), ex=EX, objs=objs, n=n,
+                             extra=extra))
     return load_study(f)
 
 
 def main(argv=()):
     from distributed import Client, LocalCluster
     from robopt.study import evaluate, fixed_points, make_task, point_key, run_study
-    kinds = [k for k in KINDS if k != "vmax_optimal" or "--optimal" in argv]
+    argv = list(argv)
+    if "--kinds" in argv:
+        kinds = argv[argv.index("--kinds") + 1].split(",")
+    else:
+        kinds = [k for k in KINDS if k not in OPT_IN or (k == "vmax_optimal" and "--optimal" in argv)]
+    workers = (1,) if "--one-worker" in argv else (1, 2)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for w in (1, 2):
+        for w in workers:
             t0 = time.perf_counter()
             cluster = LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
                                    host="127.0.0.1", dashboard_address=None,
