@@ -29,6 +29,26 @@ def _linear_fit(t, y, b):
     return coef, float(r @ r)
 
 
+def _best_frequency(t, y, b, grid):
+    """The grid frequency g minimising the linear least-squares residual with the
+    frequencies b + [g]: the residual of each candidate from the normal equations
+    of the QR-orthogonalised known basis plus the two new columns, all candidates
+    at once (a batched 2 x 2 solve instead of one lstsq per grid point)."""
+    Q, _ = np.linalg.qr(_basis(t, b))            # orthonormal known columns (N, p)
+    r = y - Q @ (Q.T @ y)                          # residual of the known model
+    C = np.cos(np.outer(t, grid))                  # (N, G) new columns
+    S = np.sin(np.outer(t, grid))
+    C -= Q @ (Q.T @ C)                             # projected off the known space
+    S -= Q @ (Q.T @ S)
+    a11, a12, a22 = (C * C).sum(0), (C * S).sum(0), (S * S).sum(0)
+    b1, b2 = C.T @ r, S.T @ r
+    det = a11 * a22 - a12 * a12
+    scale = np.maximum(a11 * a22, 1e-300)
+    good = det > 1e-12 * scale
+    gain = np.where(good, (a22 * b1 * b1 - 2 * a12 * b1 * b2 + a11 * b2 * b2) / np.where(good, det, 1.0), -np.inf)
+    return float(grid[int(np.argmax(gain))])
+
+
 def _pack(coef, b):
     out = [coef[0]]
     for k, bk in enumerate(b):
@@ -50,8 +70,7 @@ def fit_motor(t, y, terms=1, freq_grid=None) -> np.ndarray:
     grid = freq_grid if freq_grid is not None else np.linspace(0.25, 40.0, 160) * (2 * np.pi / span) / 4
     b: list[float] = []
     for _ in range(terms):
-        errs = [(_linear_fit(t, y, b + [g])[1], g) for g in grid]
-        b.append(min(errs)[1])
+        b.append(_best_frequency(t, y, b, np.asarray(grid, dtype=float)))
     coef, _ = _linear_fit(t, y, b)
     p0 = _pack(coef, b)
     res = least_squares(lambda p: _model(p, t, terms) - y, p0, method="lm")

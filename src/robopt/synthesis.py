@@ -218,6 +218,35 @@ class SynthesisResult:
     arm: Arm | None = None
     start_ik: bool = False
     position_rms: float = 0.0
+    terms: int = 1
+    terms_tried: list = field(default_factory=list)
+    advice: list = field(default_factory=list)
+
+    @property
+    def segments(self) -> int:
+        return int(self.desired.shape[0] - 1)
+
+    def to_dict(self, path=None) -> dict:
+        """The JSON record of the result (docs/synthesis.md): units from the arm;
+        ``path`` the desired path's file name (or a label), recorded as given."""
+        from .analysis import torque_names
+        arm = self.arm
+        return {
+            "x": self.x, "structural_error": self.structural_error, "initial_error": self.initial_error,
+            "position_rms": self.position_rms,
+            "desired": self.desired, "generated": self.generated, "times": self.times,
+            "speeds": self.speeds,
+            "seconds": self.seconds, "converged": self.converged, "message": self.message,
+            "nfev": self.nfev, "segments": self.segments, "terms": self.terms, "path": path,
+            "torque_names": torque_names(arm.n),
+            "start_ik": self.start_ik, "theta0_deg": np.degrees(arm.theta0),
+            "starts": [dict(s) for s in self.starts],
+            "violations": self.violations, "reached": self.reached,
+            "terms_tried": [dict(k) for k in self.terms_tried],
+            "advice": list(self.advice),
+            "units": {"length": arm.unit_names["length"], "torque": arm.unit_names["torque"],
+                      "time": "s", "frequency": "rad/s"},
+        }
 
 
 def thesis_guess(n: int, terms: int = 1) -> np.ndarray:
@@ -228,6 +257,10 @@ def thesis_guess(n: int, terms: int = 1) -> np.ndarray:
     return x.ravel()
 
 
+class _OutOfTime(Exception):
+    """A start's time budget is spent (caught in synthesize_problem)."""
+
+
 @dataclass
 class _Tracker:
     problem: SynthesisProblem
@@ -236,19 +269,28 @@ class _Tracker:
     nfev: int = 0
     iteration: int = 0
     best: float = math.inf
+    stage: str = ""
+    best_x: np.ndarray | None = None
+    stop_at: float | None = None  # perf_counter time at which this start is cut short
+    start_best: float = math.inf
 
     def residuals(self, x):
+        if self.stop_at is not None and time.perf_counter() > self.stop_at and self.best_x is not None:
+            raise _OutOfTime()
         self.nfev += 1
         r = self.problem.residuals(x)
         e = float(r @ r)
         if e < self.best:
             self.best = e
+        if e <= self.start_best:
+            self.start_best, self.best_x = e, np.array(x, dtype=float)
         return r
 
     def report(self, label=""):
         self.iteration += 1
         if self.progress:
-            self.progress(self.iteration, self.best, time.perf_counter() - self.start, label)
+            text = f"{self.stage}{' ' + label if label else ''}"
+            self.progress(self.iteration, self.best, time.perf_counter() - self.start, text)
 
 
 def _least_squares(tracker, x0, max_nfev, xtol, ftol):
@@ -294,6 +336,13 @@ def _augmented_lagrangian(tracker, problem, x0, max_nfev, xtol, ftol, tol, outer
     return x, problem.error(x), bool(res.status > 0)
 
 
+def _violated(problem, x) -> bool:
+    """True if a torque or angle bound is violated at x (checked on the fine grid)."""
+    if problem.torque_max is None and problem.theta_min is None and problem.theta_max is None:
+        return False
+    return any(v > 1e-9 for k, v in problem.violations(x).items() if k in ("torque", "theta_rad"))
+
+
 def _slsqp(tracker, problem, x0, maxiter):
     cons = [{"type": "ineq", "fun": problem.constraint_values}]
     if problem.has_equalities():
@@ -307,35 +356,98 @@ def _slsqp(tracker, problem, x0, maxiter):
 
 def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max_nfev: int = 4000,
                        target: float | None = None, xtol: float = 1e-12,
-                       ftol: float = 1e-2) -> SynthesisResult:
+                       ftol: float = 1e-2, stage: str = "", events=None,
+                       deadline: float | None = None,
+                       start_seconds: float | None = None,
+                       cut_ok: float | None = None) -> SynthesisResult:
     """Minimise the structural error from each guess in turn; keep the best.
 
-    Stops early once ``target`` (a structural error) is reached.
+    ``guesses`` is an iterable of (label, x), consumed lazily.  Stops early once
+    ``target`` (a structural error) is reached, or before a new start once
+    ``time.perf_counter()`` passes ``deadline``; one start is cut short after
+    ``start_seconds`` (its best design kept; it counts as converged if its
+    error is at most ``cut_ok``, default ``target``).  ``progress(iteration, error,
+    elapsed_s, label)`` is called during each optimisation (label prefixed by
+    ``stage``), ``events(dict)`` before and after each start (docs/synthesis.md).
     """
     t0 = time.perf_counter()
-    tracker = _Tracker(problem, progress, t0)
+    tracker = _Tracker(problem, progress, t0, stage=stage)
     starts, best = [], None
     initial = None
-    for label, g in guesses:
+    good = cut_ok if cut_ok is not None else target
+    best_feasible, deferred = None, []
+
+    def keep(x, e, ok):
+        nonlocal best, best_feasible
+        feasible = not (problem.has_constraints() and _violated(problem, x))
+        if feasible and (best_feasible is None or e < best_feasible):
+            best_feasible = e
+        if best is None or (feasible, -e) > (best[3], -best[1]):
+            best = (x, e, ok, feasible)
+        return feasible
+
+    for index, (label, g) in enumerate(guesses, 1):
+        if best is not None and deadline is not None and time.perf_counter() > deadline:
+            break
         g = np.asarray(g, dtype=float)
         if g.size != problem.size:
             raise InputError("guess", f"{g.size} values", f"needs {problem.size} values "
                              f"({problem.arm.n} motors x (1 + 3 x {problem.terms} terms))")
+        ts = time.perf_counter()
+        if events:
+            events({"event": "start", "terms": problem.terms, "index": index, "label": label,
+                    "stage": stage, "elapsed": ts - t0})
+        tracker.stage = f"{stage}start {index} ({label})"
         e0 = problem.error(g)
         if initial is None:
             initial = e0
-        x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
-        if problem.has_equalities():
-            x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
-        bounds_hit = {k: v for k, v in problem.violations(x).items() if k in ("torque", "theta_rad")}
-        if any(v > 1e-9 for v in bounds_hit.values()):
-            x, e, ok = _slsqp(tracker, problem, x, 200)
-        starts.append({"guess": label, "initial_error": e0, "error": e, "x": x.tolist()})
-        if best is None or e < best[1]:
-            best = (x, e, ok)
-        if target is not None and best[1] <= target:
+        tracker.start_best, tracker.best_x = math.inf, None
+        tracker.stop_at = None if start_seconds is None else time.perf_counter() + start_seconds
+        cut = False
+        try:
+            x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+            tracker.stop_at = None  # the constrained phases are never cut short
+            if problem.has_equalities():
+                x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
+            if _violated(problem, x):
+                # the constrained phase (slow) only for a start that can beat the
+                # best feasible design so far; the others are kept for the end
+                bar = best_feasible if best_feasible is not None else good
+                if bar is not None and e > bar:
+                    deferred.append((e, label, x))
+                else:
+                    x, e, ok = _slsqp(tracker, problem, x, 200)
+        except _OutOfTime:
+            # the budget is spent: the best design this start evaluated (its error
+            # is re-computed below); it counts as stopped normally only at the target
+            x = tracker.best_x
+            e = problem.error(x)
+            ok, cut = bool(good is not None and e <= good), True
+        tracker.stop_at = None
+        feasible = keep(x, e, ok)
+        seconds = time.perf_counter() - ts
+        starts.append({"guess": label, "terms": problem.terms, "segments": problem.segments,
+                       "initial_error": e0, "error": e, "seconds": seconds, "cut_short": cut,
+                       "feasible": feasible, "x": x.tolist()})
+        if events:
+            events({"event": "done", "terms": problem.terms, "index": index, "label": label,
+                    "stage": stage, "initial_error": e0, "error": e, "seconds": seconds,
+                    "elapsed": time.perf_counter() - t0})
+        if target is not None and best[3] and best[1] <= target:
             break
-    x, e, ok = best
+    if best is None:
+        raise InputError("guess", "none", "at least one starting design is needed")
+    if not best[3] and deferred:
+        # no feasible design yet: the constrained phase from the best deferred start
+        e_u, label, xu = min(deferred, key=lambda d: d[0])
+        ts = time.perf_counter()
+        x, e, ok = _slsqp(tracker, problem, xu, 200)
+        feasible = keep(x, e, ok)
+        starts.append({"guess": f"{label} (constrained phase)", "terms": problem.terms,
+                       "segments": problem.segments, "initial_error": e_u, "error": e,
+                       "seconds": time.perf_counter() - ts, "cut_short": False,
+                       "feasible": feasible, "x": x.tolist()})
+    x, e, ok, _ = best
     t, Y, reached = problem.generate(x)
     ok_pts = np.isfinite(t)
     p, spd = problem.points(t[ok_pts], Y[ok_pts])
@@ -346,11 +458,13 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         "the generated path does not reach the desired length" if not reached else
         "constraint violated at the best design" if not feasible else
         "the optimiser stopped before convergence")
+    # the reported error is that of the reported (re-generated) points
+    e = problem.error(x)
     return SynthesisResult(x=x, structural_error=e, desired=problem.desired, generated=p,
                            times=t[ok_pts], speeds=spd, converged=converged, message=msg,
                            seconds=time.perf_counter() - t0, nfev=tracker.nfev,
                            initial_error=float(initial), starts=starts, violations=viol,
-                           reached=bool(reached), arm=problem.arm)
+                           reached=bool(reached), arm=problem.arm, terms=problem.terms)
 
 
 # --------------------------------------------------------------------------
@@ -461,12 +575,122 @@ def default_guesses(n: int, terms: int, starts: int, seed: int = 0):
     return out[:max(starts, 1)]
 
 
-def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None,
+CONTINUATION_STARTS = 3  # the best starts of m segments re-solved on 2m
+TIME_LIMIT = 14.0  # s: no new start or order after this (default); None: no limit
+START_SECONDS = 3.0  # s: one start is cut short after max(this, time_limit / 4)
+MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
+
+
+def _order_of(size: int, n: int) -> int | None:
+    k, r = divmod(size // n - 1, 3) if size % n == 0 and size // n >= 4 else (None, 1)
+    return k if r == 0 else None
+
+
+@dataclass
+class _Setup:
+    """What every order's problem shares (built once per synthesize call)."""
+    arm: Arm
+    path: object
+    table: object
+    segments: int
+    web: bool
+    moved: bool
+    kw: dict
+
+
+def _problem(setup: _Setup, terms: int, segments: int | None = None) -> SynthesisProblem:
+    m = segments or setup.segments
+    desired = setup.table.equal_arc(m)[0] if m != setup.segments else setup.kw["desired"]
+    kw = {k: v for k, v in setup.kw.items() if k != "desired"}
+    return SynthesisProblem(arm=setup.arm, desired=desired, length=setup.table.total, terms=terms,
+                            web=setup.web, **kw)
+
+
+def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False):
+    """The starts of one order, lazily: user's, warm starts from the order below,
+    planned motions, today's automatic rest-to-rest fits, thesis pattern, random."""
+    from .synthesis_starts import planned_guesses
+    seen = []
+
+    def fresh(g):
+        g = np.asarray(g, dtype=float)
+        if any(g.shape == h.shape and np.allclose(g, h) for h in seen):
+            return False
+        seen.append(g)
+        return True
+    n = setup.arm.n
+    for label, g in list(user) + list(warm):
+        if np.asarray(g).size == fourier_size(n, terms) and fresh(g):
+            yield label, g
+    if auto:
+        for label, g in planned_guesses(setup.arm, setup.path, setup.table.total, terms, tmax):
+            if fresh(g):
+                yield label, g
+        if not setup.web and not planned_only:
+            for label, g in automatic_guesses(setup.arm, setup.table, terms, tmax):
+                if fresh(g):
+                    yield label, g
+    for label, g in ([] if planned_only else default_guesses(n, terms, starts, seed)):
+        if fresh(g):
+            yield label, g
+
+
+def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont, deadline,
+                 start_seconds=None, cut_ok=None):
+    """One model order: the starts in turn, then (if still above target) the
+    continuation — the same starts on 2m segments, their best as a start on m."""
+    stage = f"K={terms} "
+    problem = _problem(setup, terms)
+    result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
+                                stage=stage, events=events, deadline=deadline,
+                                start_seconds=start_seconds, cut_ok=cut_ok)
+    m = setup.segments
+    if (result.structural_error > target and m < 40 and cont
+            and (deadline is None or time.perf_counter() < deadline)):
+        top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
+        seeds = [(f"{d['guess']} (its {m}-segment optimum)", np.array(d["x"])) for d in top]
+        finer = synthesize_problem(_problem(setup, terms, 2 * m), seeds, progress=progress,
+                                   ftol=ftol, stage=f"{stage}{2 * m} segments ", events=events,
+                                   deadline=deadline, start_seconds=start_seconds, cut_ok=cut_ok)
+        again = synthesize_problem(problem, [(f"from {2 * m} segments", finer.x)],
+                                   progress=progress, ftol=ftol, stage=stage, events=events,
+                                   start_seconds=start_seconds, cut_ok=cut_ok)
+        again.starts = result.starts + finer.starts + again.starts
+        again.initial_error = result.initial_error
+        again.seconds += result.seconds + finer.seconds
+        again.nfev += result.nfev + finer.nfev
+        if again.structural_error < result.structural_error:
+            result = again
+        else:
+            result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
+    return result
+
+
+def _warm_starts(setup, best: SynthesisResult):
+    """Starts of order K + 1 from the best design of order K (synthesis_starts)."""
+    from .synthesis_starts import extend_design, residual_frequency
+    n, K = setup.arm.n, best.terms
+    out = []
+    m1 = best.generated.shape[0]
+    if m1 >= 4 and best.times.size >= 4:
+        R = best.desired[:m1] - best.generated
+        b = residual_frequency(best.times[:m1], R)
+        out.append((f"K={K} best + a term at the residual's frequency {b:.3g} rad/s",
+                    extend_design(best.x, n, K, b)))
+    P = np.asarray(best.x).reshape(n, 1 + 3 * K)
+    harmonic = 2.0 * np.abs(P[:, 2])
+    out.append((f"K={K} best + a term at twice each motor's first frequency",
+                extend_design(best.x, n, K, harmonic)))
+    return out
+
+
+def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, guess=None,
                speed: float | None = None, speed_weight: float = 1.0, starts: int = 3,
                seed: int = 0, torque_max=None, use_angle_bounds: bool = True,
                accept: float = 0.01, progress=None, t_max: float | None = None,
                rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
-               auto: bool = True, end_point: bool = False,
+               auto: bool = True, end_point: bool = False, max_terms: int = MAX_TERMS,
+               events=None, time_limit: float | str | None = "auto",
                _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
@@ -477,28 +701,47 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
         in ``result.start_ik``).
     path : a :class:`robopt.paths.Path`; traced on the moving web if
         ``path.frame == "web"``.
-    segments, terms : m equal-arc-length segments; K Fourier terms per motor.
-    guess : a design vector to start from (tried first); then, with ``auto``,
-        the automatic guesses (:func:`automatic_guesses`), the thesis's pattern
-        and seeded multi-starts (``starts``, ``seed``).
+    segments : m equal-arc-length segments.
+    terms : K Fourier terms per motor, fixed; ``None`` (default): the model
+        order is automatic — K = 1, 2, ... ``max_terms`` until the structural
+        error reaches the target (``accept``), each order warm-started from the
+        best design of the order below (``result.terms_tried``).
+    guess : a design vector to start from (tried first; with automatic order at
+        the order its size gives); then, with ``auto``, the planned-motion starts
+        (:func:`robopt.synthesis_starts.planned_guesses`), the automatic
+        rest-to-rest starts (:func:`automatic_guesses`), the thesis's pattern and
+        seeded multi-starts (``starts``, ``seed``).
     speed, speed_weight : a constant desired speed SPD (length/s) and the
         weight of its term in F.
     torque_max : (n,) |T| bounds per motor (default: the design's, if every
         motor has one); ``use_angle_bounds``: respect the links' angle bounds.
-    accept : stop trying further starts once the rms point error is below
-        ``accept`` × the segment length.
+    accept : the target: stop trying further starts (and orders) once the rms
+        point error is below ``accept`` × the segment length.
     end_point : an optional equality constraint — the generated path ends
         exactly (to ``EQ_TOL``) at the desired end point.
     polish : keep iterating to a tight tolerance (slower, smaller error).
     tolerance : the result counts as converged only if the rms distance of the
         generated from the desired points is at most ``tolerance`` × the
         segment length (the thesis's own ellipse: 0.025; its line: 0.07).
+    t_max : the longest motion considered, s (default 20).
+    progress : ``progress(iteration, error, elapsed_s, label)`` during the
+        optimisation; the label names the order and the start ("K=2 start 3 (...)").
+    events : ``events(dict)`` before ("event": "start") and after ("done") each
+        start, and after each order ("order"); keys in docs/synthesis.md.
+    time_limit : no new start or order is begun after this many seconds
+        ("auto": ``TIME_LIMIT``, 4 x that with torque or angle bounds, whose
+        constrained phase is slower; ``None``: no limit), and one start's
+        unconstrained phase is cut short
+        after max(``START_SECONDS``, time_limit / 4) s (its best design kept).
     """
     from .paths import ArcLengthTable
+    t_start = time.perf_counter()
     if not isinstance(segments, (int, np.integer)) or not 2 <= segments <= 500:
         raise InputError("segments", segments, "must be an integer in [2, 500]")
-    if not isinstance(terms, (int, np.integer)) or not 1 <= terms <= 10:
-        raise InputError("terms", terms, "must be an integer in [1, 10]")
+    if terms is not None and (not isinstance(terms, (int, np.integer)) or not 1 <= terms <= 10):
+        raise InputError("terms", terms, "must be an integer in [1, 10] (or None: automatic)")
+    if not isinstance(max_terms, (int, np.integer)) or not 1 <= max_terms <= 10:
+        raise InputError("max_terms", max_terms, "must be an integer in [1, 10]")
     if speed is not None and not (np.isfinite(speed) and speed > 0):
         raise InputError("speed", speed, "must be a finite speed > 0")
     if not (np.isfinite(speed_weight) and speed_weight >= 0):
@@ -507,17 +750,37 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
         raise InputError("starts", starts, "must be an integer >= 0")
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise InputError("seed", seed, "must be an integer >= 0")
+    if t_max is not None and not (np.isfinite(t_max) and 0 < t_max <= 1e4):
+        raise InputError("t_max", t_max, "must be a time in (0, 10000] s")
+    if isinstance(time_limit, str) and time_limit != "auto" or not isinstance(
+            time_limit, (str, type(None))) and not (np.isfinite(time_limit) and time_limit > 0):
+        raise InputError("time_limit", time_limit, "must be a finite number of seconds > 0")
     if torque_max is not None:
         tq = np.asarray(torque_max, dtype=float)
         if tq.shape != (arm.n,) or not np.all(np.isfinite(tq)) or np.any(tq <= 0):
             raise InputError("torque_max", torque_max, f"needs {arm.n} finite bounds > 0, one per motor")
+    user = []
+    if guess is not None:
+        g = np.asarray(guess, dtype=float).ravel()
+        k = _order_of(g.size, arm.n)
+        want = terms if terms is not None else k
+        if want is None or g.size != fourier_size(arm.n, want):
+            sizes = (f"{fourier_size(arm.n, terms)}" if terms is not None else
+                     " or ".join(str(fourier_size(arm.n, j)) for j in range(1, 4)) + ", ...")
+            raise InputError("guess", f"{g.size} values",
+                             f"needs {sizes} values ({arm.n} motors x (1 + 3 x K terms))")
+        user = [("user", g)]
+    orders = [terms] if terms is not None else list(range(1, max_terms + 1))
+    if terms is None and user:
+        orders = [k for k in orders if k >= _order_of(user[0][1].size, arm.n)] or [_order_of(user[0][1].size, arm.n)]
     residuals = 2 * (segments + 1) + (segments + 1 if speed is not None else 0)
-    if residuals < fourier_size(arm.n, terms):
+    if residuals < fourier_size(arm.n, orders[0]):
         raise InputError("segments", segments,
-                         f"too few for {fourier_size(arm.n, terms)} design variables "
-                         f"({arm.n} motors, {terms} term(s)): {segments + 1} points give only "
+                         f"too few for {fourier_size(arm.n, orders[0])} design variables "
+                         f"({arm.n} motors, {orders[0]} term(s)): {segments + 1} points give only "
                          f"{residuals} residuals; use at least "
-                         f"{int(np.ceil(fourier_size(arm.n, terms) / 2)) - 1} segments")
+                         f"{int(np.ceil(fourier_size(arm.n, orders[0]) / 2)) - 1} segments")
+    orders = [k for k in orders if fourier_size(arm.n, k) <= residuals]
     table = ArcLengthTable(path)
     desired, _, _ = table.equal_arc(segments)
     web = getattr(path, "frame", "absolute") == "web"
@@ -537,44 +800,156 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int = 1, guess=None
             lo = hi = None
     if t_max is None:
         t_max = 20.0
-    problem = SynthesisProblem(arm=arm, desired=desired, length=table.total, terms=terms,
-                               speed=speed, speed_weight=speed_weight, web=web, t_max=t_max,
-                               rtol=rtol, atol=rtol * 1e-2, torque_max=tmax, theta_min=lo,
-                               theta_max=hi, end_point=end_point)
-    guesses = []
-    if guess is not None:
-        guesses.append(("user", np.asarray(guess, dtype=float)))
-    if auto:
-        guesses += automatic_guesses(arm, table, terms, tmax)
-    for label, g in default_guesses(arm.n, terms, starts, seed):
-        if not any(g.shape == h.shape and np.allclose(g, h) for _, h in guesses):
-            guesses.append((label, g))
+    setup = _Setup(arm, path, table, segments, web, moved,
+                   dict(desired=desired, speed=speed, speed_weight=speed_weight, t_max=t_max,
+                        rtol=rtol, atol=rtol * 1e-2, torque_max=tmax, theta_min=lo, theta_max=hi,
+                        end_point=end_point))
     target = (accept * table.total / segments) ** 2 * (segments + 1)
-    result = synthesize_problem(problem, guesses, progress=progress, target=target,
-                                ftol=1e-8 if polish else 1e-2)
-    if result.structural_error > target and segments < 40 and _continue:
-        # Continuation: a finer matching (2m segments) constrains the motion
-        # more and often converges where m does not; its design is a start here.
-        finer = synthesize(arm, path, segments=2 * segments, terms=terms, guess=guess,
-                           speed=speed, speed_weight=speed_weight, starts=starts, seed=seed,
-                           torque_max=torque_max, use_angle_bounds=use_angle_bounds,
-                           accept=accept, progress=progress, t_max=t_max, rtol=rtol,
-                           polish=polish, tolerance=tolerance, auto=auto, end_point=end_point,
-                           _continue=False)
-        again = synthesize_problem(problem, [(f"from {2 * segments} segments", finer.x)],
-                                   progress=progress, ftol=1e-8 if polish else 1e-2)
-        if again.structural_error < result.structural_error:
-            again.starts = result.starts + again.starts
-            again.initial_error = result.initial_error
-            again.seconds += result.seconds + finer.seconds
-            again.nfev += result.nfev + finer.nfev
-            result = again
+    limit = tolerance * table.total / segments
+    if time_limit == "auto":
+        bounded = tmax is not None or lo is not None or end_point
+        time_limit = TIME_LIMIT * (4 if bounded else 1)
+    deadline = None if time_limit is None else t_start + time_limit
+    start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
+    ftol = 1e-8 if polish else 1e-2
+    tried, all_starts, nfev = [], [], 0
+    state = {"best": None}
+
+    def run(K, guesses, cont, phase):
+        nonlocal nfev
+        tk = time.perf_counter()
+        r = _solve_order(setup, K, guesses, target=target, progress=progress, events=events,
+                         ftol=ftol, cont=cont, deadline=deadline, start_seconds=start_seconds,
+                         cut_ok=order_tol)
+        _finish(r, desired, limit, tolerance)
+        nfev += r.nfev
+        all_starts.extend(r.starts)
+        tried.append({"K": int(K), "phase": phase, "error": float(r.structural_error),
+                      "position_rms": float(r.position_rms), "converged": bool(r.converged),
+                      "starts": len(r.starts), "seconds": time.perf_counter() - tk})
+        if events:
+            events({"event": "order", **tried[-1], "elapsed": time.perf_counter() - t_start})
+        best = state["best"]
+        if best is None or (r.converged, -r.structural_error) > (best.converged, -best.structural_error):
+            state["best"] = r
+        return r
+
+    def done(r):
+        return r.converged and r.structural_error <= order_tol
+
+    def late():
+        return deadline is not None and time.perf_counter() > deadline
+
+    # order_tol: the structural error at which the order stops rising: rms within
+    # 2 x accept of a segment, at most 1e-3 ft^2 (the acceptance of issue #12)
+    ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
+    order_tol = min(4 * target, 1e-3 * ft * ft)
+    if len(orders) == 1:
+        run(orders[0], _guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
+    else:
+        # pass 1: every start at the lowest order, then each higher order from
+        # warm starts only (the order below's best design + a new small term)
+        by_k = {}
+        for K in orders:
+            if late():
+                break
+            warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+            guesses = (_guesses(setup, K, user, [], auto, starts, seed, tmax) if K == orders[0]
+                       else _guesses(setup, K, [], warm, auto, 0, seed, tmax, planned_only=True))
+            r = by_k[K] = run(K, guesses, False, "warm" if K != orders[0] else "starts")
+            if done(r):
+                break
+        # pass 2: every start and the continuation in segments at each order,
+        # warm-started from pass 1
+        if not done(state["best"]):
+            for K in orders[1:] + orders[:1]:
+                if late():
+                    break
+                if K == orders[0]:  # its starts were all tried: the best few, then continuation
+                    top = sorted(by_k[K].starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
+                    guesses = [(f"{d['guess']} (pass 1 optimum)", np.array(d["x"])) for d in top]
+                else:
+                    warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                    prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
+                    guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax)
+                r = run(K, guesses, True, "all starts")
+                if K not in by_k or r.structural_error < by_k[K].structural_error:
+                    by_k[K] = r
+                if done(r):
+                    break
+    result = state["best"]
     result.start_ik = moved
+    result.terms_tried = tried
+    result.starts = all_starts
+    result.nfev = nfev
+    result.seconds = time.perf_counter() - t_start
+    if not result.converged:
+        result.advice = advice(setup, result, tried, target)
+        result.message = failure_message(result, tried, result.advice)
+    return result
+
+
+def _finish(result, desired, limit, tolerance):
     m1 = result.generated.shape[0]
     result.position_rms = float(np.sqrt(((result.generated - desired[:m1]) ** 2).sum(axis=1).mean()))
-    limit = tolerance * table.total / segments
     if result.converged and (m1 < desired.shape[0] or result.position_rms > limit):
         result.converged = False
         result.message = (f"the generated path misses the desired points by {result.position_rms:.4g} rms "
                           f"(tolerance {limit:.4g} = {tolerance:g} x the segment length)")
-    return result
+
+
+# --------------------------------------------------------------------------
+# Advice on failure
+# --------------------------------------------------------------------------
+
+def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
+    """What to try when the synthesis did not converge (plain sentences)."""
+    arm, kw = setup.arm, setup.kw
+    unit = arm.unit_names["length"]
+    out = []
+    vstar = None
+    if kw["torque_max"] is not None:
+        from .errors import RobotError
+        from .planning import max_speed
+        try:
+            ms = max_speed(arm, setup.path, torque_max=kw["torque_max"])
+            vstar = ms
+        except (RobotError, ValueError) as exc:
+            out.append(f"the exact planner cannot follow this path with the arm ({exc}); "
+                       f"the path may be unreachable in a smooth motion")
+    if vstar is not None:
+        lap = setup.table.total / vstar.v_max
+        if kw["speed"] is not None and kw["speed"] > vstar.v_max:
+            out.append(f"the arm cannot follow the path at {kw['speed']:.4g} {unit}/s with these torques: "
+                       f"the exact planner's top constant speed is V* = {vstar.v_max:.4g} {unit}/s "
+                       f"({vstar.limiting_name} binds); ask a lower --speed")
+        if lap > kw["t_max"]:
+            out.append(f"even at the exact planner's top speed V* = {vstar.v_max:.4g} {unit}/s the path "
+                       f"takes {lap:.4g} s, longer than the time allowed ({kw['t_max']:g} s): "
+                       f"allow a longer time (--t-max)")
+        elif result.times.size and result.times[-1] < lap:
+            out.append(f"the best motion is faster than the exact planner's top constant speed "
+                       f"V* = {vstar.v_max:.4g} {unit}/s allows ({vstar.limiting_name} binds): the torque "
+                       f"bounds are tight for this path")
+    if not result.reached:
+        out.append(f"the motion did not cover the path within {kw['t_max']:g} s: allow a longer time "
+                   f"(--t-max)")
+    if kw["speed"] is not None and kw["speed_weight"] > 0:
+        out.append(f"lower the speed weight (--speed-weight {kw['speed_weight'] / 10:g}): the speed term "
+                   f"competes with the points")
+    if setup.segments < 80:
+        out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
+    K = max(t["K"] for t in tried) if tried else result.terms
+    if K < 10:
+        out.append(f"more Fourier terms (--max-terms {min(10, K + 2)}) or more random starts "
+                   f"(--starts {max(6, 2 * len(result.starts))})")
+    return out
+
+
+def failure_message(result, tried, tips) -> str:
+    per_k = ", ".join(f"K={t['K']}: {t['error']:.3g}" for t in tried)
+    n = sum(t["starts"] for t in tried)
+    head = result.message
+    return (f"{head}; tried {n} starts (user's, planned motions, rest-to-rest fits, thesis pattern, "
+            f"random, continuation) at K = {', '.join(str(t['K']) for t in tried)}; best structural "
+            f"error per K: {per_k}; try: " + "; ".join(tips))
