@@ -32,3 +32,31 @@ def test_bad_input():
         fit_fourier(np.linspace(0, 1, 5), np.zeros((5, 3)))
     with pytest.raises(InputError):
         fit_fourier(np.linspace(0, 1, 50), np.full((50, 3), np.nan))
+
+
+def test_frequency_scan_matches_one_lstsq_per_grid_frequency(rng):
+    # The batched scan (projected normal equations) picks the same grid frequency as
+    # the direct method: one np.linalg.lstsq fit per candidate (an independent oracle).
+    from robopt.fourier_fit import fit_motor
+    t = np.linspace(0, 1.3, 300)
+    y = 2.0 + 3.0 * np.cos(7.3 * t) - 1.0 * np.sin(19.0 * t) + 0.05 * rng.standard_normal(t.size)
+    grid = np.linspace(1.0, 40.0, 157)
+
+    def brute(known):
+        def err(g):
+            b = known + [g]
+            A = np.column_stack([np.ones_like(t)] + [f(bk * t) for bk in b for f in (np.cos, np.sin)])
+            c, *_ = np.linalg.lstsq(A, y, rcond=None)
+            return float(((A @ c - y) ** 2).sum())
+        return min(grid, key=err)
+    b1 = brute([])
+    b2 = brute([b1])
+    p = fit_motor(t, y, terms=2, freq_grid=grid)
+    # fit_motor refines the grid picks with least squares; the picks themselves:
+    from robopt.fourier_fit import best_frequency
+    assert best_frequency(t, y, [], grid) == b1
+    assert best_frequency(t, y, [b1], grid) == b2
+    # and the refined fit recovers the true frequencies: with noise sigma = 0.05 on
+    # N = 300 samples over T = 1.3 s the standard error of a frequency is about
+    # sqrt(12) sigma / (A T sqrt(N)) = 0.008 rad/s (A = 1); 0.05 is six of them
+    assert sorted(p[[2, 5]]) == pytest.approx([7.3, 19.0], abs=5e-2)

@@ -29,7 +29,7 @@ def _linear_fit(t, y, b):
     return coef, float(r @ r)
 
 
-def _best_frequency(t, y, b, grid):
+def best_frequency(t, y, b, grid):
     """The grid frequency g minimising the linear least-squares residual with the
     frequencies b + [g]: the residual of each candidate from the normal equations
     of the QR-orthogonalised known basis plus the two new columns, all candidates
@@ -70,7 +70,7 @@ def fit_motor(t, y, terms=1, freq_grid=None) -> np.ndarray:
     grid = freq_grid if freq_grid is not None else np.linspace(0.25, 40.0, 160) * (2 * np.pi / span) / 4
     b: list[float] = []
     for _ in range(terms):
-        b.append(_best_frequency(t, y, b, np.asarray(grid, dtype=float)))
+        b.append(best_frequency(t, y, b, np.asarray(grid, dtype=float)))
     coef, _ = _linear_fit(t, y, b)
     p0 = _pack(coef, b)
     res = least_squares(lambda p: _model(p, t, terms) - y, p0, method="lm")

@@ -39,6 +39,11 @@ from .torque import fourier_size
 
 EQ_TOL = 1e-6  # equality constraints hold to this (length units)
 
+#: the clock of the time budgets (``time_limit``, a start's cut): this process's
+#: CPU time, so that what is tried does not depend on the load of a shared
+#: machine; reported times (``seconds``) are wall-clock
+_budget_clock = time.process_time
+
 
 @dataclass(frozen=True)
 class SynthesisProblem:
@@ -271,11 +276,11 @@ class _Tracker:
     best: float = math.inf
     stage: str = ""
     best_x: np.ndarray | None = None
-    stop_at: float | None = None  # perf_counter time at which this start is cut short
+    stop_at: float | None = None  # budget-clock time at which this start is cut short
     start_best: float = math.inf
 
     def residuals(self, x):
-        if self.stop_at is not None and time.perf_counter() > self.stop_at and self.best_x is not None:
+        if self.stop_at is not None and _budget_clock() > self.stop_at and self.best_x is not None:
             raise _OutOfTime()
         self.nfev += 1
         r = self.problem.residuals(x)
@@ -364,7 +369,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
 
     ``guesses`` is an iterable of (label, x), consumed lazily.  Stops early once
     ``target`` (a structural error) is reached, or before a new start once
-    ``time.perf_counter()`` passes ``deadline``; one start is cut short after
+    this process's CPU time passes ``deadline``; one start is cut short after
     ``start_seconds`` (its best design kept; it counts as converged if its
     error is at most ``cut_ok``, default ``target``).  ``progress(iteration, error,
     elapsed_s, label)`` is called during each optimisation (label prefixed by
@@ -387,7 +392,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         return feasible
 
     for index, (label, g) in enumerate(guesses, 1):
-        if best is not None and deadline is not None and time.perf_counter() > deadline:
+        if best is not None and deadline is not None and _budget_clock() > deadline:
             break
         g = np.asarray(g, dtype=float)
         if g.size != problem.size:
@@ -402,7 +407,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         if initial is None:
             initial = e0
         tracker.start_best, tracker.best_x = math.inf, None
-        tracker.stop_at = None if start_seconds is None else time.perf_counter() + start_seconds
+        tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
         cut = False
         try:
             x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
@@ -576,8 +581,8 @@ def default_guesses(n: int, terms: int, starts: int, seed: int = 0):
 
 
 CONTINUATION_STARTS = 3  # the best starts of m segments re-solved on 2m
-TIME_LIMIT = 14.0  # s: no new start or order after this (default); None: no limit
-START_SECONDS = 3.0  # s: one start is cut short after max(this, time_limit / 4)
+TIME_LIMIT = 10.0  # s of CPU: no new start or order after this (default); None: no limit
+START_SECONDS = 2.5  # s of CPU: one start is cut short after max(this, time_limit / 4)
 MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
 
 
@@ -646,7 +651,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
                                 start_seconds=start_seconds, cut_ok=cut_ok)
     m = setup.segments
     if (result.structural_error > target and m < 40 and cont
-            and (deadline is None or time.perf_counter() < deadline)):
+            and (deadline is None or _budget_clock() < deadline)):
         top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
         seeds = [(f"{d['guess']} (its {m}-segment optimum)", np.array(d["x"])) for d in top]
         finer = synthesize_problem(_problem(setup, terms, 2 * m), seeds, progress=progress,
@@ -809,7 +814,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if time_limit == "auto":
         bounded = tmax is not None or lo is not None or end_point
         time_limit = TIME_LIMIT * (4 if bounded else 1)
-    deadline = None if time_limit is None else t_start + time_limit
+    deadline = None if time_limit is None else _budget_clock() + time_limit
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
     ftol = 1e-8 if polish else 1e-2
     tried, all_starts, nfev = [], [], 0
@@ -838,7 +843,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         return r.converged and r.structural_error <= order_tol
 
     def late():
-        return deadline is not None and time.perf_counter() > deadline
+        return deadline is not None and _budget_clock() > deadline
 
     # order_tol: the structural error at which the order stops rising: rms within
     # 2 x accept of a segment, at most 1e-3 ft^2 (the acceptance of issue #12)
@@ -946,10 +951,19 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     return out
 
 
+_KINDS = (("user", "your guess"), ("planned", "planned motions"),
+          ("auto: rest-to-rest", "rest-to-rest fits"), ("best + a term", "warm starts from K-1"),
+          ("thesis", "the thesis pattern"), ("random", "random"), ("segment", "continuation in segments"))
+
+
 def failure_message(result, tried, tips) -> str:
-    per_k = ", ".join(f"K={t['K']}: {t['error']:.3g}" for t in tried)
-    n = sum(t["starts"] for t in tried)
-    head = result.message
-    return (f"{head}; tried {n} starts (user's, planned motions, rest-to-rest fits, thesis pattern, "
-            f"random, continuation) at K = {', '.join(str(t['K']) for t in tried)}; best structural "
-            f"error per K: {per_k}; try: " + "; ".join(tips))
+    """The one-line reason, what was tried, the best error per K and what to try."""
+    best = {}
+    for t in tried:
+        best[t["K"]] = min(best.get(t["K"], math.inf), t["error"])
+    per_k = ", ".join(f"K={k}: {e:.3g}" for k, e in sorted(best.items()))
+    n = len(result.starts)
+    kinds = [name for key, name in _KINDS if any(key in s["guess"] for s in result.starts)]
+    return (f"{result.message}; tried {n} starts ({', '.join(kinds)}) at K = "
+            f"{', '.join(str(k) for k in sorted(best))}; best structural error per K: {per_k}; "
+            f"try: " + "; ".join(tips))

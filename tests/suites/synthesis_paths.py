@@ -49,5 +49,5 @@ def _suite():
 
 
 SUITE = _suite()
-FAST = ("ellipse rotated 35 deg", "ellipse clockwise", "line vertical", "figure eight",
-        "rounded rectangle", "line on the web")
+FAST = ("ellipse rotated 35 deg", "ellipse clockwise", "line vertical", "rounded rectangle",
+        "S-curve spline", "line on the web")

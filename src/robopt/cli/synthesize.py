@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import fourier_text, torque_names
+from ..analysis import fourier_text
 from ..model import arm_to_dict, load_arm
 from ..paths import load_path
-from ..synthesis import synthesize
+from ..synthesis import MAX_TERMS, TIME_LIMIT, synthesize
 from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
@@ -26,7 +26,17 @@ def register(p):
     p.add_argument("design", help="design file (TOML)")
     p.add_argument("--path", required=True, help="desired path file (TOML, see docs/paths.md)")
     p.add_argument("--segments", type=int, default=20, help="equal-arc-length segments m (default 20)")
-    p.add_argument("--terms", type=int, default=1, help="Fourier terms per motor K (default 1, the thesis)")
+    p.add_argument("--terms", type=int, default=None,
+                   help="Fourier terms per motor K, fixed (default: automatic, K = 1, 2, ... --max-terms "
+                        "until the structural error meets the target; K = 1 is the thesis)")
+    p.add_argument("--max-terms", type=int, default=MAX_TERMS,
+                   help=f"highest K the automatic model order tries (default {MAX_TERMS})")
+    p.add_argument("--t-max", type=float, default=None,
+                   help="longest motion considered, s (default 20)")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help=f"no new start after this many seconds (default {TIME_LIMIT:g} s, "
+                        f"4x with torque or angle bounds)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("--guess", metavar="X1,...", help="initial design vector (tried first)")
     p.add_argument("--speed", type=float, help="constant desired speed SPD along the path (length/s)")
     p.add_argument("--speed-weight", type=float, default=1.0, help="weight of the speed term (default 1)")
@@ -42,30 +52,53 @@ def register(p):
     add_record_option(p)
 
 
-def _progress_printer(enabled):
-    if not enabled:
-        return None
+class Progress:
+    """Progress of a synthesis on stderr, per start and per model order K: a
+    one-line bar redrawn in place on a terminal, plain lines otherwise.
+    ``iteration`` is the library's ``progress`` callback, ``event`` its ``events``."""
 
-    def show(iteration, error, elapsed, label=""):
-        sys.stderr.write(f"\r  iteration {iteration:4d}   error {error:11.4e}   {elapsed:6.2f} s {label:12s}")
-        sys.stderr.flush()
-    return show
+    def __init__(self, stream=None, live=None):
+        self.stream = stream or sys.stderr
+        self.live = self.stream.isatty() if live is None else live
+        self.best = float("inf")
+        self.text = ""
+
+    def _bar(self, line):
+        width = 78
+        self.stream.write("\r" + line[:width].ljust(width))
+        self.stream.flush()
+
+    def iteration(self, iteration, error, elapsed, label=""):
+        self.best = min(self.best, error)
+        if self.live:
+            self._bar(f"{self.text} | it {iteration:4d} F {error:9.3e} {elapsed:6.1f} s")
+
+    def event(self, ev):
+        kind = ev.get("event")
+        if kind == "start":
+            self.text = f"K={ev['terms']} start {ev['index']}: {ev['label'][:32]}"
+            if self.live:
+                self._bar(self.text)
+        elif kind == "done":
+            line = (f"  K={ev['terms']} start {ev['index']} ({ev['label']}): F {ev['initial_error']:.4g} -> "
+                    f"{ev['error']:.4g}, {ev['seconds']:.2f} s")
+            if not self.live:
+                self.stream.write(line + "\n")
+        elif kind == "order":
+            line = (f"K={ev['K']} ({ev['phase']}): best structural error {ev['error']:.4g}, "
+                    f"rms {ev['position_rms']:.3g}, {ev['starts']} starts, {ev['seconds']:.2f} s")
+            self.stream.write(("\r" + " " * 78 + "\r" if self.live else "") + line + "\n")
+        self.stream.flush()
+
+    def close(self):
+        if self.live:
+            self.stream.write("\r" + " " * 78 + "\r")
+            self.stream.flush()
 
 
 def result_dict(r, arm, path_file, segments, terms) -> dict:
-    return {
-        "x": r.x, "structural_error": r.structural_error, "initial_error": r.initial_error,
-        "position_rms": r.position_rms,
-        "desired": r.desired, "generated": r.generated, "times": r.times, "speeds": r.speeds,
-        "seconds": r.seconds, "converged": r.converged, "message": r.message, "nfev": r.nfev,
-        "segments": segments, "terms": terms, "path": path_file,
-        "torque_names": torque_names(arm.n),
-        "start_ik": r.start_ik, "theta0_deg": np.degrees(r.arm.theta0),
-        "starts": [{k: v for k, v in s.items()} for s in r.starts],
-        "violations": r.violations, "reached": r.reached,
-        "units": {"length": arm.unit_names["length"], "torque": arm.unit_names["torque"],
-                  "time": "s", "frequency": "rad/s"},
-    }
+    """The JSON record (kept for callers; the result's own ``to_dict``)."""
+    return r.to_dict(path=path_file)
 
 
 def table5_text(r) -> str:
@@ -83,19 +116,25 @@ def run(args) -> int:
     guess = parse_floats(args.guess, "--guess") if args.guess is not None else None
     tmax = (torque_bounds_option(args.torque_max, arm, required=True, design=args.design)
             if args.torque_max is not None else None)
-    live = sys.stderr.isatty() and not args.json
+    show = not args.quiet and (not args.json or sys.stderr.isatty())
+    bar = Progress() if show else None
     t0 = time.perf_counter()
-    r = synthesize(arm, path, segments=args.segments, terms=args.terms, guess=guess,
-                   speed=args.speed, speed_weight=args.speed_weight, starts=args.starts,
-                   seed=args.seed, torque_max=tmax, polish=args.polish,
-                   end_point=args.end_exact, auto=not args.no_auto,
-                   progress=_progress_printer(live))
-    if live:
-        sys.stderr.write("\n")
+    try:
+        r = synthesize(arm, path, segments=args.segments, terms=args.terms, guess=guess,
+                       speed=args.speed, speed_weight=args.speed_weight, starts=args.starts,
+                       seed=args.seed, torque_max=tmax, polish=args.polish,
+                       end_point=args.end_exact, auto=not args.no_auto,
+                       max_terms=args.max_terms, t_max=args.t_max,
+                       time_limit="auto" if args.time_limit is None else args.time_limit,
+                       progress=bar.iteration if bar else None, events=bar.event if bar else None)
+    finally:
+        if bar:
+            bar.close()
     data = result_dict(r, arm, args.path, args.segments, args.terms)
     record_run(args, "synthesis", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
                path=path.to_dict(), path_name=path.name or Path(args.path).stem,
-               params={"segments": args.segments, "terms": args.terms, "guess": guess,
+               params={"segments": args.segments, "terms": args.terms, "terms_used": r.terms,
+                       "max_terms": args.max_terms, "guess": guess,
                        "speed": args.speed, "torque_max": tmax, "starts": args.starts, "seed": args.seed},
                result=data, cpu={"synthesis": r.seconds},
                summary={"structural_error": r.structural_error, "converged": r.converged,
@@ -113,7 +152,12 @@ def run(args) -> int:
         print(table5_text(r))
         print()
         for s in r.starts:
-            print(f"start '{s['guess']}': error {s['initial_error']:.4g} -> {s['error']:.4g}")
+            print(f"start K={s.get('terms', r.terms)} '{s['guess']}': error {s['initial_error']:.4g} "
+                  f"-> {s['error']:.4g}")
+        unit = arm.unit_names["length"]
+        print(f"Model order: K = {r.terms} term(s) per motor; structural error per K tried "
+              f"({unit}^2): " + ", ".join(f"K={k['K']} {k['error']:.4g} ({k['seconds']:.2f} s)"
+                                          for k in r.terms_tried))
         print(f"{r.message}; {r.nfev} evaluations, {time.perf_counter() - t0:.2f} s")
         for k, v in r.violations.items():
             print(f"largest violation of the {k} bounds: {v:.4g}")
