@@ -15,37 +15,15 @@ import numpy as np
 import pytest
 
 from robopt.cli import main
-from robopt.kinematics import end_effector
 from robopt.model import thesis_arm
-from robopt.paths import ArcLengthTable, ExpressionPath, Line, load_path
-from robopt.simulate import simulate
+from robopt.paths import ArcLengthTable, Line, load_path
 from robopt.synthesis import synthesize, thesis_guess
-from robopt.torque import FourierTorque
 
 from reference import EXAMPLES
-from suites.synthesis_paths import FAST, SUITE
+from suites.synthesis_paths import FAST, SUITE, resimulated_error
 
 ACCEPT = 1e-3  # ft^2, issue #12's acceptance: structural error <= 1e-3 ft^2
 BY_NAME = {name: (path, v) for name, path, v in SUITE}
-
-
-def resimulated_error(r, path, segments):
-    """Structural error of r's model from an independent fine-grid re-simulation
-    (see the module doc); returns (error, points (m+1, 2))."""
-    arm = r.arm
-    table = ArcLengthTable(path)
-    desired, _, _ = table.equal_arc(segments)
-    t_end = 1.05 * float(r.times[-1])
-    sim = simulate(arm, FourierTorque(tuple(r.x), arm.n), t_end=t_end, samples=40001,
-                   rtol=1e-11, atol=1e-13)
-    p = end_effector(arm, sim.theta)
-    if path.frame == "web":
-        p[:, 1] -= arm.web_speed * sim.t
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-    targets = np.linspace(0.0, table.total, segments + 1)
-    assert s[-1] >= targets[-1], "the re-simulated motion does not cover the path"
-    g = np.column_stack([np.interp(targets, s, p[:, 0]), np.interp(targets, s, p[:, 1])])
-    return float(((g - desired) ** 2).sum()), g
 
 
 def check_converged(r, path, segments=20):

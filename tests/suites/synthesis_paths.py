@@ -12,7 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from robopt.paths import Arc, Circle, Ellipse, ExpressionPath, Line, Polyline, SplinePath
+from robopt.kinematics import end_effector
+from robopt.paths import Arc, ArcLengthTable, Circle, Ellipse, ExpressionPath, Line, Polyline, SplinePath
+from robopt.simulate import simulate
+from robopt.torque import FourierTorque
 
 
 def rounded_rectangle(center, width, height, radius, samples_per_corner=8):
@@ -46,6 +49,28 @@ def _suite():
         ("line on the web", Line((2.8, -0.4), (1.8, 0.4), frame="web"), 1.0),
         ("ellipse on the web", Ellipse(center=(2.3, 0.0), axes=(0.5, 0.35), frame="web"), 0.5),
     ]
+
+
+def resimulated_error(r, path, segments):
+    """Structural error (ft^2) of a synthesis result's model from an independent
+    re-simulation: robopt.simulate on 40001 equal time steps, the generated path's
+    length by chords (relative to the web for web paths), the points where it
+    reaches k S / m by linear interpolation, against this module's own equal-arc
+    points of the path.  Returns (error, generated points (m+1, 2))."""
+    arm = r.arm
+    table = ArcLengthTable(path)
+    desired, _, _ = table.equal_arc(segments)
+    t_end = 1.05 * float(r.times[-1])
+    sim = simulate(arm, FourierTorque(tuple(r.x), arm.n), t_end=t_end, samples=40001,
+                   rtol=1e-11, atol=1e-13)
+    p = end_effector(arm, sim.theta)
+    if path.frame == "web":
+        p[:, 1] -= arm.web_speed * sim.t
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
+    targets = np.linspace(0.0, table.total, segments + 1)
+    assert s[-1] >= targets[-1], "the re-simulated motion does not cover the path"
+    g = np.column_stack([np.interp(targets, s, p[:, 0]), np.interp(targets, s, p[:, 1])])
+    return float(((g - desired) ** 2).sum()), g
 
 
 SUITE = _suite()
