@@ -6,7 +6,8 @@
   several redundancy resolutions (tool or first link held) and timings (ramps
   from and to rest over half or a quarter of the path), the cruise speed chosen
   so the exact torques peak at the motors' bound (or at the thesis guess's
-  scale).  Paths drawn on the moving web are planned relative to the web.
+  scale); the held angle is the initial one, or the nearest of a few offsets
+  from it with which the planner can follow the whole path.  Paths drawn on the moving web are planned relative to the web.
 * :func:`extend_design` / :func:`residual_frequency` — the warm start of order
   K + 1 from the solution of order K: the old terms kept, a new small term per
   motor whose frequency is seeded from the spectrum of the remaining point
@@ -28,40 +29,54 @@ RAMPS = (0.5, 0.25)
 REDUNDANCIES = ("tool", "first")
 
 
-def _planned_torques(arm, path, speed, ramp, redundancy, samples):
+#: held-angle offsets (deg) from the initial configuration's, tried in turn when
+#: holding the initial angle cannot follow the whole path
+HOLD_OFFSETS_DEG = (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150, 180)
+
+
+def _planned_torques(arm, path, speed, ramp, redundancy, samples, hold):
     from .planning import path_torques
     from .timeopt import ramped_motion
-    hold = arm.theta0[-1] if redundancy == "tool" else arm.theta0[0]
     m = ramped_motion(arm, path, speed, ramp=ramp, samples=samples, redundancy=redundancy, hold=hold)
     return m.t, path_torques(arm, m)
 
 
 def planned_motion_torques(arm, path, length, *, ramp_fraction=0.5, redundancy="tool",
                            bound=20.0, samples=161):
-    """(t (N,), T (N, n), speed V) of a planned motion whose exact torques peak near
-    ``bound`` (scalar or (n,), torque unit): two evaluations, the speed scaled by
-    sqrt(bound / peak) each time (torques scale as V² without gravity, web or load)."""
+    """(t (N,), T (N, n), speed V, held angle offset deg) of a planned motion whose
+    exact torques peak near ``bound`` (scalar or (n,), torque unit): two
+    evaluations, the speed scaled by sqrt(bound / peak) each time (torques scale
+    as V² without gravity, web or load).  The held angle is the initial
+    configuration's, or the nearest of ``HOLD_OFFSETS_DEG`` away that follows the path."""
     from .errors import InfeasibleError
     bound = np.broadcast_to(np.asarray(bound, dtype=float), (arm.n,))
     ramp = ramp_fraction * length
+    base = arm.theta0[-1] if redundancy == "tool" else arm.theta0[0]
     V = 2.0 * length  # a lap of about a second; faster if a slow lap leaves the workspace (web)
-    for _ in range(3):
-        try:
-            t, T = _planned_torques(arm, path, V, ramp, redundancy, samples)
+    found = None
+    for offset in HOLD_OFFSETS_DEG:
+        hold = base + np.radians(offset)
+        for k in range(3):
+            try:
+                found = _planned_torques(arm, path, V * 3.0 ** k, ramp, redundancy, samples, hold)
+                V *= 3.0 ** k
+                break
+            except InfeasibleError:
+                continue
+        if found is not None:
             break
-        except InfeasibleError:
-            V *= 3.0
-    else:
+    if found is None:
         raise ValueError("no planned motion along the path")
+    t, T = found
     for _ in range(2):
         if _:
-            t, T = _planned_torques(arm, path, V, ramp, redundancy, samples)
+            t, T = _planned_torques(arm, path, V, ramp, redundancy, samples, hold)
         ratio = float(np.max(np.abs(T) / bound))
         if not np.isfinite(ratio) or ratio <= 0:
             raise ValueError("no torque along the planned motion")
         V = V / np.sqrt(ratio)
-    t, T = _planned_torques(arm, path, V, ramp, redundancy, samples)
-    return t, T, V
+    t, T = _planned_torques(arm, path, V, ramp, redundancy, samples, hold)
+    return t, T, V, offset
 
 
 def planned_guesses(arm, path, length, terms=1, torque_max=None, peak=20.0,
@@ -74,13 +89,14 @@ def planned_guesses(arm, path, length, terms=1, torque_max=None, peak=20.0,
     for ramp in ramps:
         for red in redundancies:
             try:
-                t, T, V = planned_motion_torques(arm, path, length, ramp_fraction=ramp,
-                                                 redundancy=red, bound=bound)
+                t, T, V, off = planned_motion_torques(arm, path, length, ramp_fraction=ramp,
+                                                      redundancy=red, bound=bound)
                 x = fit_fourier(t, T, terms)
             except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
                 continue
             if np.all(np.isfinite(x)):
-                yield (f"planned: {red} held, ramps {ramp:g} of the path, V {V:.3g}, "
+                held = f"{red} held" + (f" {off:+d} deg" if off else "")
+                yield (f"planned: {held}, ramps {ramp:g} of the path, V {V:.3g}, "
                        f"lap {t[-1]:.3g} s", x)
 
 
