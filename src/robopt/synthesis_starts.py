@@ -68,14 +68,15 @@ def planned_motion_torques(arm, path, length, *, ramp_fraction=0.5, redundancy="
     if found is None:
         raise ValueError("no planned motion along the path")
     t, T = found
-    for _ in range(2):
-        if _:
-            t, T = _planned_torques(arm, path, V, ramp, redundancy, samples, hold)
+    for _ in range(3):
         ratio = float(np.max(np.abs(T) / bound))
         if not np.isfinite(ratio) or ratio <= 0:
             raise ValueError("no torque along the planned motion")
+        try:  # on the web a slower lap may leave the workspace: keep the last that did not
+            t, T = _planned_torques(arm, path, V / np.sqrt(ratio), ramp, redundancy, samples, hold)
+        except InfeasibleError:
+            break
         V = V / np.sqrt(ratio)
-    t, T = _planned_torques(arm, path, V, ramp, redundancy, samples, hold)
     return t, T, V, offset
 
 
