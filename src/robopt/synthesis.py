@@ -945,9 +945,17 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     if setup.segments < 80:
         out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
     K = max(t["K"] for t in tried) if tried else result.terms
-    if K < 10:
-        out.append(f"more Fourier terms (--max-terms {min(10, K + 2)}) or more random starts "
-                   f"(--starts {max(6, 2 * len(result.starts))})")
+    m1 = setup.segments + 1
+    residuals = (3 if kw["speed"] is not None else 2) * m1
+    k_fit = max(k for k in range(1, 11) if fourier_size(arm.n, k) <= residuals) if \
+        fourier_size(arm.n, 1) <= residuals else 0
+    if K >= k_fit and k_fit < 10:
+        out.append(f"{setup.segments} segments allow at most K = {k_fit} terms ({residuals} residuals); "
+                   f"more segments (--segments {2 * setup.segments}) allow more terms")
+    elif K < 10:
+        out.append(f"more Fourier terms (--max-terms {min(10, K + 2)})")
+    out.append(f"more random starts (--starts {max(6, 2 * len(result.starts))}) or a longer "
+               f"search (--time-limit)")
     return out
 
 
