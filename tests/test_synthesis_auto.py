@@ -95,6 +95,8 @@ def test_to_dict_is_the_json_record_and_result_dict_uses_it():
     assert d["segments"] == 10 and d["terms"] == r.terms and d["torque_names"] == ["T12", "T23", "T34"]
     assert d["terms_tried"][0]["K"] == 1 and d["terms_tried"][0]["error"] == pytest.approx(r.structural_error)
     assert result_dict(r, thesis_arm(), "line", 10, None).keys() == d.keys()
+    # without a path name the key is left for the caller (the web app's record) to fill
+    assert "path" not in r.to_dict() and d["path"] == "line"
 
 
 def test_progress_and_events_name_the_order_and_the_start():

@@ -233,7 +233,8 @@ class SynthesisResult:
 
     def to_dict(self, path=None) -> dict:
         """The JSON record of the result (docs/synthesis.md): units from the arm;
-        ``path`` the desired path's file name (or a label), recorded as given."""
+        ``path`` the desired path's file name (or a label), recorded as given
+        (the key is left out when None, for the caller to fill)."""
         from .analysis import torque_names
         arm = self.arm
         return {
@@ -242,7 +243,8 @@ class SynthesisResult:
             "desired": self.desired, "generated": self.generated, "times": self.times,
             "speeds": self.speeds,
             "seconds": self.seconds, "converged": self.converged, "message": self.message,
-            "nfev": self.nfev, "segments": self.segments, "terms": self.terms, "path": path,
+            "nfev": self.nfev, "segments": self.segments, "terms": self.terms,
+            **({} if path is None else {"path": path}),
             "torque_names": torque_names(arm.n),
             "start_ik": self.start_ik, "theta0_deg": np.degrees(arm.theta0),
             "starts": [dict(s) for s in self.starts],
