@@ -956,7 +956,7 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
                    f"more segments (--segments {2 * setup.segments}) allow more terms")
     elif K < 10:
         out.append(f"more Fourier terms (--max-terms {min(10, K + 2)})")
-    out.append(f"more random starts (--starts {max(6, 2 * len(result.starts))}) or a longer "
+    out.append(f"more random starts (--starts {min(100, max(6, 2 * len(result.starts)))}) or a longer "
                f"search (--time-limit)")
     return out
 
