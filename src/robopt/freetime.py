@@ -90,7 +90,11 @@ class FreeTimeResult:
         total IPOPT time over all starts.
     converged : IPOPT reported success for the kept start.   message : its status.
     band : the path tolerance used.   nodes : N.   torque_max : (n,) bounds.
-    end : "rest" (the motion ends at rest) or "free" (free end speed).
+    end : "rest" (the motion ends at rest), "free" (free end speed) or "web" (at rest
+        relative to the fabric).   start : "rest" or "web" (see :func:`min_time_free`).
+    web_speed : v0 used (0: absolute frame or web at rest).
+    ee_rel : (N, 2) the tip relative to the web, (XP, YP − v0 t); the path errors
+        above are measured on it.
     """
 
     t: np.ndarray
@@ -119,6 +123,9 @@ class FreeTimeResult:
     resim: object = field(default=None, repr=False)
     U: np.ndarray = field(default=None, repr=False)
     Au: np.ndarray = field(default=None, repr=False)
+    start: str = "rest"
+    web_speed: float = 0.0
+    ee_rel: np.ndarray = field(default=None, repr=False)
 
     @property
     def starts(self) -> int:
@@ -140,6 +147,7 @@ class FreeTimeResult:
                 "resim_error_max": (self.resim_error_max if math.isfinite(self.resim_error_max)
                                     else None), "band": self.band, "end": self.end,
                 "nodes": self.nodes, "best_guess": self.best_guess,
+                "start": self.start, "web_speed": self.web_speed,
                 "converged": self.converged, "message": self.message, "starts": self.starts,
                 "seconds": self.seconds, "seconds_build": self.seconds_build,
                 "seconds_solve": self.seconds_solve}
@@ -153,8 +161,13 @@ class FreeTimeResult:
 # the NLP
 # --------------------------------------------------------------------------
 
-def _build(arm, path, N, banded):
-    """The IPOPT solver and the layout of its decision vector."""
+def _build(arm, path, N, banded, start="rest", end="rest"):
+    """The IPOPT solver and the layout of its decision vector.
+
+    Parameters ``par``: Tmax (n), band², v0 (the web speed along +y: the tip is on
+    p(u) + (0, v0 t) at every node, t = tf τ).  ``start``/``end`` "web" add the rows
+    J(θ) Ω = (0, v0 tf) (the tip moving with the fabric) at that node.
+    """
     import casadi as ca
     n = arm.n
     L = arm.lengths
@@ -162,7 +175,7 @@ def _build(arm, path, N, banded):
     nv = 3 * (n + 1)  # per node: θ, Ω, A (n each) and u, U, Au
     X = ca.SX.sym("X", nv, N)
     tf = ca.SX.sym("tf")
-    par = ca.SX.sym("par", n + 1)  # Tmax (n), band²
+    par = ca.SX.sym("par", n + 2)  # Tmax (n), band², v0
     th = [X[i, :] for i in range(n)]
     Om = [X[n + i, :] for i in range(n)]
     Ac = [X[2 * n + i, :] for i in range(n)]
@@ -186,6 +199,8 @@ def _build(arm, path, N, banded):
     ex = sum(L[i] * ca.cos(th[i]) for i in range(n))
     ey = sum(L[i] * ca.sin(th[i]) for i in range(n))
     px, py = pfun(u)
+    v0 = par[n + 1]
+    py = py + v0 * tf * ca.DM(np.linspace(0.0, 1.0, N)).T  # the fabric moves along +y
     if banded:
         e2 = (ex - px) ** 2 + (ey - py) ** 2 - par[n]
         g.append(ca.vec(e2))
@@ -194,6 +209,11 @@ def _build(arm, path, N, banded):
     else:
         eq(ex - px)
         eq(ey - py)
+    # at rest relative to the web: the tip moves with the fabric, J(θ) Ω = (0, v0 tf)
+    for k, kind in ((0, start), (N - 1, end)):
+        if kind == "web":
+            eq(sum(-L[i] * ca.sin(th[i][k]) * Om[i][k] for i in range(n)))
+            eq(sum(L[i] * ca.cos(th[i][k]) * Om[i][k] for i in range(n)) - v0 * tf)
     # torques: tf² T = M A + c − tf² T_ext (implicit: no mass-matrix solve)
     T = casadi_torques(arm, th, Om, Ac)
     ext = external_torques(arm, th)
@@ -210,10 +230,11 @@ def _build(arm, path, N, banded):
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
-def _solver(arm, path, N, banded):
-    """(built solver, build seconds): cached per arm dynamics, path, node count, band."""
-    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded)),
-                       lambda: _build(arm, path, N, banded))
+def _solver(arm, path, N, banded, start="rest", end="rest"):
+    """(built solver, build seconds): cached per arm dynamics, path, node count, band and
+    boundary kinds (the web speed and bounds are parameters)."""
+    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded), start, end),
+                       lambda: _build(arm, path, N, banded, start, end))
 
 
 # --------------------------------------------------------------------------
@@ -226,8 +247,9 @@ def _timing(N):
     return 3 * tau**2 - 2 * tau**3, 6 * tau - 6 * tau**2, 6 - 12 * tau
 
 
-def _guess_from_ik(arm, table, N, ik_fun, tmax):
-    """Decision vector from an IK along the path, θ(s), θ'(s), θ''(s) = ik_fun(s)."""
+def _guess_from_ik(arm, table, N, ik_fun, tmax, v0=0.0):
+    """Decision vector from an IK along the path, θ(s), θ'(s), θ''(s) = ik_fun(s)
+    (on a moving web the fabric's displacement is left for IPOPT to take up)."""
     S = table.total
     sig, sig1, sig2 = _timing(N)
     s, s1, s2 = S * sig, S * sig1, S * sig2
@@ -276,6 +298,28 @@ def _default_guesses(arm, table, N, tmax):
                 return r.theta, r.dtheta, r.ddtheta
             out.append((f"{red} fixed, elbow {e:+d}", ik))
     return out
+
+
+#: Largest web-speed step of the continuation start (length/s).
+WEB_STEP = 0.5
+
+
+def _web_continuation(arm, table, tb, N, band, end, start, v0):
+    """A start for a moving web: the optimum with the web at rest, continued in steps of at
+    most :data:`WEB_STEP` to v0 (each step warm-started from the last).  The static guesses
+    leave the fabric's displacement (v0 × lap) to IPOPT; from 1 ft/s on it lands in worse
+    local optima (0.357 s instead of 0.317 s at 2 ft/s on the issue's ellipse)."""
+    steps = max(1, int(math.ceil(abs(v0) / WEB_STEP)))
+    try:
+        prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
+                             resimulate=False, start=start, web_speed=0.0)
+        for k in range(1, steps):
+            prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
+                                 resimulate=False, start=start, web_speed=v0 * k / steps,
+                                 guesses=[prev])
+    except (ConvergenceError, InfeasibleError):
+        return []
+    return [(f"web speed continuation from 0 in {steps} steps ({prev.best_guess})", prev)]
 
 
 # --------------------------------------------------------------------------
@@ -333,7 +377,8 @@ def _between(X, tf, n, refine):
 
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
                   guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
-                  resim_refine=1, max_guesses=None) -> FreeTimeResult:
+                  resim_refine=1, max_guesses=None, start=None,
+                  web_speed=None) -> FreeTimeResult:
     """Minimum-time motion along ``path`` with every joint free, from rest (to rest, or
     with ``end="free"`` to a free end speed — the issue's 0.378 s figure).
 
@@ -357,8 +402,15 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     resim_refine : torque-table points per grid interval for the re-simulation
         (1: the node torques; more: the exact torques of the piecewise-cubic
         motion between the nodes).
-    end : "rest" (rest to rest) or "free" (from rest to a free end speed: the
-        joint and path speeds at u = 1 are not constrained).
+    end : "rest" (at rest in the robot's frame at the end), "free" (the joint and
+        path speeds at u = 1 are not constrained) or "web" (at rest relative to the
+        fabric: u̇ = 0, the tip moving with the web).
+    start : "rest" (at rest in the robot's frame) or "web" (at rest relative to the
+        fabric: u̇ = 0, the tip moving at (0, v0), the last link not turning);
+        default "web" on a moving web, else "rest" (the same thing at v0 = 0).
+        See docs/moving-web.md for what "rest" implies on a moving web.
+    web_speed : v0 along +y, length/s, for a path in the "web" frame (default
+        ``arm.web_speed``); the tip is on p(u) + (0, v0 t) at every node.
     coarse : when ``nodes`` exceeds it, every start is first solved on
         max(coarse, (nodes − 1) // 5 + 1) nodes and only the best is refined on
         ``nodes`` (warm start from its piecewise-cubic motion); None solves every
@@ -386,9 +438,14 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
                              "B-spline fit)", "freetime")
         table = ArcLengthTable(path)
     path = table.path
-    if path.frame == "web" and arm.web_speed:
-        raise InputError("path.frame", "web", "free-redundancy minimum time supports a web at "
-                         "rest or a path in the absolute frame", "freetime")
+    v0 = float(arm.web_speed if web_speed is None else web_speed) if path.frame == "web" else 0.0
+    if not math.isfinite(v0) or abs(v0) > 1e3:
+        raise InputError("web_speed", web_speed, "must be a finite speed, |v0| <= 1000",
+                         "freetime")
+    if start is None:
+        start = "web" if v0 else "rest"
+    if start not in ("rest", "web"):
+        raise InputError("start", start, "must be 'rest' or 'web'", "freetime")
     tb, _ = torque_bounds(arm, torque_max)
     if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or not (
             11 <= nodes <= 5000):
@@ -400,8 +457,8 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             1 <= resim_refine <= 100):
         raise InputError("resim_refine", resim_refine, "must be an integer from 1 to 100",
                          "freetime")
-    if end not in ("rest", "free"):
-        raise InputError("end", end, "must be 'rest' or 'free'", "freetime")
+    if end not in ("rest", "free", "web"):
+        raise InputError("end", end, "must be 'rest', 'free' or 'web'", "freetime")
     for name, v in (("coarse", coarse), ("max_guesses", max_guesses)):
         if v is not None and (isinstance(v, bool) or not isinstance(v, (int, np.integer))
                               or not 1 <= v <= 5000):
@@ -415,16 +472,18 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         # solution on a similar grid: IPOPT then stalls, docs/decisions.md)
         M = max(int(coarse), (N - 1) // REFINE_FACTOR + 1)
         pre = min_time_free(arm, table, tb, nodes=M, band=band, guesses=guesses,
-                            end=end, coarse=None, resimulate=False, max_guesses=max_guesses)
+                            end=end, coarse=None, resimulate=False, max_guesses=max_guesses,
+                            start=start, web_speed=v0)
         recs = [dict(r, label=f"{r['label']} ({M} nodes)") for r in pre.guesses]
         fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
-                             coarse=None, resimulate=resimulate, resim_refine=resim_refine)
+                             coarse=None, resimulate=resimulate, resim_refine=resim_refine,
+                             start=start, web_speed=v0)
         recs += [dict(r, label=f"{pre.best_guess}, refined ({N} nodes)") for r in fine.guesses]
         return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess}, refined",
                         seconds_build=pre.seconds_build + fine.seconds_build,
                         seconds_solve=pre.seconds_solve + fine.seconds_solve)
-    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0)
-    par = np.r_[tb, band * band]
+    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end)
+    par = np.r_[tb, band * band, v0]
     lbg, ubg = lbg.copy(), ubg.copy()
     lbg[-n * N:] = np.repeat(-tb, N)
     ubg[-n * N:] = np.repeat(tb, N)
@@ -432,6 +491,8 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     starts = []
     if guesses is None:
         starts = _default_guesses(arm, table, N, tb)
+        if v0:
+            starts += _web_continuation(arm, table, tb, N, band, end, start, v0)
     else:
         for g in guesses:
             if isinstance(g, FreeTimeResult):
@@ -448,14 +509,14 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
 
     records, best = [], None
     t_solve = 0.0
-    xlb, xub = _box(N, n, nv, end)
+    xlb, xub = _box(N, n, nv, end, start, moving=bool(v0))
     for label, g in starts:
         rec = {"label": label}
         try:
             if isinstance(g, FreeTimeResult):
                 x0 = _warm(g, N, n)
             else:
-                x0, _ = _guess_from_ik(arm, table, N, g, tb)
+                x0, _ = _guess_from_ik(arm, table, N, g, tb, v0)
         except InfeasibleError as exc:
             rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0, iterations=0)
             records.append(rec)
@@ -478,7 +539,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     label, x, status = best
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine, end)
+                   status, resimulate, resim_refine, end, start, v0)
 
 
 def _replace(r, **kw):
@@ -486,13 +547,21 @@ def _replace(r, **kw):
     return dataclasses.replace(r, **kw)
 
 
-def _box(N, n, nv, end):
+def _box(N, n, nv, end, start="rest", moving=False):
     lb = np.full((N, nv), -np.inf)
     ub = np.full((N, nv), np.inf)
-    # rest at the start (and the end): Ω = 0, U = 0; u from 0 to 1, U >= 0
-    for k in ((0, N - 1) if end == "rest" else (0,)):
-        lb[k, n:2 * n] = ub[k, n:2 * n] = 0.0
-        lb[k, 3 * n + 1] = ub[k, 3 * n + 1] = 0.0
+    # at rest in the robot's frame: Ω = 0 (and U = 0 unless the web moves: then the
+    # fabric slides under the still tip); at rest on the web: U = 0, the last link not
+    # turning at the start (J Ω = (0, v0 tf) is a constraint row); u from 0 to 1, U >= 0
+    for k, kind in ((0, start), (N - 1, end)):
+        if kind == "rest":
+            lb[k, n:2 * n] = ub[k, n:2 * n] = 0.0
+            if not moving:
+                lb[k, 3 * n + 1] = ub[k, 3 * n + 1] = 0.0
+        elif kind == "web":
+            lb[k, 3 * n + 1] = ub[k, 3 * n + 1] = 0.0
+            if k == 0:
+                lb[k, 2 * n - 1] = ub[k, 2 * n - 1] = 0.0
     lb[0, 3 * n] = ub[0, 3 * n] = 0.0
     lb[-1, 3 * n] = ub[-1, 3 * n] = 1.0
     lb[:, 3 * n] = np.maximum(lb[:, 3 * n], 0.0)
@@ -529,7 +598,7 @@ def _warm(r, N, n):
 
 
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine, end):
+            resimulate, refine, end, start="rest", v0=0.0):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -539,9 +608,13 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
     u = X[:, 3 * n]
     T = inverse_dynamics(arm, theta, omega, alpha)
     ee = end_effector(arm, theta)
-    err = float(np.max(np.hypot(*(ee - path.point(np.clip(u, 0, 1))).T)))
+
+    def rel(points, times):  # the tip relative to the web, (XP, YP − v0 t)
+        return points - np.stack([np.zeros_like(times), v0 * times], axis=1)
+    ee_rel = rel(ee, t)
+    err = float(np.max(np.hypot(*(ee_rel - path.point(np.clip(u, 0, 1))).T)))
     tb_, thb, wb, ab = _between(X, tf, n, max(refine, 4))
-    between = float(np.max(distance_to_path(path, end_effector(arm, thb))))
+    between = float(np.max(distance_to_path(path, rel(end_effector(arm, thb), tb_))))
     resim_err = resim_end = math.nan
     sim = None
     if resimulate:
@@ -553,11 +626,11 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
             tt, thr, wr, ar = _between(X, tf, n, refine)
             TT = inverse_dynamics(arm, thr, wr, ar)
         model = TabulatedTorque(tuple(tt), tuple(map(tuple, TT)), kind="linear")
-        arm0 = arm.with_(theta0=tuple(theta[0]), omega0=(0.0,) * n)
+        arm0 = arm.with_(theta0=tuple(theta[0]), omega0=tuple(omega[0]))
         at = np.union1d(t, tb_)
         try:
             sim = simulate(arm0, model, at=at, rtol=1e-12, atol=1e-13)
-            pe = end_effector(arm, sim.theta)
+            pe = rel(end_effector(arm, sim.theta), np.asarray(sim.t, dtype=float))
             resim_err = float(np.max(distance_to_path(path, pe)))
             resim_end = float(np.hypot(*(pe[-1] - path.point(np.ones(1))[0])))
         except ConvergenceError:
@@ -568,7 +641,8 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         resim_end_error=resim_end, peak_ratio=float(np.max(np.abs(T) / tb)), guesses=records,
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
         converged=accepted(status), message=status, band=float(band), nodes=N, torque_max=tb,
-        end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2])
+        end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2], start=start,
+        web_speed=v0, ee_rel=ee_rel)
 
 
 __all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES"]
