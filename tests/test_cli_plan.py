@@ -110,14 +110,19 @@ def test_unreachable_exits_1(capsys, tmp_path):
     assert code == 1 and "unreachable" in err and out == ""
 
 
-def test_moving_web_time_optimal_exits_2(capsys, tmp_path):
+def test_moving_web_time_optimal_is_planned(capsys, tmp_path):
+    """Issue #11: once refused ("needs the web at rest"), now solved on the moving web."""
     design = tmp_path / "d.toml"
     design.write_text(Path(DESIGN).read_text().replace("speed = 0.0", "speed = 0.5"))
     path = tmp_path / "p.toml"
     path.write_text('type = "line"\nframe = "web"\nstart = [3.0, -0.5]\nend = [2.2, -0.5]\n')
     code, out, err = run(capsys, str(design), "--path", str(path), "--time-optimal",
-                         "--torque-max", "20", "--hold-deg", "0")
-    assert code == 2 and "--time-optimal" in err
+                         "--torque-max", "20", "--hold-deg", "0", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["web_speed"] == 0.5 and d["end"] == "web"
+    rel = np.array(d["ee_rel"])  # on the drawn line y = −0.5 relative to the web
+    assert np.abs(rel[:, 1] + 0.5).max() < 1e-9
     code, out, err = run(capsys, str(design), "--path", str(path), "--speed", "1", "--ramp",
                          "0.2", "--hold-deg", "0", "--json")
     assert code == 0, err

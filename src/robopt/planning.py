@@ -758,7 +758,7 @@ def _probe(arm, table, grid, tb, wb, kw, V):
     return False, {"kind": kind, "motor": name, "speed": float(V), "s": float(m.s[k]),
                    "ratio": r, "detail": f"{kind} bound of {name} exceeded at s = "
                                          f"{_fmt(m.s[k])} (|{'T' if kind == 'torque' else 'φ̇'}|"
-                                         f"/max = {r:.4g})"}
+                                         f"/max = {r:.5f})"}
 
 
 def _feasible(arm, table, grid, tb, wb, kw, V) -> bool:

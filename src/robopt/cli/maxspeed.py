@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InputError
 from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
-from ..planning import DEFAULT_SAMPLES, actuator_sizing, max_speed
+from ..planning import DEFAULT_SAMPLES, EmptyWindowError, actuator_sizing, max_speed
 from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
@@ -79,8 +79,18 @@ def run(args) -> int:
         raise InputError("--samples", args.samples, "must be from 2 to 100000", "command line")
     if args.redundancy == "optimal":
         return _optimal(args, arm, table, torque_max)
-    r = max_speed(arm, table, torque_max=torque_max, samples=args.samples,
-                  redundancy=args.redundancy, hold=hold, elbow=args.elbow)
+    try:
+        r = max_speed(arm, table, torque_max=torque_max, samples=args.samples,
+                      redundancy=args.redundancy, hold=hold, elbow=args.elbow)
+    except EmptyWindowError as exc:
+        if not args.json:
+            raise
+        # the answer is "no speed": say why at each end, in the JSON too (exit 1)
+        emit_json({"v_max": None, "window": None, "window_limits": exc.limits,
+                   "converged": False, "message": str(exc), "frame": table.path.frame,
+                   "web_speed": arm.web_speed if table.path.frame == "web" else 0.0})
+        print(f"robopt maxspeed: {exc}", file=sys.stderr)
+        return 1
     sizing = r.sizing
     u = arm.unit_names
     held = r.motion.ik.hold
@@ -105,6 +115,11 @@ def run(args) -> int:
         f"  held ({args.redundancy}): {', '.join(f'{d:.6g}' for d in np.degrees(held))} deg; "
         f"elbow {r.motion.ik.elbow:+d}; {r.samples} samples; {r.method}",
         f"  V*        = {r.v_max:.6g} {su} (verified)",
+        *([f"  feasible constant speeds [{r.window[0]:.6g}, {r.window[1]:.6g}] {su}: "
+           + "; ".join(f"{end} end: {(lim or {}).get('detail', 'open')}"
+                       for end, lim in (("low", r.window_limits.get("low")),
+                                        ("high", r.window_limits.get("high"))))]
+          if r.window is not None and r.motion.web_speed else []),
         f"  lap time  = {r.lap_time:.6g} {u['time']}",
         f"  limited by {r.limiting_name} ({r.limit_kind}) at s = {r.limiting_s:.6g} {lu}, "
         f"point ({r.limiting_point[0]:.6g}, {r.limiting_point[1]:.6g})",

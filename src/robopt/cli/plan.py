@@ -73,8 +73,14 @@ def register(p):
                         "(rad/s) — one triple for every joint or one per joint separated by ';'")
     p.add_argument("--band", metavar="D", default=None,
                    help="--min-time-free: the end effector may stray up to D (length) from the path")
-    p.add_argument("--end", choices=("free", "rest"), default="free",
-                   help="--min-time-free: end speed free (from rest, the issue's figure) or at rest")
+    p.add_argument("--start", choices=("web", "rest"), default=None,
+                   help="--time-optimal / --min-time-free: 'web' at rest relative to the fabric "
+                        "(the tip moving with the web; default on a moving web), 'rest' at rest "
+                        "in the robot's frame (default otherwise); see docs/moving-web.md")
+    p.add_argument("--end", choices=("free", "rest", "web", "periodic"), default=None,
+                   help="--min-time-free: 'free' (default), 'rest' or 'web'; --time-optimal: "
+                        "'rest' (default; 'web' on a moving web), 'web', 'free' or 'periodic' "
+                        "(closed paths: end path speed = start's)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_record_option(p)
 
@@ -111,21 +117,27 @@ def _min_time_free(args, arm, table, tb) -> int:
     if not 11 <= nodes <= 2001:
         raise InputError("--samples", nodes, "must be from 11 to 2001 nodes for --min-time-free",
                          "command line")
-    r = min_time_free(arm, table.path, tb, nodes=nodes, band=band, end=args.end)
+    end = args.end or "free"
+    if end == "periodic":
+        raise InputError("--end", end, "--min-time-free takes free, rest or web", "command line")
+    r = min_time_free(arm, table.path, tb, nodes=nodes, band=band, end=end, start=args.start)
     # a Motion for the sizing (no held angle: ik is None)
     motion = Motion(r.t, r.u, float("nan"), 0.0, r.ee, r.theta, r.omega, r.alpha, None)
     T, ne = path_torques(arm, motion, pins=True)
     u = arm.unit_names
     data = {
         "method": f"free-redundancy minimum time (direct transcription, {r.nodes} nodes, "
-                  f"end {r.end}" + (f", band {band:g}" if band else "") + ")",
+                  f"start {r.start}, end {r.end}" + (f", band {band:g}" if band else "")
+                  + (f", web {r.web_speed:g} {arm.unit_names['speed']}" if r.web_speed else "")
+                  + ")",
         "lap_time": r.lap_time, "path_length": float(table.total),
         "t": r.t, "u": r.u, "theta_deg": np.degrees(r.theta), "omega": r.omega, "alpha": r.alpha,
         "torque": r.torque, "pin_force": ne.pin_force, "ee": r.ee, "motors": motor_names(arm.n),
         "torque_max": np.asarray(tb).tolist(), "peak_torque": np.abs(r.torque).max(axis=0),
         "peak_ratio": r.peak_ratio, "sizing": actuator_sizing(arm, motion, r.torque),
         "path_error_max": r.path_error_max, "path_error_between": r.path_error_between,
-        "resim_error_max": r.resim_error_max, "band": band, "end": r.end,
+        "resim_error_max": r.resim_error_max, "band": band, "end": r.end, "start": r.start,
+        "web_speed": r.web_speed, "ee_rel": r.ee_rel,
         "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                      for k, v in g.items()} for g in r.guesses],
         "best_guess": r.best_guess, "converged": r.converged,
@@ -156,6 +168,65 @@ def _min_time_free(args, arm, table, tb) -> int:
     return code
 
 
+def _web_time_optimal(args, arm, table, tb, hold) -> int:
+    """--time-optimal on a moving web, or with other start/end states (robopt.webtime)."""
+    from ..planning import Motion
+    from ..webtime import DEFAULT_GRID as WEB_GRID, web_time_optimal
+    moving = table.path.frame == "web" and bool(arm.web_speed)
+    start = args.start or ("web" if moving else "rest")
+    end = args.end or ("web" if moving else "rest")
+    grid = args.samples or WEB_GRID
+    if not 3 <= grid <= 5000:
+        raise InputError("--samples", grid, "must be from 3 to 5000 grid points for "
+                         "--time-optimal on a moving web", "command line")
+    r = web_time_optimal(arm, table, torque_max=tb, grid=grid, redundancy=args.redundancy,
+                         hold=hold, elbow=args.elbow, start=start, end=end)
+    m = r.motion
+    motion = Motion(m["t"], m["s"], float("nan"), r.web_speed, m["ee"], m["theta"], m["omega"],
+                    m["alpha"], None)
+    T, ne = path_torques(arm, motion, pins=True)
+    sizing = actuator_sizing(arm, motion, m["torque"])
+    motor_check = _motor_check(args, arm, motion, m["torque"])
+    u = arm.unit_names
+    data = {**r.to_dict(), "method": r.method, "path_length": float(table.total),
+            "pin_force": ne.pin_force, "motors": motor_names(arm.n),
+            "peak_torque": r.torque_peak, "sizing": sizing, "sdot": m["sd"],
+            "samples": int(m["t"].size), "frame": table.path.frame, "elbow": None,
+            "hold_deg": np.degrees(np.atleast_1d(hold)) if hold is not None else None,
+            "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
+                      "torque": u["torque"], "force": u["force"], "power": u["power"],
+                      "angle": "deg", "omega": "rad/s", "alpha": "rad/s^2"}}
+    code = 0
+    if motor_check is not None:
+        data["motor_check"] = motor_check
+        if not all(mc["ok"] for mc in motor_check):
+            code = 1
+    _record(args, arm, table, data)
+    if args.json:
+        emit_json(data)
+        return code
+    tu = u["torque"]
+    lines = [f"robopt plan: {arm.name or args.design} on {table.path.name or args.path}",
+             f"  path length {table.total:.6g} {u['length']} ({table.path.frame} frame, web "
+             f"{r.web_speed:g} {u['speed']}); start {start}, end {end}",
+             f"  method    : {r.method}",
+             f"  lap time  = {r.lap_time:.6g} {u['time']}",
+             f"  peak |T|  = {', '.join(f'{v:.4g}' for v in r.torque_peak)} {tu} (from the fine "
+             f"check; max |T|/Tmax = {r.peak_ratio:.6f})"]
+    if r.scale < 1:
+        lines.append(f"  bounds tightened by a factor {r.scale:.6g} in the solve so that they hold "
+                     f"between grid points")
+    lines += ["", f"  {'motor':6s} {'Tmax':>10s} {'peak |T|':>10s} {'RMS T':>10s} "
+              f"{'peak |w|':>10s} {'peak |P|':>10s}"]
+    for i, name in enumerate(sizing["motor"]):
+        lines.append(f"  {name:6s} {tb[i]:10.4g} {sizing['peak_torque'][i]:10.4g} "
+                     f"{sizing['rms_torque'][i]:10.4g} {sizing['peak_speed'][i]:10.4g} "
+                     f"{sizing['peak_power'][i]:10.4g}")
+    lines.append(f"  (torque {tu}, joint speed rad/s, power {u['power']})")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return code
+
+
 def run(args) -> int:
     arm = load_arm(args.design)
     if arm.n < 3:
@@ -171,10 +242,16 @@ def run(args) -> int:
     topt = None  # the time-optimal result: its figures come from its fine check
     if args.min_time_free:
         return _min_time_free(args, arm, table, _torque_max(args, arm, True))
-    if args.band is not None or args.end != "free":
-        raise InputError("--band" if args.band is not None else "--end",
-                         args.band if args.band is not None else args.end,
-                         "applies only with --min-time-free", "command line")
+    if args.band is not None:
+        raise InputError("--band", args.band, "applies only with --min-time-free",
+                         "command line")
+    if (args.start or args.end) and not args.time_optimal:
+        raise InputError("--start" if args.start else "--end", args.start or args.end,
+                         "applies only with --time-optimal or --min-time-free", "command line")
+    moving = table.path.frame == "web" and bool(arm.web_speed)
+    if args.time_optimal and (moving or (args.start or "rest") != "rest"
+                              or (args.end or "rest") != "rest"):
+        return _web_time_optimal(args, arm, table, _torque_max(args, arm, True), hold)
     if args.time_optimal:
         tb = _torque_max(args, arm, True)
         grid = args.samples or DEFAULT_GRID
