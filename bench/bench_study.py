@@ -16,6 +16,7 @@ from __future__ import annotations
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -101,7 +102,8 @@ def main(argv=()):
                 rows.append((kind, w, len(r.records), dt, len(r.records) / dt, cpu / len(r.records)))
                 print(f"{kind:18s} workers {w}: {len(r.records):4d} evaluations in {dt:7.2f} s = "
                       f"{len(r.records) / dt:7.2f} eval/s (mean {1e3 * cpu / len(r.records):.1f} ms "
-                      f"per evaluation on the worker); cluster start {start:.1f} s", flush=True)
+                      f"per evaluation on the worker); cluster start {start:.1f} s; status "
+                      f"{dict(Counter(x['status'] for x in r.records))}", flush=True)
             client.close()
             cluster.close()
         for kind in kinds:  # serial, in this process, no Dask

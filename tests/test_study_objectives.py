@@ -28,7 +28,7 @@ def _eval(st, p):
 def test_cycle_305mm_and_lap_free_are_the_commands_figures(tmp_path, capsys):
     d = base(objectives=["cycle_305mm", "lap_free", "moving_mass"])
     d["move"] = {"starts": 3, "intervals": 30}
-    d["job"].update(free_nodes=101, free_recheck=0.1)
+    d["job"].update(free_nodes=41, free_recheck=0.1)   # 41 nodes fail the re-check: refined
     st = study_from_dict(d, source="s.toml")
     assert st.move["from"] == (2.0, -0.5) and st.move["to"] == (2.0, 0.5)   # issue #13 default
     assert study_from_dict(base(objectives=["cycle_305mm"]), source="s.toml").move[
@@ -43,11 +43,12 @@ def test_cycle_305mm_and_lap_free_are_the_commands_figures(tmp_path, capsys):
     assert rec["objectives"]["cycle_305mm"] == mv["duration"]
     assert mv["peak_ratio"] <= 1.0 + 1e-9       # the move's fine check (within the bounds)
     path = str(EX / "paths" / "ellipse.toml")
-    assert main(["plan", best, "--path", path, "--min-time-free", "--samples", "101",
+    chk = [c for c in rec["checks"] if "lap_free" in c][0]
+    assert chk["lap_free_nodes"] == 81                  # 2 (41 - 1) + 1
+    assert main(["plan", best, "--path", path, "--min-time-free", "--samples", "81",
                  "--json"]) == 0
     pl = json.loads(capsys.readouterr().out)
     assert rec["objectives"]["lap_free"] == pl["lap_time"] and pl["converged"]
-    chk = [c for c in rec["checks"] if "lap_free" in c][0]
     # the re-check between the nodes is never below the node figure, and within its tolerance
     assert pl["peak_ratio"] - 1e-12 <= chk["lap_free_fine_ratio"] <= 1.1
     # the thesis fig. 19 arm's 1.0 ft stroke, out and back at 20 lb*ft, is 0.389 s (issue #13,

@@ -199,19 +199,26 @@ def _lap_free(arm, table, tb, job) -> dict:
     """lap_free as ``robopt plan --min-time-free [--samples N] [--end E]`` prints it, accepted
     when IPOPT converged and the torques between the nodes (the exact piecewise-cubic motion)
     stay within 1 + ``free_recheck`` of the bounds (the transcription bounds them only at
-    the nodes)."""
+    the nodes); else it is run once more on 2 (N − 1) + 1 nodes (at most 2001: the figure of
+    ``--samples`` that many, recorded as ``lap_free_nodes``), and if that fails too the
+    evaluation fails with the reason."""
     from ..freetime import min_time_free
-    r = min_time_free(arm, table.path, tb, nodes=job["free_nodes"], end=job["free_end"],
-                      resimulate=False)
-    if not r.converged:
-        raise RobotError(f"free-redundancy lap not converged: IPOPT {r.message}")
-    ratio = _fine_peak_ratio(arm, r, r.torque_max)
     tol = job.get("free_recheck", 0.05)
-    if not ratio <= 1.0 + tol:
+    N = job["free_nodes"]
+    for nodes in (N, min(2001, 2 * (N - 1) + 1)):
+        r = min_time_free(arm, table.path, tb, nodes=nodes, end=job["free_end"],
+                          resimulate=False)
+        if not r.converged:
+            raise RobotError(f"free-redundancy lap not converged on {nodes} nodes: IPOPT "
+                             f"{r.message}")
+        ratio = _fine_peak_ratio(arm, r, r.torque_max)
+        if ratio <= 1.0 + tol:
+            break
+    else:
         raise RobotError(f"free-redundancy lap not verified: between the nodes the torques reach "
-                         f"{ratio:.6g} x the bounds (allowed 1 + {tol:g}, job.free_recheck); use "
-                         f"more free_nodes")
-    return {"lap_free": float(r.lap_time), "lap_free_fine_ratio": ratio,
+                         f"{ratio:.6g} x the bounds on {nodes} nodes (allowed 1 + {tol:g}, "
+                         f"job.free_recheck); use more free_nodes")
+    return {"lap_free": float(r.lap_time), "lap_free_fine_ratio": ratio, "lap_free_nodes": nodes,
             "lap_free_path_error": float(r.path_error_between)}
 
 
