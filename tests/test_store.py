@@ -121,7 +121,7 @@ def test_migration_from_version_1_keeps_data(tmp_path):
     conn.execute("INSERT INTO results (run_id, size, data) VALUES (1, 9, '{\"a\": 1}')")
     conn.close()
     with Store(path) as s:
-        assert s.schema_version == 2
+        assert s.schema_version == SCHEMA_VERSION
         rec = s.get_run(1)
         assert rec["status"] == "done" and rec["result"] == {"a": 1} and rec["summary"] == {"peak": 2}
         assert rec["cpu"] == {} and rec["design"]["data"] == {"m": 1}
@@ -130,7 +130,7 @@ def test_migration_from_version_1_keeps_data(tmp_path):
         s.finish_run(rid, {}, {"analysis": 1.0})
         assert s.get_run(rid)["cpu"] == {"analysis": 1.0}
     with Store(path) as s:  # reopening does not migrate twice
-        assert s.schema_version == 2 and len(s.list_runs()) == 2
+        assert s.schema_version == SCHEMA_VERSION and len(s.list_runs()) == 2
 
 
 def test_refuses_newer_schema_and_foreign_files(tmp_path):

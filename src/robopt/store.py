@@ -39,11 +39,15 @@ import numpy as np
 
 from .errors import InputError, RobotError
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 DEFAULT_FILE = "robopt.db"
 ENV_VAR = "ROBOPT_STORE"
 COMPRESS_OVER = 4096
-STATUSES = ("running", "done", "failed")
+# "done": finished with a usable result; "not converged" / "infeasible": finished,
+# the result stored, but the solver did not converge / the motion violates a bound
+# (the command exits 1); "failed": an error, no (or a partial) result.
+STATUSES = ("running", "done", "not converged", "infeasible", "failed")
+FINISHED = ("done", "not converged", "infeasible")
 ENTITY_TABLES = {"design": "designs", "path": "paths", "scenario": "scenarios"}
 
 
@@ -86,7 +90,26 @@ ALTER TABLE runs ADD COLUMN label TEXT;
 CREATE INDEX runs_status ON runs (status, id);
 """
 
-MIGRATIONS = {1: MIGRATE_1_2}  # from version k to k + 1
+# version 2 -> 3: the status CHECK constraint goes (SQLite cannot alter it, so the
+# runs table is rebuilt, the SQLite way: foreign keys off, copy, drop, rename); the
+# allowed values are checked in Python (STATUSES), so new ones need no migration.
+MIGRATE_2_3 = """
+CREATE TABLE runs_v3 (
+    id INTEGER PRIMARY KEY, kind TEXT NOT NULL, status TEXT NOT NULL,
+    design_id INTEGER REFERENCES designs (id), path_id INTEGER REFERENCES paths (id),
+    params TEXT, created TEXT NOT NULL, finished TEXT, message TEXT, summary TEXT,
+    host TEXT, pid INTEGER, scenario_id INTEGER REFERENCES scenarios (id), cpu TEXT, label TEXT);
+INSERT INTO runs_v3 (id, kind, status, design_id, path_id, params, created, finished, message,
+    summary, host, pid, scenario_id, cpu, label)
+    SELECT id, kind, status, design_id, path_id, params, created, finished, message,
+    summary, host, pid, scenario_id, cpu, label FROM runs;
+DROP TABLE runs;
+ALTER TABLE runs_v3 RENAME TO runs;
+CREATE INDEX runs_kind ON runs (kind, id);
+CREATE INDEX runs_status ON runs (status, id);
+"""
+
+MIGRATIONS = {1: MIGRATE_1_2, 2: MIGRATE_2_3}  # from version k to k + 1
 
 
 def create_schema_v1(conn: sqlite3.Connection) -> None:
@@ -206,6 +229,15 @@ class Store:
         return self.conn.execute("PRAGMA user_version").fetchone()[0]
 
     def _upgrade(self) -> None:
+        # a table rebuild (2 -> 3) must not cascade to the results: foreign keys
+        # off during the migration (a no-op inside a transaction, so set here)
+        self.conn.execute("PRAGMA foreign_keys = OFF")
+        try:
+            self._migrate()
+        finally:
+            self.conn.execute("PRAGMA foreign_keys = ON")
+
+    def _migrate(self) -> None:
         with self._tx() as c:
             v = c.execute("PRAGMA user_version").fetchone()[0]
             if v > SCHEMA_VERSION:
@@ -222,6 +254,9 @@ class Store:
                     c.execute(stmt)
                 v += 1
                 c.execute(f"PRAGMA user_version = {v}")
+            bad = c.execute("PRAGMA foreign_key_check").fetchall()
+            if bad:
+                raise StoreError(f"{self.path}: broken references after the upgrade ({len(bad)} rows)")
 
     # -- versioned entities ------------------------------------------------------
     def _save_entity(self, table: str, name: str, data: dict) -> int:
@@ -332,11 +367,19 @@ class Store:
             raise StoreError(f"run {run_id} is already {row['status']}")
 
     def finish_run(self, run_id: int, result: dict, cpu: dict | None = None,
-                   summary: dict | None = None, message: str | None = None) -> None:
-        """Write the result, CPU seconds per phase and summary, and mark the run 'done' — atomically."""
+                   summary: dict | None = None, message: str | None = None,
+                   status: str | None = None) -> str:
+        """Write the result, CPU seconds per phase and summary, and mark the run finished
+        — atomically.  ``status``: 'done', 'not converged' or 'infeasible'; by default
+        :func:`outcome_status` reads it from the result and summary.  Returns the status."""
+        if status is None:
+            status = outcome_status(result, summary)
+        if status not in FINISHED:
+            raise InputError("status", status, f"must be one of {', '.join(FINISHED)}", "store")
         with self._tx() as c:
             self._put_result(c, run_id, result)
-            self._mark(c, run_id, "done", cpu=cpu or {}, summary=summary or {}, message=message)
+            self._mark(c, run_id, status, cpu=cpu or {}, summary=summary or {}, message=message)
+        return status
 
     def fail_run(self, run_id: int, message: str, cpu: dict | None = None,
                  result: dict | None = None) -> None:
@@ -486,8 +529,8 @@ class _RunHandle:
     def __init__(self, store: Store, run_id: int):
         self.store, self.id, self.closed = store, run_id, False
 
-    def finish(self, result, cpu=None, summary=None, message=None):
-        self.store.finish_run(self.id, result, cpu, summary, message)
+    def finish(self, result, cpu=None, summary=None, message=None, status=None):
+        self.status = self.store.finish_run(self.id, result, cpu, summary, message, status)
         self.closed = True
 
     def fail(self, message, cpu=None, result=None):
@@ -495,36 +538,118 @@ class _RunHandle:
         self.closed = True
 
 
+# --------------------------------------------------------------------------- run outcome
+def outcome_status(result, summary=None) -> str:
+    """The status a finished run gets from what it stored: 'not converged' when the
+    result or summary says ``converged: false``; 'infeasible' when it says
+    ``within_bounds: false`` or ``feasible: false``, or a motor check failed; else 'done'."""
+    for part in (summary, result):
+        if not isinstance(part, dict):
+            continue
+        if part.get("converged") is False:
+            return "not converged"
+        if part.get("within_bounds") is False or part.get("feasible") is False:
+            return "infeasible"
+        checks = part.get("motor_check")
+        if isinstance(checks, list) and any(isinstance(m, dict) and m.get("ok") is False
+                                            for m in checks):
+            return "infeasible"
+    return "done"
+
+
 # --------------------------------------------------------------------------- export
-def _series_table(result: dict):
-    """(names, rows) of the analysis time series in a result dict, or None."""
-    if not isinstance(result, dict) or "t" not in result or "theta_deg" not in result:
+def motor_names(n: int) -> list[str]:
+    """T12, T23, T34, ... (T_i,i+1; with an underscore from 9 links on: T9_10)."""
+    sep = "" if n < 9 else "_"
+    return [f"T{i + 1}{sep}{i + 2}" for i in range(n)]
+
+
+def series_columns(result: dict, key: str, rows: int):
+    """result[key] as a (rows, k) float array, or None when it is not a series of that length
+    (a scalar, a string, a ragged list, another length, missing)."""
+    v = result.get(key)
+    if v is None or isinstance(v, (str, bytes, bool, dict)):
         return None
-    t = np.asarray(result["t"], dtype=float)
-    names, cols = ["t"], [t[:, None]]
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if a.ndim == 0 or a.shape[0] != rows or a.size == 0:
+        return None
+    return a.reshape(rows, -1)
+
+
+def _names_for(given, k: int, fallback) -> list[str]:
+    given = list(given) if isinstance(given, (list, tuple)) else []
+    if len(given) == k and all(isinstance(g, str) for g in given):
+        return given
+    fb = list(fallback)
+    return fb if len(fb) == k else [f"{fallback[0] if fb else 'c'}_{j + 1}" for j in range(k)]
+
+
+def _series_table(result: dict):
+    """(names, rows) of the time series in a result dict, or None.
+
+    Every record shape is accepted: analysis results (simulate, demo, web synthesis),
+    plans (constant speed, time-optimal, free redundancy), web maxspeed runs...  A
+    key whose value is not a series with one row per time sample (a scalar like the
+    plan's ``path_length``, a per-motor list, a string) is left out, never an error.
+    Column names are those of OUTPUT.csv (docs/output.md): ``theta2_deg`` ... keep the
+    thesis's body numbering (ground = 1) for compatibility; motors are T12, T23, ...
+    """
+    if not isinstance(result, dict):
+        return None
+    t = series_columns(result, "t", np.size(result.get("t")) if isinstance(result.get("t"), list) else -1)
+    if t is None or t.shape[1] != 1 or t.shape[0] < 1:
+        return None
+    N = t.shape[0]
+    names, cols = ["t"], [t]
+    seen = {"t"}
 
     def add(key, labels):
-        if key in result and result[key] is not None:
-            a = np.asarray(result[key], dtype=float).reshape(t.size, -1)
-            if a.shape[1] == len(labels):
-                names.extend(labels)
-                cols.append(a)
+        a = series_columns(result, key, N)
+        if a is None:
+            return None
+        labels = _names_for(labels, a.shape[1], [f"{key}_{j + 1}" for j in range(a.shape[1])])
+        labels = [lb for lb in labels]
+        if any(lb in seen for lb in labels):
+            return None
+        seen.update(labels)
+        names.extend(labels)
+        cols.append(a)
+        return a
 
-    theta = np.asarray(result["theta_deg"], dtype=float).reshape(t.size, -1)
-    n = theta.shape[1]
+    n = 0
+    for key in ("theta_deg", "torque", "omega"):
+        a = series_columns(result, key, N)
+        if a is not None:
+            n = a.shape[1]
+            break
     idx = [str(i + 2) for i in range(n)]
+    tn = result.get("torque_names") or result.get("motors") or motor_names(n)
+    pn = result.get("pin_force_names") or [nm.replace("T", "F", 1) for nm in motor_names(n)]
     add("theta_deg", [f"theta{i}_deg" for i in idx])
     add("omega", [f"omega{i}" for i in idx])
     add("alpha", [f"alpha{i}" for i in idx])
-    add("torque", list(result.get("torque_names") or [f"T{i}" for i in range(n)]))
+    add("torque", tn)
     add("ee", ["P_x", "P_y"])
     add("ee_speed", ["P_speed"])
     add("ee_rel", ["P_rel_x", "P_rel_y"])
     add("path_length", ["s"])
-    pn = list(result.get("pin_force_names") or [f"F{i}" for i in range(n)])
-    add("pin_force_magnitude", pn)
+    add("s", ["s"])
+    add("sdot", ["sdot"])
+    add("u", ["u"])
+    if add("pin_force_magnitude", pn) is None:
+        F = series_columns(result, "pin_force", N)
+        if F is not None and F.shape[1] % 2 == 0:
+            k = F.shape[1] // 2
+            mag = np.linalg.norm(F.reshape(N, k, 2), axis=2)
+            labels = _names_for(pn, k, [f"F_{j + 1}" for j in range(k)])
+            names.extend(labels)
+            cols.append(mag)
     add("kinetic_energy", ["kinetic_energy"])
     add("potential_energy", ["potential_energy"])
+    add("power", [f"power_{nm}" for nm in _names_for(tn, n, motor_names(n))] if n else [])
     return names, np.hstack(cols)
 
 
@@ -555,14 +680,53 @@ def _write_csv(path: Path, names, rows) -> None:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(names)
         for row in rows:
-            w.writerow([repr(float(v)) if math.isfinite(v) else "" for v in row])
+            w.writerow([_cell(v) for v in row])
     tmp.replace(path)
 
 
-def export_record(rec: dict, out_dir) -> list[Path]:
-    """run.json plus series.csv (analysis) and synthesis.csv (desired/generated) when present."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def _cell(v) -> str:
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        v = float(v)
+        return repr(v) if math.isfinite(v) else ""
+    return "" if v is None else str(v)
+
+
+def sizing_table(sizing):
+    """(names, rows) of an actuator sizing dict (planning.actuator_sizing): one row per
+    motor T12, T23, ...; None when it holds no per-motor lists."""
+    if not isinstance(sizing, dict):
+        return None
+    cols = [k for k in ("peak_torque", "rms_torque", "peak_speed", "peak_power")
+            if isinstance(sizing.get(k), list)]
+    if not cols:
+        return None
+    k = len(sizing[cols[0]])
+    cols = [c for c in cols if len(sizing[c]) == k]
+    names = _names_for(sizing.get("motor"), k, motor_names(k))
+    return ["motor"] + cols, [[nm] + [sizing[c][i] for c in cols] for i, nm in enumerate(names)]
+
+
+def records_table(items):
+    """(names, rows) of a list of flat dicts (pick & place catches, missed products):
+    the scalar fields, in first-seen order; None when empty or not dicts."""
+    if not isinstance(items, list) or not items or not all(isinstance(x, dict) for x in items):
+        return None
+    names = []
+    for x in items:
+        names += [k for k, v in x.items() if k not in names and (v is None or isinstance(v, (str, int, float)))]
+    if not names:
+        return None
+    return names, [[x.get(k) for k in names] for x in items]
+
+
+def write_export(rec: dict, out) -> list[Path]:
+    """Write the export files of a run record (or a result dict) into the folder ``out``
+    (which must exist): run.json, series.csv (time series), synthesis.csv (desired /
+    generated points), sizing.csv (per motor), catches.csv / missed.csv (pick & place)
+    — each only when the record holds it.  Returns the files written."""
+    out = Path(out)
     files = []
     p = out / "run.json"
     tmp = p.with_suffix(".json.tmp")
@@ -570,15 +734,57 @@ def export_record(rec: dict, out_dir) -> list[Path]:
     tmp.replace(p)
     files.append(p)
     result = rec.get("result") if "result" in rec and "status" in rec else rec
-    table = _series_table(result or {})
-    if table:
-        _write_csv(out / "series.csv", *table)
-        files.append(out / "series.csv")
-    syn = synthesis_part(result or {})
-    if syn:
-        _write_csv(out / "synthesis.csv", *synthesis_table(syn))
-        files.append(out / "synthesis.csv")
+    result = result if isinstance(result, dict) else {}
+    tables = [("series.csv", _series_table(result))]
+    syn = synthesis_part(result)
+    tables.append(("synthesis.csv", synthesis_table(syn) if syn else None))
+    sizing = result.get("sizing") if isinstance(result.get("sizing"), dict) else result.get("actuator_sizing")
+    tables.append(("sizing.csv", sizing_table(sizing)))
+    tables.append(("catches.csv", records_table(result.get("catches"))))
+    tables.append(("missed.csv", records_table(result.get("missed_list"))))
+    for name, table in tables:
+        if table:
+            _write_csv(out / name, *table)
+            files.append(out / name)
     return files
+
+
+@contextmanager
+def staging_dir(out_dir):
+    """``with staging_dir(out) as tmp: write into tmp`` — the files appear in ``out`` only
+    when the block succeeds (a temporary sibling folder, then renames); on an error the
+    temporary folder is removed and ``out`` is left as it was.  Files already in ``out``
+    that the block does not write are kept."""
+    import shutil
+    import tempfile
+    out = Path(out_dir)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    try:
+        yield tmp
+        if not out.exists():
+            tmp.rename(out)
+            return
+        if not out.is_dir():
+            raise InputError("out", str(out), "exists and is not a folder", "command line")
+        files = sorted((f for f in tmp.rglob("*") if f.is_file()),
+                       key=lambda f: (f.name == "report.html", str(f)))  # the page last
+        for f in files:
+            dest = out / f.relative_to(tmp)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            f.replace(dest)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def export_record(rec: dict, out_dir) -> list[Path]:
+    """run.json plus the CSV tables of a run (see :func:`write_export`) in ``out_dir``,
+    written all or nothing (:func:`staging_dir`).  Returns the files in ``out_dir``."""
+    out = Path(out_dir)
+    with staging_dir(out) as tmp:
+        files = write_export(rec, tmp)
+    return [out / f.relative_to(tmp) for f in files]
 
 
 # --------------------------------------------------------------------------- small helpers

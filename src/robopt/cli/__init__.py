@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import time
 
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
 
@@ -87,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_INPUT
+    args.cpu_start = time.process_time()  # CPU time of the run (runs.record_run)
     try:
         return int(args._run(args) or 0)
     except InputError as exc:

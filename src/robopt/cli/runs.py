@@ -6,7 +6,7 @@ import argparse
 import os
 
 from ..errors import InputError
-from ..store import ENV_VAR, DEFAULT_FILE, Store, StoreError, plain
+from ..store import ENV_VAR, DEFAULT_FILE, STATUSES, Store, StoreError, plain
 from .common import emit_json
 
 NAME = "runs"
@@ -39,7 +39,8 @@ def register(p):
     ls = sub.add_parser("list", help="the newest runs first", formatter_class=fmt,
                         epilog="example:\n  robopt runs list --kind synthesis --status done --json")
     ls.add_argument("--kind", help="only runs of this kind (analysis, synthesis, demo, ...)")
-    ls.add_argument("--status", choices=("running", "done", "failed"), help="only runs with this status")
+    ls.add_argument("--status", choices=STATUSES, metavar="STATUS",
+                    help="only runs with this status: " + ", ".join(f"'{s}'" for s in STATUSES))
     ls.add_argument("--design", metavar="NAME", help="only runs of this design (any version)")
     ls.add_argument("--limit", type=int, default=20, help="at most N runs (default 20)")
     sh = sub.add_parser("show", help="one run: design, parameters, CPU times, summary",
@@ -82,13 +83,13 @@ def _list(store, args) -> int:
     if not runs:
         print(f"no runs in {store.path}")
         return 0
-    head = f"{'ID':>5}  {'KIND':<12}{'STATUS':<9}{'CREATED (UTC)':<21}{'CPU s':>9}  {'DESIGN':<24}{'PATH':<20}"
+    head = f"{'ID':>5}  {'KIND':<12}{'STATUS':<15}{'CREATED (UTC)':<21}{'CPU s':>9}  {'DESIGN':<24}{'PATH':<20}"
     print(head)
     for r in runs:
         design = f"{r['design']['name']} v{r['design']['version']}" if r["design"] else "-"
         path = f"{r['path']['name']} v{r['path']['version']}" if r["path"] else "-"
         cpu = _cpu_total(r)
-        print(f"{r['id']:>5}  {_fmt(r['kind'], 11):<12}{r['status']:<9}{r['created'][:19]:<21}"
+        print(f"{r['id']:>5}  {_fmt(r['kind'], 11):<12}{r['status']:<15}{r['created'][:19]:<21}"
               f"{(f'{cpu:.3f}' if cpu is not None else '-'):>9}  {design[:23]:<24}{path[:19]:<20}")
     return 0
 
@@ -169,11 +170,20 @@ def add_record_option(p) -> None:
 def record_run(args, kind: str, *, design: dict | None = None, design_name: str = "",
                path: dict | None = None, path_name: str = "", scenario: dict | None = None,
                scenario_name: str = "", params: dict | None = None, result: dict,
-               cpu: dict | None = None, summary: dict | None = None) -> int | None:
+               cpu: dict | None = None, summary: dict | None = None,
+               status: str | None = None) -> int | None:
     """Save a finished CLI run in the store named by --store or $ROBOPT_STORE; None if neither.
 
-    The run's id and the store go to stderr, so a --json stdout stays one object."""
+    ``cpu``: CPU seconds per phase; when not given, the CPU time of the whole command
+    (``command``: process CPU since :func:`robopt.cli.main` parsed the command line).
+    ``status``: by default read from the result (``store.outcome_status``: 'not
+    converged', 'infeasible' or 'done').  The run's id, its status and the store go to
+    stderr, so a --json stdout stays one object."""
     import sys
+    import time
+    if not cpu:
+        start = getattr(args, "cpu_start", None)
+        cpu = {"command": time.process_time() - start} if start is not None else {}
     target = getattr(args, "store", None) or os.environ.get(ENV_VAR)
     if not target:
         return None
@@ -186,6 +196,7 @@ def record_run(args, kind: str, *, design: dict | None = None, design_name: str 
         pid = st.save_path(path_name or "path", plain(path)) if path is not None else None
         sid = st.save_scenario(scenario_name or "scenario", plain(scenario)) if scenario is not None else None
         with st.run(kind, did, pid, plain(params or {}), scenario_id=sid) as h:
-            h.finish(plain(result), cpu or {}, plain(summary or {}))
-        print(f"robopt {args.command}: run {h.id} recorded in {target}", file=sys.stderr)
+            h.finish(plain(result), cpu or {}, plain(summary or {}), status=status)
+        note = "" if h.status == "done" else f" as '{h.status}'"
+        print(f"robopt {args.command}: run {h.id} recorded in {target}{note}", file=sys.stderr)
         return h.id

@@ -38,19 +38,29 @@ def build_report(obj: dict, out_dir, *, animate: bool = True, frames: int = 60, 
                  timings: dict | None = None) -> Path:
     """Build ``out_dir/report.html`` for a run record (Store.get_run) or a result dict.
 
-    Also writes the data (run.json, series.csv, synthesis.csv), the animation
-    (animation.gif, .mp4 when ffmpeg exists) and, with ``figure_format``
-    'png' or 'svg', every figure as a file.  Returns the HTML path.
+    Also writes the data (run.json and the CSV tables of ``store.write_export``), the
+    animation (animation.gif, animation.mp4 with the bundled ffmpeg of imageio-ffmpeg)
+    and, with ``figure_format`` 'png' or 'svg', every figure as a file.  Everything is
+    built in a temporary folder and moved into ``out_dir`` only when complete
+    (``store.staging_dir``): a failed report writes nothing.  Returns the HTML path.
+    ``mp4``: None = when an ffmpeg is available, True = required (an error if none).
     ``timings`` (a dict) receives the seconds spent on figures, animation, total.
     """
+    from ..store import staging_dir
+    out = Path(out_dir)
+    with staging_dir(out) as tmp:
+        _build(obj, tmp, animate=animate, frames=frames, fps=fps, dpi=dpi,
+               figure_format=figure_format, mp4=mp4, timings=timings)
+    return out / "report.html"
+
+
+def _build(obj, out: Path, *, animate, frames, fps, dpi, figure_format, mp4, timings) -> None:
     from .. import __version__
-    from ..store import export_record
+    from ..store import write_export
     from .figures import figures, render
     from .html import page
 
     t0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     p = parts_of(obj)
     figs = [(n, c, render(f, "png")) for n, c, f in figures(p)]
     t1 = time.perf_counter()
@@ -67,7 +77,7 @@ def build_report(obj: dict, out_dir, *, animate: bool = True, frames: int = 60, 
     else:
         note = "Animation not requested."
     t2 = time.perf_counter()
-    files = [f.name for f in export_record(obj, out)]
+    files = [f.name for f in write_export(obj, out)]
     if figure_format:
         files += [f"figures/{f.name}" for f in write_figures(obj, out / "figures", figure_format)]
     text = page(p, figs, anim, note, files, __version__)
@@ -77,4 +87,3 @@ def build_report(obj: dict, out_dir, *, animate: bool = True, frames: int = 60, 
     tmp.replace(path)
     if timings is not None:
         timings.update({"figures": t1 - t0, "animation": t2 - t1, "total": time.perf_counter() - t0})
-    return path

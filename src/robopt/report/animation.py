@@ -6,12 +6,15 @@ the conveyor's line (design ``web.x``; without one, a band over the path
 region).  The desired and generated curves, and the trace of the pen, are
 drawn on the web frame: a point (x, y − v₀t) of the fabric is at
 (x, y − v₀t + v₀t_frame) on the screen, so with v₀ ≠ 0 they travel with the
-fabric.  GIF via matplotlib.animation + Pillow; MP4 too when ffmpeg exists.
+fabric.  GIF via matplotlib.animation + Pillow; MP4 (H.264) with the ffmpeg binary
+that imageio-ffmpeg bundles (a dependency, so it works on a fresh machine), or an
+``ffmpeg`` on PATH when that package has no binary for the platform.
 """
 
 from __future__ import annotations
 
 import shutil
+import subprocess
 import time
 from pathlib import Path
 
@@ -69,9 +72,19 @@ def motion_of(p: Parts, frames: int = FRAMES):
     return arm, ft, fth, pen
 
 
+def ffmpeg_exe() -> str | None:
+    """The ffmpeg binary: imageio-ffmpeg's bundled one, else ``ffmpeg`` on PATH, else None."""
+    try:
+        import imageio_ffmpeg
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return shutil.which("ffmpeg")
+
+
 def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int = DPI,
             size=SIZE, mp4: bool | None = None, name: str = "animation") -> dict:
-    """Write ``animation.gif`` (and ``.mp4`` if ffmpeg is on PATH); returns what was written."""
+    """Write ``animation.gif`` and ``animation.mp4`` (``mp4``: None = when an ffmpeg is
+    available, True = required, False = no); returns what was written."""
     if frames < 2:
         raise ValueError("an animation needs at least 2 frames")
     t0 = time.perf_counter()
@@ -133,7 +146,8 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
     slow = (frames / fps) / dur if dur > 0 else 1.0
     clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", family="monospace",
                     fontsize=9, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.6"}, zorder=6)
-    ax.set_title(f"web speed {v:g}" + (f" {u['speed']}" if u.get("speed") else ""), fontsize=9)
+    ax.set_title(f"web speed V0 = {v:g} {u.get('speed') or 'length/s'}; links 1..{arm.n}, "
+                 f"absolute angles", fontsize=9)
     ax.legend(loc="lower right", fontsize="x-small")
 
     def update(i):
@@ -159,15 +173,21 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
     tmp.replace(gif)
     written = {"gif": gif, "mp4": None, "frames": frames, "fps": fps,
                "size_px": images[0].size, "slow_motion": slow}
-    if mp4 is None:
-        mp4 = shutil.which("ffmpeg") is not None
-    if mp4 and shutil.which("ffmpeg"):
+    exe = ffmpeg_exe() if mp4 is not False else None
+    if mp4 and exe is None:
+        raise RobotError("MP4 requested but no ffmpeg found (install imageio-ffmpeg>=0.5)")
+    if exe is not None:
         m = out / f"{name}.mp4"
+        tmp4 = out / f"{name}.tmp.mp4"
         try:
-            writer.write_mp4(images, m)
+            writer.write_mp4(images, tmp4, exe)
+            tmp4.replace(m)
             written["mp4"] = m
-        except Exception as exc:  # a broken ffmpeg must not lose the GIF
-            written["mp4_error"] = str(exc)
+        except (OSError, subprocess.SubprocessError) as exc:
+            tmp4.unlink(missing_ok=True)
+            if mp4:
+                raise RobotError(f"MP4 not written: ffmpeg failed ({exc})") from None
+            written["mp4_error"] = str(exc)  # a broken ffmpeg must not lose the GIF
     written["seconds"] = time.perf_counter() - t0
     return written
 
@@ -216,12 +236,14 @@ class FrameWriter(animation.AbstractMovieWriter):
         frames[0].save(str(path), format="GIF", save_all=True, append_images=frames[1:],
                        duration=int(round(1000 / self.fps)), loop=0, optimize=False, disposal=1)
 
-    def write_mp4(self, images, path):
-        import subprocess
+    def write_mp4(self, images, path, exe: str | None = None):
+        exe = exe or ffmpeg_exe()
+        if exe is None:
+            raise OSError("no ffmpeg binary")
         w, h = images[0].size
         w2, h2 = w - w % 2, h - h % 2
-        cmd = [shutil.which("ffmpeg"), "-y", "-loglevel", "error", "-f", "rawvideo",
+        cmd = [exe, "-y", "-loglevel", "error", "-f", "rawvideo",
                "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", str(self.fps), "-i", "-",
-               "-vf", f"crop={w2}:{h2}:0:0", "-pix_fmt", "yuv420p", "-vcodec", "libx264", str(path)]
+               "-vf", f"crop={w2}:{h2}:0:0", "-pix_fmt", "yuv420p", "-vcodec", "libx264", "-f", "mp4", str(path)]
         data = b"".join(im.tobytes() for im in images)
         subprocess.run(cmd, input=data, check=True, timeout=120, capture_output=True)

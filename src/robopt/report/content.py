@@ -60,7 +60,12 @@ def _units_of(system):
 
 
 def is_analysis(d) -> bool:
-    return isinstance(d, dict) and "t" in d and "theta_deg" in d
+    """A dict with time series: ``t`` (at least 2 samples) and ``theta_deg`` of as many rows."""
+    if not isinstance(d, dict) or not isinstance(d.get("t"), list) or len(d["t"]) < 2:
+        return False
+    from ..store import series_columns
+    return (series_columns(d, "t", len(d["t"])) is not None
+            and series_columns(d, "theta_deg", len(d["t"])) is not None)
 
 
 def parts_of(obj: dict) -> Parts:

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from ..store import motor_names, series_columns  # noqa: E402
 from .content import Parts  # noqa: E402
 
 SIZE = (6.4, 3.6)  # inches
@@ -36,9 +37,15 @@ def _unit(u: str) -> str:
 
 
 def _names(prefix: str, n: int, given=None) -> list[str]:
+    """Motor / pin names: the result's own if they fit, else T12, T23, ... (F12, ...)."""
     if given and len(given) == n:
         return list(given)
-    return [f"{prefix}{i + 2}" for i in range(n)]
+    return [prefix + nm[1:] for nm in motor_names(n)]
+
+
+def link_labels(symbol: str, n: int) -> list[str]:
+    """θ1 … θn: links numbered 1..n from the base (docs/output.md, naming)."""
+    return [f"{symbol}{i + 1} (link {i + 1})" for i in range(n)]
 
 
 def _series_figure(t, Y, labels, title, ylabel, xlabel="time t (s)") -> Figure:
@@ -59,28 +66,29 @@ def _series_figure(t, Y, labels, title, ylabel, xlabel="time t (s)") -> Figure:
 def torque_figure(a: dict, u: dict) -> Figure:
     t = np.asarray(a["t"], dtype=float)
     T = np.asarray(a["torque"], dtype=float).reshape(t.size, -1)
-    return _series_figure(t, T, _names("T", T.shape[1], a.get("torque_names")),
+    return _series_figure(t, T, _names("T", T.shape[1], a.get("torque_names") or a.get("motors")),
                           "Motor torque histories", "torque" + _unit(u.get("torque", "")))
 
 
 def angle_figure(a: dict, u: dict) -> Figure:
     t = np.asarray(a["t"], dtype=float)
     th = np.asarray(a["theta_deg"], dtype=float).reshape(t.size, -1)
-    return _series_figure(t, th, [f"θ{i + 2}" for i in range(th.shape[1])],
+    return _series_figure(t, th, link_labels("θ", th.shape[1]),
                           "Link angles (absolute, from +x)", "angle (deg)")
 
 
 def speed_figure(a: dict, u: dict) -> Figure:
     t = np.asarray(a["t"], dtype=float)
     w = np.asarray(a["omega"], dtype=float).reshape(t.size, -1)
-    return _series_figure(t, w, [f"ω{i + 2}" for i in range(w.shape[1])],
+    return _series_figure(t, w, link_labels("ω", w.shape[1]),
                           "Link angular speeds (absolute)", "angular speed (rad/s)")
 
 
 def ee_speed_figure(a: dict, u: dict) -> Figure:
     t = np.asarray(a["t"], dtype=float)
     cols, labels = [np.asarray(a["ee_speed"], dtype=float)], ["|v_P| absolute"]
-    if "ee_rel_speed" in a and not np.allclose(a["ee_rel_speed"], a["ee_speed"]):
+    rel = series_columns(a, "ee_rel_speed", t.size)
+    if rel is not None and not np.allclose(a["ee_rel_speed"], a["ee_speed"]):
         cols.append(np.asarray(a["ee_rel_speed"], dtype=float))
         labels.append("|v_P| relative to the web")
     return _series_figure(t, np.column_stack(cols), labels, "End-effector speed",
@@ -89,7 +97,10 @@ def ee_speed_figure(a: dict, u: dict) -> Figure:
 
 def pin_force_figure(a: dict, u: dict) -> Figure:
     t = np.asarray(a["t"], dtype=float)
-    F = np.asarray(a["pin_force_magnitude"], dtype=float).reshape(t.size, -1)
+    F = series_columns(a, "pin_force_magnitude", t.size)
+    if F is None:  # plans store the force vectors (N, n, 2) only
+        P = series_columns(a, "pin_force", t.size)
+        F = np.linalg.norm(P.reshape(t.size, -1, 2), axis=2)
     return _series_figure(t, F, _names("F", F.shape[1], a.get("pin_force_names")),
                           "Pin forces |F|", "force" + _unit(u.get("force", "")))
 
@@ -108,8 +119,9 @@ def synthesis_curves_figure(s: dict, u: dict, web: bool = False) -> Figure:
     L = _unit(u.get("length", ""))
     ax.set_xlabel("x" + L)
     ax.set_ylabel(("y − v₀t (on the web)" if web else "y") + L)
+    L2 = f" {u['length']}²" if u.get("length") else ""
     ax.set_title(f"Desired and generated curves (structural error "
-                 f"{float(s.get('structural_error', np.nan)):.4g})")
+                 f"{float(s.get('structural_error', np.nan)):.4g}{L2})")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
@@ -133,7 +145,7 @@ def synthesis_error_figure(s: dict, u: dict) -> Figure:
 
 
 def sizing_figure(z: dict, u: dict) -> Figure:
-    names = list(z.get("motor") or [f"M{i + 1}" for i in range(len(z["peak_torque"]))])
+    names = _names("T", len(z["peak_torque"]), z.get("motor"))
     zu = z.get("units") or {}
     fig = new_figure()
     ax = fig.add_subplot()
@@ -161,7 +173,12 @@ def figures(p: Parts) -> list[tuple[str, str, Figure]]:
                 ("speeds", "Joint speeds", speed_figure, "omega"),
                 ("ee_speed", "End-effector speed", ee_speed_figure, "ee_speed"),
                 ("pin_forces", "Pin forces", pin_force_figure, "pin_force_magnitude")):
-            if key in a:
+            rows = len(a["t"])
+            ok = series_columns(a, key, rows) is not None
+            if key == "pin_force_magnitude" and not ok:
+                P = series_columns(a, "pin_force", rows)
+                ok = P is not None and P.shape[1] % 2 == 0
+            if ok:
                 out.append((name, cap, fn(a, u)))
     s = p.synthesis
     if s is not None:
