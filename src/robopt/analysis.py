@@ -169,8 +169,9 @@ def design_printout(arm: Arm) -> str:
     lines += ["", "THE LINK LENGTH ARE", ""]
     lines += [f" L({i + 1})= {fortran_e(lk.length)} ({u['length'].upper()})" for i, lk in enumerate(arm.links)]
     lines += ["", "THE INITIAL CONDITIONS ARE", ""]
-    lines += [f" THETA({i + 2})= {fortran_e(math.degrees(t))} (DEG)" for i, t in enumerate(arm.theta0)]
-    lines += [f" THETA DOT({i + 2})= {fortran_e(w)} (RAD/SEC)" for i, w in enumerate(arm.omega0)]
+    # links 1..n from the base, as in every output (docs/output.md, naming); absolute angles
+    lines += [f" THETA({i + 1})= {fortran_e(math.degrees(t))} (DEG, ABSOLUTE)" for i, t in enumerate(arm.theta0)]
+    lines += [f" THETA DOT({i + 1})= {fortran_e(w)} (RAD/SEC)" for i, w in enumerate(arm.omega0)]
     lines += ["", "THE WEB VELOCITY IS", "", f" V0= {fortran_e(arm.web_speed)} ({u['speed'].upper()})"]
     if any(arm.gravity):
         lines += ["", f"GRAVITY = ({arm.gravity[0]:g}, {arm.gravity[1]:g}) ({u['length'].upper()}/S**2)"]
@@ -183,7 +184,8 @@ def design_printout(arm: Arm) -> str:
         lines += ["", "LIMITS"]
         for i, lk in limits:
             lines.append(f" LINK {i + 1}: theta [{lk.theta_min_deg}, {lk.theta_max_deg}] deg, "
-                         f"|T| <= {lk.torque_max}, |speed| <= {lk.speed_max}")
+                         f"|T| <= {lk.torque_max} ({u['torque'].upper()}), "
+                         f"|speed| <= {lk.speed_max} (RAD/SEC)")
     return "\n".join(lines)
 
 

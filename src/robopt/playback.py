@@ -16,6 +16,10 @@ and reports the tracking error |P(t) − P_d(t)| and the path (contour) error,
 the distance of P from the desired path, each relative to the web.  Units:
 the design's; angles absolute, rad.  Noise is seeded (``numpy.random.default_rng``)
 and held piecewise constant over ``noise_dt``, so a run is deterministic.
+
+With ``torque_max`` the motors saturate: the applied torque (plan + feedback +
+noise) is clipped to ±Tmax per motor T12, T23, ... and each run reports the
+fraction of its samples at the limit.
 """
 
 from __future__ import annotations
@@ -89,9 +93,12 @@ class PlaybackRun:
     ee: np.ndarray
     tracking_error: np.ndarray  # (N,) |P − P_d|
     path_error: np.ndarray      # (N,) distance of P from the desired path
+    saturated: np.ndarray | None = None  # (N, n) motor at ±Tmax, when bounded
 
     def summary(self) -> dict:
-        return {"controller": self.controller,
+        extra = {} if self.saturated is None else {
+            "saturated_fraction": self.saturated.mean(axis=0).tolist()}
+        return {"controller": self.controller, **extra,
                 "tracking_error_max": float(self.tracking_error.max()),
                 "tracking_error_rms": float(np.sqrt(np.mean(self.tracking_error ** 2))),
                 "path_error_max": float(self.path_error.max()),
@@ -144,7 +151,7 @@ def _integrate_piecewise(rhs, t, y0, knots, rtol, atol, label):
 def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelError | None = None,
              controllers=CONTROLLERS, omega_n: float | None = None, zeta: float = 1.0,
              path_points=None, web_speed: float = 0.0, rtol: float = 1e-7,
-             atol: float = 1e-9) -> dict[str, PlaybackRun]:
+             atol: float = 1e-9, torque_max=None) -> dict[str, PlaybackRun]:
     """Play a planned motion back on the true arm under each controller.
 
     Parameters
@@ -158,6 +165,8 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
     path_points : (M, 2) dense points of the desired path *relative to the web*
         for the contour error (default: the plan's own end-effector points).
     web_speed : v0 along +y for the relative positions (0 for an absolute path).
+    torque_max : None, or the |T| limit of each motor (n,) (or one for all): the
+        applied torques saturate there.
     """
     err = model_error or ModelError()
     t = np.asarray(t, dtype=float)
@@ -174,6 +183,12 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
             raise InputError("controller", c, f"must be one of {', '.join(CONTROLLERS)}")
     plant = true_arm(arm, err)
     n = arm.n
+    tmax = None
+    if torque_max is not None:
+        tmax = np.broadcast_to(np.asarray(torque_max, dtype=float), (n,)).copy() \
+            if np.size(torque_max) in (1, n) else None
+        if tmax is None or not np.all(np.isfinite(tmax) & (tmax > 0)):
+            raise InputError("torque_max", torque_max, f"needs 1 or {n} finite bounds > 0")
     # one spline through the whole plan [θ, ω, α, T]: one evaluation per call
     plan = CubicSpline(t, np.hstack([theta, omega, alpha, torque]), axis=0)
     duration = t[-1] - t[0]
@@ -212,12 +227,19 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
         def rhs(tt, y, kind=kind):
             th, om = y[:n], y[n:]
             T = control(kind, tt, th, om) + noise_at(tt)
+            if tmax is not None:
+                T = np.clip(T, -tmax, tmax)
             return np.concatenate([om, _accel(plant, th, om, T)])
         Y = _integrate_piecewise(rhs, t, y0, knots, rtol, atol, kind)
         th, om = Y[:, :n], Y[:, n:]
         applied = np.array([control(kind, tt, a, b) for tt, a, b in zip(t, th, om)])
+        sat = None
+        if tmax is not None:
+            with_noise = applied + np.array([noise_at(tt) for tt in t])
+            sat = np.abs(with_noise) >= tmax
+            applied = np.clip(applied, -tmax, tmax)
         ee = end_effector(plant, th) - np.outer(t, [0.0, web_speed])
         out[kind] = PlaybackRun(kind, t, th, om, applied, ee,
                                 tracking_error=np.hypot(*(ee - p_des).T),
-                                path_error=_distance_to_polyline(ee, poly))
+                                path_error=_distance_to_polyline(ee, poly), saturated=sat)
     return out

@@ -3,7 +3,10 @@
 Prints the Newton–Raphson history in the form of thesis table 6 (ITER,
 THETA(k) of the solved links, F(1), F(2) = generated − desired) and the final
 absolute angles.  Link numbers in the table are 1-based from the base, as in
-the thesis's fig. 23; JSON uses 0-based indices.  Exit 0 on success, 1 when
+the thesis's fig. 23 and every other output; the JSON's ``free`` keeps its 0-based
+indices (public interface) and ``free_links`` gives the same links numbered 1..n.
+Options spelt as in ``robopt plan``: ``--elbow 1|-1`` (``down|up`` kept),
+``--hold-deg`` (``--fix-first`` kept).  Exit 0 on success, 1 when
 the solver does not converge, 2 for bad input or an unreachable target.
 """
 
@@ -25,7 +28,7 @@ HELP = "inverse kinematics: joint angles that put the end effector on a target"
 EXAMPLE = "robopt ik examples/pickplace-arm.toml --target 2.5,0 --guess -10,60"
 
 METHODS = ("newton", "analytic", "damped")
-ELBOWS = {"down": 1, "up": -1}
+ELBOWS = {"down": 1, "up": -1, "1": 1, "+1": 1, "-1": -1}  # plan's 1|-1, ik's down|up
 EXIT_OK, EXIT_FAIL, EXIT_INPUT = 0, 1, 2
 
 
@@ -37,16 +40,17 @@ def register(parser: argparse.ArgumentParser) -> None:
                         help="newton: thesis method 1 (NLSYS, forward-difference Jacobian); "
                              "analytic: closed form; damped: damped least squares, any "
                              "number of free links, joint limits clamped (default: newton)")
-    parser.add_argument("--fix-first", metavar="DEG[,DEG...]",
+    parser.add_argument("--hold-deg", "--fix-first", dest="fix_first", metavar="DEG[,DEG...]",
                         help="held absolute angle(s) of the first n-2 links, degrees (one value "
                              "for all, or n-2 values); default 0 as in the thesis for newton and "
                              "analytic; damped holds nothing unless given")
     parser.add_argument("--guess", metavar="A,B",
                         help="initial absolute angles of the free links, degrees (newton default "
                              "-10,60 as thesis table 6; damped default: several starts)")
-    parser.add_argument("--elbow", choices=sorted(ELBOWS),
-                        help="branch for --method analytic: down = the thesis's table 6 branch "
-                             "(positive relative angle of the last link; default), up = mirror")
+    parser.add_argument("--elbow", choices=("1", "-1", "down", "up"), metavar="1|-1",
+                        help="branch for --method analytic, as plan's --elbow: 1 (or down) = the "
+                             "thesis's table 6 branch (positive relative angle of the last link; "
+                             "default), -1 (or up) = mirror")
     parser.add_argument("--tol", type=float, metavar="TOL",
                         help="stop when max|F| <= TOL (length unit); default 1e-6 (newton), "
                              "1e-9 (damped)")
@@ -106,12 +110,12 @@ def _held_deg(text, n: int, hold_by_default: bool) -> list[float]:
     if text is None:
         return [0.0] * (n - 2) if hold_by_default else []
     if n < 3:
-        raise InputError("--fix-first", text, "a 2-link arm has no link to hold", "command line")
-    vals = parse_floats(text, "--fix-first")
+        raise InputError("--hold-deg", text, "a 2-link arm has no link to hold", "command line")
+    vals = parse_floats(text, "--hold-deg")
     if len(vals) == 1:
         vals = vals * (n - 2)
     if len(vals) != n - 2:
-        raise InputError("--fix-first", text, (f"needs 1 or {n - 2} comma-separated degrees" if n > 3 else "needs 1 angle (degrees)"),
+        raise InputError("--hold-deg", text, (f"needs 1 or {n - 2} comma-separated degrees" if n > 3 else "needs 1 angle (degrees)"),
                          "command line")
     return vals
 
@@ -160,6 +164,7 @@ def _as_json(arm, result: ik.IKResult, design: str) -> dict:
         "target": result.target,
         "theta_deg": result.theta_deg,
         "free": list(result.free),
+        "free_links": [i + 1 for i in result.free],
         "iterations": [{"theta_deg": th, "error": f} for th, f in result.iterations],
         "converged": result.converged,
         "ee": result.ee,

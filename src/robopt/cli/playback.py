@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
-from ..model import load_arm
+from ..model import arm_to_dict, load_arm
 from ..paths import ArcLengthTable, load_path
-from ..planning import path_torques, timed_motion
+from ..planning import motor_names, path_torques, timed_motion
 from ..playback import CONTROLLERS, ModelError, playback
-from .common import emit_json
+from .common import emit_json, torque_bounds_option
+from .runs import add_record_option, record_run
 
 NAME = "playback"
 HELP = ("Plan the path at a constant speed (exact inverse kinematics and dynamics), then play "
@@ -40,7 +44,12 @@ def register(p):
     p.add_argument("--omega-n", type=float, help="closed-loop natural frequency, rad/s")
     p.add_argument("--controllers", default=",".join(CONTROLLERS),
                    help=f"comma-separated subset of {','.join(CONTROLLERS)}")
+    p.add_argument("--torque-max", metavar="T1,T2,...",
+                   help="motor torque limits |T12|, |T23|, ... (one for all, or one per motor; "
+                        "the design's torque unit): the applied torques saturate there, and a "
+                        "plan that needs more exits 1 (default: no limit)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_record_option(p)
 
 
 def run(args) -> int:
@@ -54,27 +63,70 @@ def run(args) -> int:
         if c not in CONTROLLERS:
             raise InputError("--controllers", c, f"must be among {', '.join(CONTROLLERS)}", "command line")
     hold = math.radians(args.hold_deg) if args.hold_deg is not None else None
+    tmax = torque_bounds_option(args.torque_max, arm, required=False) if args.torque_max is not None else None
+    c0 = time.process_time()
     m = timed_motion(arm, table, args.speed, samples=args.samples, redundancy=args.redundancy, hold=hold)
     T = path_torques(arm, m)
+    c1 = time.process_time()
     err = ModelError(payload=args.payload, inertia_scale=args.inertia_scale, noise=args.noise,
                      noise_dt=args.noise_dt, seed=args.seed)
     poly = table.point_at_s(np.linspace(0.0, table.total, 4001))
     out = playback(arm, m.t, m.theta, m.omega, m.alpha, T, model_error=err, controllers=ctrl,
-                   omega_n=args.omega_n, path_points=poly, web_speed=m.web_speed)
+                   omega_n=args.omega_n, path_points=poly, web_speed=m.web_speed,
+                   torque_max=tmax)
+    c2 = time.process_time()
     u = arm.unit_names
+    names = motor_names(arm.n)
+    peak = np.abs(T).max(axis=0)
     result = {"lap_time": float(m.t[-1]), "speed": args.speed,
               "model_error": {"payload": err.payload, "inertia_scale": err.inertia_scale,
                               "noise": err.noise, "noise_dt": err.noise_dt, "seed": err.seed},
               "controllers": {k: v.summary() for k, v in out.items()},
-              "units": {"length": u["length"], "torque": u["torque"], "time": "s"}}
+              "motors": names, "plan_peak_torque": peak.tolist(),
+              "units": {"length": u["length"], "torque": u["torque"], "time": "s",
+                        "speed": u["speed"]}}
+    code = 0
+    if tmax is not None:
+        ratio = peak / tmax
+        result["torque_max"] = tmax.tolist()
+        result["plan_peak_ratio"] = ratio.tolist()
+        result["within_bounds"] = bool(ratio.max() <= 1.005)
+        if not result["within_bounds"]:
+            k = int(np.argmax(ratio))
+            print(f"robopt playback: the plan at {args.speed:g} {u['speed']} needs |{names[k]}| = "
+                  f"{peak[k]:.4g} {u['torque']} > Tmax {tmax[k]:.4g} {u['torque']} "
+                  f"({ratio[k]:.4f} x); the playback saturates there", file=sys.stderr)
+            code = 1
+    # the stored run carries the planned series too (report figures, series.csv)
+    stored = {**result, "t": m.t, "theta_deg": np.degrees(m.theta), "omega": m.omega,
+              "alpha": m.alpha, "torque": T, "torque_names": names, "ee": m.points, "s": m.s,
+              "design": arm_to_dict(arm),
+              "path_error": {k: v.path_error for k, v in out.items()},
+              "tracking_error": {k: v.tracking_error for k, v in out.items()}}
+    record_run(args, "playback", design=arm_to_dict(arm), design_name=arm.name or Path(args.design).stem,
+               path=table.path.to_dict(), path_name=table.path.name or Path(args.path).stem,
+               params={"speed": args.speed, "redundancy": args.redundancy, "hold_deg": args.hold_deg,
+                       "samples": args.samples, "controllers": list(ctrl),
+                       "torque_max": None if tmax is None else tmax.tolist(),
+                       "model_error": result["model_error"], "omega_n": args.omega_n},
+               result=stored, cpu={"plan": c1 - c0, "playback": c2 - c1},
+               summary={"lap_time": result["lap_time"],
+                        **{f"path_error_max_{k}": v["path_error_max"]
+                           for k, v in result["controllers"].items()}})
     if args.json:
         emit_json(result)
-        return 0
+        return code
     print(f"plan: {args.path} at {args.speed:g} {u['speed']}, lap {m.t[-1]:.4g} s, {args.redundancy} held")
     print(f"true arm: payload {err.payload:g} x last link mass, inertia x {err.inertia_scale:g}, "
           f"torque noise {err.noise:g} x peak (held {err.noise_dt:g} s, seed {err.seed})")
-    print(f"{'controller':<10}{'max path err':>14}{'rms path err':>14}{'max tracking':>14}   ({u['length']})")
+    print(f"plan peak |T|: " + ", ".join(f"{nm} = {v:.4g}" for nm, v in zip(names, peak))
+          + f" {u['torque']}" + ("" if tmax is None else "; Tmax " + ", ".join(
+              f"{v:.4g}" for v in tmax) + f" {u['torque']} (applied torques saturate)"))
+    sat = "" if tmax is None else f"{'at Tmax (' + '/'.join(names) + ')':>24}"
+    print(f"{'controller':<10}{'max path err':>14}{'rms path err':>14}{'max tracking':>14}{sat}"
+          f"   (errors in {u['length']}{'; at Tmax: fraction of samples' if tmax is not None else ''})")
     for k, v in out.items():
         s = v.summary()
-        print(f"{k:<10}{s['path_error_max']:>14.4g}{s['path_error_rms']:>14.4g}{s['tracking_error_max']:>14.4g}")
-    return 0
+        fr = "" if tmax is None else f"{'/'.join(f'{x:.2f}' for x in s['saturated_fraction']):>24}"
+        print(f"{k:<10}{s['path_error_max']:>14.4g}{s['path_error_rms']:>14.4g}{s['tracking_error_max']:>14.4g}{fr}")
+    return code

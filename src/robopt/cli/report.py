@@ -30,6 +30,11 @@ def register(p):
     p.add_argument("--no-animation", action="store_true", help="skip the animation (faster)")
     p.add_argument("--frames", type=int, default=60, help="animation frames (default 60)")
     p.add_argument("--fps", type=int, default=20, help="animation frames per second (default 20)")
+    mp4 = p.add_mutually_exclusive_group()
+    mp4.add_argument("--mp4", dest="mp4", action="store_true", default=None,
+                     help="require the MP4 video (H.264, imageio-ffmpeg's bundled ffmpeg); "
+                          "default: written whenever an ffmpeg is available")
+    mp4.add_argument("--no-mp4", dest="mp4", action="store_false", help="GIF only")
     add_store_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
@@ -64,6 +69,9 @@ def run(args) -> int:
         raise InputError("--frames", args.frames, "must be between 2 and 2000", "command line")
     if not 1 <= args.fps <= 100:
         raise InputError("--fps", args.fps, "must be between 1 and 100", "command line")
+    if args.mp4 and args.no_animation:
+        raise InputError("--mp4", "with --no-animation", "needs the animation (drop --no-animation)",
+                         "command line")
     obj, stem = _load(args)
     out = Path(args.out or os.path.join("reports", stem))
     live = sys.stderr.isatty() and not args.json
@@ -74,7 +82,7 @@ def run(args) -> int:
     if args.format == "html":
         timings = {}
         html = build_report(obj, out, animate=not args.no_animation, frames=args.frames,
-                            fps=args.fps, figure_format="png", timings=timings)
+                            fps=args.fps, figure_format="png", timings=timings, mp4=args.mp4)
         files = sorted(str(p) for p in out.rglob("*") if p.is_file())
         info = {"html": str(html), "files": files, "seconds": timings}
     else:

@@ -53,6 +53,42 @@ class Parts:
         return u
 
 
+# the unit of a figure, by its key (summary, key figures, pick & place statistics);
+# "L" = the design's length unit, "V" its speed unit, "T" its torque unit
+_KEY_UNITS = {
+    "structural_error": "L²", "initial_error": "L²", "position_rms": "L", "path_length": "L",
+    "path_error_max": "L", "path_error_rms": "L", "path_error_between": "L",
+    "tracking_error_max": "L", "tracking_error_rms": "L", "resim_error_max": "L",
+    "limiting_s": "L", "band": "L", "v_max": "V", "speed": "V", "fixed_v_max": "V",
+    "web_speed": "V", "lap_time": "s", "t_end": "s", "duration": "s", "ramp": "s",
+    "cycle_time_mean": "s", "cycle_time_max": "s", "belt_slowdown_time": "s",
+    "plan_time_mean": "s", "plan_time_max": "s", "wall_time": "s", "seconds": "s",
+    "seconds_build": "s", "seconds_solve": "s", "grasp_dwell": "s", "release_dwell": "s",
+    "throughput": "products/s", "nominal_throughput": "products/s",
+    "max_sustained_reject_rate": "rejects/s", "utilisation": "fraction of the run",
+    "throughput_loss": "fraction of the nominal throughput",
+    "max_sustained_reject_probability": "fraction of the products",
+    "products": "count", "rejects": "count", "caught": "count", "missed": "count",
+    "steps": "count", "nfev": "count", "segments": "count", "terms": "count",
+    "samples": "count", "peak_ratio": "× the bound", "overshoot_4x": "× the bound",
+    "peak_torque": "T", "torque_max": "T",
+}
+
+
+def unit_of(key: str, units: dict) -> str:
+    """The unit of the figure named ``key`` ('' when unknown or dimensionless)."""
+    u = _KEY_UNITS.get(key, "")
+    length = units.get("length") or "length"
+    return {"L": length, "L²": f"{length}²", "V": units.get("speed") or f"{length}/s",
+            "T": units.get("torque") or "torque"}.get(u, u)
+
+
+def with_unit(key: str, units: dict) -> str:
+    """``key (unit)`` for a table row, the key alone when it has no unit."""
+    u = unit_of(key, units)
+    return f"{key} ({u})" if u else key
+
+
 def _units_of(system):
     if system == "m-kg-s":
         return {"length": "m", "speed": "m/s", "torque": "N*m", "force": "N", "power": "W"}

@@ -8,7 +8,9 @@ import datetime as _dt
 import html
 import math
 
-from .content import Parts
+from ..store import motor_names
+
+from .content import Parts, unit_of, with_unit
 
 CSS = """
 body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:0;background:#f6f6f4;color:#222}
@@ -114,21 +116,22 @@ def key_figures(p: Parts) -> dict:
         for k in ("structural_error", "initial_error", "position_rms", "converged", "nfev",
                   "segments", "terms", "message"):
             if k in s:
-                out[f"synthesis {k.replace('_', ' ')}"] = s[k]
+                u = unit_of(k, p.units)
+                out[f"synthesis {k.replace('_', ' ')}" + (f" ({u})" if u else "")] = s[k]
     a = p.analysis
     if a and a.get("torque"):
-        names = a.get("torque_names") or []
+        names = a.get("torque_names") or a.get("motors") or motor_names(len(a["torque"][0]))
         cols = list(zip(*a["torque"]))
         u = p.units.get("torque", "")
         out[f"peak |torque| ({u})"] = {nm: max(abs(v) for v in c) for nm, c in zip(names, cols)}
     if a and a.get("pin_force_magnitude"):
-        names = a.get("pin_force_names") or []
+        names = a.get("pin_force_names") or ["F" + nm[1:] for nm in motor_names(len(a["pin_force_magnitude"][0]))]
         cols = list(zip(*a["pin_force_magnitude"]))
         out[f"peak pin force ({p.units.get('force', '')})"] = {nm: max(c) for nm, c in zip(names, cols)}
     if a and a.get("t"):
         out["motion time (s)"] = a["t"][-1] - a["t"][0]
     for k, v in p.summary.items():
-        out.setdefault(k, v)
+        out.setdefault(with_unit(k, p.units), v)
     return out
 
 
@@ -200,18 +203,25 @@ def page(p: Parts, figs, anim: dict | None, anim_note: str, files: list[str],
     z = p.sizing
     if z:
         out.append('<section id="sizing"><h2>Actuator sizing</h2>')
-        zu = z.get("units") or {}
+        zu = {**{k: v for k, v in p.units.items() if v}, "speed": "rad/s", **(z.get("units") or {})}
         cols = [("peak_torque", f"peak |T| ({zu.get('torque', '')})"),
                 ("rms_torque", f"RMS T ({zu.get('torque', '')})"),
                 ("peak_speed", f"peak |ω rel| ({zu.get('speed', 'rad/s')})"),
                 ("peak_power", f"peak |P| ({zu.get('power', '')})")]
         cols = [c for c in cols if c[0] in z]
-        names = z.get("motor") or [f"M{i + 1}" for i in range(len(z[cols[0][0]]))] if cols else []
+        names = (z.get("motor") or motor_names(len(z[cols[0][0]]))) if cols else []
         rows = [[nm] + [z[k][i] for k, _ in cols] for i, nm in enumerate(names)]
         out.append(table(["motor"] + [h for _, h in cols], rows) + fig_html(["sizing"]) + "</section>")
     if p.pick_place:
+        pu = dict(p.units)
+        own = (p.result or {}).get("units")
+        own = own if isinstance(own, dict) else {}
+        rows = {}
+        for k, v in p.pick_place.items():
+            u = own.get(k) if isinstance(own.get(k), str) else unit_of(k, pu)
+            rows[f"{k} ({u})" if u else k] = v
         out.append('<section id="pickplace"><h2>Pick &amp; place statistics</h2>'
-                   + kv_table(p.pick_place) + "</section>")
+                   + kv_table(rows) + "</section>")
     if files:
         links = " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files)
         out.append(f'<section id="files"><h2>Data</h2><p>{links}</p></section>')
