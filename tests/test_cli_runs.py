@@ -70,7 +70,8 @@ def test_show_json_with_and_without_result(db, capsys):
     assert _json(capsys)["result"]["torque"] == [[1.0], [2.0]]
     assert main(["runs", "show", str(b), "--store", str(path)]) == 0
     text = capsys.readouterr().out
-    assert "CPU seconds:\n    synthesis                1.5\n    analysis                 0.1\n    total                    1.6\n" in text
+    assert ("CPU seconds:\n    synthesis (s)                    1.5\n    analysis (s)                     0.1\n"
+            "    total (s)                        1.6\n") in text
 
 
 def test_compare_json(db, capsys):

@@ -106,14 +106,19 @@ def _show(store, args) -> int:
             print(f"  {k:<8} {rec[k]['name']} v{rec[k]['version']} (id {rec[k + '_id']})")
     if rec["label"]:
         print(f"  label    {rec['label']}")
+    from ..report.content import units_of, with_unit
+    units = {}
+    if rec["design_id"] is not None:
+        units = units_of(store.get_design(rec["design_id"])["data"].get("units"))
     for part in ("params", "cpu", "summary"):
         if rec[part]:
             title = {"cpu": "CPU seconds"}.get(part, part)
             print(f"  {title}:")
             for k, v in rec[part].items():
-                print(f"    {k:<24} {_fmt(v)}")
+                label = with_unit(k, units) if part != "cpu" else f"{k} (s)"
+                print(f"    {label:<32} {_fmt(v)}")
             if part == "cpu" and _cpu_total(rec) is not None:
-                print(f"    {'total':<24} {_cpu_total(rec):.6g}")
+                print(f"    {'total (s)':<32} {_cpu_total(rec):.6g}")
     if rec["result_bytes"] is not None:
         print(f"  result   {rec['result_bytes']} bytes stored")
     return 0

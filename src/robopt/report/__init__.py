@@ -62,7 +62,8 @@ def _build(obj, out: Path, *, animate, frames, fps, dpi, figure_format, mp4, tim
 
     t0 = time.perf_counter()
     p = parts_of(obj)
-    figs = [(n, c, render(f, "png")) for n, c, f in figures(p)]
+    built = figures(p)
+    figs = [(n, c, render(f, "png")) for n, c, f in built]
     t1 = time.perf_counter()
     anim, note = None, ""
     if animate:
@@ -79,7 +80,13 @@ def _build(obj, out: Path, *, animate, frames, fps, dpi, figure_format, mp4, tim
     t2 = time.perf_counter()
     files = [f.name for f in write_export(obj, out)]
     if figure_format:
-        files += [f"figures/{f.name}" for f in write_figures(obj, out / "figures", figure_format)]
+        if figure_format not in ("png", "svg"):
+            raise ValueError("format must be png or svg")
+        (out / "figures").mkdir(exist_ok=True)
+        for (n, _, data), (_, _, fig) in zip(figs, built):  # the page's own figures, once
+            f = out / "figures" / f"{n}.{figure_format}"
+            f.write_bytes(data if figure_format == "png" else render(fig, "svg"))
+            files.append(f"figures/{f.name}")
     text = page(p, figs, anim, note, files, __version__)
     path = out / "report.html"
     tmp = out / "report.html.tmp"

@@ -49,7 +49,7 @@ class Parts:
             if isinstance(src, dict):
                 u.update({k: v for k, v in src.items() if isinstance(v, str)})
         if not u["length"] and self.design:
-            u.update(_units_of(self.design.get("units")))
+            u.update(units_of(self.design.get("units")))
         return u
 
 
@@ -78,6 +78,13 @@ _KEY_UNITS = {
 def unit_of(key: str, units: dict) -> str:
     """The unit of the figure named ``key`` ('' when unknown or dimensionless)."""
     u = _KEY_UNITS.get(key, "")
+    if not u:
+        if key.endswith("_deg"):
+            u = "deg"
+        elif key.startswith(("path_error", "tracking_error")):
+            u = "L"
+        elif key in ("omega_n",):
+            u = "rad/s"
     length = units.get("length") or "length"
     return {"L": length, "L²": f"{length}²", "V": units.get("speed") or f"{length}/s",
             "T": units.get("torque") or "torque"}.get(u, u)
@@ -89,7 +96,8 @@ def with_unit(key: str, units: dict) -> str:
     return f"{key} ({u})" if u else key
 
 
-def _units_of(system):
+def units_of(system):
+    """The unit names of a unit system ("ft-slug-s", default, or "m-kg-s")."""
     if system == "m-kg-s":
         return {"length": "m", "speed": "m/s", "torque": "N*m", "force": "N", "power": "W"}
     return {"length": "ft", "speed": "ft/s", "torque": "lb*ft", "force": "lb", "power": "lb*ft/s"}

@@ -73,8 +73,8 @@ def _scalar(v):
 
 def design_table(design: dict) -> str:
     """The design data like the thesis's fig. 19: per link L, m, I, r, θ0, ω0."""
-    from .content import _units_of
-    u = _units_of(design.get("units"))
+    from .content import units_of
+    u = units_of(design.get("units"))
     unit = {"ft": ("slug", "slug*ft^2"), "m": ("kg", "kg*m^2")}[u["length"]]
     links = design.get("link") or []
     ini = design.get("initial") or {}
