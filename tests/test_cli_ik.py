@@ -130,3 +130,31 @@ def test_missing_design_exits_2(capsys):
     code = cli.main(["ik", "no-such-file.toml", "--target", "1,1"])
     _, err = capsys.readouterr()
     assert code == 2 and "no-such-file.toml" in err
+
+
+@pytest.mark.parametrize("plan_spelling,old_spelling", [("1", "down"), ("-1", "up")])
+def test_elbow_takes_plans_spelling(capsys, plan_spelling, old_spelling):
+    # plan/maxspeed spell the branch --elbow 1|-1; ik accepts that and keeps down|up.
+    # Branch +1: relative angle of the last link θ3 − θ2 in [0, 180] deg (ik.analytic_angles).
+    got = {}
+    for spelling in (plan_spelling, old_spelling):
+        code, out, err = run(capsys, "--target", "2.5,0", "--method", "analytic", "--elbow", spelling,
+                             "--json")
+        assert code == 0, err
+        got[spelling] = json.loads(out)["theta_deg"]
+    assert got[plan_spelling] == got[old_spelling]
+    rel = got[plan_spelling][2] - got[plan_spelling][1]
+    assert (rel > 0) == (plan_spelling == "1")
+
+
+def test_hold_deg_is_fix_first(capsys):
+    # plan's --hold-deg names the held absolute angle; ik's --fix-first stays an alias
+    a = run(capsys, "--target", "-1.8,1.3", "--hold-deg", "180", "--guess", "-150,100", "--json")
+    b = run(capsys, "--target", "-1.8,1.3", "--fix-first", "180", "--guess", "-150,100", "--json")
+    assert a[0] == b[0] == 0
+    da, db = json.loads(a[1]), json.loads(b[1])
+    assert da["theta_deg"] == db["theta_deg"] and da["theta_deg"][0] == pytest.approx(180.0)
+    # links numbered 1..n: the solved links 2 and 3, the JSON's 0-based "free" kept
+    assert da["free"] == [1, 2] and da["free_links"] == [2, 3]
+    code, _, err = run(capsys, "--target", "2.5,0", "--hold-deg", "1,2")
+    assert code == 2 and "--hold-deg" in err and "Traceback" not in err

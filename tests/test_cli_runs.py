@@ -135,3 +135,25 @@ def test_help_has_example(capsys):
         assert exc.value.code == 0
         out = capsys.readouterr().out
         assert "example:" in out and f"robopt {cmd} " in out
+
+
+def test_synthesis_not_converged_is_not_done(tmp_path, capsys):
+    # A desired speed of 60 ft/s weighted 100x: the best design misses the points by far
+    # more than the tolerance (synthesis.synthesize), so the command exits 1 — and the
+    # store says so, distinct from done.
+    from reference import EXAMPLES
+    db = str(tmp_path / "s.db")
+    code = main(["synthesize", str(EXAMPLES / "thesis-1984.toml"), "--path", str(EXAMPLES / "paths" / "ellipse.toml"),
+                 "--segments", "6", "--starts", "0", "--no-auto", "--speed", "60", "--speed-weight", "100",
+                 "--store", db, "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 1 and data["converged"] is False
+    assert main(["runs", "list", "--store", db]) == 0
+    line = capsys.readouterr().out.splitlines()[1]
+    assert " synthesis " in line and " not converged " in line and " done " not in line
+    assert main(["runs", "list", "--store", db, "--status", "not converged", "--json"]) == 0
+    assert [r["status"] for r in json.loads(capsys.readouterr().out)["runs"]] == ["not converged"]
+    assert main(["runs", "list", "--store", db, "--status", "done", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["runs"] == []
+    assert main(["report", "1", "--store", db, "--out", str(tmp_path / "r"), "--no-animation"]) == 0
+    assert "status not converged" in (tmp_path / "r" / "report.html").read_text()

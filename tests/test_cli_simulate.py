@@ -79,3 +79,20 @@ def test_negative_values_after_options(capsys):
                  "--samples=2", "--json"]) == 0
     b = json.loads(capsys.readouterr().out)
     assert a["torque"] == b["torque"] and a["torque"][0] == [-1.0, 0.0, 0.0]
+
+
+def test_printout_numbers_links_from_one(tmp_path, capsys):
+    # One naming (docs/output.md): links 1..n in the printout as in ik and the tables.
+    # The thesis design with initial angles of our own (10, -20, 30 deg), read back.
+    text = (EXAMPLES / "thesis-1984.toml").read_text()
+    assert "theta_deg = [0.0, 0.0, 0.0]" in text
+    design = tmp_path / "d.toml"
+    design.write_text(text.replace("theta_deg = [0.0, 0.0, 0.0]", "theta_deg = [10.0, -20.0, 30.0]"))
+    assert main(["simulate", str(design), "--fourier", ",".join(["0"] * 12), "--t-end", "0.01",
+                 "--samples", "2"]) == 0
+    out = capsys.readouterr().out
+    for i, th in enumerate((10.0, -20.0, 30.0)):
+        line = next(x for x in out.splitlines() if x.startswith(f" THETA({i + 1})="))
+        assert float(line.split("=")[1].split()[0]) == pytest.approx(th, rel=1e-3)  # 3 digits printed
+    assert " THETA(4)=" not in out
+    assert "T12" in out and "T34" in out

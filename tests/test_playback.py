@@ -71,3 +71,53 @@ def test_cli_playback_json(capsys):
                  "--speed", "-1"]) == 2
     assert main(["playback", str(EXAMPLES / "thesis-1984.toml"), "--path", str(EXAMPLES / "paths" / "line.toml"),
                  "--speed", "8", "--controllers", "magic"]) == 2
+
+
+def test_torque_max_saturates_the_motors(plan):
+    arm, m, T = plan
+    err = ModelError(payload=0.2, inertia_scale=0.9, noise=0.0)
+    free = playback(arm, m.t, m.theta, m.omega, m.alpha, T, controllers=("open", "pd"), model_error=err)
+    peak = np.abs(T).max(axis=0)
+    # a bound far above every torque the run applies changes nothing
+    big = playback(arm, m.t, m.theta, m.omega, m.alpha, T, controllers=("open", "pd"), model_error=err,
+                   torque_max=100 * peak)
+    for k in ("open", "pd"):
+        np.testing.assert_array_equal(big[k].ee, free[k].ee)
+        assert big[k].summary()["saturated_fraction"] == [0.0, 0.0, 0.0]
+    # half the plan's peak: the applied torques never exceed the bound, some samples sit
+    # at it, and the arm then leaves the path further than without the limit
+    low = playback(arm, m.t, m.theta, m.omega, m.alpha, T, controllers=("open",), model_error=err,
+                   torque_max=0.5 * peak)["open"]
+    assert np.all(np.abs(low.torque) <= 0.5 * peak + 1e-12)
+    frac = low.summary()["saturated_fraction"]
+    assert all(0 < f < 1 for f in frac)
+    assert low.path_error.max() > free["open"].path_error.max()
+    with pytest.raises(Exception, match="torque_max"):
+        playback(arm, m.t, m.theta, m.omega, m.alpha, T, torque_max=[1.0, -1.0, 1.0])
+
+
+def test_cli_playback_torque_max_and_store(tmp_path, capsys):
+    import json
+    from robopt.cli import main
+    from robopt.store import Store
+    db = str(tmp_path / "p.db")
+    argv = ["playback", str(EXAMPLES / "thesis-1984.toml"), "--path", str(EXAMPLES / "paths" / "half-circle.toml"),
+            "--speed", "3", "--samples", "61", "--noise", "0", "--controllers", "open", "--store", db]
+    assert main(argv + ["--json"]) == 0
+    free = json.loads(capsys.readouterr().out)
+    peak = free["plan_peak_torque"]
+    # a bound below the plan's own peak: exit 1, the run recorded as infeasible
+    tm = ",".join(f"{0.8 * p:.6g}" for p in peak)
+    assert main(argv + ["--torque-max", tm, "--json"]) == 1
+    cap = capsys.readouterr()
+    data = json.loads(cap.out)
+    assert data["within_bounds"] is False and max(data["plan_peak_ratio"]) == pytest.approx(1 / 0.8, rel=1e-5)
+    assert "T12" in cap.err and "lb*ft" in cap.err
+    with Store(db) as st:
+        runs = st.list_runs()
+        assert [r["status"] for r in runs] == ["infeasible", "done"]
+        rec = st.get_run(runs[1]["id"])
+    assert rec["kind"] == "playback" and rec["cpu"]["playback"] > 0
+    assert len(rec["result"]["t"]) == 61 and rec["result"]["torque_names"] == ["T12", "T23", "T34"]
+    assert main(argv + ["--torque-max", "1,2"]) == 2
+    assert "--torque-max" in capsys.readouterr().err

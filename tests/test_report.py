@@ -172,3 +172,91 @@ def test_report_of_real_pickplace_output(tmp_path, capsys):
     for key in ("products", "rejects", "caught", "missed"):
         assert key in html
     assert f">{data['caught']}<" in html.replace(" ", "")
+
+
+@pytest.fixture(scope="module")
+def stored_sim(tmp_path_factory):
+    """A real run: `robopt simulate --store` (thesis X, 21 samples)."""
+    import json
+    from robopt.cli import main
+    from reference import EXAMPLES
+    db = tmp_path_factory.mktemp("sim") / "s.db"
+    assert main(["simulate", str(EXAMPLES / "thesis-1984.toml"), "--fourier", ",".join(map(str, X_THESIS)),
+                 "--t-end", "0.3567", "--samples", "21", "--store", str(db), "--json"]) == 0
+    return str(db), 1
+
+
+def test_failed_report_writes_nothing(stored_sim, tmp_path, monkeypatch, capsys):
+    from robopt.cli import main
+    import robopt.report.html as html_mod
+    db, rid = stored_sim
+
+    def broken(*a, **k):
+        raise RuntimeError("forced failure while writing the page")
+    monkeypatch.setattr(html_mod, "page", broken)
+    out = tmp_path / "new"
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["report", str(rid), "--store", db, "--out", str(out), "--frames", "4"])
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == []          # no temporary folder left
+    # an existing report folder keeps its old files, and gets none of the new ones
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "report.html").write_text("OLD")
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["report", str(rid), "--store", db, "--out", str(old), "--no-animation"])
+    assert [p.name for p in old.iterdir()] == ["report.html"] and (old / "report.html").read_text() == "OLD"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+    monkeypatch.undo()
+    assert main(["report", str(rid), "--store", db, "--out", str(old), "--no-animation"]) == 0
+    capsys.readouterr()
+    assert (old / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert (old / "series.csv").exists() and sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+
+
+def test_failed_export_writes_nothing(stored_sim, tmp_path, monkeypatch):
+    from robopt.cli import main
+    import robopt.store as store_mod
+    db, rid = stored_sim
+
+    def broken(*a, **k):
+        raise RuntimeError("forced failure in a table")
+    monkeypatch.setattr(store_mod, "sizing_table", broken)
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["runs", "export", str(rid), "--store", db, "--out", str(tmp_path / "ex")])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_report_mp4_decodes_to_the_frame_count(stored_sim, tmp_path, capsys):
+    # MP4 with imageio-ffmpeg's bundled ffmpeg, read back with its reader: as many
+    # frames as asked, the GIF's size (even), and the same picture as the GIF.
+    import json
+    import imageio_ffmpeg
+    from robopt.cli import main
+    db, rid = stored_sim
+    out = tmp_path / "r"
+    assert main(["report", str(rid), "--store", db, "--out", str(out), "--frames", "12", "--fps", "10",
+                 "--mp4", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert str(out / "animation.mp4") in info["files"]
+    reader = imageio_ffmpeg.read_frames(str(out / "animation.mp4"))
+    meta = next(reader)
+    frames = [np.frombuffer(f, dtype=np.uint8) for f in reader]
+    w, h = meta["size"]
+    assert len(frames) == 12 and meta["fps"] == pytest.approx(10)
+    gif = Image.open(out / "animation.gif")
+    assert (w, h) == (gif.size[0] - gif.size[0] % 2, gif.size[1] - gif.size[1] % 2)
+    def gif_frame(i):
+        gif.seek(i)
+        return np.asarray(gif.convert("RGB"), dtype=float)[:h, :w]
+
+    first, last = (frames[i].reshape(h, w, 3).astype(float) for i in (0, 11))
+    # lossy H.264 of the same picture (measured mean |difference| 1.4 of 255): closer to
+    # its own GIF frame than to the other end of the motion
+    assert np.abs(first - gif_frame(0)).mean() < 2.5 and np.abs(last - gif_frame(11)).mean() < 2.5
+    assert np.abs(first - gif_frame(0)).mean() < np.abs(first - gif_frame(11)).mean()
+    assert 'href="animation.mp4"' in (out / "report.html").read_text()
+    # --no-mp4: the GIF only
+    assert main(["report", str(rid), "--store", db, "--out", str(tmp_path / "g"), "--frames", "4",
+                 "--no-mp4"]) == 0
+    assert not (tmp_path / "g" / "animation.mp4").exists() and (tmp_path / "g" / "animation.gif").exists()

@@ -228,3 +228,50 @@ def test_several_processes_write_one_store(tmp_path):
     with Store(db) as s:
         runs = s.list_runs(limit=100)
         assert len(runs) == 45 and all(r["status"] == "done" for r in runs)
+
+
+def test_outcome_status_from_the_stored_result(store):
+    from robopt.store import outcome_status
+    assert outcome_status({"converged": True}) == "done"
+    assert outcome_status({"x": 1}, {"converged": False}) == "not converged"
+    assert outcome_status({"within_bounds": False}) == "infeasible"
+    assert outcome_status({"motor_check": [{"ok": True}, {"ok": False}]}) == "infeasible"
+    assert outcome_status({"within_bounds": None, "converged": None}) == "done"
+    rid = store.start_run("synthesis")
+    assert store.finish_run(rid, {"converged": False}) == "not converged"
+    rid2 = store.start_run("plan")
+    store.finish_run(rid2, {"within_bounds": True}, status="infeasible")  # explicit wins
+    assert [r["status"] for r in store.list_runs()] == ["infeasible", "not converged"]
+    with pytest.raises(InputError, match="status"):
+        store.finish_run(store.start_run("x"), {}, status="failed")
+
+
+def test_migration_from_version_2_keeps_runs_and_allows_new_statuses(tmp_path):
+    from robopt.store import MIGRATE_1_2
+    path = tmp_path / "v2.db"
+    conn = sqlite3.connect(path, isolation_level=None)
+    create_schema_v1(conn)
+    for stmt in MIGRATE_1_2.split(";"):
+        if stmt.strip():
+            conn.execute(stmt)
+    conn.execute("PRAGMA user_version = 2")
+    conn.execute("INSERT INTO designs (name, version, created, digest, data) VALUES ('a', 1, 'c', 'x', '{}')")
+    for i, status in enumerate(("done", "failed", "running"), 1):
+        conn.execute("INSERT INTO runs (kind, status, design_id, params, created, cpu) "
+                     f"VALUES ('analysis', '{status}', 1, '{{}}', 'c{i}', '{{\"analysis\": {i}}}')")
+        conn.execute(f"INSERT INTO results (run_id, size, data) VALUES ({i}, 8, '{{\"i\": {i}}}')")
+    with pytest.raises(sqlite3.IntegrityError):  # the v2 CHECK refuses the new values
+        conn.execute("UPDATE runs SET status = 'not converged' WHERE id = 1")
+    conn.close()
+    with Store(path) as s:
+        assert s.schema_version == SCHEMA_VERSION == 3
+        recs = [s.get_run(i) for i in (1, 2, 3)]
+        assert [r["status"] for r in recs] == ["done", "failed", "running"]       # old values readable
+        assert [r["result"] for r in recs] == [{"i": 1}, {"i": 2}, {"i": 3}]      # results not cascaded away
+        assert recs[0]["cpu"] == {"analysis": 1} and recs[0]["design"]["name"] == "a"
+        rid = s.start_run("synthesis", 1)
+        s.finish_run(rid, {"converged": False})
+        assert s.get_run(rid)["status"] == "not converged"
+        s.delete_run(1)                                  # the cascade still works after the rebuild
+        assert s.conn.execute("SELECT count(*) FROM results WHERE run_id = 1").fetchone()[0] == 0
+        assert s.conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
