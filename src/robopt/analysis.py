@@ -217,9 +217,11 @@ def printout(a: Analysis, model_text: str = "", every: int = 1) -> str:
     lines += ["", f"(lengths in {u['length']}, speeds in {u['speed']}, torques in {u['torque']}, "
                   f"time in s; YPR = YP - V0*t, position on the web)"]
     pk = np.abs(s.torque).max(axis=0)
-    lines += ["", "PEAK |TORQUE|: " + ", ".join(f"{nm} = {v:.4g}" for nm, v in zip(torque_names(a.arm.n), pk))]
+    lines += ["", "PEAK |TORQUE|: " + ", ".join(f"{nm} = {v:.4g}" for nm, v in zip(torque_names(a.arm.n), pk))
+              + f" ({u['torque']})"]
     pf = np.linalg.norm(a.pin_force, axis=-1).max(axis=0)
-    lines += ["PEAK PIN FORCE: " + ", ".join(f"{nm} = {v:.4g}" for nm, v in zip(pin_names(a.arm.n), pf))]
+    lines += ["PEAK PIN FORCE: " + ", ".join(f"{nm} = {v:.4g}" for nm, v in zip(pin_names(a.arm.n), pf))
+              + f" ({u['force']})"]
     return "\n".join(parts + lines) + "\n"
 
 

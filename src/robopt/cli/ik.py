@@ -153,6 +153,8 @@ def _table(arm, result: ik.IKResult, held_deg) -> str:
     lines.append(f"FINAL ANGLES (deg, absolute): {final}")
     ex, ey = result.ee
     lines.append(f"reached ({ex:.6g}, {ey:.6g}) {unit}; {result.message}")
+    lines.append(f"(THETA: absolute link angles, deg, links 1..{arm.n} from the base; "
+                 f"F(1), F(2) = generated - desired, {unit})")
     return "\n".join(lines)
 
 
