@@ -173,6 +173,16 @@ def test_report_and_export_of_every_cli_kind(cli_store, label, tmp_path, capsys)
         assert 'id="sizing"' in html and "peak |T| (lb*ft)" in html
     if rec["kind"] == "pickplace":
         assert "throughput (products/s)" in html and "cycle_time_mean (s)" in html
+    if rec["kind"] == "playback":
+        # the figure plots the stored path error of each controller, line by line
+        from robopt.report import parts_of
+        from robopt.report.figures import figures
+        fig = {n: f for n, _, f in figures(parts_of(rec))}["playback_errors"]
+        lines = {ln.get_label(): ln.get_ydata() for ln in fig.axes[0].get_lines()}
+        assert set(lines) == {"open", "computed"} and 'id="fig-playback_errors"' in html
+        for k, y in lines.items():
+            np.testing.assert_array_equal(y, rec["result"]["path_error"][k])
+        assert "path error (ft)" == fig.axes[0].get_ylabel()
     if rec["kind"] in ("synthesis", "demo"):
         assert "structural error (ft²)" in html
 

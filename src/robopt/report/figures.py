@@ -105,6 +105,20 @@ def pin_force_figure(a: dict, u: dict) -> Figure:
                           "Pin forces |F|", "force" + _unit(u.get("force", "")))
 
 
+def playback_error_figure(res: dict, u: dict):
+    """The path (contour) error of each playback controller over time, or None."""
+    t = res.get("t")
+    errs = res.get("path_error")
+    if not isinstance(t, list) or not isinstance(errs, dict):
+        return None
+    cols = {k: series_columns(errs, k, len(t)) for k in errs}
+    cols = {k: v for k, v in cols.items() if v is not None and v.shape[1] == 1}
+    if not cols:
+        return None
+    return _series_figure(np.asarray(t, dtype=float), np.hstack(list(cols.values())), list(cols),
+                          "Playback: distance from the desired path", "path error" + _unit(u.get("length", "")))
+
+
 def synthesis_curves_figure(s: dict, u: dict, web: bool = False) -> Figure:
     """Desired (equal-arc-length points) and generated curves, each pair joined."""
     d = np.asarray(s["desired"], dtype=float).reshape(-1, 2)
@@ -180,6 +194,9 @@ def figures(p: Parts) -> list[tuple[str, str, Figure]]:
                 ok = P is not None and P.shape[1] % 2 == 0
             if ok:
                 out.append((name, cap, fn(a, u)))
+    pe = playback_error_figure(p.result, u) if isinstance(p.result, dict) else None
+    if pe is not None:
+        out.append(("playback_errors", "Path error of each controller (playback)", pe))
     s = p.synthesis
     if s is not None:
         web = bool(((p.design or {}).get("web") or {}).get("speed"))

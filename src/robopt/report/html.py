@@ -172,7 +172,7 @@ def page(p: Parts, figs, anim: dict | None, anim_note: str, files: list[str],
         out.append("<h3>CPU time per phase (s)</h3>" + kv_table(cpu, ("phase", "CPU s")))
     if p.params:
         out.append("<h3>Run parameters</h3>" + kv_table({with_unit(k, p.units): v for k, v in p.params.items()}))
-    out.append(fig_html(["torques", "angles", "speeds", "ee_speed", "pin_forces"]))
+    out.append(fig_html(["torques", "angles", "speeds", "ee_speed", "pin_forces", "playback_errors"]))
     if p.analysis is None:
         out.append('<p class="note">No analysis series in this result.</p>')
     out.append("</section>")
