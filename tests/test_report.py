@@ -256,7 +256,8 @@ def test_report_mp4_decodes_to_the_frame_count(stored_sim, tmp_path, capsys):
     assert np.abs(first - gif_frame(0)).mean() < 2.5 and np.abs(last - gif_frame(11)).mean() < 2.5
     assert np.abs(first - gif_frame(0)).mean() < np.abs(first - gif_frame(11)).mean()
     assert 'href="animation.mp4"' in (out / "report.html").read_text()
-    # --no-mp4: the GIF only
-    assert main(["report", str(rid), "--store", db, "--out", str(tmp_path / "g"), "--frames", "4",
-                 "--no-mp4"]) == 0
-    assert not (tmp_path / "g" / "animation.mp4").exists() and (tmp_path / "g" / "animation.gif").exists()
+    # mp4=False (report --no-mp4): the GIF only
+    from robopt.store import Store
+    with Store(db) as st:
+        info = animate(parts_of(st.get_run(rid)), tmp_path / "g", frames=3, mp4=False)
+    assert info["mp4"] is None and sorted(p.name for p in (tmp_path / "g").iterdir()) == ["animation.gif"]
