@@ -2,6 +2,7 @@
 an animated GIF with the stated number of frames."""
 
 from html.parser import HTMLParser
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -261,3 +262,27 @@ def test_report_mp4_decodes_to_the_frame_count(stored_sim, tmp_path, capsys):
     with Store(db) as st:
         info = animate(parts_of(st.get_run(rid)), tmp_path / "g", frames=3, mp4=False)
     assert info["mp4"] is None and sorted(p.name for p in (tmp_path / "g").iterdir()) == ["animation.gif"]
+
+
+@pytest.mark.parametrize("name,obj", [
+    ("scalar t", {"t": 5, "theta_deg": [[1, 2]]}),
+    ("ragged series", {"t": [0, 1], "theta_deg": [[1, 2], [3]], "torque": [[1], [2, 3]]}),
+    ("series of another length", {"t": [0, 1, 2], "theta_deg": [[1], [2], [3]], "torque": [[1], [2]]}),
+    ("sizing lists of two lengths", {"sizing": {"peak_torque": [1, 2], "rms_torque": [1]}}),
+    ("sizing not numbers", {"sizing": {"peak_torque": "x"}}),
+    ("points not (x, y)", {"desired": [[0, 0], [1]], "generated": "zz"}),
+    ("times not numbers", {"desired": [[0, 0], [1, 1]], "generated": [[0, 0], [1, 1]], "times": "a"}),
+    ("design not a design", {"t": [0, 1], "theta_deg": [[1, 2, 3], [1, 2, 3]], "design": {"link": "x"}}),
+    ("catches not records", {"catches": [1, 2], "missed_list": [{"product": [1]}]}),
+])
+def test_odd_result_files_report_without_traceback(tmp_path, capsys, name, obj):
+    # any JSON object is reported: what cannot be drawn is left out, never a traceback
+    import json
+    from robopt.cli import main
+    f = tmp_path / "odd.json"
+    f.write_text(json.dumps(obj))
+    assert main(["report", str(f), "--out", str(tmp_path / "r"), "--frames", "3", "--json"]) == 0, name
+    info = json.loads(capsys.readouterr().out)
+    html = Path(info["html"]).read_text()
+    assert html.startswith("<!DOCTYPE html>") and ">nan<" not in html.lower()  # no NaN cell
+    assert main(["runs", "export", "1", "--store", str(tmp_path / "none.db")]) == 2  # and no store: exit 2

@@ -653,21 +653,36 @@ def _series_table(result: dict):
     return names, np.hstack(cols)
 
 
+def point_array(value):
+    """value as a (k, 2) float array of points, or None when it is not one (ragged, strings...)."""
+    if value is None or isinstance(value, (str, bytes, dict)):
+        return None
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return a if a.ndim == 2 and a.shape[1] == 2 and a.shape[0] >= 1 else None
+
+
 def synthesis_part(result: dict):
-    """The synthesis result dict inside a result (or the result itself), or None."""
+    """The synthesis result dict inside a result (or the result itself), or None — also
+    when its ``desired`` / ``generated`` are not lists of (x, y) points."""
     if not isinstance(result, dict):
         return None
-    if "desired" in result and "generated" in result:
-        return result
-    s = result.get("synthesis")
-    return s if isinstance(s, dict) and "desired" in s and "generated" in s else None
+    for s in (result, result.get("synthesis")):
+        if (isinstance(s, dict) and point_array(s.get("desired")) is not None
+                and point_array(s.get("generated")) is not None):
+            return s
+    return None
 
 
 def synthesis_table(syn: dict):
-    d = np.asarray(syn["desired"], dtype=float).reshape(-1, 2)
-    g = np.asarray(syn["generated"], dtype=float).reshape(-1, 2)
+    d = point_array(syn["desired"])
+    g = point_array(syn["generated"])
     m = min(len(d), len(g))
-    t = np.asarray(syn.get("times") or [math.nan] * m, dtype=float)[:m]
+    t = series_columns(syn, "times", len(syn["times"])) if isinstance(syn.get("times"), list) else None
+    t = np.full(m, math.nan) if t is None or t.shape[1] != 1 else np.concatenate(
+        [t[:m, 0], np.full(max(0, m - len(t)), math.nan)])
     err = np.linalg.norm(d[:m] - g[:m], axis=1)
     names = ["k", "t", "XPU", "XPG", "YPU", "YPG", "error"]
     rows = np.column_stack([np.arange(m), t, d[:m, 0], g[:m, 0], d[:m, 1], g[:m, 1], err])

@@ -155,4 +155,47 @@ def parts_of(obj: dict) -> Parts:
                 break
     if not p.cpu and isinstance(result.get("cpu_seconds"), dict):
         p.cpu = dict(result["cpu_seconds"])
+    # a record from a file may hold anything: keep only the parts a report can draw
+    p.sizing = clean_sizing(p.sizing)
+    p.design = p.design if _drawable_design(p.design) else None
+    if p.synthesis is not None:
+        t = p.synthesis.get("times")
+        if t is not None and (not isinstance(t, list) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) for v in t)):
+            p.synthesis = {k: v for k, v in p.synthesis.items() if k != "times"}
+    p.cpu = {k: v for k, v in p.cpu.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     return p
+
+
+def clean_sizing(z):
+    """A sizing dict with only its per-motor numeric lists of one length (``peak_torque``'s),
+    ``motor`` names if they fit, ``units`` if a dict; None when nothing is left."""
+    if not isinstance(z, dict) or not isinstance(z.get("peak_torque"), list):
+        return None
+
+    def numeric(v):
+        return isinstance(v, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                           for x in v)
+    k = len(z["peak_torque"])
+    if k == 0 or not numeric(z["peak_torque"]):
+        return None
+    out = {c: z[c] for c in ("peak_torque", "rms_torque", "peak_speed", "peak_power")
+           if numeric(z.get(c)) and len(z[c]) == k}
+    m = z.get("motor")
+    if isinstance(m, list) and len(m) == k and all(isinstance(x, str) for x in m):
+        out["motor"] = m
+    if isinstance(z.get("units"), dict):
+        out["units"] = {a: b for a, b in z["units"].items() if isinstance(b, str)}
+    return out
+
+
+def _drawable_design(d) -> bool:
+    if not isinstance(d, dict):
+        return False
+    from ..errors import InputError
+    from ..model import arm_from_dict
+    try:
+        arm_from_dict(d, source="the result's design")
+    except (InputError, TypeError, ValueError, AttributeError, KeyError):
+        return False
+    return True
