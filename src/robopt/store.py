@@ -767,21 +767,26 @@ def write_export(rec: dict, out) -> list[Path]:
 @contextmanager
 def staging_dir(out_dir):
     """``with staging_dir(out) as tmp: write into tmp`` — the files appear in ``out`` only
-    when the block succeeds (a temporary sibling folder, then renames); on an error the
+    when the block succeeds (a temporary folder — a sibling when ``out`` is new, a hidden
+    one inside it when it exists — then renames); on an error the
     temporary folder is removed and ``out`` is left as it was.  Files already in ``out``
     that the block does not write are kept."""
     import shutil
     import tempfile
     out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
+    if out.exists() and not out.is_dir():
+        raise InputError("out", str(out), "exists and is not a folder", "command line")
+    inside = out.is_dir()
+    if inside:   # stage inside it (its parent may not be writable: --out .)
+        tmp = Path(tempfile.mkdtemp(prefix=".robopt-staging-", dir=out))
+    else:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=out.parent))
     try:
         yield tmp
-        if not out.exists():
+        if not inside:
             tmp.rename(out)
             return
-        if not out.is_dir():
-            raise InputError("out", str(out), "exists and is not a folder", "command line")
         files = sorted((f for f in tmp.rglob("*") if f.is_file()),
                        key=lambda f: (f.name == "report.html", str(f)))  # the page last
         for f in files:
