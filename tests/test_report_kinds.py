@@ -69,6 +69,16 @@ def cli_store(tmp_path_factory):
         assert code in (0, 1), (label, code)
         with Store(db) as st:
             ids[label] = (db, st.list_runs(limit=1)[0]["id"])
+    # a design study (docs/studies.md): the example on a 2-step grid, in a copy of examples/
+    import shutil
+    ex = base / "examples"
+    shutil.copytree(EXAMPLES, ex)
+    study = ex / "study.toml"
+    study.write_text(study.read_text().replace("steps = 3 ", "steps = 2 "))
+    assert main(["study", str(study), "--workers", "1", "--store", db, "--out", str(base / "study"),
+                 "--no-report", "--json"]) == 0
+    with Store(db) as st:
+        ids["study"] = (db, st.list_runs(kind="study", limit=1)[0]["id"])
     demo = base / "demo"
     assert main(["demo", "--segments", "6", "--no-animation", "--out", str(demo)]) == 0
     with Store(demo / "robopt.db") as st:
@@ -161,7 +171,7 @@ def _report_and_export(capsys, tmp_path, db, rid):
     return rec, html
 
 
-@pytest.mark.parametrize("label", list(CLI_RUNS) + ["demo"])
+@pytest.mark.parametrize("label", list(CLI_RUNS) + ["study", "demo"])
 def test_report_and_export_of_every_cli_kind(cli_store, label, tmp_path, capsys):
     db, rid = cli_store[label]
     rec, html = _report_and_export(capsys, tmp_path, db, rid)
@@ -185,6 +195,9 @@ def test_report_and_export_of_every_cli_kind(cli_store, label, tmp_path, capsys)
         assert "path error (ft)" == fig.axes[0].get_ylabel()
     if rec["kind"] in ("synthesis", "demo"):
         assert "structural error (ft²)" in html
+    if rec["kind"] == "study":
+        head, rows = _read_csv(tmp_path / "export" / "table.csv")
+        assert len(rows) == len(rec["result"]["table"]) == rec["summary"]["evaluated"]
 
 
 @pytest.mark.parametrize("label", list(WEB_RUNS))
@@ -204,7 +217,7 @@ def test_runs_list_shows_cpu_for_every_kind(cli_store, capsys):
     assert main(["runs", "list", "--store", db, "--limit", "50"]) == 0
     out = capsys.readouterr().out.splitlines()
     head, lines = out[0], out[1:]
-    assert len(lines) == len(CLI_RUNS)
+    assert len(lines) == len(CLI_RUNS) + 1          # and the study
     end = head.index("CPU s") + len("CPU s")
     for line in lines:
         assert float(line[end - 9:end]) > 0, line                 # never "-"

@@ -739,8 +739,8 @@ def records_table(items):
 def write_export(rec: dict, out) -> list[Path]:
     """Write the export files of a run record (or a result dict) into the folder ``out``
     (which must exist): run.json, series.csv (time series), synthesis.csv (desired /
-    generated points), sizing.csv (per motor), catches.csv / missed.csv (pick & place)
-    — each only when the record holds it.  Returns the files written."""
+    generated points), sizing.csv (per motor), catches.csv / missed.csv (pick & place),
+    table.csv (a study's evaluated designs) — each only when the record holds it.  Returns the files written."""
     out = Path(out)
     files = []
     p = out / "run.json"
@@ -757,6 +757,7 @@ def write_export(rec: dict, out) -> list[Path]:
     tables.append(("sizing.csv", sizing_table(sizing)))
     tables.append(("catches.csv", records_table(result.get("catches"))))
     tables.append(("missed.csv", records_table(result.get("missed_list"))))
+    tables.append(("table.csv", records_table(result.get("table"))))   # a study's designs
     for name, table in tables:
         if table:
             _write_csv(out / name, *table)
