@@ -199,11 +199,10 @@ def test_writer_killed_mid_transaction_loses_nothing_committed(tmp_path):
             assert rec["status"] == "done" and rec["result"]["i"] == i and len(rec["result"]["t"]) == 2000
             assert rec["cpu"] == {"analysis": 0.01 * i}
         half = s.get_run(started)
-        assert half["status"] == "running" and half["result"] is None and half["cpu"] == {}
+        # the killed writer's run is marked 'abandoned' when the store is opened
+        assert half["status"] == "abandoned" and half["result"] is None and half["cpu"] == {}
         assert [r["id"] for r in s.list_runs(status="done")] == sorted(done, reverse=True)
-        assert s.stale_runs() == [started]
-        assert s.abandon_stale() == [started]
-        assert s.get_run(started)["status"] == "failed"
+        assert s.abandoned == [started] and s.stale_runs() == [] and s.abandon_stale() == []
         rid = s.start_run("analysis")  # the write lock was released by the kill
         s.finish_run(rid, {"ok": True})
         assert s.conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"

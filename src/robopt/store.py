@@ -45,9 +45,13 @@ ENV_VAR = "ROBOPT_STORE"
 COMPRESS_OVER = 4096
 # "done": finished with a usable result; "not converged" / "infeasible": finished,
 # the result stored, but the solver did not converge / the motion violates a bound
-# (the command exits 1); "failed": an error, no (or a partial) result.
-STATUSES = ("running", "done", "not converged", "infeasible", "failed")
+# (the command exits 1); "failed": an error, no (or a partial) result; "abandoned": a run
+# whose process is gone (Store.abandon_stale).
+STATUSES = ("running", "done", "not converged", "infeasible", "failed", "abandoned")
 FINISHED = ("done", "not converged", "infeasible")
+TIMEOUT_ENV_VAR = "ROBOPT_STORE_TIMEOUT"  # seconds to wait for a locked store (default 30)
+DEFAULT_TIMEOUT = 30.0
+MAX_ID = 2 ** 63 - 1  # the largest SQLite INTEGER: ids and limits beyond it are refused
 ENTITY_TABLES = {"design": "designs", "path": "paths", "scenario": "scenarios"}
 
 
@@ -90,26 +94,23 @@ ALTER TABLE runs ADD COLUMN label TEXT;
 CREATE INDEX runs_status ON runs (status, id);
 """
 
-# version 2 -> 3: the status CHECK constraint goes (SQLite cannot alter it, so the
-# runs table is rebuilt, the SQLite way: foreign keys off, copy, drop, rename); the
-# allowed values are checked in Python (STATUSES), so new ones need no migration.
-MIGRATE_2_3 = """
-CREATE TABLE runs_v3 (
-    id INTEGER PRIMARY KEY, kind TEXT NOT NULL, status TEXT NOT NULL,
-    design_id INTEGER REFERENCES designs (id), path_id INTEGER REFERENCES paths (id),
-    params TEXT, created TEXT NOT NULL, finished TEXT, message TEXT, summary TEXT,
-    host TEXT, pid INTEGER, scenario_id INTEGER REFERENCES scenarios (id), cpu TEXT, label TEXT);
-INSERT INTO runs_v3 (id, kind, status, design_id, path_id, params, created, finished, message,
-    summary, host, pid, scenario_id, cpu, label)
-    SELECT id, kind, status, design_id, path_id, params, created, finished, message,
-    summary, host, pid, scenario_id, cpu, label FROM runs;
-DROP TABLE runs;
-ALTER TABLE runs_v3 RENAME TO runs;
-CREATE INDEX runs_kind ON runs (kind, id);
-CREATE INDEX runs_status ON runs (status, id);
-"""
 
-MIGRATIONS = {1: MIGRATE_1_2, 2: MIGRATE_2_3}  # from version k to k + 1
+
+def migrate_2_3(c) -> None:
+    """Version 2 -> 3: run statuses are checked in Python (:data:`STATUSES`), not by a CHECK
+    constraint, so new statuses (``abandoned``, ...) need no table rebuild.  Removing a CHECK
+    constraint by editing the schema text is the procedure SQLite documents for it
+    (sqlite.org/lang_altertable.html, "making other kinds of table schema changes")."""
+    old = "CHECK (status IN ('running', 'done', 'failed'))"
+    sv = c.execute("PRAGMA schema_version").fetchone()[0]
+    c.execute("PRAGMA writable_schema = ON")
+    c.execute("UPDATE sqlite_master SET sql = replace(sql, ?, '') WHERE type = 'table' AND name = 'runs'",
+              (old,))
+    c.execute(f"PRAGMA schema_version = {sv + 1}")
+    c.execute("PRAGMA writable_schema = OFF")
+
+
+MIGRATIONS = {1: MIGRATE_1_2, 2: migrate_2_3}  # from version k to k + 1 (SQL text or a function)
 
 
 def create_schema_v1(conn: sqlite3.Connection) -> None:
@@ -167,6 +168,44 @@ def default_path() -> str:
     return os.environ.get(ENV_VAR) or DEFAULT_FILE
 
 
+def default_timeout() -> float:
+    """Seconds to wait for a locked store: ``$ROBOPT_STORE_TIMEOUT`` or 30."""
+    text = os.environ.get(TIMEOUT_ENV_VAR)
+    if not text:
+        return DEFAULT_TIMEOUT
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and 0 <= value <= 86_400):
+        raise InputError(TIMEOUT_ENV_VAR, text, "must be a number of seconds in [0, 86400]", "environment")
+    return value
+
+
+def write_fallback(record: dict, kind: str, reason: str, folder: str | os.PathLike | None = None) -> Path:
+    """Write a run that could not be stored to ``robopt-unsaved-KIND-UTC-PID.json`` (in
+    ``folder``, else the current folder, else the temporary folder); returns the file.
+
+    The JSON holds ``kind``, ``reason`` and the record's fields (design, path, params,
+    result, cpu, summary); non-finite numbers become null."""
+    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in str(kind))[:40] or "run"
+    name = f"robopt-unsaved-{safe}-{stamp}-{os.getpid()}.json"
+    text = dumps({"kind": kind, "reason": reason, "saved": now(), **record}) + "\n"
+    import tempfile
+    last = None
+    for d in ([folder] if folder is not None else []) + [os.getcwd(), tempfile.gettempdir()]:
+        target = Path(d) / name
+        try:
+            tmp = target.with_suffix(".json.tmp")
+            tmp.write_text(text, encoding="utf-8")
+            tmp.replace(target)
+            return target
+        except OSError as exc:
+            last = exc
+    raise StoreError(f"the run could not be stored nor written to a fallback file ({last})")
+
+
 def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
@@ -179,8 +218,10 @@ class Store:
     serialises its connection); processes each open their own.
     """
 
-    def __init__(self, path: str | os.PathLike | None = None, *, timeout: float = 30.0,
+    def __init__(self, path: str | os.PathLike | None = None, *, timeout: float | None = None,
                  create: bool = True):
+        if timeout is None:
+            timeout = default_timeout()
         self.path = Path(path if path is not None else default_path())
         if not create and not self.path.exists():
             raise InputError("store", str(self.path), "no such store file (run something first, "
@@ -188,23 +229,57 @@ class Store:
         if self.path.parent and not self.path.parent.exists():
             raise InputError("store", str(self.path), "its folder does not exist", "store")
         self._lock = threading.RLock()
+        self.timeout = timeout
+        self.conn = None
         try:
             self.conn = sqlite3.connect(str(self.path), timeout=timeout, isolation_level=None,
                                         check_same_thread=False)
             self.conn.execute(f"PRAGMA busy_timeout = {int(timeout * 1000)}")
             mode = self.conn.execute("PRAGMA journal_mode = WAL").fetchone()[0]
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"{self.path}: not a robopt store ({exc})") from None
-        self.journal_mode = mode
-        self.conn.execute("PRAGMA synchronous = FULL")
-        self.conn.execute("PRAGMA foreign_keys = ON")
-        self.conn.row_factory = sqlite3.Row
-        self._upgrade()
+            self.journal_mode = mode
+            self.conn.execute("PRAGMA synchronous = FULL")
+            self.conn.execute("PRAGMA foreign_keys = ON")
+            self.conn.row_factory = sqlite3.Row
+            self._upgrade()
+        except sqlite3.Error as exc:
+            if self.conn is not None:
+                self.conn.close()
+            raise self.fault(exc) from None
+        except StoreError:
+            self.conn.close()
+            raise
+        #: ids of the runs found stale (process gone) and marked 'abandoned' on open
+        self.abandoned = self._abandon_on_open()
+
+    def fault(self, exc: BaseException) -> StoreError:
+        """A one-line StoreError saying what is wrong with the store file (locked, read-only,
+        damaged) for an sqlite3 error."""
+        text = str(exc)
+        low = text.lower()
+        if "locked" in low or "busy" in low:
+            why = (f"the store is locked by another process (waited {self.timeout:g} s; "
+                   f"raise ${TIMEOUT_ENV_VAR})")
+        elif "readonly" in low or "read-only" in low:
+            why = "the store file (or its folder) is read-only"
+        elif "unable to open" in low:
+            why = "the store file cannot be opened (its folder is missing or not writable)"
+        elif isinstance(exc, sqlite3.DatabaseError) and not isinstance(exc, sqlite3.OperationalError):
+            why = f"the store file is damaged or not a robopt store ({text})"
+        else:
+            why = f"the store cannot be used ({text})"
+        return StoreError(f"{self.path}: {why}")
+
+    def _abandon_on_open(self) -> list[int]:
+        try:
+            return self.abandon_stale()
+        except (sqlite3.Error, StoreError):  # a read-only or busy store: leave them for later
+            return []
 
     # -- plumbing ------------------------------------------------------------
     def close(self) -> None:
         with self._lock:
-            self.conn.close()
+            if self.conn is not None:
+                self.conn.close()
 
     def __enter__(self):
         return self
@@ -229,15 +304,6 @@ class Store:
         return self.conn.execute("PRAGMA user_version").fetchone()[0]
 
     def _upgrade(self) -> None:
-        # a table rebuild (2 -> 3) must not cascade to the results: foreign keys
-        # off during the migration (a no-op inside a transaction, so set here)
-        self.conn.execute("PRAGMA foreign_keys = OFF")
-        try:
-            self._migrate()
-        finally:
-            self.conn.execute("PRAGMA foreign_keys = ON")
-
-    def _migrate(self) -> None:
         with self._tx() as c:
             v = c.execute("PRAGMA user_version").fetchone()[0]
             if v > SCHEMA_VERSION:
@@ -250,13 +316,14 @@ class Store:
                     c.execute(stmt)
                 v = 1
             while v < SCHEMA_VERSION:
-                for stmt in _statements(MIGRATIONS[v]):
-                    c.execute(stmt)
+                step = MIGRATIONS[v]
+                if callable(step):
+                    step(c)
+                else:
+                    for stmt in _statements(step):
+                        c.execute(stmt)
                 v += 1
                 c.execute(f"PRAGMA user_version = {v}")
-            bad = c.execute("PRAGMA foreign_key_check").fetchall()
-            if bad:
-                raise StoreError(f"{self.path}: broken references after the upgrade ({len(bad)} rows)")
 
     # -- versioned entities ------------------------------------------------------
     def _save_entity(self, table: str, name: str, data: dict) -> int:
@@ -289,6 +356,8 @@ class Store:
 
     def _get_entity(self, kind: str, key, version: int | None = None) -> dict:
         table = ENTITY_TABLES[kind]
+        if isinstance(key, int) and not isinstance(key, bool) and not 1 <= key <= MAX_ID:
+            raise InputError(f"{kind}_id", key, f"must be an integer from 1 to {MAX_ID}", "store")
         with self._lock:
             if isinstance(key, int):
                 row = self.conn.execute(f"SELECT * FROM {table} WHERE id = ?", (key,)).fetchone()
@@ -341,6 +410,9 @@ class Store:
             raise InputError("kind", kind, "must be a non-empty string", "store")
         with self._tx() as c:
             for col, ref in (("design", design_id), ("path", path_id), ("scenario", scenario_id)):
+                if ref is not None and (isinstance(ref, bool) or not isinstance(ref, int)
+                                        or not 1 <= ref <= MAX_ID):
+                    raise InputError(f"{col}_id", ref, f"must be an integer from 1 to {MAX_ID}", "store")
                 if ref is not None and c.execute(f"SELECT 1 FROM {ENTITY_TABLES[col]} WHERE id = ?",
                                                  (ref,)).fetchone() is None:
                     raise InputError(f"{col}_id", ref, f"no such {col} in {self.path}", "store")
@@ -356,6 +428,8 @@ class Store:
                   (run_id, len(blob), blob))
 
     def _mark(self, c, run_id: int, status: str, *, cpu=None, summary=None, message=None) -> None:
+        if status not in STATUSES:
+            raise InputError("status", status, f"must be one of {', '.join(STATUSES)}", "store")
         cur = c.execute("UPDATE runs SET status = ?, finished = ?, cpu = coalesce(?, cpu), "
                         "summary = coalesce(?, summary), message = ? WHERE id = ? AND status = 'running'",
                         (status, now(), None if cpu is None else dumps(cpu),
@@ -460,8 +534,8 @@ class Store:
         if design:
             where.append("d.name = ?")
             args.append(design)
-        if not isinstance(limit, int) or limit < 1:
-            raise InputError("limit", limit, "must be a positive integer", "store")
+        if isinstance(limit, bool) or not isinstance(limit, int) or not 1 <= limit <= MAX_ID:
+            raise InputError("limit", limit, f"must be an integer from 1 to {MAX_ID}", "store")
         sql = self._SELECT + (("WHERE " + " AND ".join(where) + " ") if where else "") + \
             "ORDER BY r.id DESC LIMIT ?"
         with self._lock:
@@ -515,11 +589,15 @@ class Store:
         return out
 
     def abandon_stale(self) -> list[int]:
-        """Mark the stale runs 'failed' ("interrupted"); returns their ids."""
+        """Mark the stale runs 'abandoned' (their process is gone); returns their ids.
+
+        Called when a store is opened (``Store.abandoned`` lists what it marked)."""
         ids = self.stale_runs()
         for rid in ids:
             try:
-                self.fail_run(rid, "interrupted: the process running it is gone")
+                with self._tx() as c:
+                    self._mark(c, rid, "abandoned",
+                               message="abandoned: the process running it is gone (killed or crashed)")
             except StoreError:
                 pass
         return ids
@@ -818,8 +896,8 @@ def _run_id(value) -> int:
         rid = int(str(value).strip().lstrip("#"))
     except (TypeError, ValueError):
         raise InputError("run", value, "must be a run id (a positive integer)", "store") from None
-    if rid < 1:
-        raise InputError("run", value, "must be a run id (a positive integer)", "store")
+    if not 1 <= rid <= MAX_ID:  # SQLite integers are 64-bit: a larger id is no run
+        raise InputError("run", value, f"must be a run id (an integer from 1 to {MAX_ID})", "store")
     return rid
 
 
