@@ -273,7 +273,8 @@ def test_report_mp4_decodes_to_the_frame_count(stored_sim, tmp_path, capsys):
     ("points not (x, y)", {"desired": [[0, 0], [1]], "generated": "zz"}),
     ("times not numbers", {"desired": [[0, 0], [1, 1]], "generated": [[0, 0], [1, 1]], "times": "a"}),
     ("design not a design", {"t": [0, 1], "theta_deg": [[1, 2, 3], [1, 2, 3]], "design": {"link": "x"}}),
-    ("catches not records", {"catches": [1, 2], "missed_list": [{"product": [1]}]}),
+    ("catches not records", {"t": [0, 1], "theta_deg": [[1], [2]], "catches": [1, 2],
+                             "missed_list": [{"product": [1]}]}),
 ])
 def test_odd_result_files_report_without_traceback(tmp_path, capsys, name, obj):
     # any JSON object is reported: what cannot be drawn is left out, never a traceback
