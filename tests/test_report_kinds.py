@@ -204,7 +204,8 @@ def test_report_and_export_of_every_cli_kind(cli_store, label, tmp_path, capsys)
 def test_report_and_export_of_every_web_kind(web_store, label, tmp_path, capsys):
     db, rid = web_store[label]
     rec, html = _report_and_export(capsys, tmp_path, db, rid)
-    assert rec["label"] == "web" and rec["kind"] == WEB_RUNS[label]["kind"]
+    # the web names its synthesis runs as the CLI does ("synthesis"; "synthesize" before)
+    assert rec["label"] == "web" and rec["kind"] in (WEB_RUNS[label]["kind"], "synthesis")
     if rec["kind"] in ("plan", "maxspeed"):
         assert (tmp_path / "export" / "series.csv").exists() and 'id="sizing"' in html
     if rec["kind"] == "pickplace":
