@@ -235,3 +235,31 @@ def test_cancel_synthesis_through_api_and_429(tmp_path, ex):
         # 40 segments, 10 starts, polish: far longer than the cancel takes to arrive
         assert j["status"] == "cancelled"
         assert c.post("/api/jobs/12345/cancel").status_code == 422
+
+
+def test_plan_job_on_the_moving_web(client, ex):
+    """Issue #11: a time-optimal plan of a seam on the moving web from the web app, with the
+    tip relative to the web stored; maxspeed's window stored too."""
+    import copy
+
+    import numpy as np
+    design = copy.deepcopy(ex["designs"]["thesis-1984"])
+    design.setdefault("web", {})["speed"] = 0.3
+    path = {"type": "ellipse", "center": [2.5, 0.0], "axes": [0.85, 0.7], "frame": "web",
+            "name": "seam on the web"}
+    body = {"kind": "plan", "design": design, "path": path,
+            "params": {"mode": "time_optimal", "torque_max": [20, 20, 20], "samples": 61}}
+    j = wait(client, client.post("/api/jobs", json=body).json()["id"])
+    assert j["status"] == "done", j["error"]
+    res = client.get(f"/api/runs/{j['run_id']}").json()["result"]
+    assert res["web_speed"] == 0.3 and res["end"] == "web"
+    rel = np.array(res["ee_rel"])
+    f = ((rel[:, 0] - 2.5) / 0.85) ** 2 + (rel[:, 1] / 0.7) ** 2
+    assert np.abs(f - 1).max() < 1e-9
+    assert np.abs(np.array(res["torque"])).max() <= 20 * 1.005
+    body = {"kind": "maxspeed", "design": design, "path": path, "params": {"torque_max": 20}}
+    j = wait(client, client.post("/api/jobs", json=body).json()["id"])
+    assert j["status"] == "done", j["error"]
+    res = client.get(f"/api/runs/{j['run_id']}").json()["result"]
+    lo, hi = res["window"]
+    assert lo < hi and abs(hi - res["v_max"]) < 1e-12

@@ -261,6 +261,7 @@ class WebTimeOptimal:
     peak_ratio : max_i max |T_i| / Tmax_i on the fine grid (<= 1 + tol when returned).
     scale : factor the bounds were tightened by in the last solve (1: none).
     start, end : boundary conditions (see the module docstring).
+    hold : (n − 2,) the held absolute angles, rad.   elbow : the solved pair's branch.
     converged : IPOPT status accepted.   message : status text.
     solves : number of NLP solves.   seconds : wall time; build_seconds of the model.
     """
@@ -285,6 +286,8 @@ class WebTimeOptimal:
     seconds: float
     build_seconds: float
     method: str
+    hold: np.ndarray = field(default=None, repr=False)
+    elbow: int = 1
 
     def to_dict(self) -> dict:
         m = self.motion
@@ -292,6 +295,7 @@ class WebTimeOptimal:
             "lap_time": self.lap_time, "path_length": self.path_length,
             "web_speed": self.web_speed, "start": self.start, "end": self.end,
             "redundancy": self.redundancy, "torque_max": self.torque_max.tolist(),
+            "hold_deg": np.degrees(self.hold).tolist(), "elbow": self.elbow,
             "torque_peak": self.torque_peak.tolist(), "peak_ratio": self.peak_ratio,
             "bounds_scale": self.scale, "converged": self.converged, "message": self.message,
             "solves": self.solves, "seconds": self.seconds, "method": self.method,
@@ -442,7 +446,8 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
         motion=motion, torque_max=tb, torque_peak=peak, peak_ratio=float(ratio), scale=scale,
         start=start, end=end, redundancy=redundancy, converged=True, message="; ".join(notes),
         solves=solves, seconds=time.perf_counter() - t_start, build_seconds=t_build,
-        method=f"{how}, {K} points, torque verified on {check}x finer grid")
+        method=f"{how}, {K} points, torque verified on {check}x finer grid", hold=hold,
+        elbow=int(elbow))
 
 
 def _coefficients(ctx, t, sd_prev):

@@ -191,8 +191,7 @@ def _web_time_optimal(args, arm, table, tb, hold) -> int:
     data = {**r.to_dict(), "method": r.method, "path_length": float(table.total),
             "pin_force": ne.pin_force, "motors": motor_names(arm.n),
             "peak_torque": r.torque_peak, "sizing": sizing, "sdot": m["sd"],
-            "samples": int(m["t"].size), "frame": table.path.frame, "elbow": None,
-            "hold_deg": np.degrees(np.atleast_1d(hold)) if hold is not None else None,
+            "samples": int(m["t"].size), "frame": table.path.frame,
             "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                       "torque": u["torque"], "force": u["force"], "power": u["power"],
                       "angle": "deg", "omega": "rad/s", "alpha": "rad/s^2"}}

@@ -188,10 +188,29 @@ def run_plan(job, store: Store, arm: Arm, path, p: dict, names: dict):
     kw = dict(redundancy=p.get("redundancy", "tool"), hold=hold_vector(p.get("hold_deg"), arm),
               elbow=p.get("elbow"))
     c0 = time.process_time()
-    if p.get("mode", "time_optimal") == "time_optimal":
+    extra = None
+    if p.get("mode", "time_optimal") == "time_optimal" and path.frame == "web" and arm.web_speed:
+        # the moving web: the (s, t) planner (robopt.webtime); every figure from its fine check
+        from types import SimpleNamespace
+        from ..planning import Motion
+        from ..webtime import web_time_optimal
+        tb = torque_vector(p.get("torque_max"), arm, required=True)
+        # start and end at rest on the web, as `robopt plan --time-optimal` on a moving web
+        r = web_time_optimal(arm, table, torque_max=tb, grid=p.get("samples") or 201,
+                             start="web", end="web", **kw)
+        m = r.motion
+        motion = Motion(m["t"], m["s"], float("nan"), r.web_speed, m["ee"], m["theta"],
+                        m["omega"], m["alpha"], SimpleNamespace(hold=r.hold, elbow=r.elbow))
+        torque, method, overshoot = m["torque"], r.method, r.peak_ratio - 1.0
+        extra = {"ee_rel": m["ee_rel"], "start": r.start, "end": r.end,
+                 "peak_ratio": r.peak_ratio, "bounds_scale": r.scale}
+    elif p.get("mode", "time_optimal") == "time_optimal":
         tb = torque_vector(p.get("torque_max"), arm, required=True)
         r = time_optimal(arm, table, torque_max=tb, grid=p.get("samples") or 201, **kw)
-        motion, torque, method, overshoot = r.motion, r.torque, r.method, r.overshoot
+        # the verified (fine-check) motion, not the solver's grid (issue #10)
+        motion, torque = r.fine_motion, r.fine_motion_torque
+        method, overshoot = r.method, r.overshoot
+        extra = {"peak_ratio": r.peak_ratio, "bounds_scale": r.scale}
     else:
         V = p.get("speed")
         if V is None:
@@ -211,7 +230,7 @@ def run_plan(job, store: Store, arm: Arm, path, p: dict, names: dict):
             fine = ramped_motion(arm, table, V, ramp=ramp, samples=4 * (N - 1) + 1, **kw)
             overshoot = float((np.abs(path_torques(arm, fine)) / tb).max() - 1.0)
     job.check()
-    data = _motion_data(arm, table, motion, torque, tb, method, overshoot)
+    data = _motion_data(arm, table, motion, torque, tb, method, overshoot, extra)
     cpu = {"plan": time.process_time() - c0}
     summary = {"lap_time": data["lap_time"], "method": method, "within_bounds": data["within_bounds"],
                "peak_torque": data["peak_torque"].tolist()}
@@ -229,7 +248,9 @@ def run_maxspeed(job, store: Store, arm: Arm, path, p: dict, names: dict):
     job.check()
     extra = {"v_max": r.v_max, "limiting_motor": {"name": r.limiting_name, "index": r.limiting_motor,
                                                   "kind": r.limit_kind},
-             "limiting_s": r.limiting_s, "limiting_point": r.limiting_point, "overshoot_4x": r.overshoot}
+             "limiting_s": r.limiting_s, "limiting_point": r.limiting_point, "overshoot_4x": r.overshoot,
+             "peak_ratio": r.peak_ratio,
+             "window": None if r.window is None else list(r.window), "window_limits": r.window_limits}
     data = _motion_data(arm, table, r.motion, r.torque, tb, r.method, None, extra)
     summary = {"v_max": r.v_max, "limiting_motor": r.limiting_name, "limit_kind": r.limit_kind,
                "lap_time": r.lap_time}
