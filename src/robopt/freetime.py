@@ -46,7 +46,8 @@ import numpy as np
 
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
-from .optimal import (SolverCache, accepted, arm_key, external_torques, ipopt_options,
+from .optimal.solver import PRESETS
+from .optimal import (SolverCache, accepted, arm_key, external_torques,
                       ipopt_solver, path_key, symbolic_path)
 from .optimal.paths import SPLINE_SAMPLES  # noqa: F401 - kept public here
 from .optimal.symbolic import casadi_torques
@@ -61,8 +62,9 @@ REFINE_FACTOR = 5
 #: IPOPT iteration limit per start.
 MAX_ITER = 400
 
-#: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph).
-IPOPT_OPTIONS = ipopt_options()
+#: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph; the
+#: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds).
+IPOPT_OPTIONS = dict(PRESETS["shared"])
 
 #: Built solvers, keyed by the arm's dynamics, the path, the node count and the band.
 SOLVERS = SolverCache(maxsize=16)
@@ -226,7 +228,7 @@ def _build(arm, path, N, banded, start="rest", end="rest"):
         ubg.append(np.full(N, np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
-    solver = ipopt_solver("freetime", nlp, **IPOPT_OPTIONS, max_iter=MAX_ITER)
+    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER)  # the shared preset
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 

@@ -22,12 +22,14 @@ No CLI, web or plotting imports here (this is core).
 
 from .cache import SolverCache, arm_key, path_key
 from .paths import symbolic_path
-from .solver import ACCEPTED, IPOPT_OPTIONS, accepted, ipopt_options, ipopt_solver, solve_status
+from .solver import (ACCEPTED, DEFAULT_SOLVE_SECONDS, IPOPT_OPTIONS, accepted, ipopt_options,
+                     ipopt_solver, solve_seconds, solve_status)
 from .starts import StartRecord, multistart
 from .symbolic import casadi_torques, external_torques, motor_torques
 
 __all__ = [
     "casadi_torques", "external_torques", "motor_torques", "symbolic_path",
     "IPOPT_OPTIONS", "ACCEPTED", "accepted", "ipopt_options", "ipopt_solver", "solve_status",
+    "DEFAULT_SOLVE_SECONDS", "solve_seconds",
     "StartRecord", "multistart", "SolverCache", "arm_key", "path_key",
 ]

@@ -24,13 +24,38 @@ PRESETS = {
 }
 
 
+#: Wall-time budget of one IPOPT solve, s (IPOPT stops with "Maximum_WallTime_Exceeded",
+#: which no planner accepts: the command then exits 1 naming the status).  Raise it with
+#: the environment variable ROBOPT_SOLVE_SECONDS (docs/limits.md).
+DEFAULT_SOLVE_SECONDS = 300.0
+
+
+def solve_seconds() -> float:
+    """The wall-time budget of one solve: $ROBOPT_SOLVE_SECONDS or :data:`DEFAULT_SOLVE_SECONDS`."""
+    import math
+    import os
+    text = os.environ.get("ROBOPT_SOLVE_SECONDS")
+    if text is None:
+        return DEFAULT_SOLVE_SECONDS
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and 0 < v <= 1e6):
+        from ..errors import InputError
+        raise InputError("ROBOPT_SOLVE_SECONDS", text, "a number of seconds in (0, 1e6]",
+                         "environment")
+    return v
+
+
 def ipopt_options(preset: str = "shared", **overrides) -> dict:
-    """The option set ``preset`` (:data:`PRESETS`) with ``overrides`` (IPOPT option names);
-    a new dict."""
+    """The option set ``preset`` (:data:`PRESETS`) with ``overrides`` (IPOPT option names)
+    and the wall-time budget ``max_wall_time`` (:func:`solve_seconds`); a new dict."""
     if preset not in PRESETS:
         from ..errors import InputError
         raise InputError("preset", preset, f"must be one of {sorted(PRESETS)}", "optimal")
     out = dict(PRESETS[preset])
+    out["max_wall_time"] = solve_seconds()
     out.update(overrides)
     return out
 
@@ -55,5 +80,5 @@ def accepted(status: str) -> bool:
     return status in ACCEPTED
 
 
-__all__ = ["ACCEPTED", "IPOPT_OPTIONS", "PRESETS", "ipopt_options", "ipopt_solver", "solve_status",
-           "accepted"]
+__all__ = ["ACCEPTED", "IPOPT_OPTIONS", "PRESETS", "DEFAULT_SOLVE_SECONDS", "solve_seconds",
+           "ipopt_options", "ipopt_solver", "solve_status", "accepted"]

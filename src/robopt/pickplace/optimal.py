@@ -11,7 +11,7 @@ motion is piecewise polynomial and integrated exactly between the N nodes:
   ``jerk_max`` (lb·ft/s per motor, ``dT_i/dt``) can be imposed.
 
 Motor torques come from the planning module's symbolic inverse dynamics
-(:func:`robopt.redundancy.casadi_torques`, the shared layer; gravity in the
+(:func:`robopt.optimal.casadi_torques`, the shared layer; gravity in the
 plane is added here the way :func:`robopt.dynamics.inverse_dynamics` does).
 They are bounded at both ends of every interval; joint limits
 (``theta_min_deg``/``theta_max_deg``) at the nodes and the relative joint speed
@@ -44,6 +44,7 @@ import numpy as np
 
 from ..errors import InfeasibleError, InputError
 from ..model import Arm
+from ..optimal import casadi_torques, ipopt_solver
 from .moves import LIMIT
 
 #: Shooting intervals of a move.
@@ -174,11 +175,7 @@ class OptimalMove:
 # --------------------------------------------------------------------------
 
 def _shared_torques():
-    """The shared symbolic inverse dynamics (robopt.optimal when it has landed)."""
-    try:  # pragma: no cover - depends on the planner helper's branch
-        from ..optimal import casadi_torques
-    except ImportError:
-        from ..redundancy import casadi_torques
+    """The shared symbolic inverse dynamics (:func:`robopt.optimal.casadi_torques`)."""
     return casadi_torques
 
 
@@ -338,10 +335,9 @@ class _Problem:
                 eq(X[2 * n:, col] - a)
         obj = T
         nlp = {"x": z, "p": par, "f": obj, "g": ca.vertcat(*g)}
-        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
-                "ipopt.max_iter": 600, "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-7,
-                "ipopt.mu_strategy": "adaptive"}
-        self.solver = ca.nlpsol("move", "ipopt", nlp, opts)
+        # the shared IPOPT options (robopt.optimal: quiet, the wall-time budget)
+        self.solver = ipopt_solver("move", nlp, preset="nodes", max_iter=600, tol=1e-9,
+                                   acceptable_tol=1e-7)
         self.lbg, self.ubg = lbg, ubg
         self.lbz, self.ubz = lbz, ubz
         self.tau = tau_f
