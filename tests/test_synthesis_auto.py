@@ -147,8 +147,12 @@ def test_cli_default_auto_order_json_and_progress_lines(tmp_path, capsys):
     design = str(EXAMPLES / "thesis-1984.toml")
     rc = main(["synthesize", design, "--path", str(f), "--json"])
     data = json.loads(capsys.readouterr().out)
-    assert rc == 0 and data["converged"] and data["terms"] >= 2
-    assert [t["K"] for t in data["terms_tried"]][0] == 1
+    assert rc == 0 and data["converged"]
+    tried = data["terms_tried"]
+    assert tried[0]["K"] == 1 and data["terms"] in [t["K"] for t in tried]
+    # the order rose only past orders that missed the target (whether one term reaches it
+    # on this circle depends on the starts; the figure eight above always needs more)
+    assert all(not t["converged"] for t in tried if t["K"] < data["terms"])
     assert data["structural_error"] <= ACCEPT
     assert all({"K", "error", "seconds"} <= set(t) for t in data["terms_tried"])
     f = tmp_path / "eight.toml"
