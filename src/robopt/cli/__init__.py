@@ -12,6 +12,7 @@ import argparse
 import importlib
 import sqlite3
 import sys
+import time
 
 from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
 
@@ -122,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return EXIT_INPUT
+    args.cpu_start = time.process_time()  # CPU time of the run (runs.record_run)
     try:
         check_number_options(parser, args)
         return int(args._run(args) or 0)
