@@ -12,7 +12,7 @@ import robopt
 
 SRC = pathlib.Path(robopt.__file__).parent
 CORE = ("model.py", "kinematics.py", "dynamics.py", "planning.py", "timeopt.py",
-        "redundancy.py", "freetime.py", "ik.py", "synthesis.py", "optimal", "paths",
+        "redundancy", "freetime.py", "ik.py", "synthesis.py", "optimal", "paths",
         "pickplace")
 
 

@@ -1,0 +1,37 @@
+"""Tuning defaults of the optimised redundancy (grids, starts, solver choices).
+
+The numbers every other module of :mod:`robopt.redundancy` takes its defaults
+from.  Angle offsets are in radians (absolute link angles); park points in path
+units (ft or m); sample counts are dimensionless.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+#: Default number of Fourier harmonics (closed path) / polynomial degree (open path).
+DEFAULT_TERMS = 6
+#: Samples of the optimisation's epigraph constraints.
+DEFAULT_SAMPLES = 241
+#: Samples of the final check of V*.
+CHECK_SAMPLES = 8001
+#: Smallest |sin| of the solved pair's relative angle allowed during the optimisation.
+MIN_SIN = 1e-3
+#: IPOPT Hessian: "limited-memory" (L-BFGS) is faster here than the exact one.
+HESSIAN = "limited-memory"
+#: Constant starts: offsets (rad) from the arm's initial held angles.
+OFFSETS = (0.0, 0.5, -0.5, 1.0, -1.0, np.pi)
+#: Crank starts: park points at these fractions of the path's centroid (toward the base).
+PARKS = (0.95, 0.9)
+#: method="free": nodes of the all-angle transcription, knots of the spline held angle.
+FREE_NODES = 200
+KNOTS = 200
+#: lap="open": the tool angle as a clamped cubic B-spline of (coefficients, exact
+#: epigraph samples per coefficient), by full_turn.  Measured: the no-turn lap stalls
+#: at (70, 16); the full turn gives 11.75 with (100, 10), 11.837 with (70, 16); a fit
+#: on ~200 coefficients to the 201 nodes is ill-conditioned (it oscillates).
+OPEN_SPLINE = {True: (70, 14), False: (100, 4)}
+#: lap="open" starts: crank park at this fraction of the centroid; no-turn park point.
+OPEN_CRANK = 0.95
+OPEN_PARK = (1.5, 0.0)
