@@ -148,3 +148,46 @@ def test_result_vocabulary(turn):
         float(np.max(np.abs(turn.torque) / turn.torque_max)), rel=1e-12)
     assert d["starts"] == len(turn.guesses) and d["v_max"] == turn.v_max
     assert d["converged"] is True and "best start" in d["message"]
+
+
+#: every public name ``robopt.redundancy`` exported as a single module (before the split
+#: into a package, issue #16 item 6): freetime, cli/maxspeed, study, pickplace import them.
+FORMER_NAMES = [
+    'Arm', 'CHECK_SAMPLES', 'ConvergenceError', 'DEFAULT_SAMPLES', 'DEFAULT_TERMS',
+    'FREE_NODES', 'HESSIAN', 'HeldAngle', 'InfeasibleError', 'InputError', 'KNOTS', 'MIN_SIN',
+    'OFFSETS', 'OPEN_CRANK', 'OPEN_PARK', 'OPEN_SPLINE', 'PARKS', 'RedundancyResult',
+    'accepted', 'annotations', 'casadi_torques', 'dataclass', 'field', 'fit_held_angle',
+    'held_angle_ik', 'held_pair_ik', 'inverse_dynamics', 'ipopt_solver', 'math', 'max_speed',
+    'minimize_scalar', 'motor_names', 'np', 'optimise_redundancy', 'path_frames', 'path_table',
+    'time', 'torque_bounds']
+
+
+def test_package_keeps_every_former_name():
+    import robopt.redundancy as r
+    from robopt.redundancy import defaults, held, optimise, result
+    assert [n for n in FORMER_NAMES if not hasattr(r, n)] == []
+    # the package's names are the owning modules' objects, not copies
+    assert r.optimise_redundancy is optimise.optimise_redundancy
+    assert r.RedundancyResult is result.RedundancyResult
+    assert r.HeldAngle is held.HeldAngle and r.held_angle_ik is held.held_angle_ik
+    assert r.CHECK_SAMPLES == defaults.CHECK_SAMPLES == 8001
+
+
+def test_modules_state_their_concern_units_and_angles():
+    import importlib
+    for name in ("bases", "held", "transcriptions", "check", "result", "optimise", "defaults"):
+        doc = importlib.import_module(f"robopt.redundancy.{name}").__doc__ or ""
+        assert len(doc.splitlines()[0]) > 20, name  # a one-line concern
+        assert "radian" in doc and "absolute" in doc.lower(), name
+
+
+def test_result_is_built_by_keyword_only(turn):
+    import dataclasses
+
+    from robopt.redundancy import RedundancyResult
+    kw = {f.name: getattr(turn, f.name) for f in dataclasses.fields(turn)}
+    again = RedundancyResult(**kw)
+    assert again.to_dict() == turn.to_dict()
+    assert np.allclose(again.torque_at([0.3, 1.7]), turn.torque_at([0.3, 1.7]), rtol=0, atol=0)
+    with pytest.raises(TypeError):
+        RedundancyResult(*kw.values())
