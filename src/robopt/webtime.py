@@ -67,6 +67,7 @@ from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last, hel
 from .model import Arm
 from .optimal import SolverCache, accepted, arm_key, ipopt_solver, solve_status
 from .paths import ArcLengthTable, Path
+from .planning import torque_bounds
 from .timeopt import interval_times, topp_profile
 
 DEFAULT_GRID = 201
@@ -306,25 +307,6 @@ class WebTimeOptimal:
         }
 
 
-def _bounds(arm, torque_max):
-    n = arm.n
-    if torque_max is None:
-        tb = [lk.torque_max for lk in arm.links]
-        if any(v is None for v in tb):
-            raise InputError("torque_max", None, "give bounds for every motor (no torque_max in "
-                             "the design file)", "webtime")
-    else:
-        tb = np.atleast_1d(np.asarray(torque_max, dtype=float))
-        if tb.size == 1:
-            tb = np.full(n, float(tb[0]))
-    tb = np.asarray(tb, dtype=float)
-    if tb.shape != (n,) or not np.all(np.isfinite(tb)) or np.any(tb <= 0):
-        raise InputError("torque_max", list(np.atleast_1d(torque_max)),
-                         f"{n} positive finite bounds (T12, T23, ...)", "webtime")
-    wb = np.array([lk.speed_max if lk.speed_max else np.inf for lk in arm.links], dtype=float)
-    return tb, wb
-
-
 def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
                      redundancy: str = "tool", hold=None, elbow=None, web_speed=None,
                      start: str = "web", end: str = "free", check: int = DEFAULT_CHECK,
@@ -385,7 +367,7 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
         raise InputError("web_speed", web_speed, "a finite speed, |v0| <= 1000", "webtime")
     if getattr(table.path, "frame", "absolute") != "web":
         v0 = 0.0
-    tb, wb = _bounds(arm, torque_max)
+    tb, wb = torque_bounds(arm, torque_max)
     held, pair = _layout(n, redundancy)
     if hold is None:
         hold = np.asarray(arm.theta0, dtype=float)[held]
