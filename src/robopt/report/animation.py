@@ -72,6 +72,18 @@ def motion_of(p: Parts, frames: int = FRAMES):
     return arm, ft, fth, pen
 
 
+def _desired_curve(path_fields):
+    """(points (201, 2) at t = 0, drawn on the web?) of a run's desired path, or None."""
+    if not isinstance(path_fields, dict):
+        return None
+    try:
+        from ..paths import path_from_dict
+        path = path_from_dict(path_fields, allow_files=False)
+        return np.asarray(path.sample(201), dtype=float), path.frame == "web"
+    except Exception:  # noqa: BLE001 - a stored path that no longer loads: draw without it
+        return None
+
+
 def ffmpeg_exe() -> str | None:
     """The ffmpeg binary: imageio-ffmpeg's bundled one, else ``ffmpeg`` on PATH, else None."""
     try:
@@ -93,15 +105,22 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
     J = joint_positions(arm, fth)                 # (F, n + 1, 2): J1..Jn, P
     J = np.concatenate([np.zeros((frames, 1, 2)), J], axis=1) if not np.allclose(J[:, 0], 0) else J
     s = p.synthesis
-    curves = []
+    curves = []  # (label, points at t = 0, colour, style, moves with the web)
     if s is not None:
-        curves = [("desired", np.asarray(s["desired"], float).reshape(-1, 2), "tab:blue", "o-"),
-                  ("generated", np.asarray(s["generated"], float).reshape(-1, 2), "tab:red", "s--")]
+        curves = [("desired", np.asarray(s["desired"], float).reshape(-1, 2), "tab:blue", "o-",
+                   True),
+                  ("generated", np.asarray(s["generated"], float).reshape(-1, 2), "tab:red", "s--",
+                   True)]
+    else:
+        desired = _desired_curve(p.path)
+        if desired is not None:
+            curves = [("desired", desired[0], "tab:blue", "-", desired[1])]
 
     # extent: every joint at every frame, the curves and pen trace at start and end
     pts = [J.reshape(-1, 2)]
-    for _, c, _, _ in curves:
-        pts += [c + [0, v * ft[0]], c + [0, v * ft[-1]]]
+    for _, c, _, _, moves in curves:
+        w = v if moves else 0.0
+        pts += [c + [0, w * ft[0]], c + [0, w * ft[-1]]]
     pts.append(np.column_stack([pen[:, 1], pen[:, 2] + v * ft[-1]]))
     allp = np.vstack(pts)
     lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -110,7 +129,7 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
 
     # the conveyor band
     web = (p.design or {}).get("web") or {}
-    region = np.vstack([c for _, c, _, _ in curves] + [pen[:, 1:]])
+    region = np.vstack([c for _, c, _, _, _ in curves] + [pen[:, 1:]])
     rx0, rx1 = region[:, 0].min(), region[:, 0].max()
     margin = 0.1 * arm.reach
     if web.get("x") is not None:
@@ -136,7 +155,7 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
     stripes = LineCollection([], colors="#c9b48a", lw=1.0, zorder=1)
     ax.add_collection(stripes)
     lines = {}
-    for label, c, color, style in curves:
+    for label, c, color, style, _ in curves:
         lines[label], = ax.plot(c[:, 0], c[:, 1], style, color=color, ms=3, lw=1.0,
                                 label=label, zorder=2)
     trace, = ax.plot([], [], "-", color="tab:green", lw=1.5, label="pen trace", zorder=3)
@@ -155,8 +174,8 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
         off = (v * t) % spacing if v else 0.0
         ys = np.arange(lo[1] - 2 * spacing + off, hi[1] + 2 * spacing, spacing)
         stripes.set_segments([[(bx0, y), (bx1, y)] for y in ys])
-        for label, c, _, _ in curves:
-            lines[label].set_data(c[:, 0], c[:, 1] + v * t)
+        for label, c, _, _, moves in curves:
+            lines[label].set_data(c[:, 0], c[:, 1] + (v * t if moves else 0.0))
         k = np.searchsorted(pen[:, 0], t, side="right")
         trace.set_data(pen[:k, 1], pen[:k, 2] + v * t)
         arm_line.set_data(J[i, :, 0], J[i, :, 1])

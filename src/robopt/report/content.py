@@ -34,6 +34,7 @@ class Parts:
     summary: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
     result: dict = field(default_factory=dict)
+    path: dict | None = None                        # the desired path's file fields
 
     @property
     def title(self) -> str:
@@ -131,6 +132,9 @@ def parts_of(obj: dict) -> Parts:
         ref = obj.get("design")
         if isinstance(ref, dict) and isinstance(ref.get("data"), dict):
             p.design = ref["data"]
+        ref = obj.get("path")
+        if isinstance(ref, dict) and isinstance(ref.get("data"), dict):
+            p.path = ref["data"]
     else:
         result = obj
     p.result = result
