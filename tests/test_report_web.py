@@ -6,7 +6,7 @@ import re
 import numpy as np
 
 from robopt.cli import main
-from robopt.report.animation import _desired_curve  # noqa: PLC2701 - the module's own helper under test
+from robopt.report.animation import desired_curve
 from robopt.report.content import parts_of
 from robopt.store import Store
 
@@ -25,7 +25,7 @@ def test_web_plan_report_draws_the_seam_on_the_fabric(tmp_path, capsys):
                  "20", "--samples", "41", "--store", str(db)]) == 0
     rec = Store(db).get_run(1)
     parts = parts_of(rec)
-    pts, moves = _desired_curve(parts.path)
+    pts, moves = desired_curve(parts.path)
     assert moves  # drawn on the web: it moves with the fabric in the animation
     f = ((pts[:, 0] - 2.5) / 0.85) ** 2 + (pts[:, 1] / 0.7) ** 2
     assert np.abs(f - 1).max() < 1e-9

@@ -72,7 +72,7 @@ def motion_of(p: Parts, frames: int = FRAMES):
     return arm, ft, fth, pen
 
 
-def _desired_curve(path_fields):
+def desired_curve(path_fields):
     """(points (201, 2) at t = 0, drawn on the web?) of a run's desired path, or None."""
     if not isinstance(path_fields, dict):
         return None
@@ -112,7 +112,7 @@ def animate(p: Parts, out_dir, *, frames: int = FRAMES, fps: int = FPS, dpi: int
                   ("generated", np.asarray(s["generated"], float).reshape(-1, 2), "tab:red", "s--",
                    True)]
     else:
-        desired = _desired_curve(p.path)
+        desired = desired_curve(p.path)
         if desired is not None:
             curves = [("desired", desired[0], "tab:blue", "-", desired[1])]
 
