@@ -6,7 +6,10 @@ const $$ = (s) => Array.from(document.querySelectorAll(s));
 const S = window.robopt = {
   examples: null, design: null, designName: "", arm: null, path: null, pathName: "",
   sketch: { polylines: [], current: null, grid: null, rubber: null, cursor: "crosshair",
-            fixes: 0, penUpAt: null, dragged: false, down: false },
+            fixes: 0, penUpAt: null, dragged: false, down: false,
+            undo: [], redo: [],                       // snapshots of the drawing (undo/redo)
+            view: { zoom: 1, cx: 0, cy: 0 },          // zoom factor and the model point at the centre
+            pan: null, space: false, arm: null, band: null },
   job: null, run: null, anim: { t: 0, playing: true, speed: 1, last: null },
   pp: { t: 0, playing: true, speed: 1, last: null },
   // forms that cannot lie: null = valid, else why not (a form being checked counts as invalid)
@@ -39,7 +42,7 @@ function showTab(name) {
 function updateCurrent() {
   $("#cur-design").textContent = "design: " + (S.designName || (S.design && S.design.name) || "—") +
     (S.arm ? ` (reach ${fmt(S.arm.reach)} ${S.arm.units.length})` : "");
-  $("#cur-path").textContent = "path: " + (S.pathName || "—");
+  $("#cur-path").textContent = "path: " + (S.pathName || "—") + (S.path ? (S.path.frame === "web" ? " (on the web)" : " (absolute)") : "");
 }
 
 // ---------------------------------------------------------------- world <-> canvas helpers
@@ -91,8 +94,13 @@ function skGrid() {
   $("#sk-scale").textContent = `grid ±${fmt(R)} ${unit} (the arm's reach ${fmt(reach)}), ${n} lines, 1 cell = ${fmt(cell)} ${unit}`;
   return sk.grid;
 }
+// the sketchpad's viewport: the grid's span divided by the zoom, centred on the view's point;
+// every coordinate stays in the design's length unit whatever the zoom
+function skVp() { const g = sk.grid || skGrid(), v = sk.view; return viewport(skCanvas, g.R / v.zoom, v.cx, v.cy); }
+sk.toWorld = (px, py) => skVp().toW(px, py);   // canvas pixels -> model (for tests and the info line)
+sk.toCanvas = (x, y) => skVp().toPx(x, y);
 function snap(px, py) {
-  const g = sk.grid, vp = viewport(skCanvas, g.R), [x, y] = vp.toW(px, py);
+  const g = sk.grid, [x, y] = skVp().toW(px, py);
   const c = (v) => Math.max(-g.R, Math.min(g.R, Math.round(v / g.cell) * g.cell));
   return [Number(c(x).toFixed(10)), Number(c(y).toFixed(10))];
 }
@@ -110,14 +118,47 @@ function endPolyline() {
   sk.current = null; sk.rubber = null; drawSketch();
 }
 function evXY(e) { const r = skCanvas.getBoundingClientRect(); return [(e.clientX - r.left) * skCanvas.width / r.width, (e.clientY - r.top) * skCanvas.height / r.height]; }
+// undo/redo: a snapshot of the drawing (polylines and the open one) before each change
+function skState() { return JSON.stringify({ p: sk.polylines, c: sk.current ? sk.polylines.indexOf(sk.current) : -1 }); }
+function skPush() { sk.undo.push(skState()); if (sk.undo.length > 500) sk.undo.shift(); sk.redo = []; skButtons(); }
+function skRestore(txt) {
+  const o = JSON.parse(txt); sk.polylines = o.p; sk.current = o.c >= 0 ? sk.polylines[o.c] : null;
+  sk.rubber = null; sk.down = false; drawSketch(); skButtons();
+}
+function skUndo() { if (!sk.undo.length) return false; sk.redo.push(skState()); skRestore(sk.undo.pop()); return true; }
+function skRedo() { if (!sk.redo.length) return false; sk.undo.push(skState()); skRestore(sk.redo.pop()); return true; }
+function skButtons() { $("#sk-undo").disabled = !sk.undo.length; $("#sk-redo").disabled = !sk.redo.length; }
+// zoom about a canvas point (the model point under it stays put), pan by pixels, fit the grid
+function skZoom(factor, px, py) {
+  const v = sk.view, before = skVp().toW(px, py);
+  v.zoom = Math.max(0.25, Math.min(1000, v.zoom * factor));
+  const after = skVp().toW(px, py);
+  v.cx += before[0] - after[0]; v.cy += before[1] - after[1]; drawSketch();
+}
+function skFit() { sk.view.zoom = 1; sk.view.cx = 0; sk.view.cy = 0; drawSketch(); }
+skCanvas.addEventListener("wheel", (e) => {
+  e.preventDefault();
+  skZoom(Math.exp(-Math.max(-500, Math.min(500, e.deltaY)) * 0.002), ...evXY(e));
+}, { passive: false });
 skCanvas.addEventListener("mousedown", (e) => {
+  if (e.button === 1 || (e.button === 0 && sk.space)) {   // pan: middle button, or Space + drag
+    e.preventDefault(); const [px, py] = evXY(e);
+    sk.pan = { px, py, cx: sk.view.cx, cy: sk.view.cy }; skCanvas.style.cursor = "grabbing"; return;
+  }
   if (e.button !== 0) return;
   const now = performance.now();
   if (sk.current && sk.penUpAt !== null && sk.dragged && now - sk.penUpAt > 400) sk.current = null; // pen lifted for a moment
   sk.down = true; sk.dragged = false;
-  fixPoint(snap(...evXY(e))); drawSketch();
+  skPush();
+  if (!fixPoint(snap(...evXY(e)))) { sk.undo.pop(); skButtons(); }   // nothing changed: no undo step
+  drawSketch();
 });
 skCanvas.addEventListener("mousemove", (e) => {
+  if (sk.pan) {
+    const [px, py] = evXY(e), k = skVp().k;
+    sk.view.cx = sk.pan.cx - (px - sk.pan.px) / k; sk.view.cy = sk.pan.cy + (py - sk.pan.py) / k;
+    drawSketch(); return;
+  }
   const p = snap(...evXY(e));
   if (sk.down && sk.current && !same(sk.current[sk.current.length - 1], p)) { fixPoint(p); sk.dragged = true; }
   const last = sk.current && sk.current[sk.current.length - 1];
@@ -125,37 +166,108 @@ skCanvas.addEventListener("mousemove", (e) => {
   sk.hover = p;
   drawSketch();
 });
-window.addEventListener("mouseup", () => { if (sk.down) { sk.down = false; sk.penUpAt = performance.now(); } });
+window.addEventListener("mouseup", () => {
+  if (sk.pan) { sk.pan = null; skCanvas.style.cursor = sk.space ? "grab" : sk.cursor; }
+  if (sk.down) { sk.down = false; sk.penUpAt = performance.now(); }
+});
+skCanvas.addEventListener("auxclick", (e) => e.preventDefault());
 skCanvas.addEventListener("dblclick", (e) => { e.preventDefault(); endPolyline(); });
 skCanvas.addEventListener("mouseleave", () => { sk.rubber = null; sk.hover = null; drawSketch(); });
-skCanvas.addEventListener("keydown", (e) => { if (e.key === "Escape") endPolyline(); if (e.key === "Backspace" || e.key === "Delete") { deleteLast(); e.preventDefault(); } });
+// keyboard shortcuts of the sketchpad (listed on the page): while its tab is shown and the
+// focus is not in a form field
+function typing(e) { const t = e.target; return t && (t.isContentEditable || ["INPUT", "TEXTAREA", "SELECT"].includes(t.tagName)); }
+window.addEventListener("keydown", (e) => {
+  if (!$("#tab-sketch").classList.contains("active") || typing(e)) return;
+  const k = e.key.toLowerCase(), mod = e.ctrlKey || e.metaKey;
+  if (mod && k === "z" && !e.shiftKey) { skUndo(); e.preventDefault(); }
+  else if (mod && ((k === "z" && e.shiftKey) || k === "y")) { skRedo(); e.preventDefault(); }
+  else if (mod) return;
+  else if (e.key === "Escape") endPolyline();
+  else if (e.key === "Backspace" || e.key === "Delete") { deleteLast(); e.preventDefault(); }
+  else if (k === "f") skFit();
+  else if (e.key === "+" || e.key === "=") { skZoom(1.25, skCanvas.width / 2, skCanvas.height / 2); }
+  else if (e.key === "-") { skZoom(0.8, skCanvas.width / 2, skCanvas.height / 2); }
+  else if (e.key === " ") { sk.space = true; if (!sk.pan) skCanvas.style.cursor = "grab"; e.preventDefault(); }
+});
+window.addEventListener("keyup", (e) => { if (e.key === " ") { sk.space = false; if (!sk.pan) skCanvas.style.cursor = sk.cursor; } });
 function deleteLast() {
   const last = sk.polylines[sk.polylines.length - 1];
   if (!last) return;
+  skPush();
   last.pop();
   if (!last.length) { sk.polylines.pop(); sk.current = null; }
   else sk.current = last;
   sk.rubber = null; drawSketch();
 }
 $("#sk-delete").addEventListener("click", deleteLast);
-$("#sk-clear").addEventListener("click", () => { sk.polylines = []; sk.current = null; sk.rubber = null; drawSketch(); });
+$("#sk-clear").addEventListener("click", () => {   // Clear can be undone
+  if (!sk.polylines.length) return;
+  skPush(); sk.polylines = []; sk.current = null; sk.rubber = null; drawSketch();
+});
+$("#sk-undo").addEventListener("click", skUndo);
+$("#sk-redo").addEventListener("click", skRedo);
+$("#sk-fit").addEventListener("click", skFit);
+$("#sk-zoomin").addEventListener("click", () => skZoom(1.25, skCanvas.width / 2, skCanvas.height / 2));
+$("#sk-zoomout").addEventListener("click", () => skZoom(0.8, skCanvas.width / 2, skCanvas.height / 2));
+$("#sk-frame").addEventListener("change", () => { drawSketch(); });
 $("#sk-newstroke").addEventListener("click", endPolyline);
 $("#sk-lines").addEventListener("input", () => { skGrid(); drawSketch(); });
+// the arm at its start pose: joint positions J_i = sum_{j<=i} L_j (cos th_j, sin th_j), th absolute
+// (SPEC, kinematics 4.35-4.57), from the validated design's lengths and initial angles
+function startPose(d) {
+  if (!d || !Array.isArray(d.link)) return null;
+  const th = (d.initial && d.initial.theta_deg) || [], out = [[0, 0]];
+  let x = 0, y = 0;
+  for (let i = 0; i < d.link.length; i++) {
+    const L = Number(d.link[i].length), a = Number(th[i] || 0) * Math.PI / 180;
+    if (!Number.isFinite(L) || !Number.isFinite(a)) return null;
+    x += L * Math.cos(a); y += L * Math.sin(a); out.push([x, y]);
+  }
+  return out;
+}
+// the conveyor (web) band: centred on the design's web.x (the conveyor line x = TR) when given,
+// else from 0.3 reach out to the grid's edge; half-width 0.25 reach
+function webBand(d, R, reach) {
+  const tr = d && d.web && Number.isFinite(Number(d.web.x)) && d.web.x !== undefined && d.web.x !== "" ? Number(d.web.x) : null;
+  return tr === null ? { x0: 0.3 * reach, x1: R, tr: null } : { x0: tr - 0.25 * reach, x1: tr + 0.25 * reach, tr };
+}
+function drawWeb(ctx, vp, band, R, speed, unit) {
+  const [a] = vp.toPx(band.x0, 0), [b] = vp.toPx(band.x1, 0), [, top] = vp.toPx(0, R), [, bot] = vp.toPx(0, -R);
+  ctx.fillStyle = "rgba(60, 80, 110, 0.18)"; ctx.fillRect(a, top, b - a, bot - top);
+  if (band.tr !== null) { poly(ctx, vp, [[band.tr, -R], [band.tr, R]], "#33465f", 1, [2, 4]); }
+  // the web direction: +y
+  const xm = (band.x0 + band.x1) / 2, len = 0.15 * R, y0 = R - 0.35 * R;
+  poly(ctx, vp, [[xm, y0], [xm, y0 + len]], "#8aa4c8", 2);
+  const [hx, hy] = vp.toPx(xm, y0 + len);
+  ctx.fillStyle = "#8aa4c8"; ctx.beginPath(); ctx.moveTo(hx, hy - 2); ctx.lineTo(hx - 6, hy + 9); ctx.lineTo(hx + 6, hy + 9); ctx.fill();
+  ctx.fillText(`web +y, ${fmt(speed)} ${unit}/s`, hx + 9, hy + 12);
+}
 function drawSketch() {
-  const g = sk.grid || skGrid(), ctx = skCanvas.getContext("2d"), vp = viewport(skCanvas, g.R);
+  const g = sk.grid || skGrid(), ctx = skCanvas.getContext("2d"), vp = skVp();
   if (S.ready) remember();  // the sketch survives a reload
   ctx.clearRect(0, 0, skCanvas.width, skCanvas.height);
+  const d = S.design, reach = S.arm ? S.arm.reach : g.R, unit = g.unit;
+  sk.band = webBand(d, g.R, reach);
+  drawWeb(ctx, vp, sk.band, g.R, d && d.web ? d.web.speed : 0, unit);
   gridLines(ctx, vp, g.R, g.lines); reachCircle(ctx, vp);
+  sk.arm = startPose(d);
+  if (sk.arm) {
+    ctx.lineCap = "round"; poly(ctx, vp, sk.arm, "rgba(216, 222, 233, 0.55)", 6); poly(ctx, vp, sk.arm, "#5a6b85", 2.5); ctx.lineCap = "butt";
+    dots(ctx, vp, sk.arm.slice(0, -1), "#5fd38d", 4); dots(ctx, vp, [sk.arm[sk.arm.length - 1]], "#ff6b6b", 4);
+  }
   sk.polylines.forEach((pl, i) => { poly(ctx, vp, pl, i % 2 ? "#ffc857" : "#4fb3ff", 2); dots(ctx, vp, pl, "#e6edf3", 2.5); });
   if (sk.rubber) poly(ctx, vp, [sk.rubber.from, sk.rubber.to], "#ff6bd6", 1.2, [6, 4]);
   if (sk.hover) { const [x, y] = vp.toPx(...sk.hover); ctx.strokeStyle = "#ff6bd6"; ctx.strokeRect(x - 4, y - 4, 8, 8); }
-  const n = sk.polylines.reduce((a, p) => a + p.length, 0);
-  $("#sk-info").textContent = `${sk.polylines.length} polyline(s), ${n} point(s)` + (sk.hover ? `\ncursor (${fmt(sk.hover[0])}, ${fmt(sk.hover[1])}) ${g.unit}` : "");
+  const n = sk.polylines.reduce((a, p) => a + p.length, 0), fr = $("#sk-frame").value;
+  $("#sk-info").textContent = `${sk.polylines.length} polyline(s), ${n} point(s), frame ${fr === "web" ? "on the web (moves with it)" : "absolute"}` +
+    `\nzoom ${fmt(sk.view.zoom, 3)}×, centre (${fmt(sk.view.cx)}, ${fmt(sk.view.cy)}) ${g.unit}, view ±${fmt(g.R / sk.view.zoom)} ${g.unit}` +
+    (sk.hover ? `\ncursor (${fmt(sk.hover[0])}, ${fmt(sk.hover[1])}) ${g.unit}` : "");
+  $("#sk-frame-shown").textContent = fr === "web" ? "frame: on the web" : "frame: absolute";
 }
 function sketchPath() {
   const g = sk.grid;
   return { polylines: sk.polylines.filter((p) => p.length).map((p) => p.map((q) => [q[0], q[1]])),
-           curve: $("#sk-curve").value, name: $("#sk-name").value || "sketch",
+           curve: $("#sk-curve").value, name: $("#sk-name").value || "sketch", frame: $("#sk-frame").value,
            scale: `design units (${g.unit}); grid ±${g.R} ${g.unit}, 1 cell = ${g.cell} ${g.unit}`,
            grid: { lines: g.lines, span: g.R, cell: g.cell } };
 }
@@ -251,8 +363,10 @@ $("#pa-preset").addEventListener("change", () => {
 function pathForUse() {
   const req = readPathForm();
   if (req.kind === "path") return req.path;
-  if (!lastPreview) return null;
-  return lastPreview.dict;
+  if (!lastPreview || S.forms.path) return null;   // an import still being checked is not used stale
+  const frame = $("#pa-frame").value, d = { ...lastPreview.dict };   // an import keeps the frame chosen
+  if (frame === "web") d.frame = "web"; else delete d.frame;
+  return d;
 }
 $("#pa-use").addEventListener("click", () => {
   const p = pathForUse(); if (!p) { status($("#pa-status"), "fix the path first", "bad"); return; }
@@ -260,7 +374,7 @@ $("#pa-use").addEventListener("click", () => {
   status($("#pa-status"), "this is the desired path now", "ok");
 });
 $("#pa-save").addEventListener("click", async () => {
-  const p = pathForUse(); if (!p) return;
+  const p = pathForUse(); if (!p) { status($("#pa-status"), "fix the path first (or wait for its preview)", "bad"); return; }
   try { const r = await api("POST", "/api/paths", { path: p, name: typedPathName(p) });
         S.path = p; S.pathName = `${r.name} v${r.version}`; updateCurrent(); updateStart(); remember(); refreshSaved();
         status($("#pa-status"), `saved as path ${r.id} “${r.name}” (v${r.version})`, "ok"); }
@@ -272,6 +386,7 @@ const LINK_COLS = ["length", "mass", "inertia", "cg", "theta_min_deg", "theta_ma
 function buildDesignForm(d) {
   $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s";
   $("#de-web").value = (d.web && d.web.speed) || 0;
+  $("#de-webx").value = d.web && d.web.x !== undefined && d.web.x !== null ? d.web.x : "";
   const tb = $("#de-links tbody"); tb.innerHTML = "";
   const th0 = (d.initial && d.initial.theta_deg) || [], w0 = (d.initial && d.initial.omega) || [];
   d.link.forEach((lk, i) => addLinkRow(lk, th0[i] || 0, w0[i] || 0));
@@ -294,6 +409,7 @@ function addLinkRow(lk, th, w) {
 function num(v) { const t = String(v).trim(); if (t === "") return undefined; const n = Number(t); return Number.isFinite(n) ? n : t; }
 function readDesign() {
   const rows = $$("#de-links tbody tr"), d = { units: $("#de-units").value, link: [], initial: { theta_deg: [], omega: [] }, web: { speed: num($("#de-web").value) ?? 0 } };
+  const wx = num($("#de-webx").value); if (wx !== undefined) d.web.x = wx;
   const name = $("#de-name").value.trim(); if (name) d.name = name;
   rows.forEach((tr, i) => {
     const lk = {};
@@ -686,7 +802,7 @@ function rememberNow() {
     localStorage.setItem(STATE_KEY, JSON.stringify({
       tab: S.tab || "sketch", design: readDesign(), path: S.path, pathName: S.pathName,
       pathForm: { type: $("#pa-type").value, frame: $("#pa-frame").value, raw, name: $("#pa-name").value, preset: $("#pa-preset").value },
-      sketch: { polylines: S.sketch.polylines, name: $("#sk-name").value, curve: $("#sk-curve").value }, run }));
+      sketch: { polylines: S.sketch.polylines, name: $("#sk-name").value, curve: $("#sk-curve").value, frame: $("#sk-frame").value }, run }));
   } catch (e) { /* storage full or disabled: the page still works, it just forgets */ }
 }
 function restored() {
@@ -715,7 +831,7 @@ $("#pa-open").addEventListener("change", async () => {
   try {
     const r = await api("GET", `/api/paths/${id}`), d = r.data;
     $("#pa-name").value = r.name; $("#pa-preset").value = "";
-    if (d.polylines) { S.sketch.polylines = d.polylines.map((p) => p.map((q) => [q[0], q[1]])); $("#sk-name").value = r.name; drawSketch(); }
+    if (d.polylines) { S.sketch.polylines = d.polylines.map((p) => p.map((q) => [q[0], q[1]])); $("#sk-name").value = r.name; $("#sk-frame").value = d.frame === "web" ? "web" : "absolute"; drawSketch(); }
     else if (PATH_FIELDS[d.type]) { $("#pa-type").value = d.type; $("#pa-frame").value = d.frame || "absolute"; buildPathForm(d); }
     S.path = d; S.pathName = `${r.name} v${r.version}`; updateCurrent(); updateStart(); remember();
     status($("#pa-status"), `opened path ${r.id} “${r.name}” v${r.version}; it is the desired path now`, "ok");
@@ -738,7 +854,7 @@ $("#pa-open").addEventListener("change", async () => {
       previewPath();
     } else buildPathForm();
     S.path = st.path || null; S.pathName = st.pathName || "";
-    if (st.sketch) { S.sketch.polylines = st.sketch.polylines || []; $("#sk-name").value = st.sketch.name || "sketch"; if (st.sketch.curve) $("#sk-curve").value = st.sketch.curve; }
+    if (st.sketch) { S.sketch.polylines = st.sketch.polylines || []; $("#sk-name").value = st.sketch.name || "sketch"; if (st.sketch.curve) $("#sk-curve").value = st.sketch.curve; if (st.sketch.frame) $("#sk-frame").value = st.sketch.frame; }
     for (const id of RUN_INPUTS) if (st.run && st.run[id] !== undefined && st.run[id] !== "") $("#" + id).value = st.run[id];
   } else {
     buildDesignForm(S.examples.designs["thesis-1984"]);

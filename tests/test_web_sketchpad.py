@@ -1,0 +1,239 @@
+"""The sketchpad and the plots as a CAD tool (issue #15 items 3 and 4), in a real browser
+(Playwright + Debian's Chromium, headless; the fixtures of tests/test_web_browser.py).
+
+Covers: undo/redo by keys and buttons (Clear undone too) reaching the saved path; wheel zoom
+about the cursor, middle-button and Space+drag pan, zoom buttons and Fit, checked through the
+canvas -> model mapping of real clicks; the arm drawn at its start pose (against
+robopt.kinematics.joint_positions), its reach, the web band and its direction; the frame
+(absolute / on the web) of sketches and CSV imports carried into the saved path record; the
+torque-limit lines and round ticks of the plots.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from test_web_browser import browser, page, server  # noqa: F401 - the shared fixtures
+
+K0_MARGIN = 24  # px: the sketchpad's margin at zoom 1 (viewport() in app.js)
+
+
+def _geom(pg):
+    """Canvas size, its page rectangle and the grid's half span R."""
+    return pg.evaluate("""() => { const c = document.querySelector('#sketch'), r = c.getBoundingClientRect();
+        return {w: c.width, h: c.height, left: r.left, top: r.top, rw: r.width, rh: r.height,
+                R: window.robopt.sketch.grid.R}; }""")
+
+
+def _page_xy(g, x, y, zoom=1.0, cx=0.0, cy=0.0):
+    """Page coordinates of the model point (x, y) for a view (zoom, centre): computed here,
+    independently of the page's code (k = (min(W, H) - 2 margin) / (2 R) pixels per unit at zoom 1)."""
+    k = (min(g["w"], g["h"]) - 2 * K0_MARGIN) / (2 * g["R"]) * zoom
+    px, py = g["w"] / 2 + (x - cx) * k, g["h"] / 2 - (y - cy) * k
+    return g["left"] + px * g["rw"] / g["w"], g["top"] + py * g["rh"] / g["h"]
+
+
+def _lines(pg):
+    return pg.evaluate("window.robopt.sketch.polylines")
+
+
+def _saved(pg, name):
+    pg.fill("#sk-name", name)
+    pg.click("#sk-save")
+    pg.wait_for_function(f"document.querySelector('#sk-status').textContent.includes('{name}')")
+    return pg.evaluate("fetch('/api/paths/' + window.robopt.pathId).then(r => r.json())")
+
+
+def test_undo_redo_keys_buttons_and_clear(page):
+    pg = page
+    g = _geom(pg)
+    pts = [(3.4, 0.0), (3.0, 0.6), (2.4, 0.8)]
+    for x, y in pts:
+        pg.mouse.click(*_page_xy(g, x, y))
+    assert _lines(pg) == [[list(p) for p in pts]]
+    assert pg.is_disabled("#sk-redo") and not pg.is_disabled("#sk-undo")
+    pg.keyboard.press("Control+z")
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6]]]
+    rec = _saved(pg, "undone sketch")            # the saved path has the 2 points left
+    assert rec["data"]["polylines"] == [[[3.4, 0.0], [3.0, 0.6]]]
+    pg.focus("#sketch")
+    pg.keyboard.press("Control+Shift+z")         # redo
+    assert _lines(pg) == [[list(p) for p in pts]]
+    pg.click("#sk-undo")
+    pg.click("#sk-undo")
+    assert _lines(pg) == [[[3.4, 0.0]]]
+    pg.click("#sk-redo")
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6]]]
+    # a new point after an undo continues the polyline and drops the redo history
+    pg.mouse.click(*_page_xy(g, 2.0, -0.4))
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6], [2.0, -0.4]]]
+    assert pg.is_disabled("#sk-redo")
+    # Delete last and Clear are undone like any other change
+    pg.click("#sk-delete")
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6]]]
+    pg.click("#sk-clear")
+    assert _lines(pg) == []
+    pg.focus("#sketch")
+    pg.keyboard.press("Control+z")
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6]]]
+    pg.keyboard.press("Control+y")               # the other redo spelling: Clear again
+    assert _lines(pg) == []
+    pg.keyboard.press("Control+z")
+    pg.keyboard.press("Control+z")
+    assert _lines(pg) == [[[3.4, 0.0], [3.0, 0.6], [2.0, -0.4]]]
+    # in a text field Ctrl+Z belongs to the field, not to the drawing
+    pg.click("#sk-name")
+    pg.keyboard.press("Control+z")
+    assert len(_lines(pg)[0]) == 3
+    # the shortcuts are listed on the page
+    keys = pg.inner_text("#sk-keys")
+    for k in ("Ctrl", "Z", "Shift", "redo", "zoom", "pan", "fit"):
+        assert k in keys, k
+
+
+def test_zoom_about_cursor_pan_fit(page):
+    pg = page
+    g = _geom(pg)
+    assert pg.evaluate("window.robopt.sketch.view") == {"zoom": 1, "cx": 0, "cy": 0}
+    # wheel up by 3 x 100 px about the model point (2.0, 1.0): zoom e^(0.002 * 300) (app.js)
+    anchor = _page_xy(g, 2.0, 1.0)
+    pg.mouse.move(*anchor)
+    for _ in range(3):
+        pg.mouse.wheel(0, -100)
+    pg.wait_for_function("Math.abs(window.robopt.sketch.view.zoom - Math.exp(0.6)) < 1e-9")
+    v = pg.evaluate("window.robopt.sketch.view")
+    z = math.exp(0.6)
+    # the point under the cursor stays put: centre c = p - (p - c0) / z, with c0 = 0; mouse
+    # events carry whole pixels, so p is within half a pixel (0.5 / k0 ft) of (2.0, 1.0)
+    half_px = 0.5 * g["rw"] / g["w"] / ((min(g["w"], g["h"]) - 2 * K0_MARGIN) / (2 * g["R"]))
+    assert v["cx"] == pytest.approx(2.0 * (1 - 1 / z), abs=half_px)
+    assert v["cy"] == pytest.approx(1.0 * (1 - 1 / z), abs=half_px)
+    assert pg.evaluate("window.robopt.sketch.grid.cell") == pytest.approx(0.2)  # still ft cells
+    pg.mouse.click(*anchor)
+    # one cell (0.2 ft) to the right at this zoom is 0.2 k z pixels; at zoom 1 the same pixel
+    # offset would be 0.2 z = 0.36 ft and snap to 2.4, so 2.2 proves the mapping changed
+    pg.mouse.click(*_page_xy(g, 2.2, 1.0, z, v["cx"], v["cy"]))
+    assert _lines(pg) == [[[2.0, 1.0], [2.2, 1.0]]]
+    # pan with the middle button: the drawing follows the mouse; no point is drawn
+    a = _page_xy(g, 2.2, 1.0, z, v["cx"], v["cy"])
+    pg.mouse.move(*a)
+    pg.mouse.down(button="middle")
+    pg.mouse.move(a[0] - 90, a[1] + 60, steps=5)
+    pg.mouse.up(button="middle")
+    v2 = pg.evaluate("window.robopt.sketch.view")
+    k = (min(g["w"], g["h"]) - 2 * K0_MARGIN) / (2 * g["R"]) * z * g["rw"] / g["w"]
+    assert v2["zoom"] == pytest.approx(z)
+    assert v2["cx"] == pytest.approx(v["cx"] + 90 / k, abs=1 / k)   # whole pixels, as above
+    assert v2["cy"] == pytest.approx(v["cy"] + 60 / k, abs=1 / k)
+    assert len(_lines(pg)[0]) == 2
+    pg.mouse.click(*_page_xy(g, 2.4, 0.8, z, v2["cx"], v2["cy"]))
+    assert _lines(pg)[0][-1] == [2.4, 0.8]
+    # Space + drag pans as well
+    pg.focus("#sketch")
+    b = _page_xy(g, 0.0, 0.0, z, v2["cx"], v2["cy"])
+    pg.keyboard.down(" ")
+    pg.mouse.move(*b)
+    pg.mouse.down()
+    pg.mouse.move(b[0] + 40, b[1], steps=4)
+    pg.mouse.up()
+    pg.keyboard.up(" ")
+    v3 = pg.evaluate("window.robopt.sketch.view")
+    assert v3["cx"] == pytest.approx(v2["cx"] - 40 / k, abs=1 / k)
+    assert v3["cy"] == pytest.approx(v2["cy"], abs=1 / k)
+    assert len(_lines(pg)[0]) == 3
+    # the zoom buttons zoom about the canvas centre: the centre stays
+    pg.click("#sk-zoomin")
+    v4 = pg.evaluate("window.robopt.sketch.view")
+    assert v4["zoom"] == pytest.approx(z * 1.25)
+    assert (v4["cx"], v4["cy"]) == (pytest.approx(v3["cx"]), pytest.approx(v3["cy"]))
+    # Fit: the whole grid again, and clicks map as at the start
+    pg.click("#sk-fit")
+    assert pg.evaluate("window.robopt.sketch.view") == {"zoom": 1, "cx": 0, "cy": 0}
+    pg.mouse.click(*_page_xy(g, -1.0, -2.0))
+    assert _lines(pg)[0][-1] == [-1.0, -2.0]
+    rec = _saved(pg, "zoomed sketch")
+    assert rec["data"]["polylines"] == [[[2.0, 1.0], [2.2, 1.0], [2.4, 0.8], [-1.0, -2.0]]]
+    assert "1 cell = 0.2 ft" in rec["data"]["scale"]
+
+
+def _pixel_alpha(pg, x, y):
+    """Alpha of the sketch canvas's pixel at the model point (x, y) (zoom 1): 0 where nothing is drawn."""
+    return pg.evaluate("""([x, y]) => { const [px, py] = window.robopt.sketch.toCanvas(x, y);
+        return document.querySelector('#sketch').getContext('2d')
+            .getImageData(Math.round(px), Math.round(py), 1, 1).data[3]; }""", [x, y])
+
+
+def _set_design_cell(pg, field, value):
+    pg.fill(f'#tab-design [data-field="{field}"]', str(value))
+
+
+def test_arm_start_pose_reach_web_band_and_frame(page):
+    from robopt.kinematics import joint_positions
+    from robopt.model import arm_from_dict
+    pg = page
+    theta = [30.0, -45.0, 100.0]
+    pg.click("#tabs button[data-tab=design]")
+    for i, t in enumerate(theta):
+        _set_design_cell(pg, f"initial.theta_deg[{i}]", t)
+    pg.wait_for_function("window.robopt.forms.design === null && "
+                         "window.robopt.design.initial.theta_deg[2] === 100")
+    pg.click("#tabs button[data-tab=sketch]")
+    design = pg.evaluate("window.robopt.design")
+    ref = joint_positions(arm_from_dict(design), np.radians(theta))[0]   # the package's kinematics
+    drawn = np.array(pg.evaluate("window.robopt.sketch.arm"))
+    assert drawn.shape == (4, 2)
+    assert np.allclose(drawn, ref, atol=1e-12), (drawn, ref)
+    # the arm is on the canvas: the middle of every link is painted
+    for i in range(3):
+        m = (ref[i] + ref[i + 1]) / 2
+        assert _pixel_alpha(pg, *m) > 0, i
+    # its reach: sum of the lengths 1.5 + 1.17 + 0.833 (examples/thesis-1984.toml)
+    assert pg.evaluate("window.robopt.arm.reach") == pytest.approx(3.503)
+    # the web band without web.x: from 0.3 reach to the grid's edge; empty canvas elsewhere
+    band = pg.evaluate("window.robopt.sketch.band")
+    assert band["x0"] == pytest.approx(0.3 * 3.503) and band["x1"] == 4.0 and band["tr"] is None
+    assert _pixel_alpha(pg, 1.3, -2.3) > 0          # in the band, between grid lines
+    assert _pixel_alpha(pg, -1.1, -2.3) == 0        # off the band, between grid lines
+    # with the conveyor line x = TR = 2.5 in the design: the band centred there, ± 0.25 reach
+    pg.click("#tabs button[data-tab=design]")
+    pg.fill("#de-webx", "2.5")
+    pg.wait_for_function("window.robopt.forms.design === null && window.robopt.design.web.x === 2.5")
+    pg.click("#tabs button[data-tab=sketch]")
+    band = pg.evaluate("window.robopt.sketch.band")
+    assert band["tr"] == 2.5 and band["x0"] == pytest.approx(2.5 - 0.25 * 3.503)
+    assert _pixel_alpha(pg, 1.3, -2.3) == 0         # now outside the band
+    assert _pixel_alpha(pg, 2.1, -2.3) > 0
+    # the frame of the sketch: shown and stored
+    assert "absolute" in pg.inner_text("#sk-frame-shown")
+    g = _geom(pg)
+    for x, y in [(3.0, 0.0), (2.6, 0.4), (2.2, 0.0)]:
+        pg.mouse.click(*_page_xy(g, x, y))
+    rec = _saved(pg, "absolute sketch")
+    assert rec["data"]["frame"] == "absolute"
+    pg.select_option("#sk-frame", "web")
+    assert "on the web" in pg.inner_text("#sk-frame-shown")
+    assert "on the web" in pg.inner_text("#sk-info")
+    rec = _saved(pg, "web sketch")
+    assert rec["data"]["frame"] == "web" and rec["name"] == "web sketch"
+    assert "(on the web)" in pg.inner_text("#cur-path")
+    assert pg.evaluate("window.robopt.path.frame") == "web"
+    # a CSV import keeps the frame chosen on the Desired path tab
+    pg.click("#tabs button[data-tab=path]")
+    pg.select_option("#pa-type", "csv")
+    pg.select_option("#pa-frame", "web")
+    pg.wait_for_function("window.robopt.forms.path === null")
+    pg.fill("#pa-name", "csv on the web")
+    pg.click("#pa-save")
+    pg.wait_for_function("document.querySelector('#pa-status').textContent.includes('saved as path')")
+    pid = pg.evaluate("document.querySelector('#pa-status').textContent.match(/path (\\d+)/)[1]")
+    rec = pg.evaluate(f"fetch('/api/paths/{pid}').then(r => r.json())")
+    assert rec["data"]["frame"] == "web" and rec["data"]["type"] in ("spline", "polyline")
+    pg.select_option("#pa-frame", "absolute")
+    pg.wait_for_function("window.robopt.forms.path === null")
+    pg.fill("#pa-name", "csv absolute")
+    pg.click("#pa-save")
+    pg.wait_for_function("document.querySelector('#pa-status').textContent.includes('csv absolute')")
+    pid = pg.evaluate("document.querySelector('#pa-status').textContent.match(/path (\\d+)/)[1]")
+    rec = pg.evaluate(f"fetch('/api/paths/{pid}').then(r => r.json())")
+    assert rec["data"].get("frame", "absolute") == "absolute"
