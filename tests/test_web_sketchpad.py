@@ -237,3 +237,55 @@ def test_arm_start_pose_reach_web_band_and_frame(page):
     pid = pg.evaluate("document.querySelector('#pa-status').textContent.match(/path (\\d+)/)[1]")
     rec = pg.evaluate(f"fetch('/api/paths/{pid}').then(r => r.json())")
     assert rec["data"].get("frame", "absolute") == "absolute"
+
+
+def _is_round_step(step):
+    """1, 2 or 5 times a power of ten (to the printed 12 digits)."""
+    e = math.floor(math.log10(step))
+    return any(abs(step - f * 10 ** e) <= 1e-9 * step for f in (1, 2, 5, 10))
+
+
+def _check_ticks(pg, svg):
+    ticks = pg.evaluate(f"""Array.from(document.querySelectorAll('{svg} text.ytick')).map(t =>
+        [Number(t.dataset.value), Number(t.getAttribute('y')), t.textContent])""")
+    assert len(ticks) >= 3, ticks
+    vals = [v for v, _, _ in ticks]
+    steps = np.diff(vals)
+    assert np.allclose(steps, steps[0], rtol=1e-9) and _is_round_step(steps[0]), vals
+    for v, _, text in ticks:   # every label is a whole multiple of the step, printed short
+        assert abs(v / steps[0] - round(v / steps[0])) < 1e-9 and len(text) <= 8, (v, text)
+    xt = pg.evaluate(f"Array.from(document.querySelectorAll('{svg} text.xtick')).map(t => Number(t.dataset.value))")
+    assert len(xt) >= 3 and _is_round_step(xt[1] - xt[0]), xt
+    return ticks
+
+
+def test_plot_torque_limit_lines_and_round_ticks(page):
+    pg = page
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "plan-topt")
+    pg.fill("#ru-tmax", "20, 15, 10")              # per motor T12, T23, T34 (lb·ft)
+    pg.wait_for_function("!document.querySelector('#ru-start').disabled")
+    pg.click("#ru-start")
+    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'plan'", timeout=60_000)
+    assert pg.evaluate("window.robopt.run.result.torque_max") == [20, 15, 10]
+    pg.click("#slide-nav button[data-slide='1']")
+    lines = pg.evaluate("""Array.from(document.querySelectorAll('#ch-torque line.limit')).map(l =>
+        [Number(l.dataset.value), Number(l.getAttribute('y1')), l.getAttribute('stroke'), l.dataset.name])""")
+    assert sorted(v for v, *_ in lines) == [-20, -15, -10, 10, 15, 20]
+    # each motor's limit lines have its curve's colour and name
+    curves = pg.evaluate("Array.from(document.querySelectorAll('#ch-torque path')).map(p => p.getAttribute('stroke'))")
+    for v, _, color, name in lines:
+        i = {20: 0, 15: 1, 10: 2}[abs(v)]
+        assert color == curves[i] and ["T12", "T23", "T34"][i] in name, (v, color, name)
+    ticks = _check_ticks(pg, "#ch-torque")
+    # the limit lines sit where the tick scale puts their values (linear through two ticks)
+    (v0, y0, _), (v1, y1, _) = ticks[0], ticks[-1]
+    for v, y, *_ in lines:
+        assert y + 4 == pytest.approx(y0 + (v - v0) / (v1 - v0) * (y1 - y0), abs=0.02)
+    # the data and the limits are inside the ticks' range (to 1e-9 of a step: the plan touches
+    # ±20 to rounding, -20.000000000000025)
+    T = np.array(pg.evaluate("window.robopt.run.result.torque"))
+    eps = 1e-9 * (ticks[1][0] - ticks[0][0])
+    assert ticks[0][0] <= min(T.min(), -20) + eps and ticks[-1][0] >= max(T.max(), 20) - eps
+    _check_ticks(pg, "#ch-theta")
+    assert pg.locator("#ch-theta line.limit").count() == 0   # angles: no torque limits

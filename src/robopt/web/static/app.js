@@ -233,7 +233,7 @@ function webBand(d, R, reach) {
 }
 function drawWeb(ctx, vp, band, R, speed, unit) {
   const [a] = vp.toPx(band.x0, 0), [b] = vp.toPx(band.x1, 0), [, top] = vp.toPx(0, R), [, bot] = vp.toPx(0, -R);
-  ctx.fillStyle = "rgba(60, 80, 110, 0.18)"; ctx.fillRect(a, top, b - a, bot - top);
+  ctx.fillStyle = "rgba(70, 100, 140, 0.22)"; ctx.fillRect(a, top, b - a, bot - top);
   if (band.tr !== null) { poly(ctx, vp, [[band.tr, -R], [band.tr, R]], "#33465f", 1, [2, 4]); }
   // the web direction: +y
   const xm = (band.x0 + band.x1) / 2, len = 0.15 * R, y0 = R - 0.35 * R;
@@ -617,19 +617,36 @@ async function refreshLists() {
 }
 
 // ---------------------------------------------------------------- charts (inline SVG)
-function chart(svg, xs, series, xlabel, ylabel) {
+// round ticks: a step of 1, 2 or 5 × 10^k giving about `want` intervals over [a, b]
+function niceStep(a, b, want = 5) {
+  const raw = (b - a) / want, p = Math.pow(10, Math.floor(Math.log10(raw))), f = raw / p;
+  return (f <= 1 ? 1 : f <= 2 ? 2 : f <= 5 ? 5 : 10) * p;
+}
+function tickValues(a, b, step) {
+  const out = [], i0 = Math.ceil(a / step - 1e-9), i1 = Math.floor(b / step + 1e-9);
+  for (let i = i0; i <= i1; i++) out.push(Number((i * step).toPrecision(12)));
+  return out;
+}
+// an inline SVG chart; `limits` = [{y, color, name}] horizontal limit lines (e.g. ±Tmax per motor),
+// always inside the y range; the y range is widened to round ticks, x ticks are round inside it
+function chart(svg, xs, series, xlabel, ylabel, limits = []) {
   const W = +svg.getAttribute("width"), H = +svg.getAttribute("height"), m = { l: 52, r: 10, t: 16, b: 28 };
-  let x0 = Math.min(...xs), x1 = Math.max(...xs), ys = series.flatMap((s) => s.y).filter(Number.isFinite);
-  let y0 = Math.min(...ys), y1 = Math.max(...ys);
+  let x0 = Math.min(...xs), x1 = Math.max(...xs);
+  const ys = series.flatMap((s) => s.y).filter(Number.isFinite).concat(limits.map((l) => l.y).filter(Number.isFinite));
   if (!xs.length || !ys.length) { svg.innerHTML = ""; return; }
-  if (x1 === x0) x1 = x0 + 1; if (y1 === y0) { y1 += 1; y0 -= 1; }
+  let y0 = Math.min(...ys), y1 = Math.max(...ys);
+  if (series.some((s) => s.bars)) { y0 = Math.min(y0, 0); y1 = Math.max(y1, 0); }
+  if (x1 === x0) x1 = x0 + 1; if (y1 === y0) { const d = Math.abs(y0) * 0.1 || 1; y1 += d; y0 -= d; }
+  const ystep = niceStep(y0, y1); y0 = Math.floor(y0 / ystep + 1e-9) * ystep; y1 = Math.ceil(y1 / ystep - 1e-9) * ystep;
+  const xstep = niceStep(x0, x1);
   const X = (v) => m.l + (v - x0) / (x1 - x0) * (W - m.l - m.r), Y = (v) => H - m.b - (v - y0) / (y1 - y0) * (H - m.t - m.b);
   let h = `<rect x="${m.l}" y="${m.t}" width="${W - m.l - m.r}" height="${H - m.t - m.b}" fill="#0b0e13" stroke="#2b3340"/>`;
-  for (let i = 0; i <= 4; i++) {
-    const yv = y0 + (y1 - y0) * i / 4, xv = x0 + (x1 - x0) * i / 4;
-    h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(yv)}" y2="${Y(yv)}" stroke="#1c232e"/><text x="${m.l - 4}" y="${Y(yv) + 4}" text-anchor="end">${fmt(yv, 3)}</text>`;
-    h += `<text x="${X(xv)}" y="${H - m.b + 14}" text-anchor="middle">${fmt(xv, 3)}</text>`;
-  }
+  for (const yv of tickValues(y0, y1, ystep))
+    h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(yv)}" y2="${Y(yv)}" stroke="#1c232e"/><text class="ytick" data-value="${yv}" x="${m.l - 4}" y="${Y(yv) + 4}" text-anchor="end">${yv}</text>`;
+  for (const xv of tickValues(x0, x1, xstep))
+    h += `<line x1="${X(xv)}" x2="${X(xv)}" y1="${H - m.b}" y2="${H - m.b + 3}" stroke="#3b4759"/><text class="xtick" data-value="${xv}" x="${X(xv)}" y="${H - m.b + 14}" text-anchor="middle">${xv}</text>`;
+  for (const l of limits)
+    h += `<line class="limit" data-value="${l.y}" data-name="${esc(l.name)}" x1="${m.l}" x2="${W - m.r}" y1="${Y(l.y).toFixed(2)}" y2="${Y(l.y).toFixed(2)}" stroke="${l.color}" stroke-width="1" stroke-dasharray="6 4" opacity="0.8"><title>${esc(l.name)}</title></line>`;
   if (y0 < 0 && y1 > 0) h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(0)}" y2="${Y(0)}" stroke="#3b4759"/>`;
   series.forEach((s, k) => {
     const d = s.y.map((v, i) => `${i ? "L" : "M"}${X(xs[i]).toFixed(1)},${Y(v).toFixed(1)}`).join("");
@@ -671,7 +688,12 @@ function slideDesign(rec, res) {
   if (rec.cpu) txt += `\nCPU s: ${Object.entries(rec.cpu).map(([k, v]) => `${k} ${fmt(v, 3)}`).join(", ")}\n`;
   $("#sl-design").textContent = txt;
   const t = res.t || [], T = res.torque || [], th = res.theta_deg || [], names = res.torque_names || [];
-  chart($("#ch-torque"), t, names.map((n, i) => ({ y: T.map((r) => r[i]), name: n, color: COLORS[i % 6] })), "t (s)", `torque (${u.torque || ""})`);
+  // the torque limits: ±Tmax per motor, from the run (its torque_max) or else the design's links
+  const tmax = names.map((_, i) => (Array.isArray(res.torque_max) ? res.torque_max[i]
+    : ((d.link || [])[i] || {}).torque_max));
+  const limits = [];
+  tmax.forEach((v, i) => { if (Number.isFinite(v) && v > 0) for (const sgn of [1, -1]) limits.push({ y: sgn * v, color: COLORS[i % 6], name: `${sgn > 0 ? "+" : "−"}Tmax ${names[i]} = ${fmt(sgn * v)} ${u.torque || ""}` }); });
+  chart($("#ch-torque"), t, names.map((n, i) => ({ y: T.map((r) => r[i]), name: n, color: COLORS[i % 6] })), "t (s)", `torque (${u.torque || ""})`, limits);
   chart($("#ch-theta"), t, (th[0] || []).map((_, i) => ({ y: th.map((r) => r[i]), name: `θ${i + 2}`, color: COLORS[i % 6] })), "t (s)", "deg");
 }
 function slideCompare(rec, res) {
