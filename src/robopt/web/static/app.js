@@ -652,7 +652,7 @@ function chart(svg, xs, series, xlabel, ylabel, limits = []) {
     const d = s.y.map((v, i) => `${i ? "L" : "M"}${X(xs[i]).toFixed(1)},${Y(v).toFixed(1)}`).join("");
     h += s.bars ? s.y.map((v, i) => `<line x1="${X(xs[i])}" x2="${X(xs[i])}" y1="${Y(0)}" y2="${Y(v)}" stroke="${s.color}" stroke-width="4"/>`).join("")
                 : `<path d="${d}" fill="none" stroke="${s.color}" stroke-width="1.6"/>`;
-    h += `<text x="${m.l + 8 + 90 * k}" y="${m.t - 4}" style="fill:${s.color}">${s.name}</text>`;
+    h += `<text x="${Math.max(m.l + 8, 4 + 7 * String(ylabel).length + 12) + 90 * k}" y="${m.t - 4}" style="fill:${s.color}">${s.name}</text>`;
   });
   h += `<text x="${W - m.r}" y="${H - 2}" text-anchor="end">${xlabel}</text><text x="4" y="${m.t - 4}">${ylabel}</text>`;
   svg.innerHTML = h;
