@@ -289,3 +289,42 @@ def test_plot_torque_limit_lines_and_round_ticks(page):
     assert ticks[0][0] <= min(T.min(), -20) + eps and ticks[-1][0] >= max(T.max(), 20) - eps
     _check_ticks(pg, "#ch-theta")
     assert pg.locator("#ch-theta line.limit").count() == 0   # angles: no torque limits
+
+
+def test_preview_of_the_curve_save_will_create(page):
+    pg = page
+    g = _geom(pg)
+    pg.select_option("#sk-curve", "polyline")
+    pts = [(3.4, 0.0), (3.0, 0.6), (2.4, 0.8), (2.0, -0.4)]
+    for x, y in pts:
+        pg.mouse.click(*_page_xy(g, x, y))
+    # a polyline's length in closed form: the sum of its segments
+    length = sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
+    pg.wait_for_function(f"window.robopt.sketch.preview && window.robopt.sketch.preview.points.length > 0 && "
+                         f"Math.abs(window.robopt.sketch.preview.length - {length}) < 1e-9")
+    prev = pg.evaluate("window.robopt.sketch.preview")
+    assert prev["start"] == pytest.approx(list(pts[0])) and prev["end"] == pytest.approx(list(pts[-1]))
+    assert "polyline, length" in pg.inner_text("#sk-preview")
+    # every sampled point lies on one of the segments (distance to the polyline ~ 0)
+    P = np.array(prev["points"])
+    A, B = np.array(pts[:-1]), np.array(pts[1:])
+    d = B - A
+    u = np.clip(((P[:, None, :] - A) * d).sum(-1) / (d * d).sum(-1), 0, 1)
+    dist = np.linalg.norm(P[:, None, :] - (A + u[..., None] * d), axis=-1).min(axis=1)
+    assert dist.max() < 1e-9
+    # undo updates the preview: three points left
+    pg.keyboard.press("Control+z")
+    length3 = sum(math.dist(a, b) for a, b in zip(pts[:3], pts[1:3]))
+    pg.wait_for_function(f"Math.abs(window.robopt.sketch.preview.length - {length3}) < 1e-9")
+    # the spline through the same points is longer than the chords and passes through their ends
+    pg.select_option("#sk-curve", "spline")
+    pg.wait_for_function(f"window.robopt.sketch.preview.length > {length3} + 1e-6")
+    prev = pg.evaluate("window.robopt.sketch.preview")
+    assert prev["end"] == pytest.approx(list(pts[2]))
+    rec = _saved(pg, "previewed")
+    assert rec["data"]["curve"] == "spline"
+    # the stored path, sampled again by the server, is the curve that was previewed
+    again = pg.evaluate("(d) => fetch('/api/paths/preview', {method: 'POST', headers: {'content-type': "
+                        "'application/json'}, body: JSON.stringify({path: d})}).then(r => r.json())", rec["data"])
+    assert again["length"] == pytest.approx(prev["length"], rel=1e-12)
+    assert np.allclose(again["points"], prev["points"], atol=1e-12)

@@ -210,6 +210,7 @@ $("#sk-fit").addEventListener("click", skFit);
 $("#sk-zoomin").addEventListener("click", () => skZoom(1.25, skCanvas.width / 2, skCanvas.height / 2));
 $("#sk-zoomout").addEventListener("click", () => skZoom(0.8, skCanvas.width / 2, skCanvas.height / 2));
 $("#sk-frame").addEventListener("change", () => { drawSketch(); });
+$("#sk-curve").addEventListener("change", () => { drawSketch(); });
 $("#sk-newstroke").addEventListener("click", endPolyline);
 $("#sk-lines").addEventListener("input", () => { skGrid(); drawSketch(); });
 // the arm at its start pose: joint positions J_i = sum_{j<=i} L_j (cos th_j, sin th_j), th absolute
@@ -256,6 +257,8 @@ function drawSketch() {
     dots(ctx, vp, sk.arm.slice(0, -1), "#5fd38d", 4); dots(ctx, vp, [sk.arm[sk.arm.length - 1]], "#ff6b6b", 4);
   }
   sk.polylines.forEach((pl, i) => { poly(ctx, vp, pl, i % 2 ? "#ffc857" : "#4fb3ff", 2); dots(ctx, vp, pl, "#e6edf3", 2.5); });
+  if (sk.preview && sk.preview.sig === skSig()) poly(ctx, vp, sk.preview.points, "#5fd38d", 1.4, [3, 3]);
+  else skPreviewSoon();
   if (sk.rubber) poly(ctx, vp, [sk.rubber.from, sk.rubber.to], "#ff6bd6", 1.2, [6, 4]);
   if (sk.hover) { const [x, y] = vp.toPx(...sk.hover); ctx.strokeStyle = "#ff6bd6"; ctx.strokeRect(x - 4, y - 4, 8, 8); }
   const n = sk.polylines.reduce((a, p) => a + p.length, 0), fr = $("#sk-frame").value;
@@ -264,6 +267,26 @@ function drawSketch() {
     (sk.hover ? `\ncursor (${fmt(sk.hover[0])}, ${fmt(sk.hover[1])}) ${g.unit}` : "");
   $("#sk-frame-shown").textContent = fr === "web" ? "frame: on the web" : "frame: absolute";
 }
+// the preview of the curve Save will create: the server samples the sketch (POST /api/paths/preview)
+// whenever the drawing, the curve or the frame changes; drawn dashed green
+function skSig() { return JSON.stringify([sk.polylines, $("#sk-curve").value, $("#sk-frame").value]); }
+const skPreviewNow = debounce(async () => {
+  const sig = skSig(), path = sketchPath();
+  if (!path.polylines.length) { sk.preview = { sig, points: [], length: 0 }; $("#sk-preview").textContent = ""; drawSketch(); return; }
+  try {
+    const r = await api("POST", "/api/paths/preview", { path });
+    if (sig !== skSig()) return;                      // changed meanwhile: another preview is coming
+    sk.preview = { sig, points: r.points, length: r.length, start: r.start, end: r.end };
+    $("#sk-preview").textContent = `Save will create: ${path.curve}, length ${fmt(r.length)} ${sk.grid.unit}, ${r.closed ? "closed" : "open"}`;
+    $("#sk-preview").className = "hint";
+  } catch (e) {
+    if (sig !== skSig()) return;
+    sk.preview = { sig, points: [], length: null, error: e.message };
+    $("#sk-preview").textContent = `Save would fail: ${e.message}`; $("#sk-preview").className = "err";
+  }
+  drawSketch();
+}, 150);
+function skPreviewSoon() { if (!sk._pending || sk._pending !== skSig()) { sk._pending = skSig(); skPreviewNow(); } }
 function sketchPath() {
   const g = sk.grid;
   return { polylines: sk.polylines.filter((p) => p.length).map((p) => p.map((q) => [q[0], q[1]])),
