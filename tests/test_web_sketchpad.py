@@ -328,3 +328,32 @@ def test_preview_of_the_curve_save_will_create(page):
                         "'application/json'}, body: JSON.stringify({path: d})}).then(r => r.json())", rec["data"])
     assert again["length"] == pytest.approx(prev["length"], rel=1e-12)
     assert np.allclose(again["points"], prev["points"], atol=1e-12)
+
+
+def test_desired_vs_generated_error_magnified(page):
+    pg = page
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "synthesize")
+    pg.fill("#ru-segments", "10")
+    pg.fill("#ru-starts", "0")
+    pg.wait_for_function("!document.querySelector('#ru-start').disabled")
+    pg.click("#ru-start")
+    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'synthesis'", timeout=90_000)
+    pg.click("#slide-nav button[data-slide='3']")
+    syn = pg.evaluate("window.robopt.run.result.synthesis")
+    D, G = np.array(syn["desired"]), np.array(syn["generated"])
+    assert np.allclose(pg.evaluate("window.robopt.cmp.drawn"), G, atol=0)   # ×1: true scale
+    px1 = np.array(pg.evaluate("window.robopt.cmp.px"))
+    pg.select_option("#cmp-mag", "1000")
+    assert pg.evaluate("window.robopt.cmp.mag") == 1000
+    drawn = np.array(pg.evaluate("window.robopt.cmp.drawn"))
+    assert np.allclose(drawn, D + 1000 * (G - D), atol=1e-9)
+    # on the canvas the drawn error is 1000 times the true one (pixels per unit k = (520 - 48) / (2 R))
+    R = math.ceil(pg.evaluate("window.robopt.run.result.anim.reach") * 2) / 2
+    k = (520 - 2 * K0_MARGIN) / (2 * R)
+    pxD = np.array([[260 + x * k, 260 - y * k] for x, y in D])
+    px = np.array(pg.evaluate("window.robopt.cmp.px"))
+    err = np.linalg.norm(G - D, axis=1)
+    assert np.allclose(np.linalg.norm(px - pxD, axis=1), 1000 * err * k, rtol=1e-9, atol=1e-9)
+    assert np.allclose(np.linalg.norm(px1 - pxD, axis=1), err * k, rtol=1e-9, atol=1e-9)
+    assert np.allclose(err, syn["point_errors"], rtol=1e-9, atol=1e-12)

@@ -684,6 +684,7 @@ const COLORS = ["#4fb3ff", "#ffc857", "#ff6bd6", "#5fd38d", "#c49bff", "#ff9f43"
 
 // ---------------------------------------------------------------- slides
 $$("#slide-nav button").forEach((b) => b.addEventListener("click", () => showSlide(b.dataset.slide)));
+$("#cmp-mag").addEventListener("change", () => { if (S.run && S.run.result) slideCompare(S.run, S.run.result); });
 function showSlide(n) {
   $$("#slide-nav button").forEach((b) => b.classList.toggle("active", b.dataset.slide === String(n)));
   $$(".slide").forEach((s) => s.classList.toggle("active", s.id === "slide-" + n));
@@ -725,8 +726,15 @@ function slideCompare(rec, res) {
   ctx.clearRect(0, 0, c.width, c.height); gridLines(ctx, vp, R, 41);
   if (syn) {
     const D = syn.desired, G = syn.generated, E = syn.point_errors;
+    // error magnified: each generated point drawn at D + m (G − D), so a 1 mm error shows
+    const mag = Number($("#cmp-mag").value) || 1;
+    const drawn = G.map((g, i) => D[i] ? [D[i][0] + mag * (g[0] - D[i][0]), D[i][1] + mag * (g[1] - D[i][1])] : g);
+    S.cmp = { mag, drawn, px: drawn.map((p) => vp.toPx(p[0], p[1])) };
     poly(ctx, vp, D, "#4fb3ff", 1.5); dots(ctx, vp, D, "#4fb3ff", 3);
-    poly(ctx, vp, G, "#ffc857", 1.5, [5, 3]); dots(ctx, vp, G, "#ffc857", 2.5);
+    poly(ctx, vp, drawn, "#ffc857", 1.5, [5, 3]); dots(ctx, vp, drawn, "#ffc857", 2.5);
+    if (mag !== 1) for (let i = 0; i < drawn.length; i++) if (D[i]) poly(ctx, vp, [D[i], drawn[i]], "#ff6bd6", 1);
+    ctx.fillStyle = "#7b8798"; ctx.fillText(mag === 1 ? "desired (blue) · generated (yellow)" :
+      `generated drawn at desired + ${mag} × error (pink: the error ×${mag})`, 10, c.height - 10);
     $("#sl-error").innerHTML = `structural error <b id="structural-error">${syn.structural_error.toExponential(4)}</b> (initial ${syn.initial_error.toExponential(4)}), rms point error ${fmt(syn.position_rms)} ${syn.units.length}; ${syn.message}`;
     chart($("#ch-err"), E.map((_, i) => i), [{ y: E, name: `|generated − desired| (${syn.units.length})`, color: "#ff6bd6", bars: true }], "point", syn.units.length);
     $("#sl-errtable").textContent = "  k     time     XPU     XPG     YPU     YPG     err\n" + D.map((d, i) => G[i] ? `${String(i).padStart(3)} ${syn.times[i].toFixed(4).padStart(8)} ${d[0].toFixed(4).padStart(7)} ${G[i][0].toFixed(4).padStart(7)} ${d[1].toFixed(4).padStart(7)} ${G[i][1].toFixed(4).padStart(7)} ${E[i].toExponential(2)}` : "").join("\n");
