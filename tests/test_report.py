@@ -2,6 +2,7 @@
 an animated GIF with the stated number of frames."""
 
 from html.parser import HTMLParser
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -172,3 +173,117 @@ def test_report_of_real_pickplace_output(tmp_path, capsys):
     for key in ("products", "rejects", "caught", "missed"):
         assert key in html
     assert f">{data['caught']}<" in html.replace(" ", "")
+
+
+@pytest.fixture(scope="module")
+def stored_sim(tmp_path_factory):
+    """A real run: `robopt simulate --store` (thesis X, 21 samples)."""
+    import json
+    from robopt.cli import main
+    from reference import EXAMPLES
+    db = tmp_path_factory.mktemp("sim") / "s.db"
+    assert main(["simulate", str(EXAMPLES / "thesis-1984.toml"), "--fourier", ",".join(map(str, X_THESIS)),
+                 "--t-end", "0.3567", "--samples", "21", "--store", str(db), "--json"]) == 0
+    return str(db), 1
+
+
+def test_failed_report_writes_nothing(stored_sim, tmp_path, monkeypatch, capsys):
+    from robopt.cli import main
+    import robopt.report.html as html_mod
+    db, rid = stored_sim
+
+    def broken(*a, **k):
+        raise RuntimeError("forced failure while writing the page")
+    monkeypatch.setattr(html_mod, "page", broken)
+    out = tmp_path / "new"
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["report", str(rid), "--store", db, "--out", str(out), "--frames", "4"])
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == []          # no temporary folder left
+    # an existing report folder keeps its old files, and gets none of the new ones
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "report.html").write_text("OLD")
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["report", str(rid), "--store", db, "--out", str(old), "--no-animation"])
+    assert [p.name for p in old.iterdir()] == ["report.html"] and (old / "report.html").read_text() == "OLD"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+    monkeypatch.undo()
+    assert main(["report", str(rid), "--store", db, "--out", str(old), "--no-animation"]) == 0
+    capsys.readouterr()
+    assert (old / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert (old / "series.csv").exists() and sorted(p.name for p in tmp_path.iterdir()) == ["old"]
+
+
+def test_failed_export_writes_nothing(stored_sim, tmp_path, monkeypatch):
+    from robopt.cli import main
+    import robopt.store as store_mod
+    db, rid = stored_sim
+
+    def broken(*a, **k):
+        raise RuntimeError("forced failure in a table")
+    monkeypatch.setattr(store_mod, "sizing_table", broken)
+    with pytest.raises(RuntimeError, match="forced"):
+        main(["runs", "export", str(rid), "--store", db, "--out", str(tmp_path / "ex")])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_report_mp4_decodes_to_the_frame_count(stored_sim, tmp_path, capsys):
+    # MP4 with imageio-ffmpeg's bundled ffmpeg, read back with its reader: as many
+    # frames as asked, the GIF's size (even), and the same picture as the GIF.
+    import json
+    import imageio_ffmpeg
+    from robopt.cli import main
+    db, rid = stored_sim
+    out = tmp_path / "r"
+    assert main(["report", str(rid), "--store", db, "--out", str(out), "--frames", "12", "--fps", "10",
+                 "--mp4", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert str(out / "animation.mp4") in info["files"]
+    reader = imageio_ffmpeg.read_frames(str(out / "animation.mp4"))
+    meta = next(reader)
+    frames = [np.frombuffer(f, dtype=np.uint8) for f in reader]
+    w, h = meta["size"]
+    assert len(frames) == 12 and meta["fps"] == pytest.approx(10)
+    gif = Image.open(out / "animation.gif")
+    assert (w, h) == (gif.size[0] - gif.size[0] % 2, gif.size[1] - gif.size[1] % 2)
+    def gif_frame(i):
+        gif.seek(i)
+        return np.asarray(gif.convert("RGB"), dtype=float)[:h, :w]
+
+    first, last = (frames[i].reshape(h, w, 3).astype(float) for i in (0, 11))
+    # lossy H.264 of the same picture (measured mean |difference| 1.4 of 255): closer to
+    # its own GIF frame than to the other end of the motion
+    assert np.abs(first - gif_frame(0)).mean() < 2.5 and np.abs(last - gif_frame(11)).mean() < 2.5
+    assert np.abs(first - gif_frame(0)).mean() < np.abs(first - gif_frame(11)).mean()
+    assert 'href="animation.mp4"' in (out / "report.html").read_text()
+    # mp4=False (report --no-mp4): the GIF only
+    from robopt.store import Store
+    with Store(db) as st:
+        info = animate(parts_of(st.get_run(rid)), tmp_path / "g", frames=3, mp4=False)
+    assert info["mp4"] is None and sorted(p.name for p in (tmp_path / "g").iterdir()) == ["animation.gif"]
+
+
+@pytest.mark.parametrize("name,obj", [
+    ("scalar t", {"t": 5, "theta_deg": [[1, 2]]}),
+    ("ragged series", {"t": [0, 1], "theta_deg": [[1, 2], [3]], "torque": [[1], [2, 3]]}),
+    ("series of another length", {"t": [0, 1, 2], "theta_deg": [[1], [2], [3]], "torque": [[1], [2]]}),
+    ("sizing lists of two lengths", {"sizing": {"peak_torque": [1, 2], "rms_torque": [1]}}),
+    ("sizing not numbers", {"sizing": {"peak_torque": "x"}}),
+    ("points not (x, y)", {"desired": [[0, 0], [1]], "generated": "zz"}),
+    ("times not numbers", {"desired": [[0, 0], [1, 1]], "generated": [[0, 0], [1, 1]], "times": "a"}),
+    ("design not a design", {"t": [0, 1], "theta_deg": [[1, 2, 3], [1, 2, 3]], "design": {"link": "x"}}),
+    ("catches not records", {"t": [0, 1], "theta_deg": [[1], [2]], "catches": [1, 2],
+                             "missed_list": [{"product": [1]}]}),
+])
+def test_odd_result_files_report_without_traceback(tmp_path, capsys, name, obj):
+    # any JSON object is reported: what cannot be drawn is left out, never a traceback
+    import json
+    from robopt.cli import main
+    f = tmp_path / "odd.json"
+    f.write_text(json.dumps(obj))
+    assert main(["report", str(f), "--out", str(tmp_path / "r"), "--frames", "3", "--json"]) == 0, name
+    info = json.loads(capsys.readouterr().out)
+    html = Path(info["html"]).read_text()
+    assert html.startswith("<!DOCTYPE html>") and ">nan<" not in html.lower()  # no NaN cell
+    assert main(["runs", "export", "1", "--store", str(tmp_path / "none.db")]) == 2  # and no store: exit 2

@@ -53,15 +53,63 @@ class Parts:
         return u
 
 
+# the unit of a figure, by its key (summary, key figures, pick & place statistics);
+# "L" = the design's length unit, "V" its speed unit, "T" its torque unit
+_KEY_UNITS = {
+    "structural_error": "L²", "initial_error": "L²", "position_rms": "L", "path_length": "L",
+    "path_error_max": "L", "path_error_rms": "L", "path_error_between": "L",
+    "tracking_error_max": "L", "tracking_error_rms": "L", "resim_error_max": "L",
+    "limiting_s": "L", "band": "L", "v_max": "V", "speed": "V", "fixed_v_max": "V",
+    "web_speed": "V", "lap_time": "s", "t_end": "s", "duration": "s", "ramp": "s",
+    "cycle_time_mean": "s", "cycle_time_max": "s", "belt_slowdown_time": "s",
+    "plan_time_mean": "s", "plan_time_max": "s", "wall_time": "s", "seconds": "s",
+    "seconds_build": "s", "seconds_solve": "s", "grasp_dwell": "s", "release_dwell": "s",
+    "throughput": "products/s", "nominal_throughput": "products/s",
+    "max_sustained_reject_rate": "rejects/s", "utilisation": "fraction of the run",
+    "throughput_loss": "fraction of the nominal throughput",
+    "max_sustained_reject_probability": "fraction of the products",
+    "products": "count", "rejects": "count", "caught": "count", "missed": "count",
+    "steps": "count", "nfev": "count", "segments": "count", "terms": "count",
+    "samples": "count", "peak_ratio": "× the bound", "overshoot_4x": "× the bound",
+    "peak_torque": "T", "torque_max": "T",
+}
+
+
+def unit_of(key: str, units: dict) -> str:
+    """The unit of the figure named ``key`` ('' when unknown or dimensionless)."""
+    u = _KEY_UNITS.get(key, "")
+    if not u:
+        if key.endswith("_deg"):
+            u = "deg"
+        elif key.startswith(("path_error", "tracking_error")):
+            u = "L"
+        elif key in ("omega_n",):
+            u = "rad/s"
+    length = units.get("length") or "length"
+    return {"L": length, "L²": f"{length}²", "V": units.get("speed") or f"{length}/s",
+            "T": units.get("torque") or "torque"}.get(u, u)
+
+
+def with_unit(key: str, units: dict) -> str:
+    """``key (unit)`` for a table row, the key alone when it has no unit."""
+    u = unit_of(key, units)
+    return f"{key} ({u})" if u else key
+
+
 def units_of(system):
-    """Unit names (length, speed, torque, force, power) of a design's unit system."""
+    """The unit names of a unit system ("ft-slug-s", default, or "m-kg-s")."""
     if system == "m-kg-s":
         return {"length": "m", "speed": "m/s", "torque": "N*m", "force": "N", "power": "W"}
     return {"length": "ft", "speed": "ft/s", "torque": "lb*ft", "force": "lb", "power": "lb*ft/s"}
 
 
 def is_analysis(d) -> bool:
-    return isinstance(d, dict) and "t" in d and "theta_deg" in d
+    """A dict with time series: ``t`` (at least 2 samples) and ``theta_deg`` of as many rows."""
+    if not isinstance(d, dict) or not isinstance(d.get("t"), list) or len(d["t"]) < 2:
+        return False
+    from ..store import series_columns
+    return (series_columns(d, "t", len(d["t"])) is not None
+            and series_columns(d, "theta_deg", len(d["t"])) is not None)
 
 
 def parts_of(obj: dict) -> Parts:
@@ -107,4 +155,47 @@ def parts_of(obj: dict) -> Parts:
                 break
     if not p.cpu and isinstance(result.get("cpu_seconds"), dict):
         p.cpu = dict(result["cpu_seconds"])
+    # a record from a file may hold anything: keep only the parts a report can draw
+    p.sizing = clean_sizing(p.sizing)
+    p.design = p.design if _drawable_design(p.design) else None
+    if p.synthesis is not None:
+        t = p.synthesis.get("times")
+        if t is not None and (not isinstance(t, list) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) for v in t)):
+            p.synthesis = {k: v for k, v in p.synthesis.items() if k != "times"}
+    p.cpu = {k: v for k, v in p.cpu.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     return p
+
+
+def clean_sizing(z):
+    """A sizing dict with only its per-motor numeric lists of one length (``peak_torque``'s),
+    ``motor`` names if they fit, ``units`` if a dict; None when nothing is left."""
+    if not isinstance(z, dict) or not isinstance(z.get("peak_torque"), list):
+        return None
+
+    def numeric(v):
+        return isinstance(v, list) and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                           for x in v)
+    k = len(z["peak_torque"])
+    if k == 0 or not numeric(z["peak_torque"]):
+        return None
+    out = {c: z[c] for c in ("peak_torque", "rms_torque", "peak_speed", "peak_power")
+           if numeric(z.get(c)) and len(z[c]) == k}
+    m = z.get("motor")
+    if isinstance(m, list) and len(m) == k and all(isinstance(x, str) for x in m):
+        out["motor"] = m
+    if isinstance(z.get("units"), dict):
+        out["units"] = {a: b for a, b in z["units"].items() if isinstance(b, str)}
+    return out
+
+
+def _drawable_design(d) -> bool:
+    if not isinstance(d, dict):
+        return False
+    from ..errors import InputError
+    from ..model import arm_from_dict
+    try:
+        arm_from_dict(d, source="the result's design")
+    except (InputError, TypeError, ValueError, AttributeError, KeyError):
+        return False
+    return True
