@@ -164,3 +164,20 @@ def test_motor_check_names_the_failing_limit(capsys):
     code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--time-optimal", "--torque-max", "20",
                          "--motor", "25,8")
     assert code == 2 and "--motor" in err
+
+
+@pytest.mark.parametrize("spelling, branch", [("1", 1), ("down", 1), ("-1", -1), ("up", -1)])
+def test_elbow_spelt_as_ik_spells_it(capsys, spelling, branch):
+    """One spelling of --elbow across ik, plan and maxspeed (issue #10): 1|-1 or down|up."""
+    code, out, err = run(capsys, DESIGN, "--path", str(ROOT / "examples" / "paths" / "ellipse.toml"), "--speed",
+                         "1", "--elbow", spelling, "--samples", "21", "--json")
+    assert code == 0, err
+    assert json.loads(out)["elbow"] == branch
+
+
+def test_elbow_bad_spelling_one_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        run(capsys, DESIGN, "--path", str(ROOT / "examples" / "paths" / "ellipse.toml"), "--speed", "1",
+            "--elbow", "sideways")
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "down, up" in err and len(err.strip().splitlines()) == 1

@@ -113,3 +113,17 @@ def torque_bounds_option(text, arm, *, required: bool, design: str = "design"):
                          "torque_max for every link", design)
     return tb
 
+
+
+#: The elbow branch on the command line: 1 (or "down") and -1 (or "up"), as `robopt ik`
+#: spells it (docs/output.md, naming); the sign of sin(θ_b − θ_a) of the solved pair.
+ELBOW_SPELLINGS = {"1": 1, "+1": 1, "down": 1, "-1": -1, "up": -1}
+
+
+def elbow_value(text):
+    """argparse ``type`` for ``--elbow``: 1|-1 (aliases down|up) -> +1 / -1."""
+    import argparse
+    key = str(text).strip().lower()
+    if key not in ELBOW_SPELLINGS:
+        raise argparse.ArgumentTypeError(f"invalid elbow {text!r}: allowed 1, -1 (or down, up)")
+    return ELBOW_SPELLINGS[key]

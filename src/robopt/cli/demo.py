@@ -81,7 +81,7 @@ def _cycle(args) -> dict:
     sim = simulate(arm0, model, t_end=float(r.times[-1]), samples=201)
     result = analyse(arm0, sim)
     c2 = time.process_time()
-    text = "\n".join([printout(result, fourier_text(r.x, arm.n), every=10), table5_text(r), "",
+    text = "\n".join([printout(result, fourier_text(r.x, arm.n), every=10), table5_text(r, arm.unit_names['length']), "",
                       f"CPU TIME: synthesis T2 - T1 = {c1 - c0:.3f} s, analysis T3 - T2 = {c2 - c1:.3f} s", ""])
     print("[3/5] writing the OUTPUT")
     data = to_dict(result, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},

@@ -19,7 +19,7 @@ from ..errors import InputError
 from ..model import load_arm
 from ..paths import ArcLengthTable, load_path
 from ..planning import DEFAULT_SAMPLES, EmptyWindowError, actuator_sizing, max_speed
-from .common import emit_json, parse_floats, torque_bounds_option
+from .common import elbow_value, emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "maxspeed"
@@ -54,7 +54,7 @@ def register(p):
                         "issue's 11.9 / 4.2 ft/s) (default periodic)")
     p.add_argument("--hold-deg", metavar="A[,B...]",
                    help="held absolute angle(s), degrees (default: the design's initial angles)")
-    p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
+    p.add_argument("--elbow", type=elbow_value, default=None, metavar="1|-1",
                    help="branch of the solved pair (default: nearest the initial configuration)")
     p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
                    help=f"samples along the path (default {DEFAULT_SAMPLES})")

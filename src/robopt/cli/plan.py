@@ -24,7 +24,7 @@ from ..paths import ArcLengthTable, load_path
 from ..planning import (DEFAULT_SAMPLES, Motor, actuator_sizing, check_motors, motor_names,
                         path_torques)
 from ..timeopt import DEFAULT_GRID, RAMP_SHAPES, ramped_motion, time_optimal
-from .common import emit_json, parse_floats, torque_bounds_option
+from .common import elbow_value, emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
 
 NAME = "plan"
@@ -58,7 +58,7 @@ def register(p):
                         "'first' the first n-2 links (default tool)")
     p.add_argument("--hold-deg", metavar="A[,B...]",
                    help="held absolute angle(s), degrees (default: the design's initial angles)")
-    p.add_argument("--elbow", type=int, choices=(1, -1), default=None,
+    p.add_argument("--elbow", type=elbow_value, default=None, metavar="1|-1",
                    help="branch of the solved pair (default: nearest the initial configuration)")
     p.add_argument("--ramp", metavar="S", default=None,
                    help="with --speed: distance of each ramp from and to rest, length unit "

@@ -103,12 +103,14 @@ def result_dict(r, arm, path_file, segments, terms) -> dict:
     return r.to_dict(path=path_file)
 
 
-def table5_text(r) -> str:
+def table5_text(r, length: str = "ft") -> str:
+    """The thesis's table 5 (time s; desired XPU, YPU and generated XPG, YPG in ``length``)."""
     lines = ["S T R U C T U R A L   E R R O R :", "",
-             f"{'TIME':>8}{'XPU':>10}{'XPG':>10}{'YPU':>10}{'YPG':>10}"]
+             f"{'TIME':>8}{'XPU':>10}{'XPG':>10}{'YPU':>10}{'YPG':>10}"
+             f"   (s; {length})"]
     for t, d, g in zip(r.times, r.desired, r.generated):
         lines.append(f"{t:8.4f}{d[0]:10.4f}{g[0]:10.4f}{d[1]:10.4f}{g[1]:10.4f}")
-    lines.append(f"STRUCTURAL ERROR FUNCTION = {r.structural_error:.6g}")
+    lines.append(f"STRUCTURAL ERROR FUNCTION = {r.structural_error:.6g} {length}²")
     return "\n".join(lines)
 
 
@@ -152,7 +154,7 @@ def run(args) -> int:
         print("  " + ", ".join(f"{v:.4f}" for v in r.x))
         print(fourier_text(r.x, arm.n))
         print()
-        print(table5_text(r))
+        print(table5_text(r, arm.unit_names['length']))
         print()
         for s in r.starts:
             print(f"start K={s.get('terms', r.terms)} '{s['guess']}': error {s['initial_error']:.4g} "
