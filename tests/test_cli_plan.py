@@ -82,15 +82,18 @@ def test_text_summary(capsys):
 
 def test_min_time_free_json(capsys):
     # Issue figure: free-redundancy minimum time from rest about 0.378 s (fig. 19 arm,
-    # thesis ellipse, |T| <= 20 lb*ft).  On a coarse 41-node grid the transcription
-    # gives a slightly shorter lap (measured 0.374 s); 2 % covers the grid effect.
+    # thesis ellipse, |T| <= 20 lb*ft) with the torques bounded at the nodes.  The command
+    # prints the verified figure: on a coarse 41-node grid the node-bounded motion exceeds
+    # the bounds between the nodes by ~30 %, so the bounds are tightened until the whole
+    # motion holds them (peak_ratio <= 1.005) and the lap is longer (measured 0.422 s).
     code, out, err = run(capsys, DESIGN, "--path", ELLIPSE, "--min-time-free", "--torque-max", "20",
                          "--samples", "41", "--json")
     assert code == 0, err
     data = json.loads(out)
     for key in ("t", "theta_deg", "omega", "alpha", "torque", "ee", "lap_time", "sizing"):
         assert key in data
-    assert abs(data["lap_time"] - 0.378) / 0.378 < 0.02
+    assert data["lap_time"] > 0.378 * 0.98 and data["converged"]
+    assert data["peak_ratio"] <= 1.005 and data["bounds_scale"] < 1.0
     assert max(data["peak_torque"]) <= 20.0 * (1 + 1e-6)
     assert data["path_error_max"] < 1e-6
     assert all(g["lap_time"] is None or g["lap_time"] > 0 for g in data["guesses"])

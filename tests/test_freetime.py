@@ -26,14 +26,16 @@ NODES = 41
 
 @pytest.fixture(scope="module")
 def exact():
-    # "from rest": from rest to a free end speed, as the issue's figure
-    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", max_guesses=1)
+    # "from rest": from rest to a free end speed, as the issue's figure; the issue's figure
+    # bounds the node torques only (verify=False), the transcription's own problem
+    return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", max_guesses=1,
+                         verify=False)
 
 
 @pytest.fixture(scope="module")
 def banded(exact):
     return min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", band=0.036,
-                         guesses=[exact])
+                         guesses=[exact], verify=False)
 
 
 def test_lap_time(exact):
@@ -47,7 +49,8 @@ def test_lap_time(exact):
 
 
 def test_rest_to_rest_is_slower(exact):
-    r = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="rest", max_guesses=1)
+    r = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="rest", max_guesses=1,
+                      verify=False)
     assert r.converged and r.end == "rest"
     assert np.abs(r.omega[-1]).max() == 0
     # 0.4786 s on 201 nodes (local optima: 0.515 from the free-end motion)
@@ -58,8 +61,8 @@ def test_torque_bounds_on_grid(exact):
     # bounds hold at the nodes to IPOPT's constraint tolerance (1e-10 on tf² T)
     T = inverse_dynamics(ARM, exact.theta, exact.omega, exact.alpha)
     assert np.abs(T).max() <= 20.0 * (1 + 1e-8)
-    assert exact.peak_ratio <= 1 + 1e-8
-    assert exact.peak_ratio > 0.999  # time-optimal: some motor saturates
+    assert exact.peak_ratio_nodes <= 1 + 1e-8
+    assert exact.peak_ratio_nodes > 0.999  # time-optimal: some motor saturates
 
 
 def test_on_path_at_nodes_rest_to_rest(exact):
@@ -93,7 +96,7 @@ def test_band_is_faster(exact, banded):
 
 def test_resim_refined_is_closer(exact):
     r4 = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", guesses=[exact],
-                       resim_refine=8)
+                       resim_refine=8, verify=False)
     assert r4.resim_error_max < exact.resim_error_max
     assert r4.lap_time == pytest.approx(exact.lap_time, rel=1e-6)
     assert r4.seconds_build == 0.0  # the solver is cached
@@ -153,9 +156,30 @@ def test_distance_to_path_wraps_a_closed_path():
 def test_result_vocabulary(exact):
     # one vocabulary across planners: peak_ratio = max|T|/Tmax, starts, seconds, to_dict
     d = exact.to_dict()
-    assert d["peak_ratio"] == pytest.approx(
+    # peak_ratio_nodes at the nodes; peak_ratio over the motion between them too
+    assert d["peak_ratio_nodes"] == pytest.approx(
         float(np.max(np.abs(exact.torque) / exact.torque_max)), rel=1e-12)
+    assert d["peak_ratio"] >= d["peak_ratio_nodes"]
     assert d["peak_torque"] == pytest.approx(np.abs(exact.torque).max(axis=0).tolist())
     assert exact.starts == len(exact.guesses) >= 1 and d["starts"] == exact.starts
     assert exact.seconds == pytest.approx(exact.seconds_build + exact.seconds_solve)
     assert d["lap_time"] == exact.lap_time and d["converged"] is exact.converged
+
+
+def test_verified_between_the_nodes(exact):
+    """The default (verify=True): the torques of the piecewise-cubic motion between the nodes,
+    recomputed here with inverse_dynamics at 16 points per interval, within 0.5 % of the bound
+    (on 41 nodes the node-bounded motion overshoots there by ~30 %); the lap grows accordingly
+    and the tightening is reported."""
+    from robopt.freetime import between_motion
+    r = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", guesses=[exact])
+    assert r.converged and r.bounds_scale < 1.0
+    X = np.concatenate([r.theta, r.omega * r.lap_time, r.alpha * r.lap_time ** 2,
+                        r.u[:, None], r.U[:, None], r.Au[:, None]], axis=1)
+    _, th, om, al = between_motion(X, r.lap_time, ARM.n, 16)
+    peak = np.abs(inverse_dynamics(ARM, th, om, al)).max()
+    assert peak <= 20.0 * 1.005 + 1e-9
+    assert r.peak_ratio == pytest.approx(max(r.peak_ratio, peak / 20.0), abs=2e-3)
+    node_only = exact.peak_ratio_nodes if np.isfinite(exact.peak_ratio_nodes) else 1.0
+    assert node_only <= 1 + 1e-8 and exact.peak_ratio > 1.05   # the old figure overshot
+    assert r.lap_time > exact.lap_time

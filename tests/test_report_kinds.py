@@ -221,7 +221,8 @@ def test_runs_list_shows_cpu_for_every_kind(cli_store, capsys):
     assert len(lines) == len(CLI_RUNS) + 1          # and the study
     end = head.index("CPU s") + len("CPU s")
     for line in lines:
-        assert float(line[end - 9:end]) > 0, line                 # never "-"
+        assert float(line[end - 9:end]) >= 0, line                # a number, never "-"
+        # (the thesis simulation itself takes ~0.4 ms: 0.000 s is a real reading)
     assert main(["runs", "list", "--store", db, "--json"]) == 0
     runs = json.loads(capsys.readouterr().out)["runs"]
     by_kind = {r["kind"]: r["cpu"] for r in runs}

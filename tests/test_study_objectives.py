@@ -28,7 +28,9 @@ def _eval(st, p):
 def test_cycle_305mm_and_lap_free_are_the_commands_figures(tmp_path, capsys):
     d = base(objectives=["cycle_305mm", "lap_free", "moving_mass"])
     d["move"] = {"starts": 3, "intervals": 30}
-    d["job"].update(free_nodes=41, free_recheck=0.1)   # 41 nodes fail the re-check: refined
+    # min_time_free verifies between the nodes itself (tightening the node bounds), so 41
+    # nodes pass the study's re-check without refinement
+    d["job"].update(free_nodes=41, free_recheck=0.1)
     st = study_from_dict(d, source="s.toml")
     assert st.move["from"] == (2.0, -0.5) and st.move["to"] == (2.0, 0.5)   # issue #13 default
     assert study_from_dict(base(objectives=["cycle_305mm"]), source="s.toml").move[
@@ -44,8 +46,8 @@ def test_cycle_305mm_and_lap_free_are_the_commands_figures(tmp_path, capsys):
     assert mv["peak_ratio"] <= 1.0 + 1e-9       # the move's fine check (within the bounds)
     path = str(EX / "paths" / "ellipse.toml")
     chk = [c for c in rec["checks"] if "lap_free" in c][0]
-    assert chk["lap_free_nodes"] == 81                  # 2 (41 - 1) + 1
-    assert main(["plan", best, "--path", path, "--min-time-free", "--samples", "81",
+    assert chk["lap_free_nodes"] == 41
+    assert main(["plan", best, "--path", path, "--min-time-free", "--samples", "41",
                  "--json"]) == 0
     pl = json.loads(capsys.readouterr().out)
     assert rec["objectives"]["lap_free"] == pl["lap_time"] and pl["converged"]

@@ -85,7 +85,11 @@ class FreeTimeResult:
         nodes (``resim_refine`` points per interval).
     resim_error_max : max distance from the path of the open-loop re-simulation
         (NaN if ``resimulate=False``).   resim_end_error : |p_ee − p(1)| at t[-1] there.
-    peak_ratio : max |T_i| / Tmax_i on the grid (≤ 1 up to the solver tolerance).
+    peak_ratio : max |T_i| / Tmax_i of the motion: at the nodes and between them
+        (:data:`VERIFY_POINTS` per interval) — ≤ 1 + :data:`VERIFY_TOL` when verified.
+    peak_ratio_nodes : the same at the nodes only (≤ 1 up to the solver tolerance).
+    bounds_scale : factor the node bounds were tightened by so that the torques hold
+        between the nodes (1: none).
     guesses : list of {label, lap_time, status, seconds, iterations} for every start.
     best_guess : label of the start that gave the result.
     seconds_build, seconds_solve : model build (0 when the solver was cached) and
@@ -128,6 +132,8 @@ class FreeTimeResult:
     start: str = "rest"
     web_speed: float = 0.0
     ee_rel: np.ndarray = field(default=None, repr=False)
+    peak_ratio_nodes: float = math.nan
+    bounds_scale: float = 1.0
 
     @property
     def starts(self) -> int:
@@ -150,6 +156,7 @@ class FreeTimeResult:
                                     else None), "band": self.band, "end": self.end,
                 "nodes": self.nodes, "best_guess": self.best_guess,
                 "start": self.start, "web_speed": self.web_speed,
+                "peak_ratio_nodes": self.peak_ratio_nodes, "bounds_scale": self.bounds_scale,
                 "converged": self.converged, "message": self.message, "starts": self.starts,
                 "seconds": self.seconds, "seconds_build": self.seconds_build,
                 "seconds_solve": self.seconds_solve}
@@ -314,11 +321,11 @@ def _web_continuation(arm, table, tb, N, band, end, start, v0):
     steps = max(1, int(math.ceil(abs(v0) / WEB_STEP)))
     try:
         prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
-                             resimulate=False, start=start, web_speed=0.0)
+                             resimulate=False, start=start, web_speed=0.0, verify=False)
         for k in range(1, steps):
             prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
                                  resimulate=False, start=start, web_speed=v0 * k / steps,
-                                 guesses=[prev])
+                                 guesses=[prev], verify=False)
     except (ConvergenceError, InfeasibleError):
         return []
     return [(f"web speed continuation from 0 in {steps} steps ({prev.best_guess})", prev)]
@@ -360,7 +367,7 @@ def _unpack(x, N, n):
     return X, float(x[-1])
 
 
-def _between(X, tf, n, refine):
+def between_motion(X, tf, n, refine):
     """The piecewise-cubic motion at ``refine`` points per interval: t, θ, ω, α."""
     N = X.shape[0]
     h = 1.0 / (N - 1)
@@ -377,10 +384,23 @@ def _between(X, tf, n, refine):
     return (tau * tf, cat(T, th[-1]), cat(W, Om[-1]) / tf, cat(Al, A[-1]) / tf**2)
 
 
+#: Fine points per interval of the torque check between the nodes, the allowed overshoot
+#: there (the project's 0.5 %), and the most re-solves with the bounds tightened by it.
+VERIFY_POINTS, VERIFY_TOL, MAX_TIGHTEN = 8, 5e-3, 4
+
+
+def between_ratio(arm, X, tf, n, tb, points=VERIFY_POINTS) -> float:
+    """max |T_i| / Tmax_i over the piecewise-cubic motion between the nodes (``points`` per
+    interval, the nodes included): the torques of the motion the result describes."""
+    from .dynamics import inverse_dynamics
+    _, th, om, al = between_motion(X, tf, n, points)
+    return float(np.max(np.abs(inverse_dynamics(arm, th, om, al)) / tb))
+
+
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
                   guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
                   resim_refine=1, max_guesses=None, start=None,
-                  web_speed=None) -> FreeTimeResult:
+                  web_speed=None, verify=True) -> FreeTimeResult:
     """Minimum-time motion along ``path`` with every joint free, from rest (to rest, or
     with ``end="free"`` to a free end speed — the issue's 0.378 s figure).
 
@@ -418,6 +438,11 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         ``nodes`` (warm start from its piecewise-cubic motion); None solves every
         start on the full grid.
     max_guesses : try at most this many starts.
+    verify : check the torques of the piecewise-cubic motion between the nodes
+        (:data:`VERIFY_POINTS` per interval); while they exceed a bound by more than
+        :data:`VERIFY_TOL` the bounds are tightened by the overshoot and the best start is
+        solved again (at most :data:`MAX_TIGHTEN` times; ``bounds_scale`` reports the
+        factor).  False bounds the node torques only (the transcription's own figures).
 
     Returns
     -------
@@ -475,11 +500,11 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         M = max(int(coarse), (N - 1) // REFINE_FACTOR + 1)
         pre = min_time_free(arm, table, tb, nodes=M, band=band, guesses=guesses,
                             end=end, coarse=None, resimulate=False, max_guesses=max_guesses,
-                            start=start, web_speed=v0)
+                            start=start, web_speed=v0, verify=False)
         recs = [dict(r, label=f"{r['label']} ({M} nodes)") for r in pre.guesses]
         fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
                              coarse=None, resimulate=resimulate, resim_refine=resim_refine,
-                             start=start, web_speed=v0)
+                             start=start, web_speed=v0, verify=verify)
         recs += [dict(r, label=f"{pre.best_guess}, refined ({N} nodes)") for r in fine.guesses]
         return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess}, refined",
                         seconds_build=pre.seconds_build + fine.seconds_build,
@@ -539,9 +564,29 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         raise ConvergenceError("every start failed: " + "; ".join(
             f"{r['label']}: {r['status']}" for r in records))
     label, x, status = best
+    scale = 1.0
+    if verify:  # the torques between the nodes are the motion's too: tighten until they hold
+        for _ in range(MAX_TIGHTEN):
+            X, tf = _unpack(x, N, n)
+            ratio = between_ratio(arm, X, tf, n, tb)
+            if ratio <= 1.0 + VERIFY_TOL:
+                break
+            scale /= ratio
+            lbg[-n * N:] = np.repeat(-tb * scale, N)
+            ubg[-n * N:] = np.repeat(tb * scale, N)
+            t0 = time.perf_counter()
+            res = solver(x0=x, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
+            t_solve += time.perf_counter() - t0
+            st = solver.stats()["return_status"]
+            records.append({"label": f"{label}, bounds x{scale:.5f}", "status": st,
+                            "lap_time": float(np.asarray(res["x"]).ravel()[-1]),
+                            "seconds": 0.0, "iterations": int(solver.stats().get("iter_count", -1))})
+            if not accepted(st):
+                break
+            x, status = np.asarray(res["x"]).ravel(), st
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine, end, start, v0)
+                   status, resimulate, resim_refine, end, start, v0, scale, verify)
 
 
 def _replace(r, **kw):
@@ -600,7 +645,7 @@ def _warm(r, N, n):
 
 
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine, end, start="rest", v0=0.0):
+            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -615,7 +660,13 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         return points - np.stack([np.zeros_like(times), v0 * times], axis=1)
     ee_rel = rel(ee, t)
     err = float(np.max(np.hypot(*(ee_rel - path.point(np.clip(u, 0, 1))).T)))
-    tb_, thb, wb, ab = _between(X, tf, n, max(refine, 4))
+    tb_, thb, wb, ab = between_motion(X, tf, n, max(refine, 4))
+    ratio_nodes = float(np.max(np.abs(T) / tb))
+    ratio_fine = between_ratio(arm, X, tf, n, tb)
+    ok = accepted(status) and (not verify or ratio_fine <= 1.0 + VERIFY_TOL)
+    if accepted(status) and not ok:
+        status = (f"{status}, but between the nodes the torques reach {ratio_fine:.4f} x the "
+                  f"bound after {MAX_TIGHTEN} tightened solves: use more nodes")
     between = float(np.max(distance_to_path(path, rel(end_effector(arm, thb), tb_))))
     resim_err = resim_end = math.nan
     sim = None
@@ -625,7 +676,7 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         if refine == 1:
             tt, TT = t, T
         else:
-            tt, thr, wr, ar = _between(X, tf, n, refine)
+            tt, thr, wr, ar = between_motion(X, tf, n, refine)
             TT = inverse_dynamics(arm, thr, wr, ar)
         model = TabulatedTorque(tuple(tt), tuple(map(tuple, TT)), kind="linear")
         arm0 = arm.with_(theta0=tuple(theta[0]), omega0=tuple(omega[0]))
@@ -640,11 +691,12 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
     return FreeTimeResult(
         t=t, u=u, theta=theta, omega=omega, alpha=alpha, torque=T, ee=ee, lap_time=tf,
         path_error_max=err, path_error_between=between, resim_error_max=resim_err,
-        resim_end_error=resim_end, peak_ratio=float(np.max(np.abs(T) / tb)), guesses=records,
+        resim_end_error=resim_end, peak_ratio=max(ratio_nodes, ratio_fine), guesses=records,
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
-        converged=accepted(status), message=status, band=float(band), nodes=N, torque_max=tb,
+        converged=ok, message=status, band=float(band), nodes=N, torque_max=tb,
         end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2], start=start,
-        web_speed=v0, ee_rel=ee_rel)
+        web_speed=v0, ee_rel=ee_rel, peak_ratio_nodes=ratio_nodes, bounds_scale=scale)
 
 
-__all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES"]
+__all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES", "between_motion",
+           "between_ratio", "VERIFY_POINTS", "VERIFY_TOL", "MAX_TIGHTEN"]

@@ -124,6 +124,14 @@ def _min_time_free(args, arm, table, tb) -> int:
     # a Motion for the sizing (no held angle: ik is None)
     motion = Motion(r.t, r.u, float("nan"), 0.0, r.ee, r.theta, r.omega, r.alpha, None)
     T, ne = path_torques(arm, motion, pins=True)
+    # peaks and sizing of the verified motion: the piecewise-cubic motion between the nodes
+    from ..dynamics import inverse_dynamics
+    from ..freetime import VERIFY_POINTS, between_motion
+    X = np.concatenate([r.theta, r.omega * r.lap_time, r.alpha * r.lap_time ** 2,
+                        r.u[:, None], r.U[:, None], r.Au[:, None]], axis=1)
+    tf_, thf, wf, af = between_motion(X, r.lap_time, arm.n, VERIFY_POINTS)
+    fine = Motion(tf_, np.zeros_like(tf_), float("nan"), 0.0, None, thf, wf, af, None)
+    Tf = inverse_dynamics(arm, thf, wf, af)
     u = arm.unit_names
     data = {
         "method": f"free-redundancy minimum time (direct transcription, {r.nodes} nodes, "
@@ -133,8 +141,9 @@ def _min_time_free(args, arm, table, tb) -> int:
         "lap_time": r.lap_time, "path_length": float(table.total),
         "t": r.t, "u": r.u, "theta_deg": np.degrees(r.theta), "omega": r.omega, "alpha": r.alpha,
         "torque": r.torque, "pin_force": ne.pin_force, "ee": r.ee, "motors": motor_names(arm.n),
-        "torque_max": np.asarray(tb).tolist(), "peak_torque": np.abs(r.torque).max(axis=0),
-        "peak_ratio": r.peak_ratio, "sizing": actuator_sizing(arm, motion, r.torque),
+        "torque_max": np.asarray(tb).tolist(), "peak_torque": np.abs(Tf).max(axis=0),
+        "peak_ratio": r.peak_ratio, "peak_ratio_nodes": r.peak_ratio_nodes,
+        "bounds_scale": r.bounds_scale, "sizing": actuator_sizing(arm, fine, Tf),
         "path_error_max": r.path_error_max, "path_error_between": r.path_error_between,
         "resim_error_max": r.resim_error_max, "band": band, "end": r.end, "start": r.start,
         "web_speed": r.web_speed, "ee_rel": r.ee_rel,
@@ -156,7 +165,9 @@ def _min_time_free(args, arm, table, tb) -> int:
              f"  method    : {data['method']}",
              f"  lap time  = {r.lap_time:.6g} s  (best of {len(r.guesses)} starts: {r.best_guess})",
              f"  peak |T|  = {', '.join(f'{v:.4g}' for v in data['peak_torque'])} {u['torque']}"
-             f" (max |T|/Tmax = {r.peak_ratio:.6f})",
+             f" (the whole motion, {VERIFY_POINTS} points per node interval); max |T|/Tmax = "
+             f"{r.peak_ratio:.6f}" + (f"; node bounds tightened x{r.bounds_scale:.5f} for it"
+                                      if r.bounds_scale < 1 else ""),
              f"  distance from the path: nodes {r.path_error_max:.2e}, between nodes "
              f"{r.path_error_between:.2e}, open-loop re-simulation {r.resim_error_max:.2e} {u['length']}",
              f"  CasADi build {r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s; {r.message}"]
