@@ -718,7 +718,7 @@ function slideDesign(rec, res) {
   const limits = [];
   tmax.forEach((v, i) => { if (Number.isFinite(v) && v > 0) for (const sgn of [1, -1]) limits.push({ y: sgn * v, color: COLORS[i % 6], name: `${sgn > 0 ? "+" : "−"}Tmax ${names[i]} = ${fmt(sgn * v)} ${u.torque || ""}` }); });
   chart($("#ch-torque"), t, names.map((n, i) => ({ y: T.map((r) => r[i]), name: n, color: COLORS[i % 6] })), "t (s)", `torque (${u.torque || ""})`, limits);
-  chart($("#ch-theta"), t, (th[0] || []).map((_, i) => ({ y: th.map((r) => r[i]), name: `θ${i + 2}`, color: COLORS[i % 6] })), "t (s)", "deg");
+  chart($("#ch-theta"), t, (th[0] || []).map((_, i) => ({ y: th.map((r) => r[i]), name: `θ${i + 1}`, color: COLORS[i % 6] })), "t (s)", "deg");
 }
 function slideCompare(rec, res) {
   const c = $("#cmp"), ctx = c.getContext("2d"), syn = res.synthesis;
