@@ -357,3 +357,15 @@ def test_desired_vs_generated_error_magnified(page):
     assert np.allclose(np.linalg.norm(px - pxD, axis=1), 1000 * err * k, rtol=1e-9, atol=1e-9)
     assert np.allclose(np.linalg.norm(px1 - pxD, axis=1), err * k, rtol=1e-9, atol=1e-9)
     assert np.allclose(err, syn["point_errors"], rtol=1e-9, atol=1e-12)
+
+
+def test_design_form_columns_carry_units(page):
+    """Issue #10: the web form's columns carry their units and follow the unit system."""
+    pg = page
+    pg.click("#tabs button[data-tab=design]")
+    head = lambda: pg.inner_text("#de-links thead")  # noqa: E731
+    assert "length (ft)" in head() and "mass (slug)" in head() and "(lb·ft)" in head()
+    assert "speed_max (rad/s)" in head() and "ω0 (rad/s)" in head()
+    pg.select_option("#de-units", "m-kg-s")
+    assert "length (m)" in head() and "mass (kg)" in head() and "inertia (kg·m²)" in head()
+    assert "torque_max (N·m)" in head()

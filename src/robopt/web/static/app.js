@@ -407,7 +407,7 @@ $("#pa-save").addEventListener("click", async () => {
 // ---------------------------------------------------------------- design form
 const LINK_COLS = ["length", "mass", "inertia", "cg", "theta_min_deg", "theta_max_deg", "torque_max", "speed_max"];
 function buildDesignForm(d) {
-  $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s";
+  $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s"; formUnits();
   $("#de-web").value = (d.web && d.web.speed) || 0;
   $("#de-webx").value = d.web && d.web.x !== undefined && d.web.x !== null ? d.web.x : "";
   const tb = $("#de-links tbody"); tb.innerHTML = "";
@@ -485,6 +485,16 @@ function markMore(scope, e) {
   if (err && !err.textContent) err.textContent = e.allowed || e.message;
 }
 $("#tab-design").addEventListener("input", (e) => { if (e.target.id !== "de-preset") validateDesign(); });
+// the design form's column units follow the unit system (ft-slug-s or m-kg-s)
+const FORM_UNITS = {
+  "ft-slug-s": { length: "ft", mass: "slug", inertia: "slug·ft²", torque: "lb·ft" },
+  "m-kg-s": { length: "m", mass: "kg", inertia: "kg·m²", torque: "N·m" },
+};
+function formUnits() {
+  const u = FORM_UNITS[$("#de-units").value] || FORM_UNITS["ft-slug-s"];
+  $$("#de-links thead .u").forEach((el) => { el.textContent = `(${u[el.dataset.u]})`; });
+}
+$("#de-units").addEventListener("change", formUnits);
 $("#de-units").addEventListener("change", validateDesign);
 $("#de-add").addEventListener("click", () => { const d = readDesign(); d.link.push({ length: 0.5, mass: 0.1, inertia: 0.01, cg: 0.25 }); d.initial.theta_deg.push(0); d.initial.omega.push(0); buildDesignForm(d); });
 $("#de-preset").addEventListener("change", () => { buildDesignForm(S.examples.designs[$("#de-preset").value]); });
