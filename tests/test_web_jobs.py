@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
+from test_web_api import wait  # noqa: E402 - the shared job poller
 
 from robopt.web import create_app
 
@@ -65,16 +66,6 @@ def client(app):
 @pytest.fixture(scope="module")
 def ex(client):
     return client.get("/api/examples").json()
-
-
-def wait(client, job_id, timeout=60):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        j = client.get(f"/api/jobs/{job_id}").json()
-        if j["status"] not in ("queued", "running"):
-            return j
-        time.sleep(0.02)
-    raise AssertionError(f"job {job_id} still {j['status']} after {timeout} s")
 
 
 def test_ids_out_of_range_are_4xx_never_500(client, ex):

@@ -117,9 +117,9 @@ def _pair_state(L, pair, th_a, th_b, vel, acc, ops):
     return (wa, wb), (aa, ab)
 
 
-def _wrist(L, held, hold, redundancy):
-    """Offset of the solved pair: (x, y) to subtract from the target (tool held) or the
-    pair's base (first held)."""
+def _wrist(L, held, hold):
+    """Σ over the held links of L_i (cos θ_i, sin θ_i): subtracted from the target, it leaves
+    the solved pair's own reach (angles are absolute, so the order of the links is free)."""
     off = np.zeros(2)
     for k, i in enumerate(held):
         off += L[i] * np.array([math.cos(hold[k]), math.sin(hold[k])])
@@ -147,10 +147,7 @@ def _node_function(arm: Arm, redundancy: str):
     par = ca.SX.sym("par", 4 + len(held))
     v0, elbow, wx, wy = par[0], par[1], par[2], par[3]
     X = p[0], p[1] + v0 * t
-    if redundancy == "tool":
-        W = (X[0] - wx, X[1] - wy)
-    else:
-        W = (X[0] - wx, X[1] - wy)  # relative to the held links' tip
+    W = (X[0] - wx, X[1] - wy)  # what the solved pair must reach (see _wrist)
     d2 = W[0] ** 2 + W[1] ** 2
     cphi = (d2 - L[a] ** 2 - L[b] ** 2) / (2 * L[a] * L[b])
     phi = elbow * ca.acos(ca.fmin(ca.fmax(cphi, -1.0), 1.0))
@@ -382,7 +379,7 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     p, p1, p2 = table.point_at_s(s), table.tangent_at_s(s), table.second_at_s(s)
     c_fix = _boundary_speed(p1, v0, start, end, closed=bool(getattr(table.path, "closed", False)))
     elbow = _choose_elbow(arm, redundancy, hold, p[0], elbow)
-    wx, wy = _wrist(np.asarray(arm.lengths, dtype=float), held, hold, redundancy)
+    wx, wy = _wrist(np.asarray(arm.lengths, dtype=float), held, hold)
     par = np.concatenate([[v0, float(elbow), wx, wy], hold])
     P = np.concatenate([p, p1, p2], axis=1).T  # (6, K)
     x_end = {"free": None, "web": 0.0, "rest": c_fix ** 2, "periodic": c_fix ** 2}[end]

@@ -217,6 +217,16 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                 futures, fut_key, pending = [], {}, set()
                 total = len(set(keys) - set(records))  # new to this run (the log's included)
                 count = 0
+
+                def finish(k, rec):  # a new evaluation (or failure): logged, kept, counted
+                    nonlocal count
+                    log.append(rec)
+                    records[k] = rec
+                    order.append(k)
+                    count += 1
+                    if progress:
+                        progress(count, total, rec)
+
                 for p, k in zip(points, keys):
                     if k in records or k in pending:
                         continue
@@ -231,15 +241,9 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                     try:
                         task = make_task(study, p, k)
                     except Exception as exc:  # the design itself is invalid (e.g. cg > length)
-                        rec = {"key": k, "point": p, "status": "failed", "objectives": {},
-                               "checks": [], "seconds": 0.0,
-                               "reason": f"{type(exc).__name__}: {exc}"}
-                        log.append(rec)
-                        records[k] = rec
-                        order.append(k)
-                        count += 1
-                        if progress:
-                            progress(count, total, rec)
+                        finish(k, {"key": k, "point": p, "status": "failed", "objectives": {},
+                                 "checks": [], "seconds": 0.0,
+                                 "reason": f"{type(exc).__name__}: {exc}"})
                         continue
                     f = client.submit(evaluate, task, key=f"robopt-eval-{study.digest()}-{k}",
                                       pure=False)
@@ -256,12 +260,7 @@ def run_study(study: Study, *, store_path, scheduler: str | None = None,
                                "objectives": {}, "checks": [], "seconds": 0.0,
                                "reason": f"{CLUSTER_FAILURE} {type(exc).__name__}: {exc}"}
                     f.release()
-                    log.append(rec)
-                    records[k] = rec
-                    order.append(k)
-                    count += 1
-                    if progress:
-                        progress(count, total, rec)
+                    finish(k, rec)
                 return [records[k] for k in keys]
 
             if study.method["kind"] == "nsga2":
