@@ -8,7 +8,8 @@ back:
 
 1. 50 parallel clients, no job running;
 2. 50 parallel clients while two maximum-size syntheses run (100 segments, 4
-   terms, automatic guesses, 10 starts, polish — the API's caps);
+   terms, automatic guesses, 10 starts, polish — the API's caps); one that ends
+   within the phase is replaced at once, so two run throughout;
 3. one client while the same two syntheses run.
 
 Each loaded phase is repeated ``--repeats`` times; medians over the repeats of
@@ -109,15 +110,21 @@ def stats(lat: list[float]) -> dict:
             "failed": len(failed)}
 
 
+def submit(base, design, path) -> int:
+    r = httpx.post(base + "/api/jobs", json={"kind": "synthesize", "design": design, "path": path,
+                                             "params": BIG}, timeout=30)
+    assert r.status_code == 202, r.text
+    return r.json()["id"]
+
+
+def status(base, i) -> str:
+    return httpx.get(f"{base}/api/jobs/{i}", timeout=30).json()["status"]
+
+
 def submit_two(base, design, path) -> list[int]:
-    ids = []
-    for _ in range(2):
-        r = httpx.post(base + "/api/jobs", json={"kind": "synthesize", "design": design, "path": path,
-                                                 "params": BIG}, timeout=30)
-        assert r.status_code == 202, r.text
-        ids.append(r.json()["id"])
+    ids = [submit(base, design, path) for _ in range(2)]
     t0 = time.time()
-    while any(httpx.get(f"{base}/api/jobs/{i}", timeout=30).json()["status"] != "running" for i in ids):
+    while any(status(base, i) != "running" for i in ids):
         if time.time() - t0 > 60:
             raise SystemExit("the syntheses did not start")
         time.sleep(0.1)
@@ -125,8 +132,27 @@ def submit_two(base, design, path) -> list[int]:
     return ids
 
 
-def still_running(base, ids) -> bool:
-    return all(httpx.get(f"{base}/api/jobs/{i}", timeout=30).json()["status"] == "running" for i in ids)
+async def keep_two(base, design, path, ids: list[int], seconds: float) -> int:
+    """While the phase lasts, replace a synthesis that ends by a new one, so that two run
+    throughout; returns how many were started in the phase."""
+    started = 0
+    end = time.perf_counter() + seconds
+    async with httpx.AsyncClient(timeout=30) as c:
+        while time.perf_counter() < end:
+            await asyncio.sleep(0.2)
+            for k, i in enumerate(ids):
+                if (await c.get(f"{base}/api/jobs/{i}")).json()["status"] != "running":
+                    r = await c.post(base + "/api/jobs", json={"kind": "synthesize", "design": design,
+                                                               "path": path, "params": BIG})
+                    ids[k] = r.json()["id"]
+                    started += 1
+    return started
+
+
+async def loaded(base, clients, seconds, design, path, ids, period):
+    lat, started = await asyncio.gather(load(base, clients, seconds, design, period),
+                                        keep_two(base, design, path, ids, seconds))
+    return lat, started
 
 
 def cancel(base, ids):
@@ -153,9 +179,11 @@ def main(argv=None):
                 rows[label] = []
                 for _ in range(args.repeats):
                     ids = submit_two(base, design, path)
-                    lat = asyncio.run(load(base, clients, args.seconds, design, args.period))
-                    if not still_running(base, ids):
-                        print(f"warning: a synthesis ended during '{label}'; the phase is not fully loaded")
+                    lat, started = asyncio.run(loaded(base, clients, args.seconds, design, path, ids,
+                                                      args.period))
+                    if started:
+                        print(f"note: {started} synthesis(es) ended during '{label}' and were "
+                              "replaced at once, keeping two running")
                     cancel(base, ids)
                     rows[label].append(stats(lat))
         finally:

@@ -4,7 +4,7 @@ At most ``workers`` jobs run at once and at most ``max_queued`` wait;
 :meth:`JobQueue.submit` raises :class:`QueueFull` beyond that (the API answers
 429).  A job submitted with ``process=True`` (what the web app does) runs in a
 worker process of its own (multiprocessing ``forkserver``, the package
-preloaded, at ``nice`` +10), so a job that holds the GIL, hangs or crashes never
+preloaded, at ``nice`` +19), so a job that holds the GIL, hangs or crashes never
 blocks the server:
 
 - progress travels over a pipe (points batched every 50 ms) to a reader thread
@@ -179,15 +179,22 @@ class WorkerJob:
             self.buffer = []
 
 
+def _lower_priority():
+    """Let the server's requests come first: the job runs at ``nice`` +19 (the weakest
+    ordinary priority; Linux's SCHED_IDLE class would shave the API's latency further but can
+    starve a job outright on a busy machine — docs/decisions.md)."""
+    try:
+        os.nice(19)
+    except OSError:
+        pass
+
+
 def _worker_main(conn, cancel_event, fn, args):
     """Entry point of a job's process: run ``fn(job, *args)`` and send one final message."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C goes to the server, which ends us
     _die_with_parent()
-    try:
-        os.nice(10)  # the server's requests come first
-    except OSError:
-        pass
+    _lower_priority()
     job = WorkerJob(conn, cancel_event)
     try:
         run_id, summary = fn(job, *args)
