@@ -745,8 +745,10 @@ def pair_rates(lengths_or_arm, theta, pair, target_rates, held_rates=()):
         if k < len(held_rates) and held_rates[k] is not None and held_cols:
             d[:, held_cols] = np.broadcast_to(np.asarray(held_rates[k], dtype=float),
                                               (N, n))[:, held_cols]
-        rx = pk[:, 0] - np.sum(Jx[:, held_cols] * d[:, held_cols], axis=1)
-        ry = pk[:, 1] - np.sum(Jy[:, held_cols] * d[:, held_cols], axis=1)
+            rx = pk[:, 0] - np.sum(Jx[:, held_cols] * d[:, held_cols], axis=1)
+            ry = pk[:, 1] - np.sum(Jy[:, held_cols] * d[:, held_cols], axis=1)
+        else:  # held links at rest: nothing moves to the right-hand side
+            rx, ry = pk[:, 0].copy(), pk[:, 1].copy()
         if k == 1:
             w = L * out[0] * out[0]
             rx, ry = rx + np.sum(c * w, axis=1), ry + np.sum(s * w, axis=1)

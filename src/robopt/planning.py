@@ -169,26 +169,28 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
         elbow = 1 if best is None else best[1]
     if elbow not in (1, -1):
         raise InputError("elbow", elbow, "must be +1 or -1", "planning")
-    # Reachability, sample by sample, so the message names the first bad one.
-    if redundancy == "first":
-        centre = (L[:-2] @ np.stack([np.cos(held), np.sin(held)], axis=1))[None, :]
-        lo, hi = abs(L[-2] - L[-1]), L[-2] + L[-1]
-        d = np.hypot(*(points - centre).T)
-    else:
-        off = L[2:] @ np.stack([np.cos(held), np.sin(held)], axis=1)
-        lo, hi = abs(L[0] - L[1]), L[0] + L[1]
-        d = np.hypot(*(points - off).T)
-    tol = 1e-12 * hi
-    bad = (d > hi + tol) | (d < lo - tol)
-    if np.any(bad):
-        k = int(np.argmax(bad))
-        raise InfeasibleError(
-            f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
-            f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
-            f"{a + 1} and {b + 1} ({redundancy} held) reach distances {_fmt(lo)} to {_fmt(hi)} "
-            f"but it lies {_fmt(d[k])} away")
     # the kernel unwraps the pair's columns; the held ones are constant
-    theta = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)[0]
+    theta, reach = pair_angles(arm, points, held_index, held, pair=(a, b), elbow=elbow)
+    # Reachability, sample by sample, so the message names the first bad one (a margin
+    # 1 − cos² of the pair's angle above 1e-9 everywhere puts every point strictly inside)
+    if not (reach.size and float(reach.min()) > 1e-9):
+        if redundancy == "first":
+            centre = (L[:-2] @ np.stack([np.cos(held), np.sin(held)], axis=1))[None, :]
+            lo, hi = abs(L[-2] - L[-1]), L[-2] + L[-1]
+            d = np.hypot(*(points - centre).T)
+        else:
+            off = L[2:] @ np.stack([np.cos(held), np.sin(held)], axis=1)
+            lo, hi = abs(L[0] - L[1]), L[0] + L[1]
+            d = np.hypot(*(points - off).T)
+        tol = 1e-12 * hi
+        bad = (d > hi + tol) | (d < lo - tol)
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            raise InfeasibleError(
+                f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
+                f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
+                f"{a + 1} and {b + 1} ({redundancy} held) reach distances {_fmt(lo)} to "
+                f"{_fmt(hi)} but it lies {_fmt(d[k])} away")
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
     _check_angle_bounds(arm, theta, points, s)

@@ -27,6 +27,9 @@ PARKS = (0.95, 0.9)
 #: method="free": nodes of the all-angle transcription, knots of the spline held angle.
 FREE_NODES = 200
 KNOTS = 200
+#: method="free": coefficient starts solved by IPOPT before the all-angle stage, those
+#: with the lowest peak ratio at the start (the all-angle stage re-optimises every angle).
+FREE_STARTS = 1
 #: lap="open": the tool angle as a clamped cubic B-spline of (coefficients, exact
 #: epigraph samples per coefficient), by full_turn.  Measured: the no-turn lap stalls
 #: at (70, 16); the full turn gives 11.75 with (100, 10), 11.837 with (70, 16); a fit

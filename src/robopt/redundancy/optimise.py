@@ -24,7 +24,8 @@ from ..optimal import accepted
 from ..planning import max_speed, motor_names, path_table, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
-from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FREE_NODES, KNOTS, MIN_SIN,
+from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FREE_NODES, FREE_STARTS,
+                       KNOTS, MIN_SIN,
                        OFFSETS, OPEN_CRANK, OPEN_PARK, OPEN_SPLINE, PARKS)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
@@ -80,7 +81,9 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     method : "ipopt" (CasADi/IPOPT, L-BFGS Hessian; default) or "slsqp" (SciPy
         SLSQP with the exact CasADi Jacobians: faster per start but it stalls
         when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s) or "free"
-        (closed periodic paths: the IPOPT stage, then (1) every joint angle free on
+        (closed periodic paths: the IPOPT stage — from the ``FREE_STARTS`` starts
+        with the lowest peak ratio before solving; the others are listed unsolved —
+        then (1) every joint angle free on
         ``nodes`` nodes in s — end effector on the path at each node, periodic
         fourth-order finite differences for θ', θ'', the pair kept on the best
         start's branch — warm-started from it, then (2) the held angle as a
@@ -216,35 +219,53 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     tried = []
     best = None
     msin2 = min_sin ** 2
+    # every start's peak ratio before solving (one kernel evaluation each)
+    runs = []
     for label, turns, C in starts:
         for e in elbows:
             par = np.r_[turns, e]
-            x0c = C.ravel()
-            tau0, reach0 = (np.asarray(v).ravel() for v in ratio_fn(x0c, par))
-            rec = {"label": label, "turns": int(turns[outer]), "elbow": e}
-            if not np.all(np.isfinite(tau0)) or reach0.min() < 0:
-                rec.update(v_max=0.0, status="start unreachable")
-                tried.append(rec)
-                continue
-            z0 = float(np.max(np.abs(tau0)))
-            if method in ("ipopt", "free"):
-                res = solver(x0=np.r_[x0c, z0], p=par,
-                             lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2),
-                                       np.zeros(nclose)],
-                             ubg=np.r_[np.full(2 * nt + K, np.inf), np.zeros(nclose)])
-                x = np.asarray(res["x"]).ravel()
-                status = solver.stats()["return_status"]
-            else:
-                x, status = slsqp_epigraph(ratio_fn, jac_fn, np.r_[x0c, z0], par, msin2, maxiter,
-                                   close_rows)
-            tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
-            ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
-            z = float(np.max(np.abs(tau))) if ok else math.inf
-            rec.update(v_max=1 / math.sqrt(z) if ok and z > 0 else 0.0,
-                       status=status if ok else "unreachable or singular")
-            if ok and (best is None or z < best[0]):
-                best = (z, x[:-1].reshape(m, B), turns, e)
+            tau0, reach0 = (np.asarray(v).ravel() for v in ratio_fn(C.ravel(), par))
+            ok0 = bool(np.all(np.isfinite(tau0)) and reach0.min() >= 0)
+            runs.append((label, turns, C, e, float(np.max(np.abs(tau0))) if ok0 else math.inf))
+    solved = 0
+    if method == "free":
+        # the all-angle stage re-optimises every angle from the best coefficient start:
+        # solve the starts in order of their peak ratio before solving, and stop after
+        # FREE_STARTS of them gave a reachable motion (the rest are listed unsolved)
+        runs.sort(key=lambda r: r[4])
+    for label, turns, C, e, z0 in runs:
+        if method == "free" and solved >= FREE_STARTS and math.isfinite(z0):
+            tried.append({"label": label, "turns": int(turns[outer]), "elbow": e,
+                          "v_max": 0.0,
+                          "status": f"not solved (initial peak ratio {z0:.4g}; a start with "
+                                    "a lower one was solved)"})
+            continue
+        par = np.r_[turns, e]
+        x0c = C.ravel()
+        rec = {"label": label, "turns": int(turns[outer]), "elbow": e}
+        if not math.isfinite(z0):
+            rec.update(v_max=0.0, status="start unreachable")
             tried.append(rec)
+            continue
+        if method in ("ipopt", "free"):
+            res = solver(x0=np.r_[x0c, z0], p=par,
+                         lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2),
+                                   np.zeros(nclose)],
+                         ubg=np.r_[np.full(2 * nt + K, np.inf), np.zeros(nclose)])
+            x = np.asarray(res["x"]).ravel()
+            status = solver.stats()["return_status"]
+        else:
+            x, status = slsqp_epigraph(ratio_fn, jac_fn, np.r_[x0c, z0], par, msin2, maxiter,
+                               close_rows)
+        tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
+        ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
+        z = float(np.max(np.abs(tau))) if ok else math.inf
+        rec.update(v_max=1 / math.sqrt(z) if ok and z > 0 else 0.0,
+                   status=status if ok else "unreachable or singular")
+        if ok and (best is None or z < best[0]):
+            best = (z, x[:-1].reshape(m, B), turns, e)
+        solved += ok
+        tried.append(rec)
     if best is None:
         raise ConvergenceError(f"no start gave a reachable, non-singular motion "
                                f"({len(tried)} tried: {[r['label'] for r in tried]})")
