@@ -12,7 +12,6 @@ motion), and the move is re-simulated open loop with its torques.  Exit 0 ok,
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
@@ -57,9 +56,7 @@ def register(parser) -> None:
 
 
 def run(args) -> int:
-    from ..dynamics import inverse_dynamics
-    from ..kinematics import end_effector
-    from ..pickplace.optimal import check_move, point_move, reachable, resimulate
+    from ..pickplace.optimal import reachable, solve_move
     arm = load_arm(args.design)
     p0 = np.array(parse_floats(args.src, "--from", count=2))
     p1 = np.array(parse_floats(args.dst, "--to", count=2))
@@ -87,43 +84,14 @@ def run(args) -> int:
         if arm.n < 3:
             raise InputError("--tool-deg", args.tool_deg, "needs an arm of 3 or more links",
                              "command line")
-    t0 = time.perf_counter()
-    mv = point_move(arm, p0, p1, tm, tool=tool, back=args.back, jerk_max=jm,
-                    order=3 if args.smooth else None, intervals=args.intervals,
-                    torque_speed=args.torque_speed, max_starts=args.starts)
-    wall = time.perf_counter() - t0
-    ratio, lim, spd, jr = check_move(arm, mv, tm, jm, args.torque_speed)
-    dth, dtip, _ = resimulate(arm, mv)
-    t = np.linspace(0.0, mv.T, args.samples)
-    th, om, al = mv.sample(t)
-    tq = inverse_dynamics(arm, th, om, al)
-    ee = end_effector(arm, th)
-    u = arm.unit_names
-    motors = [f"T{i + 1}{i + 2}" for i in range(arm.n)]
-    one_way = mv.T / 2 if args.back else mv.T
-    out = {
-        "design": str(args.design), "from": p0.tolist(), "to": p1.tolist(),
-        "return": bool(args.back), "duration": mv.T, "one_way": one_way,
-        "torque_max": tm.tolist(), "jerk_max": None if jm is None else jm.tolist(),
-        "policy": "jerk-limited" if jm is not None else ("smooth" if args.smooth else "bang-bang"),
-        "peak_ratio": ratio, "peak_torque": dict(zip(motors, np.max(np.abs(tq), axis=0).tolist())),
-        "joint_limit_excess": lim, "speed_ratio": spd, "torque_rate_ratio": jr,
-        "resim_error": dth, "resim_tip_error": dtip,
-        "start_class": mv.start_class, "starts": mv.starts, "starts_converged": mv.converged,
-        "theta_start_deg": np.degrees(mv.theta[0]).tolist(),
-        "theta_end_deg": np.degrees(mv.theta[-1] if not args.back else mv.sample([one_way])[0][0]).tolist(),
-        "t": t.tolist(), "theta_deg": np.degrees(th).tolist(), "omega": om.tolist(),
-        "alpha": al.tolist(), "torque": tq.tolist(), "ee": ee.tolist(),
-        "motors": motors, "wall_time": wall,
-        "units": {"duration": "s", "t": "s", "theta_deg": "deg (absolute)", "omega": "rad/s",
-                  "alpha": "rad/s^2", "torque": u["torque"], "ee": u["length"],
-                  "resim_error": "rad (max over links and time)",
-                  "resim_tip_error": u["length"], "jerk_max": u["torque"] + "/s"},
-    }
+    res = solve_move(arm, p0, p1, tm, tool=tool, back=args.back, jerk_max=jm,
+                     smooth=args.smooth, intervals=args.intervals,
+                     torque_speed=args.torque_speed, max_starts=args.starts)
+    out = {"design": str(args.design), **res.to_dict(args.samples)}
     if args.json:
         emit_json(out)
     else:
-        print(_text(out, u))
+        print(_text(out, arm.unit_names))
     return EXIT_OK
 
 

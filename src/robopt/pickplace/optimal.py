@@ -38,7 +38,7 @@ best verified move is kept.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -88,7 +88,7 @@ class End:
         return not np.any(self.w if self.is_joint else self.v)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class OptimalMove:
     """A verified minimum-time move: nodes ``t`` (N+1,), node states, interval controls.
 
@@ -112,6 +112,16 @@ class OptimalMove:
     @property
     def T(self) -> float:
         return float(self.t[-1] - self.t[0])
+
+    @property
+    def lap_time(self) -> float:
+        """The move's duration, s (the planners' common name)."""
+        return self.T
+
+    @property
+    def peak_ratio(self) -> float:
+        """Verified max |T_i| / bound_i on the fine grid (the planners' common meaning)."""
+        return self.ratio
 
     def sample(self, times):
         """θ, ω, α (each (M, n)) of the exact motion at ``times`` (clipped to [0, T])."""
@@ -146,28 +156,23 @@ class OptimalMove:
         T = self.T
         t = T - self.t[::-1]
         th, om = self.theta[::-1], -self.omega[::-1]
-        if self.order == 2:
-            return OptimalMove(t, th, om, self.alpha[::-1], self.u[::-1], 2, self.ratio,
-                               self.start_class)
-        al = self.alpha[::-1]
-        return OptimalMove(t, th, om, al, -self.u[::-1], 3, self.ratio, self.start_class)
+        u = self.u[::-1] if self.order == 2 else -self.u[::-1]
+        return replace(self, t=t, theta=th, omega=om, alpha=self.alpha[::-1], u=u)
 
     def then(self, other: "OptimalMove") -> "OptimalMove":
         """This move followed by ``other`` (same order; the states must match at the join)."""
         if other.order != self.order:
             raise ValueError("moves of different order")
         t = np.concatenate([self.t, self.t[-1] + other.t[1:] - other.t[0]])
-        return OptimalMove(t, np.concatenate([self.theta, other.theta[1:]]),
-                           np.concatenate([self.omega, other.omega[1:]]),
-                           np.concatenate([self.alpha, other.alpha[1:]]),
-                           np.concatenate([self.u, other.u]), self.order,
-                           max(self.ratio, other.ratio), self.start_class)
+        return replace(self, t=t, theta=np.concatenate([self.theta, other.theta[1:]]),
+                       omega=np.concatenate([self.omega, other.omega[1:]]),
+                       alpha=np.concatenate([self.alpha, other.alpha[1:]]),
+                       u=np.concatenate([self.u, other.u]), ratio=max(self.ratio, other.ratio))
 
     def scaled(self, k: float) -> "OptimalMove":
         """Time-scaled by k > 1 (θ(t/k)): ω/k, α/k², jerk/k³; torques /k² without gravity."""
-        return OptimalMove(self.t * k, self.theta, self.omega / k, self.alpha / k ** 2,
-                           self.u / k ** (self.order), self.order, self.ratio / k ** 2,
-                           self.start_class, self.starts, self.converged, self.durations)
+        return replace(self, t=self.t * k, omega=self.omega / k, alpha=self.alpha / k ** 2,
+                       u=self.u / k ** self.order, ratio=self.ratio / k ** 2)
 
 
 # --------------------------------------------------------------------------
@@ -443,7 +448,6 @@ def _par(n, Tm, margin, s: End, e: End, order, jerk_max):
 
 def _guess(arm, q0, w0, q1, w1, T, N, order):
     """Straight joint-space blend from q0 to q1 (cubic Hermite with the end speeds)."""
-    n = arm.n
     x = np.linspace(0.0, 1.0, N + 1)[:, None]
     h00, h10, h01, h11 = 2 * x ** 3 - 3 * x ** 2 + 1, x ** 3 - 2 * x ** 2 + x, \
         -2 * x ** 3 + 3 * x ** 2, x ** 3 - x ** 2
@@ -467,8 +471,8 @@ def _unpack(z, n, N, order):
     U = z[1 + (N + 1) * ns:].reshape(N, n)
     t = np.linspace(0.0, T, N + 1)
     al = X[:, 2 * n:] if order == 3 else np.vstack([U, U[-1:]])
-    return OptimalMove(t, X[:, :n].copy(), X[:, n:2 * n].copy(), al.copy(), U.copy(), order,
-                       math.nan)
+    return OptimalMove(t=t, theta=X[:, :n].copy(), omega=X[:, n:2 * n].copy(), alpha=al.copy(),
+                       u=U.copy(), order=order, ratio=math.nan)
 
 
 def check_move(arm: Arm, mv: OptimalMove, torque_max, jerk_max=None, torque_speed="none"):
@@ -549,8 +553,7 @@ def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = 
                 r, lim, spd, jr = check_move(arm, cand, Tm, jerk_max, torque_speed)
                 worst = max(r, spd, jr)
             if worst <= LIMIT and lim <= LIMIT_TOL:
-                mv = OptimalMove(cand.t, cand.theta, cand.omega, cand.alpha, cand.u, order, r,
-                                 label)
+                mv = replace(cand, order=order, ratio=r, start_class=label)
                 break
             margin *= LIMIT / worst * 0.999
             z0 = z
@@ -564,8 +567,7 @@ def min_time(arm: Arm, start: End, end: End, torque_max, *, order: int | None = 
     if best is None:
         raise InfeasibleError(f"move: none of {len(starts)} starts gave a move within the "
                               f"torque bounds (IPOPT did not converge or the fine check failed)")
-    return OptimalMove(best.t, best.theta, best.omega, best.alpha, best.u, order, best.ratio,
-                       best.start_class, len(starts), conv, durations)
+    return replace(best, starts=len(starts), converged=conv, durations=durations)
 
 
 def _kind(x: End) -> str:
@@ -676,8 +678,7 @@ def as_order3(mv: OptimalMove) -> OptimalMove:
     al[0] = 0.0
     al[-1] = 0.0
     h = np.diff(mv.t)[:, None]
-    return OptimalMove(mv.t, mv.theta, mv.omega, al, np.diff(al, axis=0) / h, 3, mv.ratio,
-                       mv.start_class)
+    return replace(mv, alpha=al, u=np.diff(al, axis=0) / h, order=3)
 
 
 def point_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back: bool = False,
@@ -702,9 +703,8 @@ def point_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back:
         except InfeasibleError:
             mv = min_time(arm, s, e, torque_max, jerk_max=jerk_max, order=3,
                           intervals=intervals, torque_speed=torque_speed, max_starts=max_starts)
-        mv = OptimalMove(mv.t, mv.theta, mv.omega, mv.alpha, mv.u, 3, mv.ratio,
-                         bang.start_class + " (smoothed)", bang.starts, bang.converged,
-                         bang.durations)
+        mv = replace(mv, order=3, start_class=bang.start_class + " (smoothed)",
+                     starts=bang.starts, converged=bang.converged, durations=bang.durations)
     if back:
         if any(arm.gravity):
             ret = min_time(arm, End.joint(mv.theta[-1]), End.joint(mv.theta[0]), torque_max,
@@ -712,11 +712,119 @@ def point_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back:
                            torque_speed=torque_speed)
         else:
             ret = mv.reversed()
-        out = mv.then(ret)
-        return OptimalMove(out.t, out.theta, out.omega, out.alpha, out.u, out.order, out.ratio,
-                           mv.start_class, mv.starts, mv.converged, mv.durations)
+        return mv.then(ret)
     return mv
 
 
-__all__ = ["End", "OptimalMove", "min_time", "point_move", "check_move", "resimulate",
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MoveResult:
+    """A verified point-to-point move with its independent checks (what ``robopt move`` reports).
+
+    Units: the arm's (``arm.unit_names``); angles absolute, radians inside, degrees in the
+    ``_deg`` keys of :meth:`to_dict`.  ``peak_ratio`` is max |T_i|/bound_i on the fine grid
+    (torque-speed curve included), ``resim_error`` the open-loop re-simulation's max angle
+    deviation (rad) and ``resim_tip_error`` its tip deviation (length unit).
+    """
+
+    arm: Arm
+    move: OptimalMove
+    p_from: np.ndarray
+    p_to: np.ndarray
+    back: bool
+    torque_max: np.ndarray
+    jerk_max: np.ndarray | None
+    policy: str
+    peak_ratio: float
+    joint_limit_excess: float
+    speed_ratio: float
+    torque_rate_ratio: float
+    resim_error: float
+    resim_tip_error: float
+    seconds: float
+
+    converged = True  # a MoveResult exists only for a verified move (else InfeasibleError)
+    message = "verified"
+
+    @property
+    def lap_time(self) -> float:
+        """Duration of the whole move (out and back with ``back``), s."""
+        return self.move.T
+
+    @property
+    def one_way(self) -> float:
+        return self.move.T / 2 if self.back else self.move.T
+
+    @property
+    def starts(self) -> int:
+        return self.move.starts
+
+    def motion(self, samples: int = 401) -> dict:
+        """The exact motion on ``samples`` equally spaced times: t (s), theta (rad, absolute),
+        omega (rad/s), alpha (rad/s²), torque (inverse dynamics, torque unit), ee (tip)."""
+        from ..dynamics import inverse_dynamics
+        from ..kinematics import end_effector
+        t = np.linspace(0.0, self.move.T, samples)
+        th, om, al = self.move.sample(t)
+        return {"t": t, "theta": th, "omega": om, "alpha": al,
+                "torque": inverse_dynamics(self.arm, th, om, al), "ee": end_effector(self.arm, th)}
+
+    def to_dict(self, samples: int = 401) -> dict:
+        """The JSON record of ``robopt move --json`` (docs/pickplace.md)."""
+        m = self.motion(samples)
+        u = self.arm.unit_names
+        n = self.arm.n
+        motors = [f"T{i + 1}{i + 2}" for i in range(n)]
+        mv = self.move
+        end = mv.theta[-1] if not self.back else mv.sample([self.one_way])[0][0]
+        return {
+            "from": self.p_from.tolist(), "to": self.p_to.tolist(),
+            "return": bool(self.back), "duration": mv.T, "one_way": self.one_way,
+            "lap_time": mv.T, "torque_max": self.torque_max.tolist(),
+            "jerk_max": None if self.jerk_max is None else self.jerk_max.tolist(),
+            "policy": self.policy, "peak_ratio": self.peak_ratio,
+            "peak_torque": dict(zip(motors, np.max(np.abs(m["torque"]), axis=0).tolist())),
+            "joint_limit_excess": self.joint_limit_excess, "speed_ratio": self.speed_ratio,
+            "torque_rate_ratio": self.torque_rate_ratio,
+            "resim_error": self.resim_error, "resim_tip_error": self.resim_tip_error,
+            "start_class": mv.start_class, "starts": mv.starts, "starts_converged": mv.converged,
+            "converged": True, "message": self.message,
+            "theta_start_deg": np.degrees(mv.theta[0]).tolist(),
+            "theta_end_deg": np.degrees(end).tolist(),
+            "t": m["t"].tolist(), "theta_deg": np.degrees(m["theta"]).tolist(),
+            "omega": m["omega"].tolist(), "alpha": m["alpha"].tolist(),
+            "torque": m["torque"].tolist(), "ee": m["ee"].tolist(),
+            "motors": motors, "wall_time": self.seconds, "seconds": self.seconds,
+            "units": {"duration": "s", "t": "s", "theta_deg": "deg (absolute)", "omega": "rad/s",
+                      "alpha": "rad/s^2", "torque": u["torque"], "ee": u["length"],
+                      "resim_error": "rad (max over links and time)",
+                      "resim_tip_error": u["length"], "jerk_max": u["torque"] + "/s"},
+        }
+
+
+def solve_move(arm: Arm, p0, p1, torque_max, *, tool: float | None = None, back: bool = False,
+               jerk_max=None, smooth: bool = False, intervals: int = INTERVALS,
+               torque_speed: str = "none", max_starts: int = MAX_STARTS) -> MoveResult:
+    """:func:`point_move`, then its independent fine check and open-loop re-simulation:
+    the verified :class:`MoveResult` (raises InfeasibleError when no start is verified)."""
+    import time
+    p0 = np.asarray(p0, dtype=float)
+    p1 = np.asarray(p1, dtype=float)
+    tm = np.broadcast_to(np.asarray(torque_max, dtype=float), (arm.n,)).copy()
+    jm = None if jerk_max is None else np.broadcast_to(
+        np.asarray(jerk_max, dtype=float), (arm.n,)).copy()
+    t0 = time.perf_counter()
+    mv = point_move(arm, p0, p1, tm, tool=tool, back=back, jerk_max=jm,
+                    order=3 if smooth else None, intervals=intervals,
+                    torque_speed=torque_speed, max_starts=max_starts)
+    seconds = time.perf_counter() - t0
+    ratio, lim, spd, jr = check_move(arm, mv, tm, jm, torque_speed)
+    dth, dtip, _ = resimulate(arm, mv)
+    policy = "jerk-limited" if jm is not None else ("smooth" if smooth else "bang-bang")
+    return MoveResult(arm=arm, move=mv, p_from=p0, p_to=p1, back=bool(back), torque_max=tm,
+                      jerk_max=jm, policy=policy, peak_ratio=ratio, joint_limit_excess=lim,
+                      speed_ratio=spd, torque_rate_ratio=jr, resim_error=dth,
+                      resim_tip_error=dtip, seconds=seconds)
+
+
+__all__ = ["End", "OptimalMove", "MoveResult", "solve_move", "min_time", "point_move", "check_move", "resimulate",
            "configurations", "start_classes", "sym_torques", "reachable", "INTERVALS"]
