@@ -145,10 +145,21 @@ def _optimal(args, arm, table, torque_max) -> int:
     from ..redundancy import optimise_redundancy
     if not 1 <= args.terms <= 40:
         raise InputError("--terms", args.terms, "must be from 1 to 40", "command line")
-    method = "free" if (args.optimiser == "free" and table.path.closed) else "ipopt"
-    r = optimise_redundancy(arm, table, torque_max, redundancy="tool",
-                            full_turn=not args.no_full_turn, terms=args.terms, elbow=args.elbow,
-                            method=method, lap=args.lap)
+    from ..planning import web_speed_of
+    v0 = web_speed_of(arm, table, None)
+    # on a moving web the seam is not closed in the robot's frame: the all-angle periodic
+    # transcription ('free') does not apply; the Fourier tool angle or the open lap do
+    method = "free" if (args.optimiser == "free" and table.path.closed and not v0) else "ipopt"
+    opts = dict(redundancy="tool", full_turn=not args.no_full_turn, terms=args.terms,
+                elbow=args.elbow, method=method, lap=args.lap)
+
+    def optimise(tb, **kw):
+        return optimise_redundancy(arm, tb, torque_max, **{**opts, **kw})
+    if v0:
+        from ..redundancy.web import optimise_redundancy_web
+        r = optimise_redundancy_web(arm, table, torque_max, web_speed=v0, optimise=optimise)
+    else:
+        r = optimise(table)
     V = r.v_max
     sizing = actuator_sizing(arm, r.motion, r.torque)  # the verified motion at V*
     u = arm.unit_names
@@ -161,6 +172,7 @@ def _optimal(args, arm, table, torque_max) -> int:
                    if method == "free" else "optimised redundancy: Fourier tool angle")
                   + " (CasADi/IPOPT epigraph, exact re-check)",
         "redundancy": "optimal", "terms": args.terms, "sizing": sizing,
+        "frame": table.path.frame,
         "theta_deg": np.degrees(r.theta)[:: max(1, r.s.size // 400)],
         "units": {"length": u["length"], "speed": u["speed"], "time": u["time"],
                   "torque": u["torque"], "power": u["power"], "angle": "deg"},
@@ -175,7 +187,12 @@ def _optimal(args, arm, table, torque_max) -> int:
         f"robopt maxspeed: {arm.name or args.design} on {table.path.name or args.path}",
         f"  {data['method']}",
         f"  {'a full turn allowed' if not args.no_full_turn else 'no full turn'}; turns {list(data['turns'])}",
-        f"  V*        = {V:.6g} {su}{fixed}",
+        *([f"  on the web at {v0:g} {su}: the tip on the moving seam (fixed point in V over "
+           f"{len(r.web_steps)} re-optimisation(s), then exact)"] if v0 else []),
+        f"  V*        = {V:.6g} {su}{fixed}" + (" (verified)" if v0 else ""),
+        *([f"  feasible constant speeds [{r.window[0]:.6g}, {r.window[1]:.6g}] {su}: "
+           + "; ".join(f"{end} end: {(r.window_limits.get(end) or {}).get('detail', 'open')}"
+                       for end in ("low", "high"))] if v0 and r.window else []),
         f"  lap time  = {r.lap_time:.6g} {u['time']}",
         f"  limited by {r.limiting_name} at s = {r.limiting_s:.6g} {lu}; max |T|/Tmax = {r.peak_ratio:.8f}",
         f"  {len(r.guesses)} starts, {r.seconds:.1f} s",

@@ -48,6 +48,11 @@ class RedundancyResult:
     free_v_max : ``method="free"`` only: V* of the all-angle transcription on its
         nodes (finite differences; an estimate of the attainable V*, not checked).
     lap : "periodic" or "open" (one open lap: end poses and rates free).
+    web_speed : v0 of a web seam (length/s along +y; 0 otherwise): then ``points`` are the
+        tip's targets in the robot's frame at t = s / V* (:mod:`robopt.redundancy.web`).
+    window, window_limits : on the web, the feasible constant speeds [V_lo, V*] of this
+        held angle and what closes each end (None / {} otherwise).
+    web_steps : on the web, the fixed-point steps [{v_assumed, v_max}].
     """
 
     v_max: float
@@ -78,6 +83,10 @@ class RedundancyResult:
     seconds: float = 0.0
     free_v_max: float | None = None
     lap: str = "periodic"
+    web_speed: float = 0.0
+    window: list | None = None
+    window_limits: dict = field(default_factory=dict)
+    web_steps: list = field(default_factory=list)
     _arm: Arm = field(default=None, repr=False)
     _table: object = field(default=None, repr=False)
 
@@ -103,7 +112,8 @@ class RedundancyResult:
         ``ik`` None: the held angle varies)."""
         from ..planning import Motion
         V = self.v_max
-        return Motion(self.s / V, self.s, V, 0.0, self.points, self.theta, V * self.dtheta,
+        return Motion(self.s / V, self.s, V, self.web_speed, self.points, self.theta,
+                      V * self.dtheta,
                       V * V * self.ddtheta, None)
 
     def to_dict(self) -> dict:
@@ -121,7 +131,9 @@ class RedundancyResult:
                 "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                              for k, v in g.items()} for g in self.guesses],
                 "converged": self.converged, "message": self.message, "starts": self.starts,
-                "seconds": self.seconds, "samples": int(self.s.size)}
+                "seconds": self.seconds, "samples": int(self.s.size),
+                "web_speed": self.web_speed, "window": self.window,
+                "window_limits": self.window_limits, "web_steps": self.web_steps}
 
     def ik_at(self, s):
         """(θ, θ', θ'') (N, n) at arc lengths ``s`` — exact, any s in [0, length]."""
@@ -129,7 +141,10 @@ class RedundancyResult:
                    self.elbow, np.atleast_1d(np.asarray(s, dtype=float)))[:3]
 
     def torque_at(self, s, speed=None):
-        """(N, n) motor torques at arc lengths ``s`` at constant ``speed`` (default V*)."""
+        """(N, n) motor torques at arc lengths ``s`` at constant ``speed`` (default V*).
+
+        On the web the curve in the robot's frame depends on the speed: only V* itself is
+        exact there (another ``speed`` gives the torques along the curve of V*)."""
         V = self.v_max if speed is None else float(speed)
         th, d1, d2 = self.ik_at(s)
         return V * V * inverse_dynamics(unloaded_arm(self._arm), th, d1, d2)
