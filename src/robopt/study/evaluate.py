@@ -8,7 +8,8 @@ Every objective is the verified figure the corresponding command prints:
   re-check on a 4× finer grid stays within the bounds (max ratio <= 1 + 1e-6);
   otherwise it is run again with 4× the samples, and if that fails too the
   evaluation fails with the reason.
-* ``vmax_optimal`` — :func:`robopt.redundancy.optimise_redundancy` (the
+* ``vmax_optimal`` — :func:`robopt.redundancy.optimise_redundancy` (on a moving web
+  :func:`robopt.redundancy.web.optimise_redundancy_web`; the
   command's defaults), whose V* is re-checked exactly by that function.
 * ``lap_time_optimal`` — :func:`robopt.timeopt.time_optimal` (as ``robopt plan
   --time-optimal``), accepted when its fine re-check overshoot <= 0.005 (the
@@ -152,10 +153,19 @@ def _run(task, rec):
                                  f"bounds by {100 * o.overshoot:.3g} %")
             values["lap_time_optimal"] = max(values.get("lap_time_optimal", 0.0), o.lap_time)
         if "vmax_optimal" in objs:
+            from ..planning import web_speed_of
             from ..redundancy import optimise_redundancy
-            method = "free" if table.path.closed else "ipopt"
-            o = optimise_redundancy(arm, table, tb if tb is not None else arm.torque_bounds(),
-                                    redundancy="tool", method=method, elbow=job["elbow"])
+            from ..redundancy.web import optimise_redundancy_web
+            v0 = web_speed_of(arm, table, None)
+            # on a moving web the seam is not closed in the robot's frame: Fourier tool angle
+            method = "free" if table.path.closed and not v0 else "ipopt"
+            bounds = tb if tb is not None else arm.torque_bounds()
+
+            def optimise(t, **kw):
+                return optimise_redundancy(arm, t, bounds, **{
+                    "redundancy": "tool", "method": method, "elbow": job["elbow"], **kw})
+            o = optimise_redundancy_web(arm, table, bounds, web_speed=v0, optimise=optimise,
+                                        window=False)
             check["vmax_optimal_peak_ratio"] = o.peak_ratio
             values["vmax_optimal"] = min(values.get("vmax_optimal", math.inf), o.v_max)
         if "lap_free" in objs:
