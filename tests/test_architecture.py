@@ -64,3 +64,26 @@ def test_core_has_no_cli_web_or_plotting_imports():
                             tail.startswith(("robopt.cli", "robopt.web", "robopt.report")):
                         bad.append(f"{f.relative_to(SRC)}: {n}")
     assert bad == []
+
+
+# the planners' results (issue #16 item 2): frozen, keyword-only, one vocabulary
+RESULTS = [("robopt.planning", "MaxSpeed"), ("robopt.timeopt", "TimeOptimal"),
+           ("robopt.redundancy", "RedundancyResult"), ("robopt.pickplace.optimal", "MoveResult")]
+VOCABULARY = ("motion", "lap_time", "torque_max", "peak_ratio", "converged", "message", "starts",
+              "seconds", "to_dict")
+
+
+def test_planner_results_share_one_vocabulary():
+    import dataclasses
+    import importlib
+    bad = []
+    for mod, name in RESULTS:
+        cls = getattr(importlib.import_module(mod), name)
+        fields = dataclasses.fields(cls)
+        if not cls.__dataclass_params__.frozen:
+            bad.append(f"{name}: not frozen")
+        if not all(f.kw_only for f in fields):
+            bad.append(f"{name}: positional fields")
+        names = {f.name for f in fields}
+        bad += [f"{name}: no {v}" for v in VOCABULARY if v not in names and not hasattr(cls, v)]
+    assert bad == []
