@@ -100,11 +100,41 @@ def issue16(arm, repeats=3):
               f"{min(ts):.2f} s (build {r.seconds_build:.2f} s)")
 
 
+def suite(arm):
+    """Optimised redundancy (method="free", default starts) off the thesis's ellipse:
+    V* and CPU time per case (tests/test_redundancy_speed.py holds the figures of the
+    code before issue #16 item 7 for the first two)."""
+    import sys
+    from robopt.paths import Circle, Line, SplinePath
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent.parent / "tests"))
+    from suites.synthesis_paths import rounded_rectangle
+    cases = [
+        ("ellipse (2.3, 0.4), axes 0.6 x 0.45", arm, Ellipse((2.3, 0.4), (0.6, 0.45)),
+         dict(method="free")),
+        ("off-centre circle (2.2, -0.5), r 0.5", arm, Circle((2.2, -0.5), 0.5),
+         dict(method="free")),
+        ("rounded rectangle 1.2 x 0.8, r 0.2", arm,
+         SplinePath(rounded_rectangle((2.1, 0.2), 1.2, 0.8, 0.2), closed=True),
+         dict(method="free")),
+        ("thesis ellipse, arm masses x1.5, inertias x0.7", arm.scaled(mass=1.5, inertia=0.7),
+         ELLIPSE, dict(method="free")),
+        ("line (3, 0.5)-(1.5, 0.2), ipopt", arm, Line((3.0, 0.5), (1.5, 0.2)), dict()),
+    ]
+    for label, a, path, kw in cases:
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = optimise_redundancy(a, path, 20.0, **kw)
+        print(f"suite: {label}: V* = {r.v_max:.6f} ft/s, {time.perf_counter() - t0:.1f} s wall, "
+              f"{time.process_time() - c0:.1f} s CPU")
+
+
 def main():
     import sys
     arm = thesis_arm()
     if "--issue16" in sys.argv:
         issue16(arm)
+        return
+    if "--suite" in sys.argv:
+        suite(arm)
         return
     freetime(arm, 201)
     resimulation(arm, 301)

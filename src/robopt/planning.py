@@ -607,7 +607,9 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
     ik = path_ik(arm, table, s=grid, redundancy=redundancy, hold=hold, elbow=elbow,
                  singular_sin=singular_sin)
     kw["elbow"] = ik.elbow
-    free_arm = arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
+    unloaded = not (any(arm.gravity) or any(arm.load_force) or arm.load_torque)
+    free_arm = arm if unloaded else arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0),
+                                              load_torque=0.0)
     cols = _bound_columns(arm, free_arm, ik, tb, wb)
     vt, vw = cols[:, :arm.n], cols[:, arm.n:]
     v_est = float(min(vt.min(), vw.min()))

@@ -27,8 +27,9 @@ PARKS = (0.95, 0.9)
 #: method="free": nodes of the all-angle transcription, knots of the spline held angle.
 FREE_NODES = 200
 KNOTS = 200
-#: method="free": coefficient starts solved by IPOPT before the all-angle stage, those
-#: with the lowest peak ratio at the start (the all-angle stage re-optimises every angle).
+#: method="free": coefficient starts solved by IPOPT before the all-angle stage, per
+#: (turns, elbow) — those with the lowest peak ratio at the start (the all-angle stage
+#: re-optimises every angle but keeps its start's turns and branch).
 FREE_STARTS = 1
 #: lap="open": the tool angle as a clamped cubic B-spline of (coefficients, exact
 #: epigraph samples per coefficient), by full_turn.  Measured: the no-turn lap stalls

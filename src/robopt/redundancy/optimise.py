@@ -81,8 +81,9 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     method : "ipopt" (CasADi/IPOPT, L-BFGS Hessian; default) or "slsqp" (SciPy
         SLSQP with the exact CasADi Jacobians: faster per start but it stalls
         when a step leaves the arm's reach — measured 3.2 vs 4.0 ft/s) or "free"
-        (closed periodic paths: the IPOPT stage — from the ``FREE_STARTS`` starts
-        with the lowest peak ratio before solving; the others are listed unsolved —
+        (closed periodic paths: the IPOPT stage — for each number of turns and
+        branch, from the ``FREE_STARTS`` starts with the lowest peak ratio before
+        solving; the others are listed unsolved —
         then (1) every joint angle free on
         ``nodes`` nodes in s — end effector on the path at each node, periodic
         fourth-order finite differences for θ', θ'', the pair kept on the best
@@ -227,18 +228,19 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             tau0, reach0 = (np.asarray(v).ravel() for v in ratio_fn(C.ravel(), par))
             ok0 = bool(np.all(np.isfinite(tau0)) and reach0.min() >= 0)
             runs.append((label, turns, C, e, float(np.max(np.abs(tau0))) if ok0 else math.inf))
-    solved = 0
+    solved = {}
     if method == "free":
-        # the all-angle stage re-optimises every angle from the best coefficient start:
-        # solve the starts in order of their peak ratio before solving, and stop after
-        # FREE_STARTS of them gave a reachable motion (the rest are listed unsolved)
+        # the all-angle stage re-optimises every angle but keeps the turns and the pair's
+        # branch of its start: solve, for each (turns, elbow), the FREE_STARTS starts with
+        # the lowest peak ratio before solving (the rest are listed unsolved)
         runs.sort(key=lambda r: r[4])
     for label, turns, C, e, z0 in runs:
-        if method == "free" and solved >= FREE_STARTS and math.isfinite(z0):
+        group = (tuple(turns), e)
+        if method == "free" and solved.get(group, 0) >= FREE_STARTS and math.isfinite(z0):
             tried.append({"label": label, "turns": int(turns[outer]), "elbow": e,
                           "v_max": 0.0,
                           "status": f"not solved (initial peak ratio {z0:.4g}; a start with "
-                                    "a lower one was solved)"})
+                                    "the same turns and branch and a lower one was solved)"})
             continue
         par = np.r_[turns, e]
         x0c = C.ravel()
@@ -264,7 +266,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                    status=status if ok else "unreachable or singular")
         if ok and (best is None or z < best[0]):
             best = (z, x[:-1].reshape(m, B), turns, e)
-        solved += ok
+        solved[group] = solved.get(group, 0) + ok
         tried.append(rec)
     if best is None:
         raise ConvergenceError(f"no start gave a reachable, non-singular motion "

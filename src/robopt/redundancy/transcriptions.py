@@ -21,7 +21,6 @@ import numpy as np
 from ..optimal import casadi_torques, ipopt_solver
 from .bases import basis
 from .defaults import HESSIAN
-from .mapped import mapped_epigraph_solver, mapped_ratios
 
 
 def casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kind="fourier"):
@@ -76,11 +75,8 @@ def casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kin
 
 
 def ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
-    """(x, par) -> (τ/Tmax (n K,), reach (K,)) and the same with their Jacobians in x,
-    through the per-sample kernel mapped over the samples (:mod:`robopt.redundancy.mapped`)."""
     import casadi as ca
-    x, par, tau, reach = mapped_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
-    tau, reach = ca.vec(tau.T), reach.T
+    x, par, tau, reach = casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
     f = ca.Function("ratios", [x, par], [tau, reach])
     j = ca.Function("ratios_jac", [x, par], [tau, reach, ca.jacobian(tau, x),
                                             ca.jacobian(reach, x)])
@@ -122,23 +118,10 @@ def slsqp_epigraph(ratio_fn, jac_fn, x0, par, msin2, maxiter, close_rows=None):
 
 def epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
                      maxiter, close_rows=None, kind="fourier", hessian=None):
-    """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call).
-
-    Built by :func:`robopt.redundancy.mapped.mapped_epigraph_solver` (the kernel of
-    :func:`casadi_ratios` for one sample, mapped over the samples: the same
-    constraints, built and differentiated in a fraction of the time)."""
-    return mapped_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                                  maxiter, close_rows, kind, hessian)
-
-
-def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, maxiter,
-                       close_rows=None, kind="fourier", hessian=None):
-    """:func:`epigraph_solver` on the whole SX graph of :func:`casadi_ratios` (slower
-    to build; its rounding is the one the open lap's polish was tuned on: the
-    no-turn open lap stalls from the same start with the mapped build)."""
+    """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call)."""
     import casadi as ca
     x, par, tau, reach = casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                                       kind)
+                                        kind)
     z = ca.SX.sym("z")
     g = ca.vertcat(z - tau, z + tau, reach)
     if close_rows is not None:
@@ -264,8 +247,8 @@ def open_polish(arm, table, C, held_idx, pair, e, tb, msin2, maxiter, per_knot=4
     K = M * per_knot + 1
     sk = np.linspace(0.0, S, K)
     pk, p1k, p2k = table.frame_at_s(sk)
-    solver, _ = sx_epigraph_solver(arm, held_idx, pair, M, False, S, sk, pk, p1k, p2k, tb,
-                                   maxiter, kind="ospline", hessian="exact")
+    solver, _ = epigraph_solver(arm, None, held_idx, pair, M, False, S, sk, pk, p1k, p2k, tb,
+                                 maxiter, kind="ospline", hessian="exact")
     nt = arm.n * K
     res = solver(x0=np.r_[C.ravel(), 1.0], p=np.r_[np.zeros(m), e],
                  lbg=np.r_[np.zeros(2 * nt), np.full(K, msin2)],
