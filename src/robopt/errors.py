@@ -33,11 +33,22 @@ class InputError(RobotError, ValueError):
                  label: str | None = None):
         self.field = field
         self.value = value
-        self.allowed = allowed
+        self.allowed = allowed = one_line(allowed)
         self.source = source
         self.label = label or field_label(field)
         where = f"{source}: " if source else ""
         super().__init__(f"{where}field '{self.label}' = {shown_value(value)}: {allowed}")
+
+
+#: Longest message part kept by :func:`one_line` (a parser's message can quote a whole line).
+MAX_MESSAGE = 1000
+
+
+def one_line(text, limit: int = MAX_MESSAGE) -> str:
+    """``text`` on one line (every run of whitespace, newlines included, becomes one space),
+    shortened to ``limit`` characters: the form of every message robopt prints."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= limit else flat[:limit - 3] + "..."
 
 
 def shown_value(value, limit: int = 80) -> str:

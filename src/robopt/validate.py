@@ -18,8 +18,9 @@ Stable public functions (keep these names and signatures):
     an int (not a bool, not a float) within [lo, hi].
 ``vector(value, field, length, source=None, *, positive, lo, hi, max_abs)``
     a tuple of ``length`` finite floats.
-``string(value, field, source=None, *, max_len, empty)``
-    a str (a list or table where a string belongs is refused by name).
+``string(value, field, source=None, *, max_len, empty, control)``
+    a str (a list or table where a string belongs is refused by name), without
+    control characters unless ``control=True``.
 ``boolean(value, field, source=None)``
     ``true`` / ``false`` only.
 ``choice(value, field, choices, source=None)``
@@ -43,6 +44,7 @@ Constants: :data:`MAX_MAGNITUDE` (default bound on |x| of any number),
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from numbers import Integral, Real
 
@@ -72,6 +74,9 @@ MAX_STARTS = 100
 MAX_GUESS = 1e4
 
 _FLOAT_MAX_BITS = 1024  # |int| >= 2**1024 does not fit a float
+
+# C0/C1 control characters (tab, newline, carriage return allowed), and lone surrogates
+_CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff]")
 
 
 def link_field(i: int, key: str | None = None) -> str:
@@ -162,12 +167,19 @@ def vector(value, field: str, length: int, source: str | None = None, *,
 
 
 def string(value, field: str, source: str | None = None, *, max_len: int = 10_000,
-           empty: bool = True) -> str:
-    """``value`` if it is a string of at most ``max_len`` characters (non-empty unless ``empty``)."""
+           empty: bool = True, control: bool = False) -> str:
+    """``value`` if it is a string of at most ``max_len`` characters (non-empty unless ``empty``)
+    without control characters (tab, newline and carriage return excepted; ``control=True``
+    allows them): they are not text, and XML (URDF, SVG, the HTML report) cannot hold them."""
     if not isinstance(value, str):
         raise InputError(field, value, f"must be a string (text in quotes), not a {_kind(value)}", source)
     if len(value) > max_len:
         raise InputError(field, value, f"must be a string of at most {max_len} characters", source)
+    if not control:
+        bad = _CONTROL.search(value)
+        if bad is not None:
+            raise InputError(field, value, f"must be text without control characters (it has "
+                             f"U+{ord(bad.group()):04X} at character {bad.start() + 1})", source)
     if not empty and not value.strip():
         raise InputError(field, value, "must be a non-empty string", source)
     return value

@@ -14,7 +14,7 @@ import sqlite3
 import sys
 import time
 
-from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
+from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError, one_line
 
 # Subcommand modules, in the order --help lists them.
 COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "move", "pickplace", "runs", "report", "serve", "demo", "study", "export"]
@@ -128,31 +128,36 @@ def main(argv: list[str] | None = None) -> int:
         check_number_options(parser, args)
         return int(args._run(args) or 0)
     except InputError as exc:
-        print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
+        _say(args, f"error: {exc}")
         return EXIT_INPUT
     except (ConvergenceError, InfeasibleError) as exc:
-        print(f"robopt {args.command}: {exc}", file=sys.stderr)
+        _say(args, str(exc))
         return EXIT_FAIL
     except RobotError as exc:
-        print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
+        _say(args, f"error: {exc}")
         return EXIT_FAIL
     except UnicodeDecodeError as exc:
-        print(f"robopt {args.command}: error: a file is not UTF-8 text ({exc.reason})", file=sys.stderr)
+        _say(args, f"error: a file is not UTF-8 text ({exc.reason})")
         return EXIT_INPUT
     except OSError as exc:  # files the user named: unreadable input, unwritable output
         where = f" '{exc.filename}'" if exc.filename else ""
-        print(f"robopt {args.command}: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        _say(args, f"error: cannot use{where}: {exc.strerror or exc}")
         return EXIT_INPUT
     except sqlite3.Error as exc:  # a store damaged or locked after it was opened
-        print(f"robopt {args.command}: error: the store cannot be used ({exc})", file=sys.stderr)
+        _say(args, f"error: the store cannot be used ({exc})")
         return EXIT_INPUT
     except (RecursionError, MemoryError) as exc:  # a limit missed by the validators: still one line
-        print(f"robopt {args.command}: error: the input is too large or too deeply nested "
-              f"({type(exc).__name__}); see docs/limits.md", file=sys.stderr)
+        _say(args, f"error: the input is too large or too deeply nested ({type(exc).__name__}); "
+                   "see docs/limits.md")
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print(f"robopt {args.command}: interrupted", file=sys.stderr)
+        _say(args, "interrupted")
         return 130
+
+
+def _say(args, text: str) -> None:
+    """The one line of a refusal or failure on stderr: ``robopt CMD: TEXT``."""
+    print(one_line(f"robopt {args.command}: {text}", limit=4000), file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -9,8 +9,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..errors import InputError
 from ..model import load_arm
+from ..validate import string
 
 NAME = "export"
 HELP = ("Export a design: --format urdf (SI units, relative joint angles, efforts = motor "
@@ -28,9 +28,8 @@ def register(p):
 def run(args) -> int:
     from ..urdf import urdf_string
     arm = load_arm(args.design)
-    if args.name is not None and (not args.name.strip() or len(args.name) > 200):
-        raise InputError("--name", args.name, "must be a non-empty name of at most 200 characters",
-                         "command line")
+    if args.name is not None:  # non-empty, at most 200 characters, no control characters (XML)
+        string(args.name, "--name", "command line", max_len=200, empty=False)
     text = urdf_string(arm, name=args.name)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")

@@ -14,6 +14,7 @@ from ..files import read_text
 from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
 from ..torque import FourierTorque, TabulatedTorque
+from ..validate import MAX_MAGNITUDE, number
 from .common import emit_json, parse_floats, to_json, write_atomic
 from .runs import add_record_option, record_run
 
@@ -63,6 +64,9 @@ def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
             raise InputError(f"line {lineno}", line, "must be comma-separated numbers", filename) from None
         if len(vals) != n + 1:
             raise InputError(f"line {lineno}", line, f"needs {n + 1} columns: t and {n} torques", filename)
+        for j, v in enumerate(vals):  # finite and |x| <= 1e15, as every number robopt reads
+            number(v, f"line {lineno} column {j + 1} ({'t' if j == 0 else f'T{j}{j + 1}'})", filename,
+                   max_abs=MAX_MAGNITUDE)
         rows.append(vals)
     if len(rows) < 2:
         raise InputError("torque-table", filename, "needs at least 2 rows of numbers", filename)

@@ -34,6 +34,7 @@ from scipy.spatial import cKDTree
 
 from robopt import files
 from robopt.errors import InputError
+from robopt.validate import MAX_MAGNITUDE, choice, number
 
 from ._checks import MAX_FILE_BYTES, as_bool, as_float, as_str, as_vector
 from .composite import MAX_SEGMENTS, CompositePath
@@ -79,8 +80,13 @@ def _check_planar(e):
     return 1.0 if ex[2] > 0 else -1.0
 
 
+def _num(value, field):
+    """A number of the drawing: finite, |x| <= MAX_MAGNITUDE (robopt.validate, docs/limits.md)."""
+    return number(float(value), field, max_abs=MAX_MAGNITUDE)
+
+
 def _xy(v, mirror=1.0):
-    return np.array([mirror * float(v[0]), float(v[1])])
+    return np.array([mirror * _num(v[0], "x"), _num(v[1], "y")])
 
 
 def _bulge_segment(p0, p1, bulge):
@@ -98,7 +104,7 @@ def _bulge_segment(p0, p1, bulge):
 
 def _polyline_segments(e, vertices, closed, mirror):
     """Segments of (x, y, bulge) vertices; repeated vertices are skipped."""
-    pts = [(_xy(v, mirror), mirror * float(b)) for v, b in vertices]
+    pts = [(_xy(v, mirror), mirror * _num(b, "bulge")) for v, b in vertices]
     if closed and len(pts) > 1:
         pts.append((pts[0][0], 0.0))
     segs = []
@@ -122,12 +128,12 @@ def _entity_segments(e):
             raise InputError("entity", _label(e), "a line of positive length")
         return [Line(_xy(p0), _xy(p1))]
     if kind in ("ARC", "CIRCLE"):
-        c, r = _xy(e.dxf.center, mirror), float(e.dxf.radius)
+        c, r = _xy(e.dxf.center, mirror), _num(e.dxf.radius, "radius")
         if not r > 0.0:
             raise InputError("entity", _label(e), f"a radius > 0 (radius {r})")
         if kind == "CIRCLE":
             return [Circle(c, r, 180.0, -360.0) if mirror < 0 else Circle(c, r)]
-        a0, a1 = float(e.dxf.start_angle), float(e.dxf.end_angle)
+        a0, a1 = _num(e.dxf.start_angle, "start_angle"), _num(e.dxf.end_angle, "end_angle")
         sweep = (a1 - a0) % 360.0 or 360.0
         if mirror < 0:  # mirrored: x -> -x turns angles a -> 180 - a and the sense round
             return [Arc(c, r, 180.0 - a0, -sweep)]
@@ -137,8 +143,8 @@ def _entity_segments(e):
         if mirror < 0:
             raise InputError("entity", _label(e), "an ellipse with extrusion +Z (mirror it in the drawing)")
         a = float(np.hypot(*major))
-        b = a * float(e.dxf.ratio)
-        t0, t1 = float(e.dxf.start_param), float(e.dxf.end_param)
+        b = a * _num(e.dxf.ratio, "ratio")
+        t0, t1 = _num(e.dxf.start_param, "start_param"), _num(e.dxf.end_param, "end_param")
         sweep = (t1 - t0) % (2 * math.pi) or 2 * math.pi
         rot = math.degrees(math.atan2(major[1], major[0]))
         return [EllipticalArc(c, (a, b), math.degrees(t0), math.degrees(sweep), rot)]
@@ -288,8 +294,7 @@ def path_from_dxf(filename, *, layer=None, scale=None, offset=(0.0, 0.0), revers
     if layer is not None:
         layer = as_str(layer, "layer", source=name, max_len=255)
     reverse = as_bool(reverse, "reverse", source=name)
-    if units not in UNITS:
-        raise InputError("units", units, "one of " + ", ".join(UNITS), name)
+    units = choice(units, "units", UNITS, name)
     offset = np.array(as_vector(offset, "offset", source=name))
     doc = read_dxf(name)
     factor = _drawing_scale(doc, units, name) if scale is None else as_float(scale, "scale", positive=True, source=name)

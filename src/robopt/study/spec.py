@@ -15,9 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import InputError
-from ..model import arm_from_dict, arm_to_dict, read_toml
+from ..files import read_text
+from ..model import LIMITS, arm_from_dict, arm_to_dict, read_toml
 from ..paths import load_path
-from ..validate import number, vector
+from ..validate import MAX_DEPTH, magnitudes, nesting, number, string, vector
 
 # objective name -> (sense, needs a path job, description)
 OBJECTIVES = {
@@ -77,6 +78,14 @@ def _int(value, fieldname, src, lo, hi):
     if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
         raise InputError(fieldname, value, f"must be an integer from {lo} to {hi}", src)
     return int(value)
+
+
+def _name_in(value, fieldname, names, what, src):
+    """``value`` if it is a string naming one of ``names`` (a list or table is refused by
+    name, never a TypeError from a dict lookup)."""
+    if not isinstance(value, str) or value not in names:
+        raise InputError(fieldname, value, f"must be {what}: {', '.join(sorted(names)) or '(none)'}", src)
+    return value
 
 
 def _str(value, fieldname, src, allowed=None):
@@ -299,9 +308,10 @@ def _job(raw, where, n, base_dir, src, motors: bool) -> Job:
         if len(h) not in (1, n - 2):
             raise InputError(f"{where}.hold_deg", raw["hold_deg"],
                              f"needs 1 or {n - 2} angles (degrees)", src)
-        hold = tuple(math.radians(number(x, f"{where}.hold_deg", src)) for x in h)
+        hold = tuple(math.radians(number(x, f"{where}.hold_deg", src, max_abs=LIMITS["angle_deg"]))
+                     for x in h)
     elbow = raw.get("elbow")
-    if elbow is not None and (isinstance(elbow, bool) or elbow not in (1, -1)):
+    if elbow is not None and (type(elbow) is not int or elbow not in (1, -1)):
         raise InputError(f"{where}.elbow", elbow, "must be 1 or -1", src)
     samples = _int(raw.get("samples", 1001), f"{where}.samples", src, 11, 100_000)
     grid = _int(raw.get("grid", 1000), f"{where}.grid", src, 3, 100_000)
@@ -311,8 +321,8 @@ def _job(raw, where, n, base_dir, src, motors: bool) -> Job:
     if free_recheck > 1.0:
         raise InputError(f"{where}.free_recheck", free_recheck, "must be from 0 to 1 (a fraction "
                          "of the torque bounds)", src)
-    name = raw.get("name", path.name or Path(pf).stem)
-    return Job(str(name), path.to_dict(), tm, red, hold, elbow, samples, grid, free_nodes,
+    name = string(raw.get("name", path.name or Path(pf).stem), f"{where}.name", src, max_len=200)
+    return Job(name, path.to_dict(), tm, red, hold, elbow, samples, grid, free_nodes,
                free_end, free_recheck)
 
 
@@ -338,7 +348,7 @@ def _move(raw, n, units, base_has_bounds, motors, src) -> dict:
                          f"{stroke:.6g}", src)
     tool = None
     if "tool_deg" in raw:
-        tool = math.radians(number(raw["tool_deg"], "move.tool_deg", src))
+        tool = math.radians(number(raw["tool_deg"], "move.tool_deg", src, max_abs=LIMITS["angle_deg"]))
     tm = None
     if "torque_max" in raw:
         if motors:
@@ -354,6 +364,13 @@ def _move(raw, n, units, base_has_bounds, motors, src) -> dict:
     starts = _int(raw.get("starts", 24), "move.starts", src, 1, 500)
     return {"from": p0, "to": p1, "tool": tool, "torque_max": tm, "intervals": intervals,
             "starts": starts}
+
+
+def _bounded(value, fieldname, kind, src) -> float:
+    """A value of a continuous variable, within the design file's limits for its kind
+    (robopt.model.LIMITS: length/cg <= 1e6, mass/inertia <= 1e9); gears > 0."""
+    hi = LIMITS["length" if kind == "cg" else kind][1] if kind != "gear" else None
+    return number(value, fieldname, src, positive=kind != "cg", nonneg=True, hi=hi)
 
 
 def _variable(raw, where, n, catalogue, link_model, src) -> Variable:
@@ -384,9 +401,9 @@ def _variable(raw, where, n, catalogue, link_model, src) -> Variable:
         if not isinstance(ch, list) or not ch:
             raise InputError(f"{where}.choices", ch, "must be a list of catalogue names", src)
         for c in ch:
-            if c not in catalogue:
-                raise InputError(f"{where}.choices", c,
-                                 f"must be a catalogue motor: {', '.join(sorted(catalogue))}", src)
+            _name_in(c, f"{where}.choices", catalogue, "a catalogue motor", src)
+        if len(set(ch)) != len(ch):
+            raise InputError(f"{where}.choices", ch, "must not repeat a motor", src)
         for k in ("min", "max", "steps", "values"):
             if k in raw:
                 raise InputError(f"{where}.{k}", raw[k], "a motor variable takes only choices",
@@ -399,14 +416,15 @@ def _variable(raw, where, n, catalogue, link_model, src) -> Variable:
         vals = raw["values"]
         if not isinstance(vals, list) or not vals:
             raise InputError(f"{where}.values", vals, "must be a non-empty list of numbers", src)
-        vals = tuple(number(v, f"{where}.values", src, positive=kind != "cg", nonneg=True)
-                     for v in vals)
+        vals = tuple(_bounded(v, f"{where}.values", kind, src) for v in vals)
+        if len(set(vals)) != len(vals):
+            raise InputError(f"{where}.values", list(vals), "must not repeat a value", src)
         return Variable(name, kind, index, min(vals), max(vals), None, vals)
     for k in ("min", "max"):
         if k not in raw:
             raise InputError(f"{where}.{k}", None, "is required (or give values = [...])", src)
-    lo = number(raw["min"], f"{where}.min", src, positive=kind != "cg", nonneg=True)
-    hi = number(raw["max"], f"{where}.max", src, positive=kind != "cg", nonneg=True)
+    lo = _bounded(raw["min"], f"{where}.min", kind, src)
+    hi = _bounded(raw["max"], f"{where}.max", kind, src)
     if hi < lo:
         raise InputError(f"{where}.max", hi, f"must be >= min = {lo}", src)
     steps = _int(raw["steps"], f"{where}.steps", src, 1, 1000) if "steps" in raw else None
@@ -418,6 +436,12 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
     src = source
     base_dir = Path(base_dir or ".")
     _keys(data, _TOP, "", src)
+    # one check of every value first: nesting, and every number finite and |x| <= 1e15
+    # (robopt.validate; docs/limits.md) — the field checks below add the ranges
+    nesting(data, "file", src, max_depth=MAX_DEPTH)
+    magnitudes(data, "file", src)
+    if "description" in data:
+        string(data["description"], "description", src)
     name = _str(data.get("name", Path(source).stem), "name", src)
     if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
         raise InputError("name", name, "must use letters, digits, '_', '-', '.' only", src)
@@ -468,10 +492,7 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
             raise InputError("motors.choice", motors_t["choice"],
                              f"must be a catalogue name or a list of {n}", src)
         for c in ch:
-            if c not in catalogue:
-                raise InputError("motors.choice", c, "must be a catalogue motor: "
-                                 + (", ".join(sorted(catalogue)) or "(the catalogue is empty)"),
-                                 src)
+            _name_in(c, "motors.choice", catalogue, "a catalogue motor", src)
         choice = tuple(ch)
     g = motors_t.get("gear", 1.0)
     gear = (number(g, "motors.gear", src, positive=True),) * n if not isinstance(g, list) else \
@@ -528,7 +549,7 @@ def study_from_dict(data: dict, source: str = "<study>", base_dir: Path | None =
         raise InputError("objectives", objs, f"must be a list of one or more of "
                          f"{', '.join(OBJECTIVES)}", src)
     for o in objs:
-        if o not in OBJECTIVES:
+        if not isinstance(o, str) or o not in OBJECTIVES:
             raise InputError("objectives", o, f"must be one of {', '.join(OBJECTIVES)}", src)
     if len(set(objs)) != len(objs):
         raise InputError("objectives", objs, "must not repeat a name", src)
@@ -602,8 +623,8 @@ def _pickplace(raw, base_dir, src) -> dict:
     products = _int(raw.get("products", sc.products), "pickplace.products", src, 1, 1_000_000)
     search = _int(raw.get("search_products", 300), "pickplace.search_products", src, 1, 100_000)
     dfile = path.parent / read_toml(path)["design"]
-    return {"scenario": sc, "file": str(path), "file_text": path.read_text(encoding="utf-8"),
-            "design_text": dfile.read_text(encoding="utf-8"), "products": products,
+    return {"scenario": sc, "file": str(path), "file_text": read_text(path),
+            "design_text": read_text(dfile), "products": products,
             "search_products": search}
 
 
