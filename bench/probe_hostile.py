@@ -38,8 +38,10 @@ ELL = str(EX / "paths" / "ellipse.toml")
 LINE = str(EX / "paths" / "line.toml")
 X = "4.15,10.33,16.57,5.94,8.08,12.51,17.10,8.36,6.68,5.09,3.21,7.80"
 BIG = "9" * 400
-PROGRESS = re.compile(r"^(\s*\d+%|start |starts? \d|K = |batch \d|  |\[|study |evaluat|recorded in |"
-                      r"trying|auto|synthesis|term|library|building|wrote |written)", re.I)
+# progress and notes a command may print on stderr besides its one message line
+PROGRESS = re.compile(r"^(robopt \w+: )?(\s*\d+%|start |starts? \d|K ?= ?\d|batch \d+|  |\[|\d+/\d+ |"
+                      r"run \d+ recorded in |--resume: no evaluation log|evaluat|trying|auto|synthesis|"
+                      r"library|building|wrote |written)", re.I)
 
 DESIGN = (EX / "thesis-1984.toml").read_text()
 
@@ -234,7 +236,7 @@ def fixtures(tmp: Path) -> dict:
     shutil.copy(EX / "thesis-1984.toml", tmp / "thesis-1984.toml")
     study = (EX / "study.toml").read_text()
     w("st_ok_small.toml", study.replace("steps = 3", "steps = 2").replace('name = "fig19-ellipse"', 'name = "small"'))
-    w("st_novars.toml", re.sub(r"\[\[variable\]\][^\[]*", "", study))
+    w("st_novars.toml", study[:study.index("[[variable]]")] + study[study.index("[constraints]"):])
     w("st_1e6.toml", study.replace("steps = 3", "steps = 1000000"))
     w("st_steps0.toml", study.replace("steps = 3", "steps = 0"))
     w("st_steps_neg.toml", study.replace("steps = 3", "steps = -3"))
@@ -336,7 +338,7 @@ def cases(f: dict) -> list[tuple]:
     c("simulate at negative", ["simulate", D, "--fourier", X, "--at", "-0.1,0.1", "--json"], {2})
     c("simulate at dup", ["simulate", D, "--fourier", X, "--at", "0.1,0.1", "--json"], {0, 2})
     c("simulate unicode value", ["simulate", D, "--fourier", "\u0661,\u0662", "--json"], {2})
-    c("simulate dash value", ["simulate", D, "--fourier", "-1,-2,-3", "--json"], {2})
+    c("simulate dash value", ["simulate", D, "--fourier", "-1,-2,-3", "--t-end", "0.1", "--json"], {0, 1})
     c("simulate out dev", ["simulate", D, "--fourier", X, "--t-end", "0.1", "--out", "/dev/null"], {2})
     c("simulate out file", ["simulate", D, "--fourier", X, "--t-end", "0.1", "--out", D + "/x"], {2})
     for key in ("tt_nan", "tt_inf", "tt_back", "tt_cols", "tt_one", "tt_empty", "tt_long"):
@@ -351,7 +353,9 @@ def cases(f: dict) -> list[tuple]:
     for key in path_keys:
         argv = list(ms)
         argv[3] = f[key]
-        c(f"path {key[2:-5]}", argv, {1, 2} if key not in ("p_ok_toml",) else {0})
+        # degenerate-but-valid geometry (a zero-radius SVG arc is a line, overlaps are allowed) may
+        # succeed: only the contract is checked, except for the valid path
+        c(f"path {key[2:-5]}", argv, {0} if key == "p_ok_toml" else None)
     for dev in ("/dev/zero", f["fifo"], f["dir"]):
         c(f"path file {dev}", ["maxspeed", D, "--path", dev, "--torque-max", "20", "--json"], {2})
     # ---- maxspeed options
@@ -412,7 +416,7 @@ def cases(f: dict) -> list[tuple]:
                             ",".join(["1e308"] * 12), "--json"], {2})
     c("synth guess 1e6", ["synthesize", D, "--path", ELL, "--starts", "0", "--no-auto", "--guess",
                           ",".join(["1e6"] * 12), "--json"], {2})
-    c("synth guess 1e4", ["synthesize", D, "--path", ELL, "--starts", "0", "--no-auto", "--segments", "4",
+    c("synth guess 1e4", ["synthesize", D, "--path", ELL, "--starts", "0", "--no-auto", "--segments", "20",
                           "--terms", "1", "--time-limit", "5", "--quiet", "--guess", ",".join(["1e4"] * 12),
                           "--json"], {0, 1})
     c("synth segments 0", ["synthesize", D, "--path", ELL, "--segments", "0"], {2})
@@ -446,7 +450,7 @@ def cases(f: dict) -> list[tuple]:
     c("playback tmax 0", pb + ["--torque-max", "0"], {2})
     c("playback hold list", pb + ["--hold-deg", "1,2"], {2})
     # ---- ik
-    c("ik target far", ["ik", D, "--target", "100,0", "--json"], {1})
+    c("ik target far", ["ik", D, "--target", "100,0", "--json"], {2})  # unreachable: bad input (docs)
     c("ik target 1e308", ["ik", D, "--target", "1e308,0", "--json"], {2})
     c("ik target nan", ["ik", D, "--target", "nan,0", "--json"], {2})
     c("ik target 3 values", ["ik", D, "--target", "1,2,3"], {2})
@@ -465,7 +469,7 @@ def cases(f: dict) -> list[tuple]:
     c("move from unreachable", ["move", D, "--from", "20,0", "--to", "2,0.5", "--torque-max", "20"], {1, 2})
     c("move from 1e308", ["move", D, "--from", "1e308,0", "--to", "2,0.5", "--torque-max", "20"], {2})
     c("move from nan", ["move", D, "--from", "nan,0", "--to", "2,0.5", "--torque-max", "20"], {2})
-    c("move same point", ["move", D, "--from", "2,0", "--to", "2,0", "--torque-max", "20", "--json"], {0, 1, 2})
+    c("move same point", ["move", D, "--from", "2,0", "--to", "2,0", "--torque-max", "20", "--json"], {2})
     c("move tmax 0", ["move", D, "--from", "2,-0.5", "--to", "2,0.5", "--torque-max", "0"], {2})
     c("move tmax 1e15", mv[:6] + ["--torque-max", "1e15", "--starts", "2", "--intervals", "12", "--json"], {0, 1, 2})
     c("move tmax 1e-300", mv[:6] + ["--torque-max", "1e-300", "--starts", "2", "--intervals", "12", "--json"],
@@ -591,10 +595,14 @@ def cases(f: dict) -> list[tuple]:
     c("runs store junk", ["runs", "--store", f["d_binary_toml"], "list"], {2})
     c("runs store design", ["runs", "--store", D, "list"], {2})
     # ---- report
-    for key in ("r_obj", "r_nan", "r_list", "r_deep", "r_empty", "r_binary", "r_t_str", "r_vmax_str",
-                "r_lap_neg", "r_result_str", "r_bigint", "r_desired_bad", "r_desired_list", "r_t_only"):
+    for key in ("r_obj", "r_nan", "r_list", "r_deep", "r_empty", "r_binary", "r_bigint"):
         c(f"report {key[2:]}", ["report", f[f"{key}_json"], "--out", str(Path(f["tmp"]) / "rep"),
                                 "--no-animation", "--json"], {1, 2})
+    # robopt's keys holding odd values: reported with what can be drawn (tests/test_report.py,
+    # test_odd_result_files_report_without_traceback), so only the contract is checked
+    for key in ("r_t_str", "r_vmax_str", "r_lap_neg", "r_result_str", "r_desired_bad", "r_desired_list", "r_t_only"):
+        c(f"report {key[2:]}", ["report", f[f"{key}_json"], "--out", str(Path(f["tmp"]) / "rep"),
+                                "--no-animation", "--json"], None)
     c("report huge id", ["report", BIG, "--store", store], {2})
     c("report id 0", ["report", "0", "--store", store], {2})
     c("report frames 0", ["report", "1", "--store", store, "--frames", "0"], {2})

@@ -37,6 +37,21 @@ from .model import Arm, Link
 
 CONTROLLERS = ("open", "pd", "computed")
 
+#: Work budget of one playback: right-hand-side evaluations of the integrator over all
+#: controllers (a default run, fig. 19 arm on the half circle at 6 ft/s, needs about 83,000).
+MAX_EVALUATIONS = 500_000
+
+#: Highest closed-loop natural frequency (rad/s).
+MAX_OMEGA_N = 1e4
+
+#: Most noise intervals (duration / noise_dt): each is one integration piece.
+MAX_NOISE_INTERVALS = 20_000
+
+#: Ranges of the model error (docs/limits.md): payload and noise as fractions, inertia factor.
+MAX_PAYLOAD = 1e3
+MAX_NOISE = 10.0
+INERTIA_SCALE_RANGE = (1e-3, 1e3)
+
 
 @dataclass(frozen=True)
 class ModelError:
@@ -56,12 +71,13 @@ class ModelError:
     seed: int = 0
 
     def __post_init__(self):
-        for name, lo in (("payload", 0.0), ("noise", 0.0)):
+        for name, hi in (("payload", MAX_PAYLOAD), ("noise", MAX_NOISE)):
             v = getattr(self, name)
-            if not (np.isfinite(v) and v >= lo):
-                raise InputError(name, v, f"must be a finite number >= {lo}")
-        if not (np.isfinite(self.inertia_scale) and self.inertia_scale > 0):
-            raise InputError("inertia_scale", self.inertia_scale, "must be a finite number > 0")
+            if not (np.isfinite(v) and 0.0 <= v <= hi):
+                raise InputError(name, v, f"must be a finite number from 0 to {hi:g}")
+        lo, hi = INERTIA_SCALE_RANGE
+        if not (np.isfinite(self.inertia_scale) and lo <= self.inertia_scale <= hi):
+            raise InputError("inertia_scale", self.inertia_scale, f"must be a finite number from {lo:g} to {hi:g}")
         if not (np.isfinite(self.noise_dt) and self.noise_dt > 0):
             raise InputError("noise_dt", self.noise_dt, "must be a finite time > 0")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
@@ -132,13 +148,35 @@ def _accel(arm: Arm, th, om, T):
     return np.linalg.solve(C * np.cos(d), Q - h)
 
 
-def _integrate_piecewise(rhs, t, y0, knots, rtol, atol, label):
-    """States (N, 2n) at times t, integrating piece by piece between ``knots``."""
+class _Budget(Exception):
+    pass
+
+
+def _integrate_piecewise(rhs, t, y0, knots, rtol, atol, label, budget=None):
+    """States (N, 2n) at times t, integrating piece by piece between ``knots``.
+
+    ``budget``: a one-element list, the right-hand-side evaluations left (shared by the
+    controllers); when it runs out the integration stops with a ConvergenceError."""
     edges = np.concatenate([[t[0]], knots, [t[-1]]])
     Y = np.empty((t.size, y0.size))
     y = y0
+    where = [t[0]]
+
+    def counted(tt, yy):
+        if budget is not None:
+            budget[0] -= 1
+            if budget[0] < 0:
+                raise _Budget
+        where[0] = tt
+        return rhs(tt, yy)
+
     for a, b in zip(edges[:-1], edges[1:]):
-        sol = solve_ivp(rhs, (a, b), y, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        try:
+            sol = solve_ivp(counted, (a, b), y, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        except _Budget:
+            raise ConvergenceError(f"playback ({label}) stopped at t = {where[0]:.4g} s of {t[-1]:.4g} s: "
+                                   "the integration budget of the playback is used up (max_evaluations; "
+                                   "docs/limits.md)") from None
         if not sol.success:
             raise ConvergenceError(f"playback ({label}) failed at t = {a:.4g} s: {sol.message}")
         sel = (t >= a) & ((t < b) | (b == t[-1]))
@@ -151,7 +189,8 @@ def _integrate_piecewise(rhs, t, y0, knots, rtol, atol, label):
 def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelError | None = None,
              controllers=CONTROLLERS, omega_n: float | None = None, zeta: float = 1.0,
              path_points=None, web_speed: float = 0.0, rtol: float = 1e-7,
-             atol: float = 1e-9, torque_max=None) -> dict[str, PlaybackRun]:
+             atol: float = 1e-9, torque_max=None,
+             max_evaluations: int = MAX_EVALUATIONS) -> dict[str, PlaybackRun]:
     """Play a planned motion back on the true arm under each controller.
 
     Parameters
@@ -167,6 +206,8 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
     web_speed : v0 along +y for the relative positions (0 for an absolute path).
     torque_max : None, or the |T| limit of each motor (n,) (or one for all): the
         applied torques saturate there.
+    max_evaluations : work budget, right-hand-side evaluations over all controllers
+        (:data:`MAX_EVALUATIONS`); when used up, a ConvergenceError says how far it got.
     """
     err = model_error or ModelError()
     t = np.asarray(t, dtype=float)
@@ -174,8 +215,9 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
         raise InputError("t", t.shape, "needs at least 4 strictly increasing times")
     if not controllers:
         raise InputError("controller", controllers, f"needs at least one of {', '.join(CONTROLLERS)}")
-    if omega_n is not None and not (np.isfinite(omega_n) and omega_n > 0):
-        raise InputError("omega_n", omega_n, "must be a finite frequency > 0 (rad/s)")
+    if omega_n is not None and not (np.isfinite(omega_n) and 0 < omega_n <= MAX_OMEGA_N):
+        raise InputError("omega_n", omega_n, f"must be a frequency > 0 and <= {MAX_OMEGA_N:g} rad/s (stiffer "
+                         "loops need steps shorter than any motor can follow)")
     if not (np.isfinite(zeta) and zeta > 0):
         raise InputError("zeta", zeta, "must be a finite damping ratio > 0")
     for c in controllers:
@@ -195,6 +237,9 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
     wn = omega_n if omega_n is not None else max(20.0, 20.0 / duration)
     m_diag = np.diag(mass_matrix(arm, theta[0])[0])
     rng = np.random.default_rng(err.seed)
+    if duration / err.noise_dt > MAX_NOISE_INTERVALS:
+        raise InputError("noise_dt", err.noise_dt, f"must be >= {duration / MAX_NOISE_INTERVALS:.3g} s: at "
+                         f"most {MAX_NOISE_INTERVALS} noise intervals over the {duration:.4g} s plan")
     n_noise = int(np.ceil(duration / err.noise_dt)) + 2
     peak = np.abs(torque).max(axis=0)
     noise = rng.standard_normal((n_noise, n)) * err.noise * peak
@@ -218,6 +263,7 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
         return inverse_dynamics(arm, th, om, a_ref)[0]
 
     out = {}
+    budget = [int(max_evaluations)]
     y0 = np.concatenate([theta[0], omega[0]])
     # the noise jumps at these instants: integrate between them (a smooth
     # right-hand side on each piece, so the step control is not fooled)
@@ -230,7 +276,7 @@ def playback(arm: Arm, t, theta, omega, alpha, torque, *, model_error: ModelErro
             if tmax is not None:
                 T = np.clip(T, -tmax, tmax)
             return np.concatenate([om, _accel(plant, th, om, T)])
-        Y = _integrate_piecewise(rhs, t, y0, knots, rtol, atol, kind)
+        Y = _integrate_piecewise(rhs, t, y0, knots, rtol, atol, kind, budget)
         th, om = Y[:, :n], Y[:, n:]
         applied = np.array([control(kind, tt, a, b) for tt, a, b in zip(t, th, om)])
         sat = None

@@ -38,7 +38,7 @@ Stable public functions (keep these names and signatures):
     the data path of a per-link field: ``link_field(0, "mass") == "link[0].mass"``.
 
 Constants: :data:`MAX_MAGNITUDE` (default bound on |x| of any number),
-:data:`MAX_DEPTH`, :data:`MAX_ITEMS`, :data:`MAX_STARTS`, :data:`MAX_GUESS`.
+:data:`MAX_DEPTH`, :data:`MAX_ITEMS`, :data:`MAX_STARTS`, :data:`MAX_GUESS`, :data:`MAX_INT`.
 """
 
 from __future__ import annotations
@@ -65,6 +65,10 @@ MAX_DEPTH = 32
 
 #: Largest number of values (leaves and containers) in one parsed file.
 MAX_ITEMS = 2_000_000
+
+#: Largest integer of any integer option or field (seeds, counts, ids): 2^63 - 1, the
+#: largest SQLite INTEGER and numpy int64.
+MAX_INT = 2 ** 63 - 1
 
 #: Largest ``--starts`` of ``synthesize`` on the command line (the web API allows 10).
 MAX_STARTS = 100

@@ -77,19 +77,25 @@ def _value_options(parser: argparse.ArgumentParser) -> dict[str, set[str]]:
 
 def check_number_options(parser: argparse.ArgumentParser, args) -> None:
     """Every ``type=float`` option of the chosen subcommand: |x| <= MAX_MAGNITUDE (so not
-    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE) — one check for every command
-    (docs/limits.md).  NaN is refused by each command's own check."""
-    from ..validate import MAX_MAGNITUDE, MIN_MAGNITUDE
+    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE); every ``type=int`` option (counts,
+    seeds): |n| <= 2^63 - 1 — one check for every command (docs/limits.md).  NaN is refused
+    by each command's own check; each command adds its own ranges."""
+    from ..validate import MAX_INT, MAX_MAGNITUDE, MIN_MAGNITUDE
     for action in parser._actions:
         if not isinstance(action, argparse._SubParsersAction) or args.command not in action.choices:
             continue
         for a in action.choices[args.command]._actions:
-            if a.type is not float or not a.option_strings:
+            if a.type not in (float, int) or not a.option_strings:
                 continue
             value = getattr(args, a.dest, None)
             values = value if isinstance(value, list) else [value]
             for v in values:
                 if v is None:
+                    continue
+                if a.type is int:  # counts and seeds: a 64-bit integer at most (numpy, SQLite, C)
+                    if abs(v) > MAX_INT:
+                        raise InputError(a.option_strings[-1], v, f"must be an integer of magnitude at "
+                                         f"most {MAX_INT} (2^63 - 1)", "command line")
                     continue
                 # NaN is left to the command's own check (it names its field); inf is too large
                 if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):

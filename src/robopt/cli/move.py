@@ -65,6 +65,9 @@ def run(args) -> int:
     p1 = np.array(parse_floats(args.dst, "--to", count=2))
     reachable(arm, p0, "--from")
     reachable(arm, p1, "--to")
+    if np.hypot(*(p1 - p0)) <= 1e-9 * arm.reach:  # nothing to move: the solver would only shrink T
+        raise InputError("--to", args.dst, f"must differ from --from = {args.src} (a move of positive "
+                         "length)", "command line")
     tm = torque_bounds_option(args.torque_max, arm, required=True, design=args.design)
     jm = None
     if args.jerk_max is not None:

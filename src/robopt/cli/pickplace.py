@@ -11,6 +11,7 @@ missed, 2 for bad input.
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
@@ -135,6 +136,9 @@ def run(args) -> int:
         emit_json(out)
     else:
         print(_text(out))
+    if res.missed:  # exit 1 says why, in one line
+        reasons = ", ".join(f"{k} {r}" for r, k in sorted(out["missed_reasons"].items()))
+        print(f"robopt pickplace: {res.missed} of {res.rejects} rejects missed ({reasons})", file=sys.stderr)
     return EXIT_OK if res.missed == 0 else EXIT_FAIL
 
 

@@ -52,6 +52,12 @@ def register(p):
     add_record_option(p)
 
 
+# fields of robopt.playback -> the options they come from
+_OPTIONS = {"payload": "--payload", "inertia_scale": "--inertia-scale", "noise": "--noise",
+            "noise_dt": "--noise-dt", "seed": "--seed", "omega_n": "--omega-n", "torque_max": "--torque-max",
+            "controller": "--controllers"}
+
+
 def run(args) -> int:
     arm = load_arm(args.design)
     path = load_path(args.path)
@@ -68,12 +74,17 @@ def run(args) -> int:
     m = timed_motion(arm, table, args.speed, samples=args.samples, redundancy=args.redundancy, hold=hold)
     T = path_torques(arm, m)
     c1 = time.process_time()
-    err = ModelError(payload=args.payload, inertia_scale=args.inertia_scale, noise=args.noise,
-                     noise_dt=args.noise_dt, seed=args.seed)
     poly = table.point_at_s(np.linspace(0.0, table.total, 4001))
-    out = playback(arm, m.t, m.theta, m.omega, m.alpha, T, model_error=err, controllers=ctrl,
-                   omega_n=args.omega_n, path_points=poly, web_speed=m.web_speed,
-                   torque_max=tmax)
+    try:  # the model's checks (ranges, noise intervals) name the option they came from
+        err = ModelError(payload=args.payload, inertia_scale=args.inertia_scale, noise=args.noise,
+                         noise_dt=args.noise_dt, seed=args.seed)
+        out = playback(arm, m.t, m.theta, m.omega, m.alpha, T, model_error=err, controllers=ctrl,
+                       omega_n=args.omega_n, path_points=poly, web_speed=m.web_speed,
+                       torque_max=tmax)
+    except InputError as exc:
+        if exc.source is not None or exc.field not in _OPTIONS:
+            raise
+        raise InputError(_OPTIONS[exc.field], exc.value, exc.allowed, "command line") from None
     c2 = time.process_time()
     u = arm.unit_names
     names = motor_names(arm.n)

@@ -72,11 +72,28 @@ class Progress:
         self.stream.flush()
 
 
+#: Most worker processes of the embedded cluster (each is a Python process of ~150 MB).
+MAX_WORKERS = 64
+
+
+def _check_out_dir(out: Path, field: str) -> None:
+    """The output folder is usable (a folder, or creatable) BEFORE any evaluation runs."""
+    if out.exists() and not out.is_dir():
+        raise InputError(field, str(out), "must be a folder (this is a file)", "command line")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(field, str(out), f"must be a folder robopt can create ({exc.strerror or exc})",
+                         "command line") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise InputError(field, str(out), "must be a writable folder", "command line")
+
+
 def run(args) -> int:
     from ..study import load_study, run_study
     study = load_study(args.study)
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise InputError("--workers", args.workers, "must be from 1 to 1024", "command line")
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS:
+        raise InputError("--workers", args.workers, f"must be from 1 to {MAX_WORKERS}", "command line")
     if args.scheduler is not None:
         if not _ADDRESS.match(args.scheduler):
             raise InputError("--scheduler", args.scheduler, "must be a scheduler address such "
@@ -86,6 +103,7 @@ def run(args) -> int:
                              "(not with --scheduler)", "command line")
     store = args.store or os.environ.get(ENV_VAR) or DEFAULT_FILE
     out = Path(args.out or study.output or f"study-{study.name}")
+    _check_out_dir(out, "--out" if args.out else "output.dir" if study.output else "--out")
     if args.resume:
         from ..study import log_path
         log = log_path(store, study)

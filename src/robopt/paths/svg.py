@@ -369,7 +369,7 @@ def svg_path_points(d, *, samples=2000, source=None):
     for (start, segs, _), lens in zip(subpaths, lengths):
         pieces.append(start[None, :])
         for seg, length in zip(segs, lens):
-            n = max(1 if isinstance(seg, Line) else 8, math.ceil(samples * length / total))
+            n = max(1 if isinstance(seg, Line) else 8, math.ceil(samples * (length / total)))  # no overflow
             if sum(len(p) for p in pieces) + n > MAX_POINTS:
                 raise InputError("samples", samples, f"at most {MAX_POINTS} points in all", source)
             pieces.append(seg(np.linspace(0.0, 1.0, n + 1)[1:]))
