@@ -75,32 +75,45 @@ def _value_options(parser: argparse.ArgumentParser) -> dict[str, set[str]]:
     return out
 
 
+def _chosen_actions(parser: argparse.ArgumentParser, args):
+    """The actions of the chosen subcommand and of its chosen nested subcommands
+    (``runs list``): every parser on the way whose name is among the parsed values."""
+    out, todo = [], [parser]
+    chosen = {v for v in vars(args).values() if isinstance(v, str)}
+    while todo:
+        p = todo.pop()
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                todo.extend(sp for name, sp in action.choices.items()
+                            if (name == args.command if p is parser else name in chosen))
+            elif p is not parser:
+                out.append(action)
+    return out
+
+
 def check_number_options(parser: argparse.ArgumentParser, args) -> None:
     """Every ``type=float`` option of the chosen subcommand: |x| <= MAX_MAGNITUDE (so not
     infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE); every ``type=int`` option (counts,
     seeds): |n| <= 2^63 - 1 — one check for every command (docs/limits.md).  NaN is refused
     by each command's own check; each command adds its own ranges."""
     from ..validate import MAX_INT, MAX_MAGNITUDE, MIN_MAGNITUDE
-    for action in parser._actions:
-        if not isinstance(action, argparse._SubParsersAction) or args.command not in action.choices:
+    for a in _chosen_actions(parser, args):
+        if a.type not in (float, int) or not a.option_strings:
             continue
-        for a in action.choices[args.command]._actions:
-            if a.type not in (float, int) or not a.option_strings:
+        value = getattr(args, a.dest, None)
+        values = value if isinstance(value, list) else [value]
+        for v in values:
+            if v is None:
                 continue
-            value = getattr(args, a.dest, None)
-            values = value if isinstance(value, list) else [value]
-            for v in values:
-                if v is None:
-                    continue
-                if a.type is int:  # counts and seeds: a 64-bit integer at most (numpy, SQLite, C)
-                    if abs(v) > MAX_INT:
-                        raise InputError(a.option_strings[-1], v, f"must be an integer of magnitude at "
-                                         f"most {MAX_INT} (2^63 - 1)", "command line")
-                    continue
-                # NaN is left to the command's own check (it names its field); inf is too large
-                if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
-                    raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
-                                     f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
+            if a.type is int:  # counts and seeds: a 64-bit integer at most (numpy, SQLite, C)
+                if abs(v) > MAX_INT:
+                    raise InputError(a.option_strings[-1], v, f"must be an integer of magnitude at "
+                                     f"most {MAX_INT} (2^63 - 1)", "command line")
+                continue
+            # NaN is left to the command's own check (it names its field); inf is too large
+            if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
+                raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
+                                 f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
 
 
 def normalise_argv(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:

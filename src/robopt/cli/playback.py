@@ -54,7 +54,7 @@ def register(p):
 
 # fields of robopt.playback -> the options they come from
 _OPTIONS = {"payload": "--payload", "inertia_scale": "--inertia-scale", "noise": "--noise",
-            "noise_dt": "--noise-dt", "seed": "--seed", "omega_n": "--omega-n", "torque_max": "--torque-max",
+            "noise_dt": "--noise-dt", "seed": "--seed", "torque_max": "--torque-max",
             "controller": "--controllers"}
 
 
