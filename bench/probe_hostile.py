@@ -633,8 +633,9 @@ def cases(f: dict) -> list[tuple]:
       {"ROBOPT_STORE": "/dev/zero"})
     c("store timeout env bad", ["simulate", D, "--fourier", X, "--t-end", "0.1", "--samples", "3", "--store",
                                 store], {2}, {"ROBOPT_STORE_TIMEOUT": "1e400"})
-    c("solve seconds env bad", ["plan", D, "--path", LINE, "--time-optimal", "--torque-max", "20", "--samples",
-                                "50"], {2}, {"ROBOPT_SOLVE_SECONDS": "nan"})
+    # read where an IPOPT solve is built (move, plan --min-time-free, ...; plan --time-optimal has none)
+    c("solve seconds env bad", ["move", D, "--from", "2,-0.5", "--to", "2,0.5", "--torque-max", "20", "--starts",
+                                "1", "--intervals", "10"], {2}, {"ROBOPT_SOLVE_SECONDS": "nan"})
     return C
 
 

@@ -229,3 +229,10 @@ def test_cli_prints_a_multi_line_failure_as_one_line(monkeypatch, capsys):
     monkeypatch.setattr(sim_cmd, "run", failing)
     code, out, err = cli(capsys, "simulate", D, "--fourier", "1,1,1")
     assert code == 1 and err == "robopt simulate: first line second line\n"
+
+
+def test_no_command_is_one_line_on_stderr(capsys):
+    # probe "no command": exit 2 with the help on stdout and nothing on stderr
+    code, out, err = cli(capsys)
+    assert code == 2 and "usage: robopt" in out
+    assert err.count("\n") == 1 and "a command is required" in err and "study" in err

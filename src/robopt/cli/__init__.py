@@ -141,6 +141,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(normalise_argv(parser, argv))
     if not getattr(args, "_run", None):
         parser.print_help()
+        print(f"robopt: error: a command is required: one of {', '.join(COMMANDS)} (see 'robopt --help')",
+              file=sys.stderr)
         return EXIT_INPUT
     args.cpu_start = time.process_time()  # CPU time of the run (runs.record_run)
     try:
