@@ -16,7 +16,7 @@ import tomllib
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from robopt.errors import InputError
-from robopt.paths import load_path, path_from_dict
+from robopt.paths import ArcLengthTable, load_path, path_from_dict
 from robopt.study.spec import study_from_dict
 
 from reference import EXAMPLES
@@ -140,7 +140,7 @@ def test_dxf_text(tmp_path_factory, text, scale):
     (folder / "d.dxf").write_text(text, encoding="utf-8", errors="surrogatepass")
     spec = 'type = "dxf"\nfile = "d.dxf"\n' + (f"scale = {scale!r}\n" if scale is not None else "")
     (folder / "p.toml").write_text(spec)
-    contract_loader(load_path, folder / "p.toml")
+    contract_loader(lambda f: ArcLengthTable(load_path(f)), folder / "p.toml")
 
 
 # --------------------------------------------------------------------------- SVG path data and files
@@ -156,7 +156,8 @@ svg_token = st.one_of(st.sampled_from(list("MmLlHhVvCcSsQqTtAaZz")), svg_numbers
        st.sampled_from([0.01, 1.0, 1e-300, 1e15]))
 def test_svg_path_data(d, curve, scale):
     spec = {"type": "svg", "d": "M 0 0 " + d, "scale": scale, "offset": [2.0, 0.0], "curve": curve}
-    contract_loader(lambda s: path_from_dict(s, source="fuzz.toml", allow_files=False), spec)
+    # the loaded path must also survive the arc-length table every command builds next
+    contract_loader(lambda s: ArcLengthTable(path_from_dict(s, source="fuzz.toml", allow_files=False)), spec)
 
 
 svg_documents = st.one_of(

@@ -145,6 +145,15 @@ def test_svg_spline_of_huge_coordinates_without_overflow():
     assert np.all(np.isfinite(pts)) and np.ptp(pts[:, 0]) > 0
 
 
+def test_imported_path_beyond_range_refused_before_the_arc_length(tmp_path, capsys):
+    # SVG path data takes any finite number; 1e308 x scale 0.01 was a ValueError traceback from the
+    # arc-length spline (maxspeed): the built path of any path file is checked against 1e15
+    p = tmp_path / "p.toml"
+    p.write_text('type = "svg"\nd = "M 0 0 L 1e308 0 L 1e308 1e308"\nscale = 0.01\n')
+    line = refused(capsys, "maxspeed", D, "--path", p, "--torque-max", "20", needle="p.toml")
+    assert "field 'path' = 'points out to 1e+306'" in line and "<= 1e+15" in line
+
+
 # --------------------------------------------------------------------------- messages
 def test_messages_are_one_line_whatever_they_quote(capsys):
     e = InputError("d", "x", "a valid file (line\n  2 is\tbroken)", "p.toml")

@@ -10,9 +10,11 @@ from __future__ import annotations
 import json
 import os
 
+import numpy as np
+
 from robopt.errors import InputError
 from robopt.files import parse_toml
-from robopt.validate import magnitudes
+from robopt.validate import MAX_MAGNITUDE, magnitudes
 
 from ._checks import as_float, as_str, as_vector
 from .base import Path
@@ -98,11 +100,32 @@ def path_from_dict(d, *, source=None, base_dir=None, allow_files=True):
         Unknown type or keys, missing or malformed fields, unreadable files.
     """
     try:
-        return _build(d, source, base_dir, allow_files)
+        return _within_range(_build(d, source, base_dir, allow_files))
     except InputError as exc:
         if exc.source is None:
             raise InputError(exc.field, exc.value, exc.allowed, source) from None
         raise
+
+
+def _within_range(path):
+    """The built path lies within |x|, |y| <= MAX_MAGNITUDE (design length unit): the numbers
+    of the file are bounded, but an imported drawing's coordinates times ``scale`` need not be
+    (SVG path data takes any finite number), and a path beyond it overflows its arc length."""
+    with np.errstate(all="ignore"):
+        pts = np.asarray(path.sample(257), dtype=float).reshape(-1, 2)
+        breaks = np.asarray(path.breakpoints, dtype=float)[:MAX_CHECKED_BREAKS]
+        if breaks.size:  # the segment ends (a sample may step over a far corner)
+            pts = np.vstack([pts, np.asarray(path(breaks), dtype=float).reshape(-1, 2)])
+        worst = float(np.max(np.abs(pts))) if pts.size else 0.0
+    if not (np.all(np.isfinite(pts)) and worst <= MAX_MAGNITUDE):
+        raise InputError("path", f"points out to {worst:g}" if np.isfinite(worst) else "non-finite points",
+                         f"a path within |x|, |y| <= {MAX_MAGNITUDE:g} (length unit, after scale and "
+                         "offset; docs/limits.md)")
+    return path
+
+
+#: Breakpoints (segment ends) checked by _within_range besides the 257 samples.
+MAX_CHECKED_BREAKS = 10_000
 
 
 def _build(d, source, base_dir, allow_files):
