@@ -129,6 +129,8 @@ def fixtures(tmp: Path) -> dict:
     w("p_svg_junk.toml", 'type = "svg"\nd = "Q Q Q 1e999 \\u0000"\nscale = 0.01\noffset = [2, 0]\n')
     w("p_svg_same_pt_arc.toml", 'type = "svg"\nd = "M 10 10 A 5 5 0 0 1 10 10"\nscale = 0.01\noffset = [2, 0]\n')
     w("p_svg_overlap.toml", 'type = "svg"\nd = "M 0 0 L 50 0 L 0 0 L 50 0"\nscale = 0.01\noffset = [2, 0]\n')
+    w("p_svg_huge_scaled.toml", 'type = "svg"\nd = "M 0 0 L 1e308 0 L 1e308 1e308"\nscale = 0.01\n')
+    w("p_expr_huge_out.toml", 'type = "expression"\nx = "u*1e300"\ny = "u"\nu_range = [0, 1]\n')
     w("p_svg_huge.toml", 'type = "svg"\nd = "M 0 0 L 1e300 1e300"\nscale = 1e300\noffset = [2, 0]\n')
     w("p_svg_scale0.toml", 'type = "svg"\nd = "M 0 0 L 50 0"\nscale = 0\noffset = [2, 0]\n')
     w("p_svg_samples.toml", 'type = "svg"\nd = "M 0 0 L 50 0 L 50 50"\ncurve = "spline"\nsamples = 1000000000\nscale = 0.01\noffset = [2, 0]\n')
@@ -723,6 +725,59 @@ def study_kill_resume(tmp: Path) -> list[tuple[str, str]]:
     return rows
 
 
+def store_cases(tmp: Path) -> list[tuple[str, str]]:
+    """Runs of every kind recorded in one store, then hostile use of that store: report and
+    export of each run, compare across kinds, exports onto files, a damaged and a read-only store
+    (the computed result must still be kept: docs/limits.md)."""
+    rows = []
+    store = tmp / "kinds.db"
+    runs = [
+        ("simulate", ["simulate", D, "--fourier", X, "--t-end", "0.2", "--samples", "11"]),
+        ("maxspeed", ["maxspeed", D, "--path", LINE, "--torque-max", "20", "--samples", "101"]),
+        ("plan speed", ["plan", D, "--path", LINE, "--speed", "1", "--samples", "101"]),
+        ("plan time-optimal", ["plan", D, "--path", LINE, "--time-optimal", "--torque-max", "20", "--samples", "100"]),
+        ("playback", ["playback", D, "--path", str(EX / "paths" / "half-circle.toml"), "--speed", "1",
+                      "--samples", "21", "--controllers", "open"]),
+        ("pickplace", ["pickplace", str(EX / "pickplace.toml"), "--products", "20", "--search-products", "0"]),
+    ]
+
+    def row(name, argv, expect, env=None):
+        code, out, err, dt = run_case(argv, env, tmp)
+        v = verdict(code, out, err, expect, "--json" in argv)
+        rows.append((name, v if v != "ok" else f"ok ({dt:.1f} s, exit {code})"))
+        return code, out, err
+
+    for name, argv in runs:
+        row(f"store: record {name}", argv + ["--store", str(store)], {0, 1})
+    code, out, err = row("store: runs list", ["runs", "--store", str(store), "list", "--json"], {0})
+    ids = []
+    if code == 0:
+        data = json.loads(out)
+        ids = [r["id"] for r in (data.get("runs", data) if isinstance(data, dict) else data)]
+    for i in ids:
+        row(f"store: report run {i}", ["report", str(i), "--store", str(store), "--out", str(tmp / f"rep{i}"),
+                                       "--no-animation", "--json"], {0})
+        row(f"store: runs export {i} onto a file", ["runs", "--store", str(store), "export", str(i), "--out", D],
+            {2})
+    if ids:
+        row("store: compare every kind", ["runs", "--store", str(store), "compare", *map(str, ids), "--json"], {0})
+    bad = tmp / "damaged.db"
+    bad.write_bytes(store.read_bytes()[:4096] + b"\x00garbage" * 100)
+    code, out, err = row("store: damaged, simulate keeps the result",
+                         ["simulate", D, "--fourier", X, "--t-end", "0.1", "--samples", "5", "--store", str(bad)], {2})
+    kept = re.search(r"(robopt-unsaved-\S+?\.json)", err)
+    rows.append(("store: damaged, result file named and written",
+                 "ok" if kept and (tmp / kept.group(1)).exists() else f"FAIL: {err.strip()[:100]}"))
+    ro = tmp / "ro.db"
+    ro.write_bytes(store.read_bytes())
+    os.chmod(ro, 0o444)
+    if os.geteuid() != 0:  # root writes a read-only file anyway
+        row("store: read-only, simulate keeps the result",
+            ["simulate", D, "--fourier", X, "--t-end", "0.1", "--samples", "5", "--store", str(ro)], {2})
+    row("store: damaged, runs list", ["runs", "--store", str(bad), "list"], {2})
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-k", default="", help="only cases whose name contains this")
@@ -746,11 +801,13 @@ def main() -> int:
         note = "" if v != "ok" else (last[-1][:90] if last and code else "")
         print(f"{name[:44]:44s} {str(code):>4s} {dt:5.1f}  {'ok' if v == 'ok' else 'FAIL ' + v}  {note}",
               flush=True)
+    extra = store_cases(tmp) if not args.k or "store" in args.k else []
     if args.slow:
-        for name, v in study_kill_resume(tmp):
-            fails += not v.startswith("ok")
-            print(f"{name:44s} {'':>4s} {'':>5s}  {v}", flush=True)
-    print(f"\n{len(todo) + (2 if args.slow else 0)} cases, {fails} failed")
+        extra += study_kill_resume(tmp)
+    for name, v in extra:
+        fails += not v.startswith("ok")
+        print(f"{name[:44]:44s} {'':>4s} {'':>5s}  {v}", flush=True)
+    print(f"\n{len(todo) + len(extra)} cases, {fails} failed")
     if args.keep:
         print("scratch:", tmp)
     else:
