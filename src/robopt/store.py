@@ -401,6 +401,54 @@ class Store:
                                      f"FROM {ENTITY_TABLES[kind]} GROUP BY name ORDER BY name").fetchall()
         return [dict(r) for r in rows]
 
+    def refs(self, kind: str, name: str) -> list[int]:
+        """Ids of the runs that refer to any version of a design/path/scenario name."""
+        if kind not in ENTITY_TABLES:
+            raise InputError("kind", kind, "must be design, path or scenario", "store")
+        with self._lock:
+            rows = self.conn.execute(f"SELECT r.id FROM runs r JOIN {ENTITY_TABLES[kind]} e "
+                                     f"ON e.id = r.{kind}_id WHERE e.name = ? ORDER BY r.id",
+                                     (name,)).fetchall()
+        return [int(r[0]) for r in rows]
+
+    def rename(self, kind: str, old: str, new: str) -> int:
+        """Give every version of a design/path/scenario name ``old`` the name ``new`` (versions,
+        ids and the runs that refer to them are kept).  Refused (InputError) if ``old`` does not
+        exist or ``new`` is already taken.  Returns the number of versions renamed."""
+        if kind not in ENTITY_TABLES:
+            raise InputError("kind", kind, "must be design, path or scenario", "store")
+        if not isinstance(new, str) or not new.strip():
+            raise InputError("new_name", new, "must be a non-empty string", "store")
+        table = ENTITY_TABLES[kind]
+        with self._tx() as c:
+            if c.execute(f"SELECT 1 FROM {table} WHERE name = ?", (new,)).fetchone() is not None:
+                raise InputError("new_name", new, f"is taken: a {kind} of that name exists "
+                                 "(choose another, or delete it first)", "store")
+            n = c.execute(f"UPDATE {table} SET name = ? WHERE name = ?", (new, old)).rowcount
+            if n == 0:
+                raise InputError(kind, old, f"no such {kind} in {self.path}", "store")
+        return int(n)
+
+    def delete_name(self, kind: str, name: str) -> int:
+        """Delete every version of a design/path/scenario name.  Refused (InputError, nothing
+        deleted) while a run refers to one of its versions — delete those runs first, so no run
+        loses its inputs.  Returns the number of versions deleted."""
+        if kind not in ENTITY_TABLES:
+            raise InputError("kind", kind, "must be design, path or scenario", "store")
+        table = ENTITY_TABLES[kind]
+        with self._tx() as c:
+            used = [int(r[0]) for r in c.execute(
+                f"SELECT r.id FROM runs r JOIN {table} e ON e.id = r.{kind}_id WHERE e.name = ? "
+                "ORDER BY r.id", (name,)).fetchall()]
+            if used:
+                shown = ", ".join(str(i) for i in used[:10]) + (", ..." if len(used) > 10 else "")
+                raise InputError(kind, name, f"is used by {len(used)} run(s) ({shown}): delete those "
+                                 "runs first", "store")
+            n = c.execute(f"DELETE FROM {table} WHERE name = ?", (name,)).rowcount
+            if n == 0:
+                raise InputError(kind, name, f"no such {kind} in {self.path}", "store")
+        return int(n)
+
     # -- runs ------------------------------------------------------------------
     def start_run(self, kind: str, design_id: int | None = None, path_id: int | None = None,
                   params: dict | None = None, *, scenario_id: int | None = None,

@@ -31,7 +31,8 @@ from ..store import Store, plain
 from . import runs
 from .jobs import JobQueue, QueueFull, error_dict, plain_value
 from ..records import run_kind_aliases
-from .models import ID_MAX, PARAMS, DesignBody, ImportBody, JobBody, PathBody
+from .models import (ID_MAX, PARAMS, CompareBody, ConvertBody, DesignBody, ImportBody, JobBody, NameBody,
+                     PathBody, ScenarioBody)
 
 StoreId = Annotated[int, PathParam(ge=1, le=ID_MAX, description="a store id, 1 to 2^63 - 1")]
 
@@ -213,6 +214,15 @@ async def _events(job):
         job.unlisten(wake)
 
 
+class _Problem(Exception):
+    """A 4xx answer with the error shape {field, value, allowed, message} (404, 409, ...)."""
+
+    def __init__(self, status, message, field=None, value=None, allowed=None, **extra):
+        super().__init__(message)
+        self.status, self.message, self.field, self.value, self.allowed, self.extra = \
+            status, message, field, value, allowed, extra
+
+
 def _dumps(data) -> str:
     return json.dumps(plain(data), allow_nan=False, separators=(",", ":"))
 
@@ -372,6 +382,115 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
     def get_path(path_id: StoreId):
         return _json(store.get_path(path_id))
 
+    # ------------------------------------------------------------------ scenarios
+    @app.post("/api/scenarios/validate", tags=["scenarios"])
+    def validate_scenario(body: ScenarioBody):
+        """Check a pick & place scenario's tables with the package's loader
+        (``robopt.pickplace.scenario``) against the design given (default: the example arm)."""
+        sc, data = _scenario(body)
+        return _json({"ok": True, "scenario": data, "place": sc.place_kind, "products": sc.products,
+                      "belt_speed": sc.speed, "units": sc.arm.unit_names})
+
+    def _scenario(body: ScenarioBody):
+        design = body.design
+        if design is None:
+            design = runs.examples()["designs"].get("pickplace-arm") or runs.examples()["designs"]["thesis-1984"]
+        arm = runs.build_arm(design)
+        data = {k: v for k, v in body.scenario.items() if k != "design"}
+        return runs.build_scenario(data, arm), data
+
+    @app.post("/api/scenarios", status_code=201, tags=["scenarios"])
+    def save_scenario(body: ScenarioBody):
+        """Save a scenario (validated as above; its ``design`` key is not stored: a run uses the
+        design it is started with)."""
+        _sc, data = _scenario(body)
+        name = _safe_name(body.name, "web scenario")
+        sid = store.save_scenario(name, data)
+        rec = store.get_scenario(sid)
+        return _json({k: rec[k] for k in ("id", "name", "version", "created")}, 201)
+
+    @app.get("/api/scenarios", tags=["scenarios"])
+    def list_scenarios():
+        return _json(_with_ids("scenario"))
+
+    @app.get("/api/scenarios/{scenario_id}", tags=["scenarios"])
+    def get_scenario(scenario_id: StoreId):
+        return _json(store.get_scenario(scenario_id))
+
+    # ------------------------------------------------------------------ saved names: rename, duplicate, delete
+    def _name_routes(kinds: str, kind: str):
+        def _exists(name):
+            if not store.history(kind, name):
+                raise _Problem(404, f"no {kind} named {name!r} in the store", "name", name,
+                               f"a saved {kind} name (GET /api/{kinds})")
+
+        def _free(new):
+            if store.history(kind, new):
+                raise _Problem(409, f"a {kind} named {new!r} exists already: choose another name",
+                               "new_name", new, f"a name no saved {kind} has")
+
+        def _new(body):
+            if body.new_name is None:
+                raise InputError("new_name", None, "is required", "request")
+            new = body.new_name.strip()
+            if not re.fullmatch(r"[\w .,()+\-]{1,120}", new) or not re.search(r"[^\W_]", new):
+                raise InputError("new_name", body.new_name, "must be 1 to 120 letters, digits, spaces and "
+                                 ". , ( ) + - _ with at least one letter or digit", "request")
+            return new
+
+        @app.post(f"/api/{kinds}/rename", tags=[kinds], name=f"rename_{kind}")
+        def rename(body: NameBody):
+            """Rename every version of a saved name (the runs keep referring to them)."""
+            new = _new(body)
+            _exists(body.name)
+            _free(new)
+            n = store.rename(kind, body.name, new)
+            return _json({"name": new, "old_name": body.name, "versions": n, **_latest(kind, new)})
+
+        @app.post(f"/api/{kinds}/duplicate", status_code=201, tags=[kinds], name=f"duplicate_{kind}")
+        def duplicate(body: NameBody):
+            """Copy the latest version of a saved name to a new name (its version 1)."""
+            new = _new(body)
+            _exists(body.name)
+            _free(new)
+            src = getattr(store, f"get_{kind}")(body.name)
+            new_id = getattr(store, f"save_{kind}")(new, src["data"])
+            return _json({"name": new, "from": {"name": src["name"], "version": src["version"]},
+                          **_latest(kind, new), "id": new_id}, 201)
+
+        @app.post(f"/api/{kinds}/delete", tags=[kinds], name=f"delete_{kind}")
+        def delete(body: NameBody):
+            """Delete every version of a saved name; 409 while runs refer to it (delete them first)."""
+            _exists(body.name)
+            used = store.refs(kind, body.name)
+            if used:
+                shown = ", ".join(map(str, used[:10])) + (", ..." if len(used) > 10 else "")
+                raise _Problem(409, f"{kind} {body.name!r} is used by {len(used)} run(s) ({shown}): "
+                                    "delete those runs first", "name", body.name,
+                               f"a {kind} no run refers to", runs=used)
+            n = store.delete_name(kind, body.name)
+            return _json({"name": body.name, "deleted_versions": n})
+
+    def _latest(kind, name):
+        v = store.history(kind, name)[-1]
+        return {"id": v["id"], "version": v["version"]}
+
+    for _kinds, _kind in (("designs", "design"), ("paths", "path"), ("scenarios", "scenario")):
+        _name_routes(_kinds, _kind)
+
+    @app.exception_handler(_Problem)
+    async def _problem_exc(request, exc: "_Problem"):
+        return _problem(exc.status, exc.message, exc.field, exc.value, exc.allowed, **exc.extra)
+
+    # ------------------------------------------------------------------ unit systems
+    @app.post("/api/designs/convert", tags=["designs"])
+    async def convert(body: ConvertBody):
+        """The design in another unit system (ft-slug-s <-> m-kg-s), values converted."""
+        from .units import convert_design, factors
+        d = convert_design(body.design, body.units)
+        src = runs.build_arm(body.design).units
+        return _json({"design": d, "from": src, "to": body.units, "factors": factors(src, body.units)})
+
     # ------------------------------------------------------------------ jobs
     def _resolve(body: JobBody):
         """Everything a job needs, validated now (422 at submission, never a failed job for bad
@@ -493,6 +612,30 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
             return _json(store.list_runs(None, limit=limit))
         found = [r for k in run_kind_aliases(kind) for r in store.list_runs(k, limit=limit)]
         return _json(sorted(found, key=lambda r: -r["id"])[:limit])
+
+    @app.post("/api/runs/compare", tags=["runs"])
+    def compare_runs(body: CompareBody):
+        """Two to eight runs side by side: every field per run (``fields``, ``differ``: the store's
+        compare) and per run its curves and key figures (``views``) for the page's overlay."""
+        if len(set(body.ids)) != len(body.ids):
+            raise InputError("ids", body.ids, "must be different run ids", "request")
+        for i in body.ids:
+            _run_exists(i)
+        from .compare import compare_runs as view
+        return _json(view(store, body.ids))
+
+    def _run_exists(run_id):
+        try:
+            store.get_run(run_id, with_result=False)
+        except InputError:
+            raise _Problem(404, f"no run {run_id} in the store", "run", run_id, "a run id (GET /api/runs)") from None
+
+    @app.delete("/api/runs/{run_id}", tags=["runs"])
+    def delete_run(run_id: StoreId):
+        """Delete a run and its result (its design, path and scenario stay)."""
+        _run_exists(run_id)
+        store.delete_run(run_id)
+        return _json({"deleted": int(run_id)})
 
     @app.get("/api/runs/{run_id}", tags=["runs"])
     def get_run(run_id: StoreId):

@@ -47,6 +47,29 @@ class PathBody(Strict):
     samples: int = Field(default=201, ge=2, le=5000)
 
 
+class ScenarioBody(Strict):
+    """A pick & place scenario's tables (docs/pickplace.md, without ``design``) and, to check it
+    against, the design it will run with (default: the example pick & place arm)."""
+    scenario: dict[str, Any]
+    design: Optional[dict[str, Any]] = None
+    name: Optional[str] = Name
+
+
+class NameBody(Strict):
+    """A saved name (rename, duplicate, delete); ``new_name`` for rename and duplicate."""
+    name: str = Field(min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]*$")
+    new_name: Optional[str] = Field(default=None, min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]*$")
+
+
+class ConvertBody(Strict):
+    design: dict[str, Any]
+    units: Literal["ft-slug-s", "m-kg-s"]
+
+
+class CompareBody(Strict):
+    ids: list[Annotated[int, Field(ge=1, le=ID_MAX, strict=True)]] = Field(min_length=2, max_length=8)
+
+
 class ImportBody(Strict):
     format: Literal["csv", "svg", "json"]
     text: str = Field(max_length=1_000_000)

@@ -148,6 +148,8 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     data["anim"] = anim_series(arm0, sim.t, sim.theta)
     data["anim"]["desired"] = r.desired
     data["anim"]["ee"] = data["ee"]
+    data["anim"]["ee_t"] = sim.t
+    data["anim"]["desired_on_web"] = path.frame == "web"
     summary = {"structural_error": r.structural_error, "initial_error": r.initial_error,
                "converged": r.converged, "lap_time": float(r.times[-1]), "message": r.message,
                "position_rms": r.position_rms, "wall_seconds": time.perf_counter() - t0}
@@ -178,8 +180,12 @@ def _motion_data(arm, table, motion, torque, tb, method, overshoot, extra=None):
     }
     data.update(extra or {})
     data["anim"] = anim_series(arm, motion.t, motion.theta)
+    # the desired curve as report.animation.desired_curve reads it: its points at t = 0 and whether
+    # they are on the fabric (frame "web") — the page's animation moves them with the web then
     data["anim"]["desired"] = table.path.sample(201)
+    data["anim"]["desired_on_web"] = table.path.frame == "web"
     data["anim"]["ee"] = motion.points
+    data["anim"]["ee_t"] = motion.t
     return data
 
 

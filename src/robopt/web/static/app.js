@@ -43,6 +43,7 @@ function updateCurrent() {
   $("#cur-design").textContent = "design: " + (S.designName || (S.design && S.design.name) || "—") +
     (S.arm ? ` (reach ${fmt(S.arm.reach)} ${S.arm.units.length})` : "");
   $("#cur-path").textContent = "path: " + (S.pathName || "—") + (S.path ? (S.path.frame === "web" ? " (on the web)" : " (absolute)") : "");
+  $("#cur-scenario").textContent = "scenario: " + ($("#sc-name").value.trim() || "web scenario") + (S.forms.scenario ? " (invalid)" : "");
 }
 
 // ---------------------------------------------------------------- world <-> canvas helpers
@@ -407,7 +408,7 @@ $("#pa-save").addEventListener("click", async () => {
 // ---------------------------------------------------------------- design form
 const LINK_COLS = ["length", "mass", "inertia", "cg", "theta_min_deg", "theta_max_deg", "torque_max", "speed_max"];
 function buildDesignForm(d) {
-  $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s"; formUnits();
+  $("#de-name").value = d.name || ""; $("#de-units").value = d.units || "ft-slug-s"; S.units = $("#de-units").value; formUnits();
   $("#de-web").value = (d.web && d.web.speed) || 0;
   $("#de-webx").value = d.web && d.web.x !== undefined && d.web.x !== null ? d.web.x : "";
   const tb = $("#de-links tbody"); tb.innerHTML = "";
@@ -455,6 +456,7 @@ const validateNow = debounce(async () => {
     S.design = d; S.arm = { reach: r.reach, n: r.n, units: r.units, torque_bounds: r.torque_bounds };
     status(el, `valid: ${r.n} links, reach ${fmt(r.reach)} ${r.units.length}` + (r.torque_bounds ? `, torque bounds ${r.torque_bounds.join(", ")} ${r.units.torque}` : ", no torque bounds"), "ok");
     $("#de-info").textContent = ""; S.designName = d.name || "design"; updateCurrent(); skGrid(); drawSketch();
+    if ($("#sc-form [data-field]")) checkScenario();
   } catch (e) {
     if (JSON.stringify(readDesign()) !== seen) return;
     S.designError = e.data;
@@ -484,7 +486,7 @@ function markMore(scope, e) {
   if (inp) inp.classList.add("invalid");
   if (err && !err.textContent) err.textContent = e.allowed || e.message;
 }
-$("#tab-design").addEventListener("input", (e) => { if (e.target.id !== "de-preset") validateDesign(); });
+$("#tab-design").addEventListener("input", (e) => { if (!["de-preset", "de-units", "de-open"].includes(e.target.id) && !e.target.classList.contains("newname")) validateDesign(); });
 // the design form's column units follow the unit system (ft-slug-s or m-kg-s)
 const FORM_UNITS = {
   "ft-slug-s": { length: "ft", mass: "slug", inertia: "slug·ft²", torque: "lb·ft" },
@@ -493,9 +495,9 @@ const FORM_UNITS = {
 function formUnits() {
   const u = FORM_UNITS[$("#de-units").value] || FORM_UNITS["ft-slug-s"];
   $$("#de-links thead .u").forEach((el) => { el.textContent = `(${u[el.dataset.u]})`; });
+  $$("#tab-scenario .u").forEach((el) => { el.textContent = u[el.dataset.u]; });
 }
-$("#de-units").addEventListener("change", formUnits);
-$("#de-units").addEventListener("change", validateDesign);
+$("#de-units").addEventListener("change", changeUnits);   // converts the values (POST /api/designs/convert)
 $("#de-add").addEventListener("click", () => { const d = readDesign(); d.link.push({ length: 0.5, mass: 0.1, inertia: 0.01, cg: 0.25 }); d.initial.theta_deg.push(0); d.initial.omega.push(0); buildDesignForm(d); });
 $("#de-preset").addEventListener("change", () => { buildDesignForm(S.examples.designs[$("#de-preset").value]); });
 $("#de-save").addEventListener("click", async () => {
@@ -531,7 +533,7 @@ function updateStart() {
   if (k !== "pickplace") {
     if (S.forms.path) probs.push(`desired path form: ${S.forms.path}`);
     if (!S.path) probs.push("no desired path (Sketchpad or Desired path tab)");
-  }
+  } else if (S.forms.scenario) probs.push(`pick & place scenario: ${S.forms.scenario}`);
   const run = runErrors(); S.forms.run = run.length ? run.join("; ") : null; probs.push(...run);
   S.blocked = probs;
   $("#ru-start").disabled = probs.length > 0;
@@ -545,7 +547,7 @@ function jobBody() {
   // state has been validated), the current desired path, the run form's values
   const k = $("#ru-kind").value, d = readDesign(), body = { design: d, design_name: d.name || "design" };
   if (k === "pickplace") {
-    return { ...body, kind: "pickplace", scenario: S.examples.scenarios.pickplace,
+    return { ...body, kind: "pickplace", scenario: S.scenario, scenario_name: $("#sc-name").value.trim() || "web scenario",
              params: { products: Number($("#ru-products").value), seed: Number($("#ru-seed").value) } };
   }
   Object.assign(body, { path: S.path, path_name: S.pathName });
@@ -638,13 +640,19 @@ async function refreshLists() {
       tb.append(tr);
     }
     const runs = await api("GET", "/api/runs?limit=30"), rb = $("#runs tbody"); rb.innerHTML = "";
+    const ids = new Set(runs.map((r) => r.id)); for (const id of Array.from(S.selected)) if (!ids.has(id)) S.selected.delete(id); compareButton();
     for (const r of runs) {
       const tr = document.createElement("tr"), s = r.summary || {};
       const sum = Object.entries(s).filter(([k, v]) => typeof v === "number" || typeof v === "boolean").slice(0, 4).map(([k, v]) => `${k} ${fmt(v)}`).join(", ");
-      tr.innerHTML = `<td>${r.id}</td><td>${r.kind}</td><td>${r.status}</td><td>${esc(refText(r.design))}</td><td>${esc(refText(r.path || r.scenario))}</td><td>${sum}</td><td></td>`;
+      tr.dataset.run = r.id;
+      tr.innerHTML = `<td><input type="checkbox" class="rs-pick" title="select for Compare"></td><td>${r.id}</td><td>${r.kind}</td><td>${r.status}</td><td>${esc(refText(r.design))}</td><td>${esc(refText(r.path || r.scenario))}</td><td>${esc(sum)}</td><td></td>`;
+      const cb = tr.querySelector(".rs-pick"); cb.checked = S.selected.has(r.id);
+      cb.onchange = () => { if (cb.checked) S.selected.add(r.id); else S.selected.delete(r.id); compareButton(); };
       const b = document.createElement("button"); b.textContent = "slides"; b.onclick = () => openRun(r.id);
-      const a = document.createElement("a"); a.href = `/api/runs/${r.id}/download`; a.textContent = " download";
-      tr.lastChild.append(b, a); rb.append(tr);
+      const a = document.createElement("a"); a.href = `/api/runs/${r.id}/download`; a.textContent = " download ";
+      const del = document.createElement("button"); del.textContent = "delete"; del.className = "rs-delete"; del.title = "delete this run and its result";
+      del.onclick = () => { if (window.confirm(`Delete run ${r.id} (${r.kind})? Its result is lost; its design and path stay.`)) deleteRun(r.id); };
+      tr.lastChild.append(b, a, del); rb.append(tr);
     }
   } catch (e) { /* the lists are informative */ }
 }
@@ -682,10 +690,10 @@ function chart(svg, xs, series, xlabel, ylabel, limits = []) {
     h += `<line class="limit" data-value="${l.y}" data-name="${esc(l.name)}" x1="${m.l}" x2="${W - m.r}" y1="${Y(l.y).toFixed(2)}" y2="${Y(l.y).toFixed(2)}" stroke="${l.color}" stroke-width="1" stroke-dasharray="6 4" opacity="0.8"><title>${esc(l.name)}</title></line>`;
   if (y0 < 0 && y1 > 0) h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(0)}" y2="${Y(0)}" stroke="#3b4759"/>`;
   series.forEach((s, k) => {
-    const d = s.y.map((v, i) => `${i ? "L" : "M"}${X(xs[i]).toFixed(1)},${Y(v).toFixed(1)}`).join("");
+    const sx = s.x || xs, d = s.y.map((v, i) => `${i ? "L" : "M"}${X(sx[i]).toFixed(1)},${Y(v).toFixed(1)}`).join("");
     h += s.bars ? s.y.map((v, i) => `<line x1="${X(xs[i])}" x2="${X(xs[i])}" y1="${Y(0)}" y2="${Y(v)}" stroke="${s.color}" stroke-width="4"/>`).join("")
-                : `<path d="${d}" fill="none" stroke="${s.color}" stroke-width="1.6"/>`;
-    h += `<text x="${Math.max(m.l + 8, 4 + 7 * String(ylabel).length + 12) + 90 * k}" y="${m.t - 4}" style="fill:${s.color}">${s.name}</text>`;
+                : `<path class="series" data-name="${esc(s.name)}" d="${d}" fill="none" stroke="${s.color}" stroke-width="1.6"${s.dash ? ` stroke-dasharray="${s.dash}"` : ""}/>`;
+    if (series.length <= 6) h += `<text x="${Math.max(m.l + 8, 4 + 7 * String(ylabel).length + 12) + 90 * k}" y="${m.t - 4}" style="fill:${s.color}">${s.name}</text>`;
   });
   h += `<text x="${W - m.r}" y="${H - 2}" text-anchor="end">${xlabel}</text><text x="4" y="${m.t - 4}">${ylabel}</text>`;
   svg.innerHTML = h;
@@ -762,33 +770,60 @@ function frameAt(a, t) {
   const w = (t - ts[lo]) / (ts[hi] - ts[lo]);
   return a.joints[lo].map((p, k) => [p[0] + w * (a.joints[hi][k][0] - p[0]), p[1] + w * (a.joints[hi][k][1] - p[1])]);
 }
+// the desired curve on the fabric? (a path with frame "web": its points are fabric coordinates at t = 0,
+// as report/animation.desired_curve reads them)
+function animOnWeb(rec) {
+  const a = rec.result.anim || {};
+  if (a.desired_on_web !== undefined) return !!a.desired_on_web;
+  return rec.result.frame === "web" || !!(rec.path && rec.path.data && rec.path.data.frame === "web");
+}
+// times of the generated points (anim.ee): the stored ee_t, else the run's t when it matches, else even spacing
+function eeTimes(rec) {
+  const a = rec.result.anim, n = (a.ee || []).length;
+  if (a.ee_t && a.ee_t.length === n) return a.ee_t;
+  if (rec.result.t && rec.result.t.length === n) return rec.result.t;
+  const T = a.t[a.t.length - 1]; return Array.from({ length: n }, (_, i) => T * i / Math.max(1, n - 1));
+}
 function drawAnim() {
   const rec = S.run; if (!rec || rec.kind === "pickplace" || !rec.result.anim) return;
   const a = rec.result.anim, c = $("#anim"), ctx = c.getContext("2d"), R = Math.ceil(a.reach * 2) / 2 + 0.5, vp = viewport(c, R);
-  const T = a.t[a.t.length - 1], t = S.anim.t, v0 = a.web_speed || 0;
+  const T = a.t[a.t.length - 1], t = S.anim.t, v0 = a.web_speed || 0, tc = Math.min(t, T);
+  // frame: "robot" — the robot's frame, the fabric moves by +v0 t; "fabric" — relative to the fabric:
+  // the fabric stands still and the robot (its base and every joint) moves by −v0 t
+  const fabric = $("#an-frame").value === "fabric", onWeb = animOnWeb(rec);
+  const robotDy = fabric ? -v0 * tc : 0, fabricDy = fabric ? 0 : v0 * tc;
+  const sh = (pts, dy) => pts.map((p) => [p[0], p[1] + dy]);
+  S.anim.view = { frame: fabric ? "fabric" : "robot", t: tc, robotDy, fabricDy, onWeb, vp };
   ctx.clearRect(0, 0, c.width, c.height);
-  // the conveyor (web) moving along +y: stripes displaced by v0 t
+  // the conveyor (web): stripes displaced by the fabric's offset
   ctx.fillStyle = "#151b24"; ctx.fillRect(vp.toPx(1.0, 0)[0], 0, (R * 2 - 1.5) * vp.k, c.height);
   ctx.strokeStyle = "#243043";
-  const off = ((v0 * t) % 0.5 + 0.5) % 0.5;
+  const off = ((fabricDy % 0.5) + 0.5) % 0.5;
   for (let y = -R - 0.5; y < R + 0.5; y += 0.5) { const [x1, py] = vp.toPx(1.0, y + off), [x2] = vp.toPx(R + 0.5, 0); ctx.beginPath(); ctx.moveTo(x1, py); ctx.lineTo(x2, py); ctx.stroke(); }
-  ctx.fillStyle = "#7b8798"; ctx.fillText(`web ${fmt(v0)} ${rec.result.units ? rec.result.units.speed : ""} ↑`, vp.toPx(1.05, R)[0], 40);
+  ctx.fillStyle = "#7b8798";
+  ctx.fillText(fabric ? `relative to the fabric (web ${fmt(v0)} ${rec.result.units ? rec.result.units.speed : ""}: the robot moves ↓)`
+                      : `web ${fmt(v0)} ${rec.result.units ? rec.result.units.speed : ""} ↑`, vp.toPx(1.05, R)[0] - (fabric ? 120 : 0), 40);
   gridLines(ctx, vp, R, 2 * Math.round(R / 0.5) + 1);
   if ($("#an-overlay").checked) {
-    const shift = (pts) => pts.map((p) => [p[0], p[1] + v0 * t]);   // the desired curve rides on the web
-    poly(ctx, vp, shift(a.desired), "#4fb3ff", 1.2, [4, 3]);
-    const k = a.t.findIndex((x) => x > t), upto = k < 0 ? a.ee.length : Math.max(1, Math.round(k * a.ee.length / a.t.length));
-    poly(ctx, vp, a.ee.slice(0, upto), "#ffc857", 1.8);
+    // the desired curve: on the fabric (moves with it) for a web path, else fixed in the robot's frame
+    const D = sh(a.desired, onWeb ? fabricDy : robotDy);
+    poly(ctx, vp, D, "#4fb3ff", 1.2, [4, 3]); S.anim.view.desired = D;
+    // the generated trace so far: ink on the fabric for a web path (ee − v0 t_k, then the fabric's
+    // offset), else the tip's path in the robot's frame
+    const et = eeTimes(rec), upto = et.findIndex((x) => x > tc), m = upto < 0 ? a.ee.length : Math.max(1, upto);
+    const tr = a.ee.slice(0, m).map((p, k) => onWeb ? [p[0], p[1] - v0 * et[k] + fabricDy] : [p[0], p[1] + robotDy]);
+    poly(ctx, vp, tr, "#ffc857", 1.8); S.anim.view.trace = tr;
   }
   const J = frameAt(a, t);
   if (J) {
-    const pts = [[0, 0], ...J];
+    const pts = sh([[0, 0], ...J], robotDy); S.anim.view.joints = pts;
     ctx.lineCap = "round"; poly(ctx, vp, pts, "#d8dee9", 7); poly(ctx, vp, pts, "#5a6b85", 3); ctx.lineCap = "butt";
     dots(ctx, vp, pts.slice(0, -1), "#5fd38d", 5); dots(ctx, vp, [pts[pts.length - 1]], "#ff6b6b", 5);
   }
-  $("#clock").textContent = `t = ${Math.min(t, T).toFixed(3)} s / ${T.toFixed(3)} s`;
+  $("#clock").textContent = `t = ${tc.toFixed(3)} s / ${T.toFixed(3)} s`;
   $("#an-scrub").value = Math.round(1000 * t / T);
 }
+$("#an-frame").addEventListener("change", drawAnim);
 $("#an-play").addEventListener("click", () => { S.anim.playing = !S.anim.playing; $("#an-play").textContent = S.anim.playing ? "Pause" : "Play"; });
 $("#an-speed").addEventListener("change", () => (S.anim.speed = Number($("#an-speed").value)));
 $("#an-scrub").addEventListener("input", () => { if (!S.run || !S.run.result.anim) return; const a = S.run.result.anim; S.anim.t = a.t[a.t.length - 1] * $("#an-scrub").value / 1000; S.anim.playing = false; $("#an-play").textContent = "Play"; drawAnim(); });
@@ -865,7 +900,8 @@ function rememberNow() {
     localStorage.setItem(STATE_KEY, JSON.stringify({
       tab: S.tab || "sketch", design: readDesign(), path: S.path, pathName: S.pathName,
       pathForm: { type: $("#pa-type").value, frame: $("#pa-frame").value, raw, name: $("#pa-name").value, preset: $("#pa-preset").value },
-      sketch: { polylines: S.sketch.polylines, name: $("#sk-name").value, curve: $("#sk-curve").value, frame: $("#sk-frame").value }, run }));
+      sketch: { polylines: S.sketch.polylines, name: $("#sk-name").value, curve: $("#sk-curve").value, frame: $("#sk-frame").value }, run,
+      scenario: { raw: Object.fromEntries($$("#sc-form [data-field]").map((i) => [i.dataset.field, i.value])), name: $("#sc-name").value } }));
   } catch (e) { /* storage full or disabled: the page still works, it just forgets */ }
 }
 function restored() {
@@ -875,12 +911,12 @@ const remember = debounce(rememberNow, 200);
 window.addEventListener("beforeunload", rememberNow);
 // ---------------------------------------------------------------- open saved designs and paths
 async function refreshSaved() {
-  for (const [kind, sel] of [["designs", "#de-open"], ["paths", "#pa-open"]]) {
+  for (const [kind, sel] of [["designs", "#de-open"], ["paths", "#pa-open"], ["scenarios", "#sc-open"]]) {
     try {
       const rows = await api("GET", `/api/${kind}`), el = $(sel), keep = el.value;
       el.innerHTML = '<option value="">—</option>';
-      for (const r of rows) el.append(new Option(`${r.name} (v${r.version})`, String(r.id)));
-      el.value = keep;
+      for (const r of rows) { const o = new Option(`${r.name} (v${r.version})`, String(r.id)); o.dataset.name = r.name; el.append(o); }
+      el.value = keep; if (el.value !== keep) el.value = "";
     } catch (e) { /* the list is a convenience */ }
   }
 }
@@ -901,11 +937,225 @@ $("#pa-open").addEventListener("change", async () => {
   } catch (e) { status($("#pa-status"), e.message, "bad"); }
 });
 
+// ---------------------------------------------------------------- saved names: rename, duplicate, delete
+// (designs, paths, scenarios: every version of the selected name; the store keeps the versions)
+for (const box of $$(".saved-ops")) {
+  box.addEventListener("click", async (e) => {
+    const op = e.target.dataset && e.target.dataset.op; if (!op) return;
+    e.preventDefault();
+    const kind = box.dataset.kind, sel = $(box.dataset.select), el = $(box.dataset.status);
+    const opt = sel.selectedOptions[0], name = opt && opt.dataset.name, input = box.querySelector(".newname");
+    if (!name) { status(el, `choose a saved ${kind.slice(0, -1)} under “open saved” first`, "bad"); return; }
+    const body = { name };
+    if (op !== "delete") {
+      const nn = input.value.trim();
+      if (!nn) { input.classList.add("invalid"); status(el, `new name: type the ${op === "rename" ? "new" : "copy's"} name`, "bad"); return; }
+      body.new_name = nn;
+    }
+    input.classList.remove("invalid");
+    try {
+      const r = await api("POST", `/api/${kind}/${op}`, body);
+      if (op === "delete") { status(el, `deleted “${name}” (${r.deleted_versions} version(s))`, "ok"); sel.value = ""; }
+      else { status(el, `${op === "rename" ? "renamed" : "duplicated"} “${name}” → “${r.name}”`, "ok"); input.value = ""; }
+      await refreshSaved();
+      if (op !== "delete") { sel.value = String(r.id); }
+      if (op === "rename" && kind === "designs" && $("#de-name").value.trim() === name) { $("#de-name").value = r.name; validateDesign(); }
+      if (op === "rename" && kind === "scenarios" && $("#sc-name").value.trim() === name) $("#sc-name").value = r.name;
+    } catch (err) {
+      if (err.data && err.data.field === "new_name") input.classList.add("invalid");
+      status(el, err.message, "bad");
+    }
+  });
+}
+
+// ---------------------------------------------------------------- unit changes convert the values
+S.units = "ft-slug-s";
+async function changeUnits() {
+  const to = $("#de-units").value, from = S.units, el = $("#de-status");
+  if (to === from) return;
+  const d = readDesign(); d.units = from;
+  try {
+    const r = await api("POST", "/api/designs/convert", { design: d, units: to });
+    buildDesignForm(r.design);
+    status(el, `converted from ${from} to ${to}: lengths ×${fmt(r.factors.length, 6)}, masses ×${fmt(r.factors.mass, 6)}, inertias ×${fmt(r.factors.inertia, 6)}, torques ×${fmt(r.factors.torque, 6)}`, "ok");
+  } catch (e) {
+    $("#de-units").value = from; formUnits();
+    status(el, `units not changed: fix the design first (${e.message})`, "bad");
+  }
+}
+
+// ---------------------------------------------------------------- pick & place scenario editor
+// [field, kind, label]; kinds: num, vec (x, y), list (numbers), text, select:a|b, optnum (may be empty)
+const SC_FIELDS = [
+  ["Arm", [["arm.torque_max", "list", "torque_max (one or per motor)"], ["arm.elbow", "select:1|-1", "elbow"],
+           ["arm.home", "vec", "home (x, y)"], ["arm.payload", "num", "payload (mass)"]]],
+  ["Belt 1", [["belt.x", "num", "x (line of the belt)"], ["belt.direction", "select:+y|-y", "direction"],
+              ["belt.speed", "num", "speed V1"], ["belt.work_area", "vec", "work_area (y_min, y_max)"],
+              ["belt.detect", "optnum", "detect (y of the sensor)"], ["belt.policy", "select:slow|none", "policy"],
+              ["belt.slow_levels", "list", "slow_levels (fractions of V1)"], ["belt.acceleration", "optnum", "acceleration (optional)"]]],
+  ["Grasp and release", [["grasp.dwell", "num", "grasp dwell (s)"], ["release.dwell", "num", "release dwell (s)"]]],
+  ["Place", [["place", "select:conveyor2|bin", "place on"], ["bin.position", "vec", "bin position (x, y)"],
+             ["conveyor2.position", "vec", "conveyor 2 position (x, y)"], ["conveyor2.speed", "num", "conveyor 2 speed V2"],
+             ["conveyor2.angle_deg", "num", "V2 angle to belt 1 (deg)"]]],
+  ["Stream", [["stream.rate", "num", "rate (products/s at V1)"], ["stream.jitter", "num", "jitter (fraction)"],
+              ["stream.reject_probability", "num", "reject_probability (reject rate)"], ["stream.seed", "int", "seed"],
+              ["stream.products", "int", "products"]]],
+  ["", [["description", "text", "description"]]],
+];
+function getPath(o, f) { return f.split(".").reduce((a, k) => (a && typeof a === "object" ? a[k] : undefined), o); }
+function buildScenarioForm(sc) {
+  const f = $("#sc-form"); f.innerHTML = "";
+  const bin = sc && sc.bin !== undefined;
+  for (const [title, fields] of SC_FIELDS) {
+    const fs = document.createElement("fieldset"); if (title) { const lg = document.createElement("legend"); lg.textContent = title; fs.append(lg); }
+    for (const [field, kind, label] of fields) {
+      const lab = document.createElement("label"); lab.textContent = label; lab.dataset.for = field;
+      let inp, v = field === "place" ? (bin ? "bin" : "conveyor2") : getPath(sc || {}, field);
+      if (kind.startsWith("select:")) {
+        inp = document.createElement("select");
+        for (const o of kind.slice(7).split("|")) inp.append(new Option(o, o));
+        inp.value = v === undefined ? inp.options[0].value : String(v);
+      } else {
+        inp = document.createElement("input");
+        inp.value = v === undefined || v === null ? "" : (Array.isArray(v) ? v.join(", ") : String(v));
+      }
+      inp.dataset.field = field; inp.dataset.kind = kind; inp.name = field;
+      const err = document.createElement("span"); err.className = "err"; err.dataset.err = field;
+      lab.append(inp, err); fs.append(lab);
+    }
+    f.append(fs);
+  }
+  placeFields(); checkScenario();
+}
+function placeFields() {
+  const k = ($("#sc-form [data-field='place']") || {}).value;
+  for (const lab of $$("#sc-form label")) {
+    const f = lab.dataset.for || "";
+    if (f.startsWith("bin.")) lab.style.display = k === "bin" ? "" : "none";
+    if (f.startsWith("conveyor2.")) lab.style.display = k === "conveyor2" ? "" : "none";
+  }
+}
+// the form -> the scenario's tables; numbers the browser cannot read are listed (all at once)
+function readScenario() {
+  const sc = {}, bad = [];
+  const put = (field, v) => { const ks = field.split("."); let o = sc; for (const k of ks.slice(0, -1)) o = (o[k] = o[k] || {}); o[ks[ks.length - 1]] = v; };
+  const place = $("#sc-form [data-field='place']").value;
+  for (const inp of $$("#sc-form [data-field]")) {
+    const field = inp.dataset.field, kind = inp.dataset.kind, t = inp.value.trim();
+    if (field === "place") continue;
+    if ((field.startsWith("bin.") && place !== "bin") || (field.startsWith("conveyor2.") && place !== "conveyor2")) continue;
+    if (kind === "text") { if (t) put(field, inp.value); continue; }
+    if (kind.startsWith("select:")) { put(field, field === "arm.elbow" ? Number(t) : t); continue; }
+    if (t === "") { if (kind !== "optnum") bad.push({ field, message: `${field}: is required` }); continue; }
+    const parts = t.split(",").map((x) => x.trim()), nums = parts.map(Number);
+    if (nums.some((x) => !Number.isFinite(x)) || parts.some((x) => x === "")) { bad.push({ field, message: `${field}: must be ${kind === "vec" || kind === "list" ? "numbers separated by commas" : "a number"}` }); continue; }
+    if (kind === "vec") { if (nums.length !== 2) { bad.push({ field, message: `${field}: must be two numbers (x, y)` }); continue; } put(field, nums); }
+    else if (kind === "list") put(field, field === "arm.torque_max" && nums.length === 1 ? nums[0] : nums);
+    else if (nums.length !== 1) bad.push({ field, message: `${field}: must be one number` });
+    else if (kind === "int" && !Number.isInteger(nums[0])) bad.push({ field, message: `${field}: must be an integer` });
+    else put(field, nums[0]);
+  }
+  return { scenario: sc, bad };
+}
+S.scenario = null; S.forms.scenario = "being checked";
+const checkScenarioNow = debounce(async () => {
+  const { scenario, bad } = readScenario(), el = $("#sc-status"), seen = JSON.stringify(scenario);
+  markErrors("#sc-form", null);
+  for (const b of bad) markMore("#sc-form", { field: b.field, allowed: b.message.split(": ").slice(1).join(": ") });
+  if (bad.length) {
+    S.forms.scenario = bad.map((b) => b.message).join("; "); S.scenario = null;
+    status(el, `fix the ${bad.length} field(s) marked in red`, "bad"); $("#sc-info").textContent = bad.map((b) => b.message).join("\n");
+    updateStart(); return;
+  }
+  try {
+    const r = await api("POST", "/api/scenarios/validate", { scenario, design: S.design || undefined });
+    if (JSON.stringify(readScenario().scenario) !== seen) return;
+    S.scenario = scenario; S.forms.scenario = null;
+    status(el, `valid: place on ${r.place}, belt 1 at ${fmt(r.belt_speed)} ${r.units.speed}, ${r.products} products in the file`, "ok");
+    $("#sc-info").textContent = ""; remember();
+  } catch (e) {
+    if (JSON.stringify(readScenario().scenario) !== seen) return;
+    S.scenario = null; S.forms.scenario = e.message;
+    if (!markErrors("#sc-form", e.data) && e.data && e.data.field === "bin/conveyor2") markMore("#sc-form", { field: "place", allowed: e.data.allowed });
+    status(el, e.message, "bad"); $("#sc-info").textContent = e.message;
+  }
+  updateStart(); updateCurrent();
+}, 150);
+function checkScenario() { S.forms.scenario = "being checked"; updateStart(); checkScenarioNow(); }
+$("#sc-form").addEventListener("input", (e) => { if (e.target.dataset.field === "place") placeFields(); checkScenario(); });
+$("#sc-form").addEventListener("change", (e) => { if (e.target.dataset.field === "place") placeFields(); checkScenario(); });
+$("#sc-preset").addEventListener("change", () => { const d = S.examples.scenarios[$("#sc-preset").value]; if (d) { buildScenarioForm(d); $("#sc-name").value = ""; } });
+$("#sc-name").addEventListener("input", () => { remember(); updateCurrent(); });
+$("#sc-open").addEventListener("change", async () => {
+  const id = $("#sc-open").value; if (!id) return;
+  try { const r = await api("GET", `/api/scenarios/${id}`); buildScenarioForm(r.data); $("#sc-name").value = r.name; $("#sc-preset").value = "";
+        status($("#sc-status"), `opened scenario ${r.id} “${r.name}” v${r.version}`, "ok"); updateCurrent(); }
+  catch (e) { status($("#sc-status"), e.message, "bad"); }
+});
+$("#sc-save").addEventListener("click", async (e) => {
+  e.preventDefault();
+  const { scenario, bad } = readScenario();
+  if (bad.length) { status($("#sc-status"), "fix first: " + bad.map((b) => b.message).join("; "), "bad"); return; }
+  try { const r = await api("POST", "/api/scenarios", { scenario, design: S.design || undefined, name: $("#sc-name").value.trim() || undefined });
+        $("#sc-name").value = r.name; await refreshSaved(); $("#sc-open").value = String(r.id);
+        status($("#sc-status"), `saved as scenario ${r.id} “${r.name}” v${r.version}`, "ok"); updateCurrent(); }
+  catch (err) { markErrors("#sc-form", err.data); status($("#sc-status"), err.message, "bad"); }
+});
+
+// ---------------------------------------------------------------- runs: select, delete, compare
+S.selected = new Set();
+function compareButton() { $("#rs-compare").disabled = S.selected.size < 2; $("#rs-compare").textContent = `Compare selected (${S.selected.size})`; }
+async function deleteRun(id) {
+  try { await api("DELETE", `/api/runs/${id}`); S.selected.delete(id); status($("#rs-status"), `deleted run ${id}`, "ok"); }
+  catch (e) { status($("#rs-status"), e.message, "bad"); }
+  compareButton(); refreshLists();
+}
+const DASHES = ["", "6 4", "2 3", "8 3 2 3"];
+$("#rs-compare").addEventListener("click", async () => {
+  const ids = Array.from(S.selected).sort((a, b) => a - b);
+  try { const r = await api("POST", "/api/runs/compare", { ids }); showCompare(r); }
+  catch (e) { status($("#rs-status"), e.message, "bad"); }
+});
+function showCompare(r) {
+  S.compare = r; $("#compare").style.display = "";
+  const V = r.views;
+  $("#cp-title").textContent = `Compare ${V.map((v) => "run " + v.id).join(", ")}`;
+  // key figures side by side: one row per figure, one column per run
+  const keys = []; for (const v of V) for (const f of v.figures) if (!keys.some((k) => k.key === f.key)) keys.push(f);
+  $("#cp-figures thead").innerHTML = `<tr><th>figure</th>${V.map((v, i) => `<th style="color:${COLORS[i % 6]}">${esc(v.label)}</th>`).join("")}</tr>`;
+  $("#cp-figures tbody").innerHTML = keys.map((k) => `<tr data-key="${esc(k.key)}"><td>${esc(k.label)}${k.unit ? " (" + esc(k.unit) + ")" : ""}</td>` +
+    V.map((v) => { const f = v.figures.find((x) => x.key === k.key); return `<td>${f ? esc(typeof f.value === "number" ? fmt(f.value, 6) : f.value) : "—"}</td>`; }).join("") + "</tr>").join("");
+  // the torque curves overlaid: colour = run, dash = motor
+  const series = [], limits = [];
+  let xs = null;
+  V.forEach((v, i) => {
+    if (!v.curves) return;
+    const c = v.curves;
+    c.torque_names.forEach((nm, m) => series.push({ x: c.t, y: c.torque.map((row) => row[m]), name: `${v.id}:${nm}`, color: COLORS[i % 6], dash: DASHES[m % 4] }));
+    xs = xs ? xs.concat(c.t) : c.t.slice();
+  });
+  const unit = (V.find((v) => v.curves) || { units: {} }).units.torque || "";
+  if (series.length) chart($("#cp-torque"), xs, series, "t (s)", `torque (${unit})`, limits); else $("#cp-torque").innerHTML = "";
+  // the end-effector paths overlaid
+  const c = $("#cp-paths"), ctx = c.getContext("2d"), all = V.flatMap((v) => (v.path.ee || []).concat(v.path.desired || []));
+  ctx.clearRect(0, 0, c.width, c.height);
+  if (all.length) {
+    const xs2 = all.map((p) => p[0]), ys2 = all.map((p) => p[1]);
+    const cx = (Math.min(...xs2) + Math.max(...xs2)) / 2, cy = (Math.min(...ys2) + Math.max(...ys2)) / 2;
+    const R = 0.55 * Math.max(Math.max(...xs2) - Math.min(...xs2), Math.max(...ys2) - Math.min(...ys2), 1e-6);
+    const vp = viewport(c, R, cx, cy);
+    V.forEach((v, i) => { if (v.path.desired) poly(ctx, vp, v.path.desired, COLORS[i % 6], 1, [3, 3]); if (v.path.ee) poly(ctx, vp, v.path.ee, COLORS[i % 6], 2.2); });
+  }
+  $("#cp-differ tbody").innerHTML = r.differ.slice(0, 200).map((k) => `<tr><td>${esc(k)}</td>${r.fields[k].map((x) => `<td>${esc(typeof x === "number" ? fmt(x, 6) : JSON.stringify(x))}</td>`).join("")}</tr>`).join("");
+}
+
 // ---------------------------------------------------------------- start
 (async function init() {
   S.examples = await api("GET", "/api/examples");
   for (const k of Object.keys(S.examples.designs)) $("#de-preset").append(new Option(k, k));
   for (const k of Object.keys(S.examples.paths)) $("#pa-preset").append(new Option(k, k));
+  for (const k of Object.keys(S.examples.scenarios)) $("#sc-preset").append(new Option(k, k));
+  buildScenarioForm(S.examples.scenarios.pickplace || {});
   const st = restored();
   if (st && st.design && Array.isArray(st.design.link)) {
     buildDesignForm(st.design);
@@ -919,6 +1169,10 @@ $("#pa-open").addEventListener("change", async () => {
     S.path = st.path || null; S.pathName = st.pathName || "";
     if (st.sketch) { S.sketch.polylines = st.sketch.polylines || []; $("#sk-name").value = st.sketch.name || "sketch"; if (st.sketch.curve) $("#sk-curve").value = st.sketch.curve; if (st.sketch.frame) $("#sk-frame").value = st.sketch.frame; }
     for (const id of RUN_INPUTS) if (st.run && st.run[id] !== undefined && st.run[id] !== "") $("#" + id).value = st.run[id];
+    if (st.scenario && st.scenario.raw) {
+      for (const inp of $$("#sc-form [data-field]")) if (st.scenario.raw[inp.dataset.field] !== undefined) inp.value = st.scenario.raw[inp.dataset.field];
+      $("#sc-name").value = st.scenario.name || ""; placeFields(); checkScenario();
+    }
   } else {
     buildDesignForm(S.examples.designs["thesis-1984"]);
     const ell = S.examples.paths.ellipse;
