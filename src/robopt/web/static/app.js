@@ -501,7 +501,7 @@ $("#de-units").addEventListener("change", changeUnits);   // converts the values
 $("#de-add").addEventListener("click", () => { const d = readDesign(); d.link.push({ length: 0.5, mass: 0.1, inertia: 0.01, cg: 0.25 }); d.initial.theta_deg.push(0); d.initial.omega.push(0); buildDesignForm(d); });
 $("#de-preset").addEventListener("change", () => { buildDesignForm(S.examples.designs[$("#de-preset").value]); });
 $("#de-save").addEventListener("click", async () => {
-  try { const r = await api("POST", "/api/designs", { design: readDesign() }); status($("#de-status"), `saved as design ${r.id} “${r.name}” v${r.version}`, "ok"); }
+  try { const r = await api("POST", "/api/designs", { design: readDesign() }); status($("#de-status"), `saved as design ${r.id} “${r.name}” v${r.version}`, "ok"); refreshSaved(); }
   catch (e) { markErrors("#tab-design", e.data); status($("#de-status"), e.message, "bad"); }
 });
 
@@ -582,7 +582,7 @@ async function jobEnded(id, j) {
     status(el, `job ${id} done: run ${j.run_id}` + (s.structural_error !== undefined ? `, structural error ${s.structural_error.toExponential(4)}` : "") +
            (s.v_max !== undefined ? `, V* = ${fmt(s.v_max)}` : "") + (s.lap_time !== undefined ? `, lap ${fmt(s.lap_time)} s` : "") +
            (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : ""), "ok");
-    refreshLists(); await openRun(j.run_id);
+    S.lastRunId = j.run_id; refreshLists(); await openRun(j.run_id);
   } else status(el, `job ${id} ${j.status}` + (j.error ? `: ${j.error.message}` : ""), j.status === "cancelled" ? "busy" : "bad");
 }
 // Live progress is pushed by the server (server-sent events, GET /api/jobs/{id}/events);
