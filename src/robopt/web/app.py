@@ -495,6 +495,15 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
     def _resolve(body: JobBody):
         """Everything a job needs, validated now (422 at submission, never a failed job for bad
         input): the design and path (or scenario) as plain dicts, and the checked params."""
+        if body.kind == "animation":   # the MP4 of a stored run: nothing but its id
+            params = PARAMS["animation"].model_validate(body.params).model_dump()
+            _run_exists(params["run_id"])
+            from .media import NO_MOTION_KINDS
+            kind = store.get_run(params["run_id"], with_result=False)["kind"]
+            if kind in NO_MOTION_KINDS:
+                raise InputError("params.run_id", params["run_id"], f"is a {kind} run: only synthesis, plan, "
+                                 "max-speed and analysis runs have an arm motion to animate", "request")
+            return None, None, params, {"run": f"run {params['run_id']}"}
         if body.design is not None:
             design, dname = body.design, body.design_name
             arm = runs.build_arm(design)
@@ -505,6 +514,15 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         else:
             raise InputError("design", None, "is required: 'design' (the tables) or 'design_id'", "request")
         path, pdata, pname = None, None, body.path_name
+        if body.kind == "study":
+            if body.path is not None:
+                pdata = body.path
+            elif body.path_id is not None:
+                pdata = store.get_path(body.path_id)["data"]
+            params = PARAMS["study"].model_validate(body.params).model_dump(exclude_none=True)
+            from .studies import check
+            st = check(body.study, design, pdata)   # 422 at the door: the study, its design and path
+            return design, {"text": body.study, "path": pdata}, params, {"study": st.name}
         if body.kind != "pickplace":
             if body.path is not None:
                 pdata = body.path
@@ -554,7 +572,7 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         """Queue a run (synthesis, exact plan, max speed, pick & place) in a worker process; follow it
         by server-sent events at GET /api/jobs/{id}/events (or poll GET /api/jobs/{id})."""
         design, target, params, names = _resolve(body)
-        label = names.get("path") or names.get("scenario") or ""
+        label = names.get("path") or names.get("scenario") or names.get("study") or names.get("run") or ""
         try:
             if isolate:
                 job = jobs.submit(body.kind, runs.execute, label, process=True,
@@ -635,7 +653,22 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         """Delete a run and its result (its design, path and scenario stay)."""
         _run_exists(run_id)
         store.delete_run(run_id)
+        from .media import mp4_file
+        mp4_file(store.path, run_id).unlink(missing_ok=True)
         return _json({"deleted": int(run_id)})
+
+    @app.get("/api/runs/{run_id}/animation.mp4", tags=["runs"])
+    def run_mp4(run_id: StoreId):
+        """The run's animation as MP4 once a job of kind ``animation`` made it (else 404)."""
+        from .media import mp4_file
+        f = mp4_file(store.path, run_id)
+        if not f.is_file():
+            _run_exists(run_id)
+            raise _Problem(404, f"run {int(run_id)} has no MP4 yet: POST /api/jobs "
+                                f"{{\"kind\": \"animation\", \"params\": {{\"run_id\": {int(run_id)}}}}} makes it",
+                           "run", run_id, "a run whose animation job is done")
+        return FileResponse(f, media_type="video/mp4",
+                            headers={"Content-Disposition": f'attachment; filename="robopt-run-{int(run_id)}.mp4"'})
 
     @app.get("/api/runs/{run_id}", tags=["runs"])
     def get_run(run_id: StoreId):

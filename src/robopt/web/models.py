@@ -123,12 +123,20 @@ class PickPlaceParams(StrictParams):
     policy: Optional[Literal["slow", "none"]] = None
 
 
+class AnimationParams(StrictParams):
+    run_id: int = Field(ge=1, le=ID_MAX)
+
+
+class StudyParams(StrictParams):
+    workers: int = Field(default=1, ge=1, le=2)   # threads of the embedded Dask cluster
+
+
 PARAMS = {"synthesize": SynthesisParams, "plan": PlanParams, "maxspeed": MaxSpeedParams,
-          "pickplace": PickPlaceParams}
+          "pickplace": PickPlaceParams, "study": StudyParams, "animation": AnimationParams}
 
 
 class JobBody(Strict):
-    kind: Literal["synthesize", "plan", "maxspeed", "pickplace"]
+    kind: Literal["synthesize", "plan", "maxspeed", "pickplace", "study", "animation"]
     design: Optional[dict[str, Any]] = None
     design_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX, strict=True)
     design_name: Optional[str] = Name
@@ -137,4 +145,5 @@ class JobBody(Strict):
     path_name: Optional[str] = Name
     scenario: Optional[dict[str, Any]] = None
     scenario_name: Optional[str] = Name
+    study: Optional[str] = Field(default=None, max_length=200_000)   # a study file's text (kind "study")
     params: dict[str, Any] = Field(default_factory=dict)

@@ -366,6 +366,12 @@ JOBS = {"synthesize": run_synthesis, "plan": run_plan, "maxspeed": run_maxspeed,
 def execute(job, store_path: str, kind: str, design: dict, path, params: dict, names: dict):
     """A job's whole work, in its worker process: rebuild the inputs (validated by the
     server at submission; plain dicts cross the process boundary), run, store the run."""
+    if kind == "animation":
+        from .media import run_animation_job
+        return run_animation_job(job, store_path, params["run_id"])
+    if kind == "study":
+        from .studies import run_study_job
+        return run_study_job(job, store_path, design, path, params, names)
     arm = build_arm(design)
     target = path if kind == "pickplace" else build_path(path)
     store = Store(store_path)
@@ -381,7 +387,7 @@ def execute(job, store_path: str, kind: str, design: dict, path, params: dict, n
 def examples() -> dict:
     """The thesis design and paths, and the pick & place scenario, for the page's menus."""
     from ..model import read_toml, thesis_arm
-    out = {"designs": {}, "paths": {}, "scenarios": {}}
+    out = {"designs": {}, "paths": {}, "scenarios": {}, "studies": {}}
     try:
         out["designs"]["thesis-1984"] = read_toml(EXAMPLES / "thesis-1984.toml")
         out["designs"]["pickplace-arm"] = read_toml(EXAMPLES / "pickplace-arm.toml")
@@ -392,6 +398,7 @@ def examples() -> dict:
         sc = read_toml(EXAMPLES / "pickplace.toml")
         sc.pop("design", None)
         out["scenarios"]["pickplace"] = sc
+        out["studies"] = {"study": (EXAMPLES / "study.toml").read_text(encoding="utf-8")}
     except InputError:
         pass
     if not out["designs"]:

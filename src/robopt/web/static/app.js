@@ -521,6 +521,8 @@ function runErrors() {
         else if (v.some((x) => !Number.isFinite(x) || x <= 0)) msg = "must be numbers > 0, separated by commas";
         else if (v.length && n && v.length !== 1 && v.length !== n) msg = `needs 1 or ${n} numbers`;
       } else if (on && !inp.checkValidity()) msg = inp.validationMessage || "invalid";
+      if (on && inp.id === "ru-workers" && !msg && !$("#ru-study").value.trim()) { $("#ru-study").classList.add("invalid"); out.push("study file: is required (docs/studies.md)"); }
+      else if (inp.id === "ru-workers") $("#ru-study").classList.remove("invalid");
       inp.classList.toggle("invalid", !!msg);
       if (msg) out.push(`${inp.closest("label").firstChild.textContent.trim()}: ${msg}`);
     }
@@ -552,6 +554,7 @@ function jobBody() {
   }
   Object.assign(body, { path: S.path, path_name: S.pathName });
   const tm = floats($("#ru-tmax").value);
+  if (k === "study") return { ...body, kind: "study", study: $("#ru-study").value, params: { workers: Number($("#ru-workers").value) } };
   if (k === "synthesize") return { ...body, kind: "synthesize", params: { segments: Number($("#ru-segments").value), guess: $("#ru-guess").value, starts: Number($("#ru-starts").value) } };
   if (k === "plan-topt") return { ...body, kind: "plan", params: { mode: "time_optimal", torque_max: tm } };
   if (k === "plan-speed") return { ...body, kind: "plan", params: { mode: "speed", speed: Number($("#ru-speed").value), ramp: Number($("#ru-ramp").value), torque_max: tm.length ? tm : undefined } };
@@ -572,6 +575,11 @@ $("#ru-cancel").addEventListener("click", async () => { if (S.job) await api("PO
 function showProgress(j) {
   const p = j.progress;
   $("#ru-progress").textContent = p ? `iteration ${p.iteration}   error ${p.error === null ? "—" : p.error.toExponential(4)}   ${p.elapsed.toFixed(2)} s ${p.label}` : `elapsed ${fmt(j.elapsed, 3)} s`;
+  if (S.job.request && S.job.request.kind === "study") {   // one point per evaluated design: its first objective
+    const ok = S.job.history.filter((h) => h.error !== null);
+    chart($("#ru-chart"), ok.map((h) => h.iteration), [{ y: ok.map((h) => h.error), name: "first objective", color: "#ffc857" }], "design", "objective");
+    return;
+  }
   chart($("#ru-chart"), S.job.history.map((h) => h.iteration), [{ y: S.job.history.map((h) => Math.log10(Math.max(h.error === null ? 1e-300 : h.error, 1e-300))), name: "log10 error", color: "#4fb3ff" }], "iteration", "log10 F");
 }
 async function jobEnded(id, j) {
@@ -581,7 +589,8 @@ async function jobEnded(id, j) {
     const s = j.summary || {};
     status(el, `job ${id} done: run ${j.run_id}` + (s.structural_error !== undefined ? `, structural error ${s.structural_error.toExponential(4)}` : "") +
            (s.v_max !== undefined ? `, V* = ${fmt(s.v_max)}` : "") + (s.lap_time !== undefined ? `, lap ${fmt(s.lap_time)} s` : "") +
-           (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : ""), "ok");
+           (s.caught !== undefined ? `, caught ${s.caught} of ${s.rejects}` : "") +
+           (s.evaluated !== undefined ? `, ${s.evaluated} designs evaluated, Pareto front ${s.pareto}` : ""), "ok");
     S.lastRunId = j.run_id; refreshLists(); await openRun(j.run_id);
   } else status(el, `job ${id} ${j.status}` + (j.error ? `: ${j.error.message}` : ""), j.status === "cancelled" ? "busy" : "bad");
 }
@@ -715,7 +724,9 @@ async function openRun(id) {
   $("#sl-title").textContent = `Run ${rec.id} · ${rec.kind} · ${refText(rec.design)}${rec.path ? " · " + refText(rec.path) : ""}${rec.scenario ? " · " + refText(rec.scenario) : ""}`;
   showTab("slides");
   if (rec.kind === "pickplace") { slideStation(res); showSlide(4); return; }
+  if (rec.kind === "study") { slideStudy(rec); showSlide(5); return; }
   slideDesign(rec, res); slideCompare(rec, res);
+  $("#an-mp4-status").textContent = "";
   S.anim.t = 0; S.anim.playing = true; $("#an-play").textContent = "Pause";
   showSlide(2);
 }
@@ -891,7 +902,7 @@ function tick(now) {
 
 // ---------------------------------------------------------------- the page's state survives a reload
 const STATE_KEY = "robopt.page.v1";
-const RUN_INPUTS = ["ru-kind", "ru-segments", "ru-guess", "ru-starts", "ru-tmax", "ru-speed", "ru-ramp", "ru-products", "ru-seed"];
+const RUN_INPUTS = ["ru-kind", "ru-segments", "ru-guess", "ru-starts", "ru-tmax", "ru-speed", "ru-ramp", "ru-products", "ru-seed", "ru-study", "ru-workers"];
 function rememberNow() {
   if (!S.ready) return;
   try {
@@ -1149,6 +1160,80 @@ function showCompare(r) {
   $("#cp-differ tbody").innerHTML = r.differ.slice(0, 200).map((k) => `<tr><td>${esc(k)}</td>${r.fields[k].map((x) => `<td>${esc(typeof x === "number" ? fmt(x, 6) : JSON.stringify(x))}</td>`).join("")}</tr>`).join("");
 }
 
+// ---------------------------------------------------------------- slide 5: a design study's Pareto front
+function slideStudy(rec) {
+  const res = rec.result || {}, objs = res.objectives || [], rows = (res.table || []), sx = $("#st-x"), sy = $("#st-y");
+  S.study = { rec, res };
+  for (const sel of [sx, sy]) { const keep = sel.value; sel.innerHTML = ""; for (const o of objs) sel.append(new Option(`${o.name} (${o.unit}, ${o.sense})`, o.name)); if (objs.some((o) => o.name === keep)) sel.value = keep; }
+  if (objs.length > 1 && sx.value === sy.value) sy.value = objs[1].name;
+  drawPareto();
+  const best = res.best;
+  $("#st-summary").textContent = `study ${res.study}: ${res.evaluated} designs evaluated, ${res.failed} failed, ${res.infeasible} infeasible; ` +
+    `Pareto front ${(res.pareto || []).length} designs (${res.method ? res.method.kind : ""})\n` +
+    objs.map((o) => `  ${o.name} [${o.unit}] ${o.sense}imise: ${o.description}`).join("\n") +
+    (best ? `\n\nchosen (best by ${best.select}):\n  ${Object.entries(best.design).map(([k, v]) => `${k} = ${fmt(v, 6)}`).join("\n  ")}\n  ` +
+            objs.map((o) => `${o.name} = ${fmt(best.objectives[o.name], 6)} ${o.unit}`).join("\n  ") : "\n\nno feasible design: nothing chosen");
+  $("#st-open").disabled = !best;
+}
+function drawPareto() {
+  if (!S.study) return;
+  const { res } = S.study, svg = $("#st-pareto"), ox = $("#st-x").value, oy = $("#st-y").value;
+  const objs = res.objectives || [], ux = (objs.find((o) => o.name === ox) || {}).unit || "", uy = (objs.find((o) => o.name === oy) || {}).unit || "";
+  const W = +svg.getAttribute("width"), H = +svg.getAttribute("height"), m = { l: 60, r: 14, t: 16, b: 34 };
+  const ok = (res.table || []).filter((r) => Number.isFinite(r[ox]) && Number.isFinite(r[oy]));
+  const front = new Set((res.pareto || []).map((p) => p.key)), bestJ = res.best ? JSON.stringify(res.best.design) : null;
+  const bestKey = ((res.pareto || []).find((p) => JSON.stringify(p.design) === bestJ) || {}).key;
+  S.study.points = ok.map((r) => ({ key: r.key, x: r[ox], y: r[oy], pareto: front.has(r.key), best: r.key === bestKey }));
+  if (!ok.length) { svg.innerHTML = `<text x="20" y="40">no feasible design to plot</text>`; return; }
+  let x0 = Math.min(...ok.map((r) => r[ox])), x1 = Math.max(...ok.map((r) => r[ox])), y0 = Math.min(...ok.map((r) => r[oy])), y1 = Math.max(...ok.map((r) => r[oy]));
+  if (x1 === x0) { x0 -= Math.abs(x0) * 0.1 || 1; x1 += Math.abs(x1) * 0.1 || 1; } if (y1 === y0) { y0 -= Math.abs(y0) * 0.1 || 1; y1 += Math.abs(y1) * 0.1 || 1; }
+  const xs = niceStep(x0, x1), ys = niceStep(y0, y1);
+  x0 = Math.floor(x0 / xs) * xs; x1 = Math.ceil(x1 / xs) * xs; y0 = Math.floor(y0 / ys) * ys; y1 = Math.ceil(y1 / ys) * ys;
+  const X = (v) => m.l + (v - x0) / (x1 - x0) * (W - m.l - m.r), Y = (v) => H - m.b - (v - y0) / (y1 - y0) * (H - m.t - m.b);
+  let h = `<rect x="${m.l}" y="${m.t}" width="${W - m.l - m.r}" height="${H - m.t - m.b}" fill="#0b0e13" stroke="#2b3340"/>`;
+  for (const v of tickValues(y0, y1, ys)) h += `<line x1="${m.l}" x2="${W - m.r}" y1="${Y(v)}" y2="${Y(v)}" stroke="#1c232e"/><text x="${m.l - 4}" y="${Y(v) + 4}" text-anchor="end">${v}</text>`;
+  for (const v of tickValues(x0, x1, xs)) h += `<text x="${X(v)}" y="${H - m.b + 14}" text-anchor="middle">${v}</text>`;
+  const fr = S.study.points.filter((p) => p.pareto).sort((a, b) => a.x - b.x);
+  if (fr.length > 1) h += `<path d="${fr.map((p, i) => `${i ? "L" : "M"}${X(p.x).toFixed(1)},${Y(p.y).toFixed(1)}`).join("")}" fill="none" stroke="#ff6bd6" stroke-dasharray="4 3"/>`;
+  for (const p of S.study.points)
+    h += `<circle class="pt${p.pareto ? " pareto" : ""}${p.best ? " best" : ""}" data-key="${p.key}" cx="${X(p.x).toFixed(2)}" cy="${Y(p.y).toFixed(2)}" r="${p.best ? 7 : p.pareto ? 5 : 3.5}" fill="${p.best ? "#ffc857" : p.pareto ? "#ff6bd6" : "#4fb3ff"}" opacity="${p.pareto ? 1 : 0.6}"><title>${esc(p.key)}: ${fmt(p.x, 5)} ${esc(ux)}, ${fmt(p.y, 5)} ${esc(uy)}</title></circle>`;
+  h += `<text x="${W - m.r}" y="${H - 4}" text-anchor="end">${esc(ox)} (${esc(ux)})</text><text x="4" y="${m.t - 4}">${esc(oy)} (${esc(uy)})</text>`;
+  h += `<text x="${m.l + 8}" y="${m.t + 14}" style="fill:#ff6bd6">● Pareto front</text><text x="${m.l + 120}" y="${m.t + 14}" style="fill:#ffc857">● chosen</text><text x="${m.l + 200}" y="${m.t + 14}" style="fill:#4fb3ff">● other feasible</text>`;
+  svg.innerHTML = h;
+}
+$("#st-x").addEventListener("change", drawPareto);
+$("#st-y").addEventListener("change", drawPareto);
+// the chosen design (the study's best.toml, saved in the store by the web job) -> the design form
+$("#st-open").addEventListener("click", async () => {
+  const { rec, res } = S.study || {}, el = $("#st-status");
+  if (!rec) return;
+  const name = `${res.study} best (run ${rec.id})`;
+  try {
+    const row = (await api("GET", "/api/designs")).find((d) => d.name === name);
+    if (!row) { status(el, `the chosen design “${name}” is not in the store (a study run from the CLI writes it to best.toml)`, "bad"); return; }
+    const d = await api("GET", `/api/designs/${row.id}`);
+    buildDesignForm(d.data); showTab("design");
+    status($("#de-status"), `opened the study's chosen design “${name}” (design ${d.id})`, "ok");
+  } catch (e) { status(el, e.message, "bad"); }
+});
+
+// ---------------------------------------------------------------- MP4 of the run's animation (a job in a worker process)
+$("#an-mp4").addEventListener("click", async () => {
+  const rec = S.run, el = $("#an-mp4-status"); if (!rec) return;
+  try {
+    const j = await api("POST", "/api/jobs", { kind: "animation", params: { run_id: rec.id } });
+    S.mp4 = { job: j.id, run: rec.id, status: j.status }; status(el, `making the MP4 (job ${j.id})…`, "busy");
+    const es = new EventSource(`/api/jobs/${j.id}/events`);
+    es.addEventListener("end", (ev) => {
+      es.close(); const e = JSON.parse(ev.data); S.mp4.status = e.status;
+      if (e.status === "done") {
+        el.innerHTML = `<a id="an-mp4-link" href="/api/runs/${rec.id}/animation.mp4" download>download robopt-run-${rec.id}.mp4</a> (${fmt(e.summary.bytes / 1024, 3)} kB, ${e.summary.frames} frames at ${e.summary.fps} fps)`;
+        el.className = "status ok";
+      } else status(el, `MP4 ${e.status}` + (e.error ? `: ${e.error.message}` : ""), "bad");
+    });
+  } catch (e) { status(el, e.message, "bad"); }
+});
+
 // ---------------------------------------------------------------- start
 (async function init() {
   S.examples = await api("GET", "/api/examples");
@@ -1156,6 +1241,7 @@ function showCompare(r) {
   for (const k of Object.keys(S.examples.paths)) $("#pa-preset").append(new Option(k, k));
   for (const k of Object.keys(S.examples.scenarios)) $("#sc-preset").append(new Option(k, k));
   buildScenarioForm(S.examples.scenarios.pickplace || {});
+  if (S.examples.studies && S.examples.studies.study) $("#ru-study").value = S.examples.studies.study;
   const st = restored();
   if (st && st.design && Array.isArray(st.design.link)) {
     buildDesignForm(st.design);
