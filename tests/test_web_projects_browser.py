@@ -231,3 +231,71 @@ def test_web_frame_animation_fabric_and_robot(page):
     # the tip relative to the fabric lies on the desired curve (distance to its 201 samples)
     tx, ty = view["joints"][-1]
     assert min(math.hypot(tx - x, ty - y) for x, y in d0) < 0.03
+
+
+SMALL_STUDY = '''name = "page-study"
+design = "the design on screen"
+objectives = ["vmax_tool", "moving_mass"]
+select = "vmax_tool"
+[catalogue]
+file = "motors.toml"
+[job]
+path = "the path on screen"
+hold_deg = 0.0
+samples = 201
+grid = 200
+[[variable]]
+name = "link[0].length"
+min = 1.5
+max = 1.7
+[[variable]]
+name = "motor"
+choices = ["S-10", "M-20", "L-40"]
+[method]
+kind = "grid"
+steps = 2
+'''
+
+
+def test_study_from_the_page_pareto_and_chosen_design(page):
+    """A study started from the Runs tab: progress pushed by SSE, the Pareto slide (front points
+    = the run's pareto list, the chosen one marked), and the chosen design opened in the form."""
+    pg = page
+    pg.click("#tabs button[data-tab=runs]")
+    pg.select_option("#ru-kind", "study")
+    assert "fig19-ellipse" in pg.input_value("#ru-study")            # the example study as a start
+    pg.fill("#ru-study", "")
+    pg.wait_for_function("document.querySelector('#ru-start').disabled")
+    pg.fill("#ru-study", SMALL_STUDY)
+    pg.wait_for_function("!document.querySelector('#ru-start').disabled")
+    pg.click("#ru-start")
+    pg.wait_for_function("window.robopt.run && window.robopt.run.kind === 'study'", timeout=120_000)
+    assert pg.evaluate("window.robopt.job.transport") == "sse"
+    assert len(pg.evaluate("window.robopt.job.history")) == 6       # one point per design (2 x 3)
+    rec = pg.evaluate("window.robopt.run")
+    res = rec["result"]
+    assert pg.is_visible("#slide-5")
+    front = sorted(p["key"] for p in res["pareto"])
+    drawn = sorted(pg.eval_on_selector_all("#st-pareto circle.pareto", "cs => cs.map(c => c.dataset.key)"))
+    assert drawn == front
+    best = pg.eval_on_selector_all("#st-pareto circle.best", "cs => cs.map(c => c.dataset.key)")
+    assert len(best) == 1
+    bk = next(p for p in res["pareto"] if p["key"] == best[0])
+    assert bk["design"] == res["best"]["design"]
+    assert "vmax_tool" in pg.inner_text("#st-summary")
+    pg.click("#st-open")
+    pg.wait_for_function("window.robopt.tab === 'design'")
+    pg.wait_for_function("window.robopt.forms.design === null")
+    assert float(_cell(pg, "link[0].length").input_value()) == pytest.approx(res["best"]["design"]["link[0].length"])
+    assert pg.input_value("#de-name").startswith("page-study: best by vmax_tool")
+
+
+def test_mp4_download_from_the_animation_slide(page):
+    pg = page
+    rec = _plan(pg, "20")
+    pg.click("#an-mp4")
+    pg.wait_for_selector("#an-mp4-link", timeout=120_000)
+    href = pg.get_attribute("#an-mp4-link", "href")
+    assert href == f"/api/runs/{rec['id']}/animation.mp4"
+    head = pg.evaluate(f"fetch('{href}').then(r => r.arrayBuffer()).then(b => Array.from(new Uint8Array(b.slice(4, 8))))")
+    assert bytes(head) == b"ftyp"
