@@ -344,7 +344,7 @@ function readPathForm() {
   return { kind: "path", path };
 }
 function markErrors(scope, e) {
-  $$(scope + " .invalid").forEach((x) => x.classList.remove("invalid"));
+  $$(scope + " .invalid").forEach((x) => { if (!x.closest(".saved-ops")) x.classList.remove("invalid"); });  // not the name box of rename/duplicate
   $$(scope + " .err").forEach((x) => (x.textContent = ""));
   if (!e) return false;
   const f = e.field || "";
