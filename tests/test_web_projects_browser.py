@@ -39,37 +39,37 @@ def test_designs_rename_duplicate_delete_and_units(page):
     pg.select_option("#de-open", label="arm one (v1)")
     box = "#tab-design .saved-ops"
     pg.click(f"{box} [data-op=rename]")                           # no new name typed: refused, marked
-    _status(pg, "#de-status", "new name")
+    _status(pg, "#de-ops-status", "new name")
     assert pg.locator(f"{box} .newname.invalid").count() == 1
     pg.fill(f"{box} .newname", "arm two")
     pg.click(f"{box} [data-op=rename]")
-    _status(pg, "#de-status", "renamed")
+    _status(pg, "#de-ops-status", "renamed")
     assert _names(pg, "designs") == ["arm two"]
     assert pg.input_value("#de-name") == "arm two"                 # the open design follows its name
     pg.fill(f"{box} .newname", "arm three")
     pg.click(f"{box} [data-op=duplicate]")
-    _status(pg, "#de-status", "duplicated")
+    _status(pg, "#de-ops-status", "duplicated")
     assert _names(pg, "designs") == ["arm three", "arm two"]
     pg.fill(f"{box} .newname", "arm two")                          # a taken name: the API's 409 shown
     pg.click(f"{box} [data-op=duplicate]")
-    _status(pg, "#de-status", "exists already")
+    _status(pg, "#de-ops-status", "exists already")
     assert pg.locator(f"{box} .newname.invalid").count() == 1
     pg.select_option("#de-open", label="arm three (v1)")
     pg.click(f"{box} [data-op=delete]")
-    _status(pg, "#de-status", "deleted")
+    _status(pg, "#de-ops-status", "deleted")
     assert _names(pg, "designs") == ["arm two"]
     # unit change: the values are converted (1 ft = 0.3048 m, 1 slug = 14.5939 kg), not relabelled
     L0 = float(_cell(pg, "link[0].length").input_value())
     m1 = float(_cell(pg, "link[1].mass").input_value())
     pg.select_option("#de-units", "m-kg-s")
-    _status(pg, "#de-status", "converted")
+    _status(pg, "#de-units-status", "converted")
     pg.wait_for_function("window.robopt.forms.design === null && window.robopt.arm.units.length === 'm'")
     assert float(_cell(pg, "link[0].length").input_value()) == pytest.approx(L0 * FT, rel=1e-11)
     assert float(_cell(pg, "link[1].mass").input_value()) == pytest.approx(m1 * 4.4482216152605 / FT, rel=1e-11)
     assert pg.inner_text('#de-links thead .u[data-u="length"]') == "(m)"
     reach_m = pg.evaluate("window.robopt.arm.reach")
     pg.select_option("#de-units", "ft-slug-s")
-    _status(pg, "#de-status", "converted from m-kg-s")
+    _status(pg, "#de-units-status", "converted from m-kg-s")
     pg.wait_for_function("window.robopt.forms.design === null && window.robopt.arm.units.length === 'ft'")
     assert float(_cell(pg, "link[0].length").input_value()) == pytest.approx(L0, rel=1e-11)
     assert pg.evaluate("window.robopt.arm.reach") == pytest.approx(reach_m / FT, rel=1e-10)
@@ -77,7 +77,7 @@ def test_designs_rename_duplicate_delete_and_units(page):
     _cell(pg, "link[1].cg").fill("9")
     pg.wait_for_function("window.robopt.forms.design && window.robopt.forms.design.includes('cg')")
     pg.select_option("#de-units", "m-kg-s")
-    _status(pg, "#de-status", "units not changed")
+    _status(pg, "#de-units-status", "units not changed")
     assert pg.input_value("#de-units") == "ft-slug-s"
 
 
@@ -141,7 +141,7 @@ def test_scenario_editor_validates_and_runs_to_a_bin(page):
     pg.wait_for_function("document.querySelector('#sc-form [data-field=\"belt.speed\"]').value === '0.8'")
     # deleting a scenario a run used is refused with the API's reason
     pg.click("#tab-scenario .saved-ops [data-op=delete]")
-    _status(pg, "#sc-status", "delete those runs first")
+    _status(pg, "#sc-ops-status", "delete those runs first")
 
 
 def _plan(pg, tmax):

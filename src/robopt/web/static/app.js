@@ -982,7 +982,7 @@ for (const box of $$(".saved-ops")) {
 // ---------------------------------------------------------------- unit changes convert the values
 S.units = "ft-slug-s";
 async function changeUnits() {
-  const to = $("#de-units").value, from = S.units, el = $("#de-status");
+  const to = $("#de-units").value, from = S.units, el = $("#de-units-status");
   if (to === from) return;
   const d = readDesign(); d.units = from;
   try {
