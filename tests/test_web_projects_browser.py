@@ -191,10 +191,10 @@ def test_compare_two_runs_and_delete_one(page):
     assert pg.is_disabled("#rs-compare")                          # one run left selected
 
 
-def test_web_frame_animation_fabric_and_robot(page):
+def test_web_frame_animation_fabric_and_robot_and_mp4(page):
     """A time-optimal plan on the moving web: in the robot frame the base stays at the origin and
     the desired curve rides on the fabric (its t = 0 points + (0, v0 t)); relative to the fabric the
-    curve stays and the robot's base is at (0, -v0 t)."""
+    curve stays and the robot's base is at (0, -v0 t).  Then its MP4 from the slide's button."""
     pg = page
     v0 = 0.5
     pg.click("#tabs button[data-tab=design]")
@@ -231,6 +231,14 @@ def test_web_frame_animation_fabric_and_robot(page):
     # the tip relative to the fabric lies on the desired curve (distance to its 201 samples)
     tx, ty = view["joints"][-1]
     assert min(math.hypot(tx - x, ty - y) for x, y in d0) < 0.03
+
+    # the MP4 of this run (a job in a worker process), offered as a download link
+    pg.click("#an-mp4")
+    pg.wait_for_selector("#an-mp4-link", timeout=120_000)
+    href = pg.get_attribute("#an-mp4-link", "href")
+    assert href == f"/api/runs/{rec['id']}/animation.mp4"
+    head = pg.evaluate(f"fetch('{href}').then(r => r.arrayBuffer()).then(b => Array.from(new Uint8Array(b.slice(4, 8))))")
+    assert bytes(head) == b"ftyp"
 
 
 SMALL_STUDY = '''name = "page-study"
@@ -288,14 +296,3 @@ def test_study_from_the_page_pareto_and_chosen_design(page):
     pg.wait_for_function("window.robopt.forms.design === null")
     assert float(_cell(pg, "link[0].length").input_value()) == pytest.approx(res["best"]["design"]["link[0].length"])
     assert pg.input_value("#de-name").startswith("page-study: best by vmax_tool")
-
-
-def test_mp4_download_from_the_animation_slide(page):
-    pg = page
-    rec = _plan(pg, "20")
-    pg.click("#an-mp4")
-    pg.wait_for_selector("#an-mp4-link", timeout=120_000)
-    href = pg.get_attribute("#an-mp4-link", "href")
-    assert href == f"/api/runs/{rec['id']}/animation.mp4"
-    head = pg.evaluate(f"fetch('{href}').then(r => r.arrayBuffer()).then(b => Array.from(new Uint8Array(b.slice(4, 8))))")
-    assert bytes(head) == b"ftyp"
