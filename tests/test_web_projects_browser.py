@@ -45,7 +45,7 @@ def test_designs_rename_duplicate_delete_and_units(page):
     pg.click(f"{box} [data-op=rename]")
     _status(pg, "#de-ops-status", "renamed")
     assert _names(pg, "designs") == ["arm two"]
-    assert pg.input_value("#de-name") == "arm two"                 # the open design follows its name
+    pg.wait_for_function("document.querySelector('#de-name').value === 'arm two'")   # the open design follows its name
     pg.fill(f"{box} .newname", "arm three")
     pg.click(f"{box} [data-op=duplicate]")
     _status(pg, "#de-ops-status", "duplicated")
@@ -55,6 +55,8 @@ def test_designs_rename_duplicate_delete_and_units(page):
     _status(pg, "#de-ops-status", "exists already")
     assert pg.locator(f"{box} .newname.invalid").count() == 1
     pg.select_option("#de-open", label="arm three (v1)")
+    # opened under its store name (a copy of "arm two", whose tables still say "arm one")
+    pg.wait_for_function("document.querySelector('#de-name').value === 'arm three' && window.robopt.forms.design === null")
     pg.click(f"{box} [data-op=delete]")
     _status(pg, "#de-ops-status", "deleted")
     assert _names(pg, "designs") == ["arm two"]

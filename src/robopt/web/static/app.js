@@ -933,7 +933,7 @@ async function refreshSaved() {
 }
 $("#de-open").addEventListener("change", async () => {
   const id = $("#de-open").value; if (!id) return;
-  try { const r = await api("GET", `/api/designs/${id}`); buildDesignForm(r.data); status($("#de-status"), `opened design ${r.id} “${r.name}” v${r.version}`, "ok"); }
+  try { const r = await api("GET", `/api/designs/${id}`); buildDesignForm({ ...r.data, name: r.name }); status($("#de-status"), `opened design ${r.id} “${r.name}” v${r.version}`, "ok"); }
   catch (e) { status($("#de-status"), e.message, "bad"); }
 });
 $("#pa-open").addEventListener("change", async () => {
@@ -966,12 +966,13 @@ for (const box of $$(".saved-ops")) {
     input.classList.remove("invalid");
     try {
       const r = await api("POST", `/api/${kind}/${op}`, body);
-      if (op === "delete") { status(el, `deleted “${name}” (${r.deleted_versions} version(s))`, "ok"); sel.value = ""; }
-      else { status(el, `${op === "rename" ? "renamed" : "duplicated"} “${name}” → “${r.name}”`, "ok"); input.value = ""; }
       await refreshSaved();
-      if (op !== "delete") { sel.value = String(r.id); }
+      sel.value = op === "delete" ? "" : String(r.id);
       if (op === "rename" && kind === "designs" && $("#de-name").value.trim() === name) { $("#de-name").value = r.name; validateDesign(); }
-      if (op === "rename" && kind === "scenarios" && $("#sc-name").value.trim() === name) $("#sc-name").value = r.name;
+      if (op === "rename" && kind === "scenarios" && $("#sc-name").value.trim() === name) { $("#sc-name").value = r.name; updateCurrent(); }
+      // the message last: everything it reports is done
+      if (op === "delete") status(el, `deleted “${name}” (${r.deleted_versions} version(s))`, "ok");
+      else { input.value = ""; status(el, `${op === "rename" ? "renamed" : "duplicated"} “${name}” → “${r.name}”`, "ok"); }
     } catch (err) {
       if (err.data && err.data.field === "new_name") input.classList.add("invalid");
       status(el, err.message, "bad");
