@@ -367,5 +367,7 @@ def test_design_form_columns_carry_units(page):
     assert "length (ft)" in head() and "mass (slug)" in head() and "(lb·ft)" in head()
     assert "speed_max (rad/s)" in head() and "ω0 (rad/s)" in head()
     pg.select_option("#de-units", "m-kg-s")
+    # the values are converted first (POST /api/designs/convert), then the columns say m, kg, N·m
+    pg.wait_for_function("document.querySelector('#de-links thead').innerText.includes('length (m)')")
     assert "length (m)" in head() and "mass (kg)" in head() and "inertia (kg·m²)" in head()
     assert "torque_max (N·m)" in head()
