@@ -169,8 +169,9 @@ def test_result_vocabulary(exact):
 def test_verified_between_the_nodes(exact):
     """The default (verify=True): the torques of the piecewise-cubic motion between the nodes,
     recomputed here with inverse_dynamics at 16 points per interval, within 0.5 % of the bound
-    (on 41 nodes the node-bounded motion overshoots there by ~30 %); the lap grows accordingly
-    and the tightening is reported."""
+    (on 41 nodes the motion bounded at the nodes and interval midpoints still overshoots there by
+    ~2.6 %, ~30 % with the nodes only); the lap grows accordingly and the tightening is
+    reported."""
     from robopt.freetime import between_motion
     r = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", guesses=[exact])
     assert r.converged and r.bounds_scale < 1.0
@@ -181,5 +182,5 @@ def test_verified_between_the_nodes(exact):
     assert peak <= 20.0 * 1.005 + 1e-9
     assert r.peak_ratio == pytest.approx(max(r.peak_ratio, peak / 20.0), abs=2e-3)
     node_only = exact.peak_ratio_nodes if np.isfinite(exact.peak_ratio_nodes) else 1.0
-    assert node_only <= 1 + 1e-8 and exact.peak_ratio > 1.05   # the old figure overshot
+    assert node_only <= 1 + 1e-8 and exact.peak_ratio > 1.005  # the unverified figure overshot
     assert r.lap_time > exact.lap_time

@@ -170,69 +170,88 @@ class FreeTimeResult:
 # the NLP
 # --------------------------------------------------------------------------
 
+def TORQUE_ROWS(N):
+    """Torque-bound rows per motor: the N nodes and the N − 1 interval midpoints."""
+    return 2 * N - 1
+
+
 def _build(arm, path, N, banded, start="rest", end="rest"):
     """The IPOPT solver and the layout of its decision vector.
 
     Parameters ``par``: Tmax (n), band², v0 (the web speed along +y: the tip is on
     p(u) + (0, v0 t) at every node, t = tf τ).  ``start``/``end`` "web" add the rows
     J(θ) Ω = (0, v0 tf) (the tip moving with the fabric) at that node.
+
+    The rows of one node and of one interval are small SX functions, mapped over the
+    grid and inlined into one SX graph (fastest evaluation; docs/decisions.md).
     """
     import casadi as ca
     n = arm.n
     L = arm.lengths
     pfun, kind = symbolic_path(path)
     nv = 3 * (n + 1)  # per node: θ, Ω, A (n each) and u, U, Au
-    X = ca.SX.sym("X", nv, N)
-    tf = ca.SX.sym("tf")
-    par = ca.SX.sym("par", n + 2)  # Tmax (n), band², v0
-    th = [X[i, :] for i in range(n)]
-    Om = [X[n + i, :] for i in range(n)]
-    Ac = [X[2 * n + i, :] for i in range(n)]
-    u, U, Au = X[3 * n, :], X[3 * n + 1, :], X[3 * n + 2, :]
     h = 1.0 / (N - 1)
-    g, lbg, ubg = [], [], []
+    # -- one node: the path rows and the motor torques (tf² T = M A + c − tf² T_ext)
+    xk = ca.SX.sym("xk", nv)
+    tfs = ca.SX.sym("tf")
+    tau = ca.SX.sym("tau")
+    ps = ca.SX.sym("par", n + 2)  # Tmax (n), band², v0
 
-    def eq(e):
-        g.append(ca.vec(e))
-        lbg.append(np.zeros(e.numel()))
-        ubg.append(np.zeros(e.numel()))
+    def torques(th, Om, Ac):
+        T = casadi_torques(arm, th, Om, Ac)
+        ext = external_torques(arm, th)
+        # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
+        return ca.vertcat(*[T[i] / tfs ** 2 - (ext[i] if ext is not None else 0)
+                            for i in range(n)])
 
-    def step(q, dq, ddq):
-        eq(q[1:] - q[:-1] - h * dq[:-1] - h * h * (2 * ddq[:-1] + ddq[1:]) / 6)
-        eq(dq[1:] - dq[:-1] - h * (ddq[:-1] + ddq[1:]) / 2)
-
-    for i in range(n):
-        step(th[i], Om[i], Ac[i])
-    step(u, U, Au)
-    # path
+    th = [xk[i] for i in range(n)]
     ex = sum(L[i] * ca.cos(th[i]) for i in range(n))
     ey = sum(L[i] * ca.sin(th[i]) for i in range(n))
-    px, py = pfun(u)
-    v0 = par[n + 1]
-    py = py + v0 * tf * ca.DM(np.linspace(0.0, 1.0, N)).T  # the fabric moves along +y
-    if banded:
-        e2 = (ex - px) ** 2 + (ey - py) ** 2 - par[n]
-        g.append(ca.vec(e2))
-        lbg.append(np.full(N, -np.inf))
-        ubg.append(np.zeros(N))
-    else:
-        eq(ex - px)
-        eq(ey - py)
+    px, py = pfun(xk[3 * n])
+    py = py + ps[n + 1] * tfs * tau  # the fabric moves along +y
+    prow = ((ex - px) ** 2 + (ey - py) ** 2 - ps[n]) if banded else ca.vertcat(ex - px, ey - py)
+    node = ca.Function("node", [xk, tfs, tau, ps],
+                       [prow, torques(th, [xk[n + i] for i in range(n)],
+                                      [xk[2 * n + i] for i in range(n)])])
+    # -- one interval: the exact piecewise-cubic steps and the torques at its middle (the
+    # cubic's own state there, linear in the node variables): the bound between the nodes
+    xl = ca.SX.sym("xl", nv)
+    steps, thm, Omm, Acm = [], [], [], []
+    for i in range(n + 1):
+        q, dq, ddq = (i, n + i, 2 * n + i) if i < n else (3 * n, 3 * n + 1, 3 * n + 2)
+        steps.append(xl[q] - xk[q] - h * xk[dq] - h * h * (2 * xk[ddq] + xl[ddq]) / 6)
+        steps.append(xl[dq] - xk[dq] - h * (xk[ddq] + xl[ddq]) / 2)
+        if i < n:
+            thm.append(xk[q] + h * xk[dq] / 2 + h * h * (5 * xk[ddq] + xl[ddq]) / 48)
+            Omm.append(xk[dq] + h * (3 * xk[ddq] + xl[ddq]) / 8)
+            Acm.append((xk[ddq] + xl[ddq]) / 2)
+    interval = ca.Function("interval", [xk, xl, tfs], [ca.vertcat(*steps),
+                                                       torques(thm, Omm, Acm)])
+    # -- the NLP
+    X = ca.SX.sym("X", nv, N)
+    tf = ca.SX.sym("tf")
+    par = ca.SX.sym("par", n + 2)
+    taus = ca.DM(np.linspace(0.0, 1.0, N)).T
+    P, Tn = node.map(N)(X, ca.repmat(tf, 1, N), taus, ca.repmat(par, 1, N))
+    S, Tm = interval.map(N - 1)(X[:, :-1], X[:, 1:], ca.repmat(tf, 1, N - 1))
+    g, lbg, ubg = [ca.vec(S)], [np.zeros(S.numel())], [np.zeros(S.numel())]
+    g.append(ca.vec(P))
+    lbg.append(np.full(P.numel(), -np.inf if banded else 0.0))
+    ubg.append(np.zeros(P.numel()))
     # at rest relative to the web: the tip moves with the fabric, J(θ) Ω = (0, v0 tf)
-    for k, kind in ((0, start), (N - 1, end)):
-        if kind == "web":
-            eq(sum(-L[i] * ca.sin(th[i][k]) * Om[i][k] for i in range(n)))
-            eq(sum(L[i] * ca.cos(th[i][k]) * Om[i][k] for i in range(n)) - v0 * tf)
-    # torques: tf² T = M A + c − tf² T_ext (implicit: no mass-matrix solve)
-    T = casadi_torques(arm, th, Om, Ac)
-    ext = external_torques(arm, th)
-    tf2 = tf * tf
-    for i in range(n):
-        # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
-        Ti = T[i] / tf2 - ext[i] if ext is not None else T[i] / tf2
-        g.append(ca.vec(Ti))
-        lbg.append(np.full(N, -np.inf))  # set to −Tmax at the call
-        ubg.append(np.full(N, np.inf))
+    for k, kd in ((0, start), (N - 1, end)):
+        if kd == "web":
+            e = ca.vertcat(sum(-L[i] * ca.sin(X[i, k]) * X[n + i, k] for i in range(n)),
+                           sum(L[i] * ca.cos(X[i, k]) * X[n + i, k] for i in range(n))
+                           - par[n + 1] * tf)
+            g.append(e)
+            lbg.append(np.zeros(2))
+            ubg.append(np.zeros(2))
+    # torque rows last, motor by motor: the N nodes then the N − 1 midpoints
+    Tall = ca.horzcat(Tn, Tm).T
+    g.append(ca.vec(Tall))
+    lbg.append(np.full(n * TORQUE_ROWS(N), -np.inf))  # set to ±Tmax at the call
+    ubg.append(np.full(n * TORQUE_ROWS(N), np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
     solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER)  # the shared preset
@@ -400,7 +419,7 @@ def between_ratio(arm, X, tf, n, tb, points=VERIFY_POINTS) -> float:
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
                   guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
                   resim_refine=1, max_guesses=None, start=None,
-                  web_speed=None, verify=True) -> FreeTimeResult:
+                  web_speed=None, verify=True, _coarse_stage=False) -> FreeTimeResult:
     """Minimum-time motion along ``path`` with every joint free, from rest (to rest, or
     with ``end="free"`` to a free end speed — the issue's 0.378 s figure).
 
@@ -500,7 +519,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         M = max(int(coarse), (N - 1) // REFINE_FACTOR + 1)
         pre = min_time_free(arm, table, tb, nodes=M, band=band, guesses=guesses,
                             end=end, coarse=None, resimulate=False, max_guesses=max_guesses,
-                            start=start, web_speed=v0, verify=False)
+                            start=start, web_speed=v0, verify=False, _coarse_stage=True)
         recs = [dict(r, label=f"{r['label']} ({M} nodes)") for r in pre.guesses]
         fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
                              coarse=None, resimulate=resimulate, resim_refine=resim_refine,
@@ -512,13 +531,14 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end)
     par = np.r_[tb, band * band, v0]
     lbg, ubg = lbg.copy(), ubg.copy()
-    lbg[-n * N:] = np.repeat(-tb, N)
-    ubg[-n * N:] = np.repeat(tb, N)
+    nt = TORQUE_ROWS(N)
+    lbg[-n * nt:] = np.repeat(-tb, nt)
+    ubg[-n * nt:] = np.repeat(tb, nt)
 
     starts = []
     if guesses is None:
         starts = _default_guesses(arm, table, N, tb)
-        if v0:
+        if v0 and coarse is None and not _coarse_stage:
             starts += _web_continuation(arm, table, tb, N, band, end, start, v0)
     else:
         for g in guesses:
@@ -539,6 +559,14 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     xlb, xub = _box(N, n, nv, end, start, moving=bool(v0))
     for label, g in starts:
         rec = {"label": label}
+        if (guesses is None and best is not None and not label.startswith("crank")
+                and any(r["label"].startswith("crank") for r in records)):
+            # a crank start converged: the held-angle starts are not tried (on every case
+            # measured they end 2-3x slower, docs/moving-web.md)
+            rec.update(lap_time=math.nan, status="skipped: a crank start converged",
+                       seconds=0.0, iterations=0)
+            records.append(rec)
+            continue
         try:
             if isinstance(g, FreeTimeResult):
                 x0 = _warm(g, N, n)
@@ -572,10 +600,16 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             if ratio <= 1.0 + VERIFY_TOL:
                 break
             scale /= ratio
-            lbg[-n * N:] = np.repeat(-tb * scale, N)
-            ubg[-n * N:] = np.repeat(tb * scale, N)
+            lbg[-n * nt:] = np.repeat(-tb * scale, nt)
+            ubg[-n * nt:] = np.repeat(tb * scale, nt)
             t0 = time.perf_counter()
-            res = solver(x0=x, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
+            # start from the same motion slowed down by 1/sqrt(scale): at rest and without
+            # gravity it then meets the tightened bounds exactly (the torques go as 1/tf²),
+            # so IPOPT stays in the optimum's basin instead of wandering off from an
+            # infeasible start
+            xs = x.copy()
+            xs[-1] = x[-1] / math.sqrt(ratio)
+            res = solver(x0=xs, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
             t_solve += time.perf_counter() - t0
             st = solver.stats()["return_status"]
             records.append({"label": f"{label}, bounds x{scale:.5f}", "status": st,
