@@ -67,9 +67,28 @@ def test_starts_at_rest_on_the_web(arm, solved):
 
 
 def test_open_loop_resimulation_stays_on_the_moving_path(solved):
-    """Exact torques between the nodes (resim_refine = 8): within 1e-4 ft of the moving
-    path at 100 nodes (the between-node error of the transcription is ~5e-5 ft there;
-    the issue's 1e-5 needs ~200 nodes, see docs/benchmarks.md)."""
+    """Exact torques between the nodes (resim_refine = 8) integrated open loop from the start
+    state: within the issue's 1e-5 ft of the moving path at 100 nodes (measured 0.7-1.4e-6;
+    it was 5.5e-5 while the free end could leave the path in the last interval)."""
     _, r = solved
-    assert r.resim_error_max < 1e-4
-    assert r.path_error_between < 1e-4
+    assert r.resim_error_max < 1e-5
+    assert r.path_error_between < 1e-5
+
+
+ISSUE_LAP_ALL = {0.0: 0.3487, 0.5: 0.3408, 1.0: 0.3326, 2.0: 0.3173}
+
+
+@pytest.mark.parametrize("v0", [1.0])
+def test_default_verified_pipeline_reaches_the_table(arm, v0):
+    """The default call (multi-start on 41 nodes, refined on 100, torques verified between the
+    nodes): the issue's lap within 0.5 %, and the torques of the returned piecewise-cubic
+    motion, recomputed here at 32 points per interval, within 0.5 % of the bound."""
+    from robopt.freetime import between_motion
+    path = Ellipse((2.5, 0.0), (0.85, 0.7), frame="web")
+    r = min_time_free(arm, path, 20.0, nodes=100, end="free", web_speed=v0, resimulate=False)
+    assert r.converged
+    assert r.lap_time <= ISSUE_LAP_ALL[v0] * 1.005
+    X = np.concatenate([r.theta, r.omega * r.lap_time, r.alpha * r.lap_time ** 2,
+                        r.u[:, None], r.U[:, None], r.Au[:, None]], axis=1)
+    _, th, om, al = between_motion(X, r.lap_time, arm.n, 32)
+    assert np.abs(inverse_dynamics(arm, th, om, al)).max() <= 20.0 * 1.005
