@@ -185,3 +185,44 @@ def test_verified_between_the_nodes(exact):
     node_only = exact.peak_ratio_nodes if np.isfinite(exact.peak_ratio_nodes) else 1.0
     assert node_only <= 1 + 1e-8 and exact.peak_ratio > 1.005  # the unverified figure overshot
     assert r.lap_time > exact.lap_time
+
+
+def test_result_is_keyword_only_and_owns_its_motion(exact):
+    """Issue #16 item 2: FreeTimeResult is keyword-only and frozen, with ``motion`` (t, s, θ,
+    ω, α, torque) the verified motion: at the nodes the node arrays; ω and α the derivatives
+    of θ (checked by central differences of the samples, error O(Δt²)); torques the inverse
+    dynamics of the state; s the arc length of the tip's point on the path."""
+    import dataclasses
+    from robopt.freetime import FreeTimeResult, VERIFY_POINTS
+    from robopt.paths import ArcLengthTable
+    with pytest.raises(TypeError):
+        FreeTimeResult(exact.t, exact.u)  # positional arguments refused
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        exact.lap_time = 1.0
+    m = exact.motion
+    k = VERIFY_POINTS
+    assert m["t"].size == (NODES - 1) * k + 1
+    np.testing.assert_allclose(m["t"][::k], exact.t, atol=1e-12)
+    np.testing.assert_allclose(m["theta"][::k], exact.theta, atol=1e-12)
+    np.testing.assert_allclose(m["omega"][::k], exact.omega, atol=1e-9)
+    # ω = dθ/dt and α = dω/dt inside each interval: for the cubic θ a central difference of
+    # step Δt is θ' + Δt² jerk / 6 (the jerk constant per interval, bounded by the largest
+    # α step / Δt), and for the quadratic ω it is exact
+    t, th, om, al = m["t"], m["theta"], m["omega"], m["alpha"]
+    j = np.array([i for i in range(1, t.size - 1) if i % k != 0])
+    dt = t[1] - t[0]
+    jerk = np.abs(np.diff(al, axis=0)).max() / dt
+    np.testing.assert_allclose((th[j + 1] - th[j - 1]) / (2 * dt), om[j],
+                               atol=1.01 * dt * dt * jerk / 6 + 1e-9)
+    np.testing.assert_allclose((om[j + 1] - om[j - 1]) / (2 * dt), al[j],
+                               atol=1e-6 * np.abs(al).max())
+    np.testing.assert_allclose(m["torque"], inverse_dynamics(ARM, th, om, al), atol=1e-9)
+    table = ArcLengthTable(ELLIPSE)
+    np.testing.assert_allclose(table.point_at_s(m["s"]), ELLIPSE.point(m["u"]), atol=1e-9)
+    assert distance_to_path(ELLIPSE, m["ee_rel"]).max() == pytest.approx(
+        exact.path_error_between, rel=1e-6)
+    assert np.all(np.diff(m["s"]) >= -1e-12)
+    d = exact.to_dict()["motion"]
+    np.testing.assert_allclose(np.radians(d["theta_deg"]), th, atol=1e-12)
+    assert set(d) >= {"t", "s", "theta_deg", "omega", "alpha", "torque", "ee", "ee_rel"}
+    assert exact.peak_ratio == pytest.approx(float(np.max(np.abs(m["torque"]) / 20.0)), abs=1e-12)

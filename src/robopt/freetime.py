@@ -47,8 +47,8 @@ import numpy as np
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
 from .optimal.solver import PRESETS
-from .optimal import (SolverCache, accepted, arm_key, external_torques,
-                      ipopt_solver, path_key, symbolic_path)
+from .optimal import (SolverCache, StartRecord, accepted, arm_key, external_torques,
+                      ipopt_solver, multistart, path_key, solve_status, symbolic_path)
 from .optimal.paths import SPLINE_SAMPLES  # noqa: F401 - kept public here
 from .optimal.symbolic import casadi_torques
 from .paths import ArcLengthTable, Path
@@ -70,9 +70,18 @@ IPOPT_OPTIONS = dict(PRESETS["shared"])
 SOLVERS = SolverCache(maxsize=16)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class FreeTimeResult:
-    """The minimum-time motion on the solution grid (``nodes`` points).
+    """The minimum-time motion on the solution grid (``nodes`` points), keyword-only.
+
+    ``motion`` is the verified motion itself — the transcription's piecewise-cubic motion at
+    :data:`VERIFY_POINTS` points per node interval (the nodes included), the one every
+    figure (``peak_ratio``, ``path_error_between``, the peaks of ``to_dict``) is measured on:
+    a dict of ``t`` (M,) s, ``s`` (M,) arc length along the path (length unit), ``u`` (M,)
+    path parameter, ``theta``/``omega``/``alpha`` (M, n) absolute angles rad, rad/s, rad/s²
+    (ω and α the exact derivatives of θ), ``torque`` (M, n) the inverse dynamics of that
+    state (T12, T23, ...), ``ee`` (M, 2) absolute tip and ``ee_rel`` (M, 2) the tip relative
+    to the web.  The attributes below (``t`` ... ``ee``) are the same motion at the nodes.
 
     Attributes
     ----------
@@ -134,6 +143,7 @@ class FreeTimeResult:
     ee_rel: np.ndarray = field(default=None, repr=False)
     peak_ratio_nodes: float = math.nan
     bounds_scale: float = 1.0
+    motion: dict = field(default=None, repr=False)
 
     @property
     def starts(self) -> int:
@@ -159,7 +169,17 @@ class FreeTimeResult:
                 "peak_ratio_nodes": self.peak_ratio_nodes, "bounds_scale": self.bounds_scale,
                 "converged": self.converged, "message": self.message, "starts": self.starts,
                 "seconds": self.seconds, "seconds_build": self.seconds_build,
-                "seconds_solve": self.seconds_solve}
+                "seconds_solve": self.seconds_solve, "motion": _motion_dict(self.motion)}
+
+
+def _motion_dict(m):
+    """The verified motion as plain lists (``theta_deg`` in degrees, as every planner's)."""
+    if m is None:
+        return None
+    out = {k: np.asarray(m[k]).tolist() for k in ("t", "s", "u", "omega", "alpha", "torque",
+                                                   "ee", "ee_rel")}
+    out["theta_deg"] = np.degrees(m["theta"]).tolist()
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -583,42 +603,40 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     if not starts:
         raise InputError("guesses", guesses, "must hold at least one start", "freetime")
 
-    records, best = [], None
-    t_solve = 0.0
     xlb, xub = _box(N, n, nv, end, start, moving=bool(v0))
-    for label, g in starts:
-        rec = {"label": label}
-        if label in fallback and best is not None and best[0].startswith("crank"):
+    won = []  # labels of the converged starts so far (for the fallback rule)
+
+    def solve(label, g):
+        if label in fallback and any(w.startswith("crank") for w in won):
             # a crank start converged: the held-angle starts are not tried (on every case
             # measured they end 2-3x slower, docs/moving-web.md)
-            rec.update(lap_time=math.nan, status="skipped: a crank start converged",
-                       seconds=0.0, iterations=0)
-            records.append(rec)
-            continue
+            return StartRecord(label=label, status="skipped: a crank start converged",
+                               seconds=0.0, iterations=0, values={"lap_time": math.nan}), None
         try:
-            if isinstance(g, FreeTimeResult):
-                x0 = _warm(g, N, n)
-            else:
-                x0, _ = _guess_from_ik(arm, table, N, g, tb, v0)
+            x0 = _warm(g, N, n) if isinstance(g, FreeTimeResult) else \
+                _guess_from_ik(arm, table, N, g, tb, v0)[0]
         except InfeasibleError as exc:
-            rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0, iterations=0)
-            records.append(rec)
-            continue
+            return StartRecord(label=label, status=f"no guess: {exc}", seconds=0.0,
+                               iterations=0, values={"lap_time": math.nan}), None
         t0 = time.perf_counter()
         res = solver(x0=x0, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
         dt = time.perf_counter() - t0
-        t_solve += dt
-        stats = solver.stats()
-        status = stats["return_status"]
+        status, iters = solve_status(solver)
         x = np.asarray(res["x"]).ravel()
-        rec.update(lap_time=float(x[-1]), status=status, seconds=dt,
-                   iterations=int(stats.get("iter_count", -1)))
-        records.append(rec)
-        if accepted(status) and (best is None or x[-1] < best[1][-1]):
-            best = (label, x, status)
-    if best is None:
+        ok = accepted(status)
+        if ok:
+            won.append(label)
+        return StartRecord(label=label, status=status, converged=ok, objective=float(x[-1]),
+                           seconds=dt, iterations=iters,
+                           values={"lap_time": float(x[-1])}), (x, status)
+
+    best_rec, payload, recs = multistart(starts, solve)
+    records = [_guess_record(r) for r in recs]
+    t_solve = sum(r.seconds for r in recs)
+    if best_rec is None:
         raise ConvergenceError("every start failed: " + "; ".join(
             f"{r['label']}: {r['status']}" for r in records))
+    best = (best_rec.label, payload[0], payload[1])
     label, x, status = best
     scale = 1.0
     if verify:  # the torques between the nodes are the motion's too: tighten until they hold
@@ -631,24 +649,32 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             lbg[-n * nt:] = np.repeat(-tb * scale, nt)
             ubg[-n * nt:] = np.repeat(tb * scale, nt)
             t0 = time.perf_counter()
-            # start from the same motion slowed down by 1/sqrt(scale): at rest and without
+            # start from the same motion slowed down by sqrt(overshoot): at rest and without
             # gravity it then meets the tightened bounds exactly (the torques go as 1/tf²),
             # so IPOPT stays in the optimum's basin instead of wandering off from an
             # infeasible start
             xs = x.copy()
             xs[-1] = x[-1] / math.sqrt(ratio)
             res = solver(x0=xs, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
-            t_solve += time.perf_counter() - t0
-            st = solver.stats()["return_status"]
+            dt = time.perf_counter() - t0
+            t_solve += dt
+            st, iters = solve_status(solver)
             records.append({"label": f"{label}, bounds x{scale:.5f}", "status": st,
                             "lap_time": float(np.asarray(res["x"]).ravel()[-1]),
-                            "seconds": 0.0, "iterations": int(solver.stats().get("iter_count", -1))})
+                            "seconds": dt, "iterations": iters, "converged": accepted(st)})
             if not accepted(st):
                 break
             x, status = np.asarray(res["x"]).ravel(), st
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine, end, start, v0, scale, verify)
+                   status, resimulate, resim_refine, end, start, v0, scale, verify, table)
+
+
+def _guess_record(rec):
+    """One entry of ``guesses``: {label, lap_time, status, seconds, iterations, converged}."""
+    return {"label": rec.label, "lap_time": rec.values.get("lap_time", math.nan),
+            "status": rec.status, "seconds": rec.seconds, "iterations": rec.iterations,
+            "converged": rec.converged}
 
 
 def _replace(r, **kw):
@@ -707,7 +733,7 @@ def _warm(r, N, n):
 
 
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False):
+            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False, table=None):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -722,14 +748,22 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         return points - np.stack([np.zeros_like(times), v0 * times], axis=1)
     ee_rel = rel(ee, t)
     err = float(np.max(np.hypot(*(ee_rel - path.point(np.clip(u, 0, 1))).T)))
-    tb_, thb, wb, ab = between_motion(X, tf, n, max(refine, 4))
+    tb_, thb, wb, ab = between_motion(X, tf, n, VERIFY_POINTS)
+    Tb = inverse_dynamics(arm, thb, wb, ab)
     ratio_nodes = float(np.max(np.abs(T) / tb))
-    ratio_fine = between_ratio(arm, X, tf, n, tb)
+    ratio_fine = float(np.max(np.abs(Tb) / tb))
+    ub = np.clip(_cubic(X, n, tb_ / tf)[:, 3 * n], 0.0, 1.0)
+    ub[-1] = np.clip(u[-1], 0.0, 1.0)
+    eeb = end_effector(arm, thb)
+    motion = {"t": tb_, "s": ArcLengthTable(path).s_of_u(ub) if table is None else
+              table.s_of_u(ub), "u": ub, "theta": thb, "omega": wb, "alpha": ab,
+              "torque": Tb, "ee": eeb, "ee_rel": None}
     ok = accepted(status) and (not verify or ratio_fine <= 1.0 + VERIFY_TOL)
     if accepted(status) and not ok:
         status = (f"{status}, but between the nodes the torques reach {ratio_fine:.4f} x the "
                   f"bound after {MAX_TIGHTEN} tightened solves: use more nodes")
-    between = float(np.max(distance_to_path(path, rel(end_effector(arm, thb), tb_))))
+    motion["ee_rel"] = rel(eeb, tb_)
+    between = float(np.max(distance_to_path(path, motion["ee_rel"])))
     resim_err = resim_end = math.nan
     sim = None
     if resimulate:
@@ -757,7 +791,8 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
         converged=ok, message=status, band=float(band), nodes=N, torque_max=tb,
         end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2], start=start,
-        web_speed=v0, ee_rel=ee_rel, peak_ratio_nodes=ratio_nodes, bounds_scale=scale)
+        web_speed=v0, ee_rel=ee_rel, peak_ratio_nodes=ratio_nodes, bounds_scale=scale,
+        motion=motion)
 
 
 __all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES", "between_motion",

@@ -125,13 +125,11 @@ def _min_time_free(args, arm, table, tb) -> int:
     motion = Motion(r.t, r.u, float("nan"), 0.0, r.ee, r.theta, r.omega, r.alpha, None)
     T, ne = path_torques(arm, motion, pins=True)
     # peaks and sizing of the verified motion: the piecewise-cubic motion between the nodes
-    from ..dynamics import inverse_dynamics
-    from ..freetime import VERIFY_POINTS, between_motion
-    X = np.concatenate([r.theta, r.omega * r.lap_time, r.alpha * r.lap_time ** 2,
-                        r.u[:, None], r.U[:, None], r.Au[:, None]], axis=1)
-    tf_, thf, wf, af = between_motion(X, r.lap_time, arm.n, VERIFY_POINTS)
-    fine = Motion(tf_, np.zeros_like(tf_), float("nan"), 0.0, None, thf, wf, af, None)
-    Tf = inverse_dynamics(arm, thf, wf, af)
+    from ..freetime import VERIFY_POINTS
+    m = r.motion
+    fine = Motion(m["t"], m["s"], float("nan"), 0.0, None, m["theta"], m["omega"], m["alpha"],
+                  None)
+    Tf = m["torque"]
     u = arm.unit_names
     data = {
         "method": f"free-redundancy minimum time (direct transcription, {r.nodes} nodes, "
