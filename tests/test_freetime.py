@@ -100,7 +100,10 @@ def test_resim_refined_is_closer(exact):
                        resim_refine=8, verify=False)
     assert r4.resim_error_max < exact.resim_error_max
     assert r4.lap_time == pytest.approx(exact.lap_time, rel=1e-6)
-    assert r4.seconds_build == 0.0  # the solver is cached
+    # a warm start has its own solver (robopt.freetime.WARM_OPTIONS), built once and cached
+    again = min_time_free(ARM, ELLIPSE, 20.0, nodes=NODES, end="free", guesses=[exact],
+                          resimulate=False, verify=False)
+    assert again.seconds_build == 0.0 and again.lap_time == pytest.approx(r4.lap_time, rel=1e-9)
 
 
 def test_other_paths():

@@ -52,7 +52,8 @@ def test_cycle_305mm_and_lap_free_are_the_commands_figures(tmp_path, capsys):
     pl = json.loads(capsys.readouterr().out)
     assert rec["objectives"]["lap_free"] == pl["lap_time"] and pl["converged"]
     # the re-check between the nodes is never below the node figure, and within its tolerance
-    assert pl["peak_ratio"] - 1e-12 <= chk["lap_free_fine_ratio"] <= 1.1
+    assert pl["peak_ratio_nodes"] - 1e-12 <= chk["lap_free_fine_ratio"] <= 1.1
+    assert chk["lap_free_fine_ratio"] <= pl["peak_ratio"] + 1e-12  # the library checks finer
     # the thesis fig. 19 arm's 1.0 ft stroke, out and back at 20 lb*ft, is 0.389 s (issue #13,
     # independent CasADi run): motor B (25 lb*ft peak) on a longer link 1 cannot be 2x off it
     assert 0.2 < rec["objectives"]["cycle_305mm"] < 0.6
@@ -78,9 +79,13 @@ def test_cycle_305mm_without_motors_uses_the_move_torque_bound(tmp_path, capsys)
     assert max(mv["peak_torque"].values()) <= 10.0 * (1 + 1e-9)
 
 
-def test_lap_free_recheck_can_fail_and_unreachable_stroke_is_infeasible():
+def test_lap_free_recheck_can_fail_and_unreachable_stroke_is_infeasible(monkeypatch):
+    import robopt.freetime
+    # min_time_free's own tightening off: the 41-node motion (bounded at the nodes and the
+    # interval midpoints) is then over between the nodes, and the study's re-check says so
+    monkeypatch.setattr(robopt.freetime, "MAX_TIGHTEN", 0)
     d = base(objectives=["lap_free"])
-    d["job"].update(free_nodes=41, free_recheck=0.0)   # 41 nodes: far over between the nodes
+    d["job"].update(free_nodes=41, free_recheck=0.0)
     st = study_from_dict(d, source="s.toml")
     rec = _eval(st, {"link[0].length": 1.6, "motor": "B"})
     assert rec["status"] == "failed" and "between the nodes" in rec["reason"]

@@ -62,6 +62,14 @@ REFINE_FACTOR = 5
 #: IPOPT iteration limit per start.
 MAX_ITER = 400
 
+#: IPOPT options (over the shared preset) of the solver that starts from an earlier solution
+#: (the refinement of the coarse grid's best start, the re-solves with tightened bounds, the
+#: web-speed continuation): a fixed barrier from mu = 1e-4 and starting points pushed only
+#: 1e-6 inside their bounds.  Same tolerances; measured on the thesis ellipse (41 -> 201
+#: nodes) 65 iterations instead of 100 (docs/benchmarks.md).
+WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-4, "bound_push": 1e-6,
+                "bound_frac": 1e-6}
+
 #: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph; the
 #: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds).
 IPOPT_OPTIONS = dict(PRESETS["shared"])
@@ -198,7 +206,7 @@ def TORQUE_ROWS(N):
     return 2 * N - 1
 
 
-def _build(arm, path, N, banded, start="rest", end="rest"):
+def _build(arm, path, N, banded, start="rest", end="rest", warm=False):
     """The IPOPT solver and the layout of its decision vector.
 
     Parameters ``par``: Tmax (n), band², v0 (the web speed along +y: the tip is on
@@ -302,15 +310,18 @@ def _build(arm, path, N, banded, start="rest", end="rest"):
     ubg.append(np.full(n * TORQUE_ROWS(N), np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
-    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER)  # the shared preset
+    # the shared preset; from a warm start (a solution on a coarser grid, or the same one
+    # with tightened bounds) a small fixed barrier instead of the adaptive one
+    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **(WARM_OPTIONS if warm else {}))
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
-def _solver(arm, path, N, banded, start="rest", end="rest"):
-    """(built solver, build seconds): cached per arm dynamics, path, node count, band and
-    boundary kinds (the web speed and bounds are parameters)."""
-    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded), start, end),
-                       lambda: _build(arm, path, N, banded, start, end))
+def _solver(arm, path, N, banded, start="rest", end="rest", warm=False):
+    """(built solver, build seconds): cached per arm dynamics, path, node count, band,
+    boundary kinds and warm-start options (the web speed and bounds are parameters)."""
+    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded), start, end,
+                        bool(warm)),
+                       lambda: _build(arm, path, N, banded, start, end, warm))
 
 
 # --------------------------------------------------------------------------
@@ -576,7 +587,8 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess}, refined",
                         seconds_build=pre.seconds_build + fine.seconds_build,
                         seconds_solve=pre.seconds_solve + fine.seconds_solve)
-    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end)
+    warm = bool(guesses) and all(isinstance(g, FreeTimeResult) for g in guesses)
+    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end, warm)
     par = np.r_[tb, band * band, v0]
     lbg, ubg = lbg.copy(), ubg.copy()
     nt = TORQUE_ROWS(N)
