@@ -86,18 +86,32 @@ def issue16(arm, repeats=3):
         r = optimise_redundancy(arm, ELLIPSE, 20.0, **kw)
         print(f"optimised redundancy ({label}), cold: V* = {r.v_max:.4f} ft/s, "
               f"{time.perf_counter() - t0:.1f} s wall, {time.process_time() - c0:.1f} s CPU")
+    issue16_min_time(arm, repeats)
+
+
+def issue16_min_time(arm, repeats=3):
+    """The min-time half of issue16: 201 nodes, end free, cached solvers (target <= 1 s),
+    wall and CPU medians, the starts' IPOPT iterations and the load average."""
+    import statistics
+    with open("/proc/loadavg") as f:
+        print(f"load average: {f.read().split()[:3]}")
     for mg in (1, None):
         min_time_free(arm, ELLIPSE, 20.0, nodes=201, end="free", max_guesses=mg,
                       resimulate=False)  # builds and caches the solvers
-        ts = []
+        ts, cs = [], []
         for _ in range(repeats):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = min_time_free(arm, ELLIPSE, 20.0, nodes=201, end="free", max_guesses=mg,
                               resimulate=False)
             ts.append(time.perf_counter() - t0)
+            cs.append(time.process_time() - c0)
+        its = [g["iterations"] for g in r.guesses if g["iterations"] > 0]
         print(f"min time, 201 nodes, end free, {'one start' if mg else 'all starts'}, cached "
-              f"solver: lap {r.lap_time:.4f} s; median {statistics.median(ts):.2f} s, best "
-              f"{min(ts):.2f} s (build {r.seconds_build:.2f} s)")
+              f"solver: lap {r.lap_time:.5f} s (verified: peak ratio {r.peak_ratio:.5f}, bounds "
+              f"x{r.bounds_scale:.4f}); median {statistics.median(ts):.2f} s wall, "
+              f"{statistics.median(cs):.2f} s CPU, best {min(ts):.2f} s; IPOPT iterations {its}")
+    with open("/proc/loadavg") as f:
+        print(f"load average at the end: {f.read().split()[:3]}")
 
 
 def main():
@@ -105,6 +119,9 @@ def main():
     arm = thesis_arm()
     if "--issue16" in sys.argv:
         issue16(arm)
+        return
+    if "--min-time" in sys.argv:
+        issue16_min_time(arm)
         return
     freetime(arm, 201)
     resimulation(arm, 301)
