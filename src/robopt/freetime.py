@@ -47,8 +47,8 @@ import numpy as np
 from .errors import ConvergenceError, InfeasibleError, InputError
 from .model import Arm
 from .optimal.solver import PRESETS
-from .optimal import (SolverCache, accepted, arm_key, external_torques,
-                      ipopt_solver, path_key, symbolic_path)
+from .optimal import (SolverCache, StartRecord, accepted, arm_key, external_torques,
+                      ipopt_solver, multistart, path_key, solve_status, symbolic_path)
 from .optimal.paths import SPLINE_SAMPLES  # noqa: F401 - kept public here
 from .optimal.symbolic import casadi_torques
 from .paths import ArcLengthTable, Path
@@ -62,6 +62,14 @@ REFINE_FACTOR = 5
 #: IPOPT iteration limit per start.
 MAX_ITER = 400
 
+#: IPOPT options (over the shared preset) of the solver that starts from an earlier solution
+#: (the refinement of the coarse grid's best start, the re-solves with tightened bounds, the
+#: web-speed continuation): a fixed barrier from mu = 1e-4 and starting points pushed only
+#: 1e-6 inside their bounds.  Same tolerances; measured on the thesis ellipse (41 -> 201
+#: nodes) 65 iterations instead of 100 (docs/benchmarks.md).
+WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-4, "bound_push": 1e-6,
+                "bound_frac": 1e-6}
+
 #: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph; the
 #: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds).
 IPOPT_OPTIONS = dict(PRESETS["shared"])
@@ -70,9 +78,18 @@ IPOPT_OPTIONS = dict(PRESETS["shared"])
 SOLVERS = SolverCache(maxsize=16)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class FreeTimeResult:
-    """The minimum-time motion on the solution grid (``nodes`` points).
+    """The minimum-time motion on the solution grid (``nodes`` points), keyword-only.
+
+    ``motion`` is the verified motion itself — the transcription's piecewise-cubic motion at
+    :data:`VERIFY_POINTS` points per node interval (the nodes included), the one every
+    figure (``peak_ratio``, ``path_error_between``, the peaks of ``to_dict``) is measured on:
+    a dict of ``t`` (M,) s, ``s`` (M,) arc length along the path (length unit), ``u`` (M,)
+    path parameter, ``theta``/``omega``/``alpha`` (M, n) absolute angles rad, rad/s, rad/s²
+    (ω and α the exact derivatives of θ), ``torque`` (M, n) the inverse dynamics of that
+    state (T12, T23, ...), ``ee`` (M, 2) absolute tip and ``ee_rel`` (M, 2) the tip relative
+    to the web.  The attributes below (``t`` ... ``ee``) are the same motion at the nodes.
 
     Attributes
     ----------
@@ -134,6 +151,7 @@ class FreeTimeResult:
     ee_rel: np.ndarray = field(default=None, repr=False)
     peak_ratio_nodes: float = math.nan
     bounds_scale: float = 1.0
+    motion: dict = field(default=None, repr=False)
 
     @property
     def starts(self) -> int:
@@ -159,7 +177,17 @@ class FreeTimeResult:
                 "peak_ratio_nodes": self.peak_ratio_nodes, "bounds_scale": self.bounds_scale,
                 "converged": self.converged, "message": self.message, "starts": self.starts,
                 "seconds": self.seconds, "seconds_build": self.seconds_build,
-                "seconds_solve": self.seconds_solve}
+                "seconds_solve": self.seconds_solve, "motion": _motion_dict(self.motion)}
+
+
+def _motion_dict(m):
+    """The verified motion as plain lists (``theta_deg`` in degrees, as every planner's)."""
+    if m is None:
+        return None
+    out = {k: np.asarray(m[k]).tolist() for k in ("t", "s", "u", "omega", "alpha", "torque",
+                                                   "ee", "ee_rel")}
+    out["theta_deg"] = np.degrees(m["theta"]).tolist()
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -170,80 +198,130 @@ class FreeTimeResult:
 # the NLP
 # --------------------------------------------------------------------------
 
-def _build(arm, path, N, banded, start="rest", end="rest"):
+END_ROWS = 2
+
+
+def TORQUE_ROWS(N):
+    """Torque-bound rows per motor: the N nodes and the N − 1 interval midpoints."""
+    return 2 * N - 1
+
+
+def _build(arm, path, N, banded, start="rest", end="rest", warm=False):
     """The IPOPT solver and the layout of its decision vector.
 
     Parameters ``par``: Tmax (n), band², v0 (the web speed along +y: the tip is on
     p(u) + (0, v0 t) at every node, t = tf τ).  ``start``/``end`` "web" add the rows
     J(θ) Ω = (0, v0 tf) (the tip moving with the fabric) at that node.
+
+    The rows of one node and of one interval are small SX functions, mapped over the
+    grid and inlined into one SX graph (fastest evaluation; docs/decisions.md).
     """
     import casadi as ca
     n = arm.n
     L = arm.lengths
     pfun, kind = symbolic_path(path)
     nv = 3 * (n + 1)  # per node: θ, Ω, A (n each) and u, U, Au
-    X = ca.SX.sym("X", nv, N)
-    tf = ca.SX.sym("tf")
-    par = ca.SX.sym("par", n + 2)  # Tmax (n), band², v0
-    th = [X[i, :] for i in range(n)]
-    Om = [X[n + i, :] for i in range(n)]
-    Ac = [X[2 * n + i, :] for i in range(n)]
-    u, U, Au = X[3 * n, :], X[3 * n + 1, :], X[3 * n + 2, :]
     h = 1.0 / (N - 1)
-    g, lbg, ubg = [], [], []
+    # -- one node: the path rows and the motor torques (tf² T = M A + c − tf² T_ext)
+    xk = ca.SX.sym("xk", nv)
+    tfs = ca.SX.sym("tf")
+    tau = ca.SX.sym("tau")
+    ps = ca.SX.sym("par", n + 2)  # Tmax (n), band², v0
 
-    def eq(e):
-        g.append(ca.vec(e))
-        lbg.append(np.zeros(e.numel()))
-        ubg.append(np.zeros(e.numel()))
+    def torques(th, Om, Ac):
+        T = casadi_torques(arm, th, Om, Ac)
+        ext = external_torques(arm, th)
+        # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
+        return ca.vertcat(*[T[i] / tfs ** 2 - (ext[i] if ext is not None else 0)
+                            for i in range(n)])
 
-    def step(q, dq, ddq):
-        eq(q[1:] - q[:-1] - h * dq[:-1] - h * h * (2 * ddq[:-1] + ddq[1:]) / 6)
-        eq(dq[1:] - dq[:-1] - h * (ddq[:-1] + ddq[1:]) / 2)
-
-    for i in range(n):
-        step(th[i], Om[i], Ac[i])
-    step(u, U, Au)
-    # path
+    th = [xk[i] for i in range(n)]
     ex = sum(L[i] * ca.cos(th[i]) for i in range(n))
     ey = sum(L[i] * ca.sin(th[i]) for i in range(n))
-    px, py = pfun(u)
-    v0 = par[n + 1]
-    py = py + v0 * tf * ca.DM(np.linspace(0.0, 1.0, N)).T  # the fabric moves along +y
-    if banded:
-        e2 = (ex - px) ** 2 + (ey - py) ** 2 - par[n]
-        g.append(ca.vec(e2))
-        lbg.append(np.full(N, -np.inf))
-        ubg.append(np.zeros(N))
-    else:
-        eq(ex - px)
-        eq(ey - py)
+    px, py = pfun(xk[3 * n])
+    py = py + ps[n + 1] * tfs * tau  # the fabric moves along +y
+    prow = ((ex - px) ** 2 + (ey - py) ** 2 - ps[n]) if banded else ca.vertcat(ex - px, ey - py)
+    node = ca.Function("node", [xk, tfs, tau, ps],
+                       [prow, torques(th, [xk[n + i] for i in range(n)],
+                                      [xk[2 * n + i] for i in range(n)])])
+    # -- one interval: the exact piecewise-cubic steps and the torques at its middle (the
+    # cubic's own state there, linear in the node variables): the bound between the nodes
+    xl = ca.SX.sym("xl", nv)
+    steps, thm, Omm, Acm = [], [], [], []
+    for i in range(n + 1):
+        q, dq, ddq = (i, n + i, 2 * n + i) if i < n else (3 * n, 3 * n + 1, 3 * n + 2)
+        steps.append(xl[q] - xk[q] - h * xk[dq] - h * h * (2 * xk[ddq] + xl[ddq]) / 6)
+        steps.append(xl[dq] - xk[dq] - h * (xk[ddq] + xl[ddq]) / 2)
+        if i < n:
+            thm.append(xk[q] + h * xk[dq] / 2 + h * h * (5 * xk[ddq] + xl[ddq]) / 48)
+            Omm.append(xk[dq] + h * (3 * xk[ddq] + xl[ddq]) / 8)
+            Acm.append((xk[ddq] + xl[ddq]) / 2)
+    interval = ca.Function("interval", [xk, xl, tfs], [ca.vertcat(*steps),
+                                                       torques(thm, Omm, Acm)])
+    # -- the NLP
+    X = ca.SX.sym("X", nv, N)
+    tf = ca.SX.sym("tf")
+    par = ca.SX.sym("par", n + 2)
+    taus = ca.DM(np.linspace(0.0, 1.0, N)).T
+    P, Tn = node.map(N)(X, ca.repmat(tf, 1, N), taus, ca.repmat(par, 1, N))
+    S, Tm = interval.map(N - 1)(X[:, :-1], X[:, 1:], ca.repmat(tf, 1, N - 1))
+    g, lbg, ubg = [ca.vec(S)], [np.zeros(S.numel())], [np.zeros(S.numel())]
+    g.append(ca.vec(P))
+    lbg.append(np.full(P.numel(), -np.inf if banded else 0.0))
+    ubg.append(np.zeros(P.numel()))
     # at rest relative to the web: the tip moves with the fabric, J(θ) Ω = (0, v0 tf)
-    for k, kind in ((0, start), (N - 1, end)):
-        if kind == "web":
-            eq(sum(-L[i] * ca.sin(th[i][k]) * Om[i][k] for i in range(n)))
-            eq(sum(L[i] * ca.cos(th[i][k]) * Om[i][k] for i in range(n)) - v0 * tf)
-    # torques: tf² T = M A + c − tf² T_ext (implicit: no mass-matrix solve)
-    T = casadi_torques(arm, th, Om, Ac)
-    ext = external_torques(arm, th)
-    tf2 = tf * tf
-    for i in range(n):
-        # the motor torque itself, T = (M A + c) / tf² − T_ext, bounded by ±Tmax
-        Ti = T[i] / tf2 - ext[i] if ext is not None else T[i] / tf2
-        g.append(ca.vec(Ti))
-        lbg.append(np.full(N, -np.inf))  # set to −Tmax at the call
-        ubg.append(np.full(N, np.inf))
+    for k, kd in ((0, start), (N - 1, end)):
+        if kd == "web":
+            e = ca.vertcat(sum(-L[i] * ca.sin(X[i, k]) * X[n + i, k] for i in range(n)),
+                           sum(L[i] * ca.cos(X[i, k]) * X[n + i, k] for i in range(n))
+                           - par[n + 1] * tf)
+            g.append(e)
+            lbg.append(np.zeros(2))
+            ubg.append(np.zeros(2))
+    if end == "free" and not banded:
+        # a free end still ends on the path to second order: the tip's velocity and
+        # acceleration at the last node are the (moving) path's, J Ω = p' U + (0, v0 tf) and
+        # J A − Σ L_i u_i Ω_i² = p'' U² + p' Au.  Without these rows the last interval's
+        # controls are free to leave the path between the last two nodes (1e-5 ft at 100
+        # nodes, 100x the error anywhere else), and so does an open-loop re-simulation.
+        us = ca.SX.sym("u")
+        pu = ca.vertcat(*pfun(us))
+        dp = ca.Function("dp", [us], [ca.jacobian(pu, us), ca.jacobian(ca.jacobian(pu, us), us)])
+        k = N - 1
+        p1, p2 = dp(X[3 * n, k])
+        Uk, Auk = X[3 * n + 1, k], X[3 * n + 2, k]
+        thk = [X[i, k] for i in range(n)]
+        Omk = [X[n + i, k] for i in range(n)]
+        Ak = [X[2 * n + i, k] for i in range(n)]
+        vx = sum(-L[i] * ca.sin(thk[i]) * Omk[i] for i in range(n)) - p1[0] * Uk
+        vy = sum(L[i] * ca.cos(thk[i]) * Omk[i] for i in range(n)) - p1[1] * Uk - par[n + 1] * tf
+        ax = sum(-L[i] * (ca.sin(thk[i]) * Ak[i] + ca.cos(thk[i]) * Omk[i] ** 2)
+                 for i in range(n)) - p2[0] * Uk ** 2 - p1[0] * Auk
+        ay = sum(L[i] * (ca.cos(thk[i]) * Ak[i] - ca.sin(thk[i]) * Omk[i] ** 2)
+                 for i in range(n)) - p2[1] * Uk ** 2 - p1[1] * Auk
+        rows = ca.vertcat(vx, vy, ax, ay)[:END_ROWS]
+        g.append(rows)
+        lbg.append(np.zeros(rows.numel()))
+        ubg.append(np.zeros(rows.numel()))
+    # torque rows last, motor by motor: the N nodes then the N − 1 midpoints
+    Tall = ca.horzcat(Tn, Tm).T
+    g.append(ca.vec(Tall))
+    lbg.append(np.full(n * TORQUE_ROWS(N), -np.inf))  # set to ±Tmax at the call
+    ubg.append(np.full(n * TORQUE_ROWS(N), np.inf))
     x = ca.vertcat(ca.vec(X), tf)
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
-    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER)  # the shared preset
+    # the shared preset; from a warm start (a solution on a coarser grid, or the same one
+    # with tightened bounds) a small fixed barrier instead of the adaptive one
+    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **(WARM_OPTIONS if warm else {}))
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
-def _solver(arm, path, N, banded, start="rest", end="rest"):
-    """(built solver, build seconds): cached per arm dynamics, path, node count, band and
-    boundary kinds (the web speed and bounds are parameters)."""
-    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded), start, end),
-                       lambda: _build(arm, path, N, banded, start, end))
+def _solver(arm, path, N, banded, start="rest", end="rest", warm=False):
+    """(built solver, build seconds): cached per arm dynamics, path, node count, band,
+    boundary kinds and warm-start options (the web speed and bounds are parameters)."""
+    return SOLVERS.get((arm_key(arm), path_key(path), int(N), bool(banded), start, end,
+                        bool(warm)),
+                       lambda: _build(arm, path, N, banded, start, end, warm))
 
 
 # --------------------------------------------------------------------------
@@ -386,7 +464,7 @@ def between_motion(X, tf, n, refine):
 
 #: Fine points per interval of the torque check between the nodes, the allowed overshoot
 #: there (the project's 0.5 %), and the most re-solves with the bounds tightened by it.
-VERIFY_POINTS, VERIFY_TOL, MAX_TIGHTEN = 8, 5e-3, 4
+VERIFY_POINTS, VERIFY_TOL, MAX_TIGHTEN = 16, 5e-3, 4
 
 
 def between_ratio(arm, X, tf, n, tb, points=VERIFY_POINTS) -> float:
@@ -400,7 +478,7 @@ def between_ratio(arm, X, tf, n, tb, points=VERIFY_POINTS) -> float:
 def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=0.0,
                   guesses=None, end="rest", coarse=COARSE_NODES, resimulate=True,
                   resim_refine=1, max_guesses=None, start=None,
-                  web_speed=None, verify=True) -> FreeTimeResult:
+                  web_speed=None, verify=True, _coarse_stage=False) -> FreeTimeResult:
     """Minimum-time motion along ``path`` with every joint free, from rest (to rest, or
     with ``end="free"`` to a free end speed — the issue's 0.378 s figure).
 
@@ -500,7 +578,7 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         M = max(int(coarse), (N - 1) // REFINE_FACTOR + 1)
         pre = min_time_free(arm, table, tb, nodes=M, band=band, guesses=guesses,
                             end=end, coarse=None, resimulate=False, max_guesses=max_guesses,
-                            start=start, web_speed=v0, verify=False)
+                            start=start, web_speed=v0, verify=False, _coarse_stage=True)
         recs = [dict(r, label=f"{r['label']} ({M} nodes)") for r in pre.guesses]
         fine = min_time_free(arm, table, tb, nodes=N, band=band, guesses=[pre], end=end,
                              coarse=None, resimulate=resimulate, resim_refine=resim_refine,
@@ -509,16 +587,19 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         return _replace(fine, guesses=recs, best_guess=f"{pre.best_guess}, refined",
                         seconds_build=pre.seconds_build + fine.seconds_build,
                         seconds_solve=pre.seconds_solve + fine.seconds_solve)
-    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end)
+    warm = bool(guesses) and all(isinstance(g, FreeTimeResult) for g in guesses)
+    (solver, lbg, ubg, nv, kind), t_build = _solver(arm, path, N, band > 0, start, end, warm)
     par = np.r_[tb, band * band, v0]
     lbg, ubg = lbg.copy(), ubg.copy()
-    lbg[-n * N:] = np.repeat(-tb, N)
-    ubg[-n * N:] = np.repeat(tb, N)
+    nt = TORQUE_ROWS(N)
+    lbg[-n * nt:] = np.repeat(-tb, nt)
+    ubg[-n * nt:] = np.repeat(tb, nt)
 
-    starts = []
+    starts, fallback = [], set()
     if guesses is None:
         starts = _default_guesses(arm, table, N, tb)
-        if v0:
+        fallback = {lab for lab, _ in starts if not lab.startswith("crank")}
+        if v0 and coarse is None and not _coarse_stage:
             starts += _web_continuation(arm, table, tb, N, band, end, start, v0)
     else:
         for g in guesses:
@@ -534,35 +615,40 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     if not starts:
         raise InputError("guesses", guesses, "must hold at least one start", "freetime")
 
-    records, best = [], None
-    t_solve = 0.0
     xlb, xub = _box(N, n, nv, end, start, moving=bool(v0))
-    for label, g in starts:
-        rec = {"label": label}
+    won = []  # labels of the converged starts so far (for the fallback rule)
+
+    def solve(label, g):
+        if label in fallback and any(w.startswith("crank") for w in won):
+            # a crank start converged: the held-angle starts are not tried (on every case
+            # measured they end 2-3x slower, docs/moving-web.md)
+            return StartRecord(label=label, status="skipped: a crank start converged",
+                               seconds=0.0, iterations=0, values={"lap_time": math.nan}), None
         try:
-            if isinstance(g, FreeTimeResult):
-                x0 = _warm(g, N, n)
-            else:
-                x0, _ = _guess_from_ik(arm, table, N, g, tb, v0)
+            x0 = _warm(g, N, n) if isinstance(g, FreeTimeResult) else \
+                _guess_from_ik(arm, table, N, g, tb, v0)[0]
         except InfeasibleError as exc:
-            rec.update(lap_time=math.nan, status=f"no guess: {exc}", seconds=0.0, iterations=0)
-            records.append(rec)
-            continue
+            return StartRecord(label=label, status=f"no guess: {exc}", seconds=0.0,
+                               iterations=0, values={"lap_time": math.nan}), None
         t0 = time.perf_counter()
         res = solver(x0=x0, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
         dt = time.perf_counter() - t0
-        t_solve += dt
-        stats = solver.stats()
-        status = stats["return_status"]
+        status, iters = solve_status(solver)
         x = np.asarray(res["x"]).ravel()
-        rec.update(lap_time=float(x[-1]), status=status, seconds=dt,
-                   iterations=int(stats.get("iter_count", -1)))
-        records.append(rec)
-        if accepted(status) and (best is None or x[-1] < best[1][-1]):
-            best = (label, x, status)
-    if best is None:
+        ok = accepted(status)
+        if ok:
+            won.append(label)
+        return StartRecord(label=label, status=status, converged=ok, objective=float(x[-1]),
+                           seconds=dt, iterations=iters,
+                           values={"lap_time": float(x[-1])}), (x, status)
+
+    best_rec, payload, recs = multistart(starts, solve)
+    records = [_guess_record(r) for r in recs]
+    t_solve = sum(r.seconds for r in recs)
+    if best_rec is None:
         raise ConvergenceError("every start failed: " + "; ".join(
             f"{r['label']}: {r['status']}" for r in records))
+    best = (best_rec.label, payload[0], payload[1])
     label, x, status = best
     scale = 1.0
     if verify:  # the torques between the nodes are the motion's too: tighten until they hold
@@ -572,21 +658,35 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             if ratio <= 1.0 + VERIFY_TOL:
                 break
             scale /= ratio
-            lbg[-n * N:] = np.repeat(-tb * scale, N)
-            ubg[-n * N:] = np.repeat(tb * scale, N)
+            lbg[-n * nt:] = np.repeat(-tb * scale, nt)
+            ubg[-n * nt:] = np.repeat(tb * scale, nt)
             t0 = time.perf_counter()
-            res = solver(x0=x, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
-            t_solve += time.perf_counter() - t0
-            st = solver.stats()["return_status"]
+            # start from the same motion slowed down by sqrt(overshoot): at rest and without
+            # gravity it then meets the tightened bounds exactly (the torques go as 1/tf²),
+            # so IPOPT stays in the optimum's basin instead of wandering off from an
+            # infeasible start
+            xs = x.copy()
+            xs[-1] = x[-1] / math.sqrt(ratio)
+            res = solver(x0=xs, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
+            dt = time.perf_counter() - t0
+            t_solve += dt
+            st, iters = solve_status(solver)
             records.append({"label": f"{label}, bounds x{scale:.5f}", "status": st,
                             "lap_time": float(np.asarray(res["x"]).ravel()[-1]),
-                            "seconds": 0.0, "iterations": int(solver.stats().get("iter_count", -1))})
+                            "seconds": dt, "iterations": iters, "converged": accepted(st)})
             if not accepted(st):
                 break
             x, status = np.asarray(res["x"]).ravel(), st
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine, end, start, v0, scale, verify)
+                   status, resimulate, resim_refine, end, start, v0, scale, verify, table)
+
+
+def _guess_record(rec):
+    """One entry of ``guesses``: {label, lap_time, status, seconds, iterations, converged}."""
+    return {"label": rec.label, "lap_time": rec.values.get("lap_time", math.nan),
+            "status": rec.status, "seconds": rec.seconds, "iterations": rec.iterations,
+            "converged": rec.converged}
 
 
 def _replace(r, **kw):
@@ -645,7 +745,7 @@ def _warm(r, N, n):
 
 
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False):
+            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False, table=None):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -660,14 +760,22 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         return points - np.stack([np.zeros_like(times), v0 * times], axis=1)
     ee_rel = rel(ee, t)
     err = float(np.max(np.hypot(*(ee_rel - path.point(np.clip(u, 0, 1))).T)))
-    tb_, thb, wb, ab = between_motion(X, tf, n, max(refine, 4))
+    tb_, thb, wb, ab = between_motion(X, tf, n, VERIFY_POINTS)
+    Tb = inverse_dynamics(arm, thb, wb, ab)
     ratio_nodes = float(np.max(np.abs(T) / tb))
-    ratio_fine = between_ratio(arm, X, tf, n, tb)
+    ratio_fine = float(np.max(np.abs(Tb) / tb))
+    ub = np.clip(_cubic(X, n, tb_ / tf)[:, 3 * n], 0.0, 1.0)
+    ub[-1] = np.clip(u[-1], 0.0, 1.0)
+    eeb = end_effector(arm, thb)
+    motion = {"t": tb_, "s": ArcLengthTable(path).s_of_u(ub) if table is None else
+              table.s_of_u(ub), "u": ub, "theta": thb, "omega": wb, "alpha": ab,
+              "torque": Tb, "ee": eeb, "ee_rel": None}
     ok = accepted(status) and (not verify or ratio_fine <= 1.0 + VERIFY_TOL)
     if accepted(status) and not ok:
         status = (f"{status}, but between the nodes the torques reach {ratio_fine:.4f} x the "
                   f"bound after {MAX_TIGHTEN} tightened solves: use more nodes")
-    between = float(np.max(distance_to_path(path, rel(end_effector(arm, thb), tb_))))
+    motion["ee_rel"] = rel(eeb, tb_)
+    between = float(np.max(distance_to_path(path, motion["ee_rel"])))
     resim_err = resim_end = math.nan
     sim = None
     if resimulate:
@@ -695,7 +803,8 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         best_guess=label, seconds_build=t_build, seconds_solve=t_solve,
         converged=ok, message=status, band=float(band), nodes=N, torque_max=tb,
         end=end, resim=sim, U=X[:, 3 * n + 1], Au=X[:, 3 * n + 2], start=start,
-        web_speed=v0, ee_rel=ee_rel, peak_ratio_nodes=ratio_nodes, bounds_scale=scale)
+        web_speed=v0, ee_rel=ee_rel, peak_ratio_nodes=ratio_nodes, bounds_scale=scale,
+        motion=motion)
 
 
 __all__ = ["min_time_free", "FreeTimeResult", "distance_to_path", "DEFAULT_NODES", "between_motion",
