@@ -68,7 +68,8 @@ def test_core_has_no_cli_web_or_plotting_imports():
 
 # the planners' results (issue #16 item 2): frozen, keyword-only, one vocabulary
 RESULTS = [("robopt.planning", "MaxSpeed"), ("robopt.timeopt", "TimeOptimal"),
-           ("robopt.redundancy", "RedundancyResult"), ("robopt.pickplace.optimal", "MoveResult")]
+           ("robopt.redundancy", "RedundancyResult"), ("robopt.pickplace.optimal", "MoveResult"),
+           ("robopt.freetime", "FreeTimeResult"), ("robopt.webtime", "WebTimeOptimal")]
 VOCABULARY = ("motion", "lap_time", "torque_max", "peak_ratio", "converged", "message", "starts",
               "seconds", "to_dict")
 

@@ -243,7 +243,7 @@ def _profile_at(s_grid, c, t_grid, s):
     return sd, u[j], t_grid[j] + dt, j
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, kw_only=True)
 class WebTimeOptimal:
     """The fastest motion along a path on the moving web, the redundancy held.
 
@@ -287,6 +287,11 @@ class WebTimeOptimal:
     hold: np.ndarray = field(default=None, repr=False)
     elbow: int = 1
 
+    @property
+    def starts(self) -> int:
+        """One start: the profile is a fixed point from the web-at-rest TOPP (no multi-start)."""
+        return 1
+
     def to_dict(self) -> dict:
         m = self.motion
         return {
@@ -296,7 +301,8 @@ class WebTimeOptimal:
             "hold_deg": np.degrees(self.hold).tolist(), "elbow": self.elbow,
             "torque_peak": self.torque_peak.tolist(), "peak_ratio": self.peak_ratio,
             "bounds_scale": self.scale, "converged": self.converged, "message": self.message,
-            "solves": self.solves, "seconds": self.seconds, "method": self.method,
+            "solves": self.solves, "starts": self.starts, "seconds": self.seconds,
+            "method": self.method,
             "t": m["t"].tolist(), "s": m["s"].tolist(),
             "theta_deg": np.degrees(m["theta"]).tolist(), "omega": m["omega"].tolist(),
             "alpha": m["alpha"].tolist(), "torque": m["torque"].tolist(),
