@@ -413,26 +413,32 @@ def _web_continuation(arm, table, tb, N, band, end, start, v0):
 # distance from the path
 # --------------------------------------------------------------------------
 
-def distance_to_path(path, points, samples=1001):
-    """(M,) distance of each point from the curve (nearest sample, then Newton on u)."""
+def distance_to_path(path, points, samples=1001, candidates=4):
+    """(M,) distance of each point from the curve: Newton on u from each of the
+    ``candidates`` nearest of ``samples`` samples, the least distance kept (one start is
+    not enough where the curve crosses itself: the nearest sample may lie on the other
+    branch, and Newton then finds the foot on that branch)."""
     pts = np.atleast_2d(np.asarray(points, dtype=float))
     ug = np.linspace(0.0, 1.0, samples)
     pg = path.point(ug)
-    d2 = ((pts[:, None, :] - pg[None, :, :]) ** 2).sum(axis=2) if pts.shape[0] * samples <= 4e7 \
-        else None
-    if d2 is None:
-        idx = np.array([int(np.argmin(((pg - p) ** 2).sum(axis=1))) for p in pts])
+    k = min(int(candidates), samples)
+    if pts.shape[0] * samples <= 4e7:
+        d2 = ((pts[:, None, :] - pg[None, :, :]) ** 2).sum(axis=2)
+        idx = np.argpartition(d2, k - 1, axis=1)[:, :k]
     else:
-        idx = np.argmin(d2, axis=1)
-    u = ug[idx]
-    for _ in range(6):
-        p, p1, p2 = path.point(u), path.derivative(u, 1), path.derivative(u, 2)
-        r = p - pts
-        f = np.sum(r * p1, axis=1)
-        fp = np.sum(p1 * p1, axis=1) + np.sum(r * p2, axis=1)
-        u = u - f / np.where(np.abs(fp) > 1e-300, fp, 1.0)
-        u = np.mod(u, 1.0) if path.closed else np.clip(u, 0.0, 1.0)  # a closed path wraps
-    return np.hypot(*(path.point(u) - pts).T)
+        idx = np.array([np.argpartition(((pg - p) ** 2).sum(axis=1), k - 1)[:k] for p in pts])
+    best = np.full(pts.shape[0], np.inf)
+    for j in range(k):
+        u = ug[idx[:, j]]
+        for _ in range(6):
+            p, p1, p2 = path.point(u), path.derivative(u, 1), path.derivative(u, 2)
+            r = p - pts
+            f = np.sum(r * p1, axis=1)
+            fp = np.sum(p1 * p1, axis=1) + np.sum(r * p2, axis=1)
+            u = u - f / np.where(np.abs(fp) > 1e-300, fp, 1.0)
+            u = np.mod(u, 1.0) if path.closed else np.clip(u, 0.0, 1.0)  # a closed path wraps
+        best = np.minimum(best, np.hypot(*(path.point(u) - pts).T))
+    return best
 
 
 # --------------------------------------------------------------------------
