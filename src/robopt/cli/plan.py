@@ -120,7 +120,12 @@ def _min_time_free(args, arm, table, tb) -> int:
     end = args.end or "free"
     if end == "periodic":
         raise InputError("--end", end, "--min-time-free takes free, rest or web", "command line")
-    r = min_time_free(arm, table.path, tb, nodes=nodes, band=band, end=end, start=args.start)
+    from ..freetime import VERIFY_POINTS as RESIM_POINTS
+    # re-simulated with the exact torques of the returned (piecewise-cubic) motion, the same
+    # points per interval as the torque check: node torques alone, linearly interpolated,
+    # drift up to mm on a fast seam (4e-3 ft against 1.6e-5 on a figure-eight at 0.95 s)
+    r = min_time_free(arm, table.path, tb, nodes=nodes, band=band, end=end, start=args.start,
+                      resim_refine=RESIM_POINTS)
     # a Motion for the sizing (no held angle: ik is None)
     motion = Motion(r.t, r.u, float("nan"), 0.0, r.ee, r.theta, r.omega, r.alpha, None)
     T, ne = path_torques(arm, motion, pins=True)
@@ -143,7 +148,7 @@ def _min_time_free(args, arm, table, tb) -> int:
         "peak_ratio": r.peak_ratio, "peak_ratio_nodes": r.peak_ratio_nodes,
         "bounds_scale": r.bounds_scale, "sizing": actuator_sizing(arm, fine, Tf),
         "path_error_max": r.path_error_max, "path_error_between": r.path_error_between,
-        "resim_error_max": r.resim_error_max, "band": band, "end": r.end, "start": r.start,
+        "resim_error_max": r.resim_error_max, "resim_points": RESIM_POINTS, "band": band, "end": r.end, "start": r.start,
         "web_speed": r.web_speed, "ee_rel": r.ee_rel,
         "guesses": [{k: (None if isinstance(v, float) and not np.isfinite(v) else v)
                      for k, v in g.items()} for g in r.guesses],
@@ -167,7 +172,8 @@ def _min_time_free(args, arm, table, tb) -> int:
              f"{r.peak_ratio:.6f}" + (f"; node bounds tightened x{r.bounds_scale:.5f} for it"
                                       if r.bounds_scale < 1 else ""),
              f"  distance from the path: nodes {r.path_error_max:.2e}, between nodes "
-             f"{r.path_error_between:.2e}, open-loop re-simulation {r.resim_error_max:.2e} {u['length']}",
+             f"{r.path_error_between:.2e}, open-loop re-simulation {r.resim_error_max:.2e} {u['length']} "
+             f"(the motion's torques at {RESIM_POINTS} points per interval)",
              f"  CasADi build {r.seconds_build:.2f} s, IPOPT {r.seconds_solve:.2f} s; {r.message}"]
     for g in r.guesses:
         lap = g.get("lap_time")
