@@ -1,55 +1,108 @@
-"""Default synthesis on the varied path suite (issue #12).
+"""Default synthesis on the varied path suites (issue #12), through the CLI.
 
-Runs `robopt.synthesis.synthesize` with default settings (20 segments, automatic
-model order, automatic starts) on every path of tests/suites/synthesis_paths.py
-with the thesis's fig. 19 arm, and reports per path: converged, the model order K
-used, the structural error per K, the error re-computed by an independent
-re-simulation (ft^2), wall and CPU seconds; then the success rate (converged and
-re-simulated error <= 1e-3 ft^2) and the median / max times.  The time budgets
-inside the synthesis run on CPU time, so what is tried does not depend on the
-machine's load; wall time does.
+For every path of tests/suites/synthesis_paths.py (the development suite, the
+fig. 19 arm) and, with ``--held-out``, of tests/suites/synthesis_heldout.py (the
+held-out suite: other paths and two other arms), the design and the path are
+written to TOML files and the DEFAULT command is run in this process:
 
-    .venv/bin/python bench/bench_synthesis_suite.py [name ...]
+    robopt synthesize DESIGN.toml --path PATH.toml --json --quiet
+
+and reported per path: the exit code, the model order K used, the structural
+error per K, the error re-computed by an independent re-simulation of the
+returned model (ft^2), wall and CPU seconds; then the success rate (exit 0 and
+re-simulated error <= 1e-3 ft^2, the issue's acceptance) and the median / max
+times.  The time budgets inside the synthesis run on CPU time, so what is
+tried does not depend on the machine's load; wall time does.
+
+    .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both] [--workers N] [name ...]
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import json
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from robopt.model import thesis_arm  # noqa: E402
+import numpy as np  # noqa: E402
+import tomli_w  # noqa: E402
+
+from robopt.cli import main as cli  # noqa: E402
+from robopt.model import arm_to_dict, thesis_arm  # noqa: E402
+from robopt.paths import dumps_path  # noqa: E402
 from robopt.synthesis import synthesize  # noqa: E402
+from suites.synthesis_heldout import HELD_OUT  # noqa: E402
 from suites.synthesis_paths import SUITE, resimulated_error  # noqa: E402
 
 ACCEPT = 1e-3  # ft^2
 
 
-def main(names=()):
-    synthesize(thesis_arm(), SUITE[5][1], segments=10)  # warm-up: JIT cache load
-    rows = []
-    for name, path, v in SUITE:
-        if names and name not in names:
-            continue
-        arm = thesis_arm().with_(web_speed=v)
-        t0, c0 = time.perf_counter(), time.process_time()
-        r = synthesize(arm, path)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-        e, _ = resimulated_error(r, path, 20) if r.times.size else (float("inf"), None)
-        ok = r.converged and e <= ACCEPT
-        per_k = " ".join(f"K{t['K']}:{t['error']:.2g}" for t in r.terms_tried)
-        print(f"{name:30s} {'ok  ' if ok else 'FAIL'} K={r.terms} F={r.structural_error:.3g} "
-              f"resim {e:.3g}  wall {wall:5.2f} s  cpu {cpu:5.2f} s  [{per_k}]", flush=True)
-        rows.append((ok, wall, cpu))
+class _Result:
+    """What resimulated_error needs of a synthesis result, from the JSON."""
+
+    def __init__(self, data, arm):
+        self.arm = arm.with_(theta0=tuple(np.radians(data["theta0_deg"])))
+        self.x = np.array(data["x"])
+        self.times = np.array(data["times"])
+
+
+def run_one(name, path, arm, tmp, extra=()):
+    design, pfile = Path(tmp) / "design.toml", Path(tmp) / "path.toml"
+    design.write_text(tomli_w.dumps(arm_to_dict(arm)))
+    pfile.write_text(dumps_path(path))
+    out = io.StringIO()
+    t0, c0 = time.perf_counter(), time.process_time()
+    with contextlib.redirect_stdout(out):
+        rc = cli(["synthesize", str(design), "--path", str(pfile), "--json", "--quiet", *extra])
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    data = json.loads(out.getvalue())
+    r = _Result(data, arm)
+    e = resimulated_error(r, path, data["segments"])[0] if r.times.size else float("inf")
+    ok = rc == 0 and e <= ACCEPT
+    per_k = " ".join(f"K{t['K']}:{t['error']:.2g}" for t in data["terms_tried"])
+    print(f"{name:45s} {'ok  ' if ok else 'FAIL'} exit {rc} K={data['terms']} "
+          f"F={data['structural_error']:.3g} resim {e:.3g}  wall {wall:5.2f} s  cpu {cpu:5.2f} s  "
+          f"[{per_k}]", flush=True)
+    if rc != 0:
+        print("    " + data["message"][:400], flush=True)
+    return ok, wall, cpu
+
+
+def summary(label, rows):
+    if not rows:
+        return
     n = len(rows)
     succ = sum(ok for ok, _, _ in rows)
     walls, cpus = [w for _, w, _ in rows], [c for _, _, c in rows]
-    print(f"success {succ}/{n}; wall median {statistics.median(walls):.2f} s, max {max(walls):.2f} s; "
-          f"cpu median {statistics.median(cpus):.2f} s, max {max(cpus):.2f} s")
+    print(f"{label}: success {succ}/{n}; wall median {statistics.median(walls):.2f} s, "
+          f"max {max(walls):.2f} s; cpu median {statistics.median(cpus):.2f} s, max {max(cpus):.2f} s",
+          flush=True)
+
+
+def main(argv):
+    held = "--held-out" in argv or "--both" in argv
+    dev = "--held-out" not in argv
+    extra = []
+    if "--workers" in argv:
+        extra = ["--workers", argv[argv.index("--workers") + 1]]
+    names = [a for a in argv if not a.startswith("--") and a not in extra]
+    synthesize(thesis_arm(), SUITE[5][1], segments=10)  # warm-up: JIT cache load
+    suites = []
+    if dev:
+        suites.append(("development suite", [(nm, p, thesis_arm().with_(web_speed=v)) for nm, p, v in SUITE]))
+    if held:
+        suites.append(("held-out suite", HELD_OUT))
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, suite in suites:
+            rows = [run_one(nm, p, arm, tmp, extra) for nm, p, arm in suite if not names or nm in names]
+            summary(label, rows)
 
 
 if __name__ == "__main__":
-    main(tuple(sys.argv[1:]))
+    main(sys.argv[1:])

@@ -39,10 +39,16 @@ from .torque import fourier_size
 
 EQ_TOL = 1e-6  # equality constraints hold to this (length units)
 
-#: the clock of the time budgets (``time_limit``, a start's cut): this process's
-#: CPU time, so that what is tried does not depend on the load of a shared
-#: machine; reported times (``seconds``) are wall-clock
-_budget_clock = time.process_time
+#: CPU seconds spent by worker processes on this process's starts (``workers``)
+_worker_cpu = [0.0]
+
+
+def _budget_clock() -> float:
+    """The clock of the time budgets (``time_limit``, a start's cut): this
+    process's CPU time plus that of its worker processes' starts, so that what
+    is tried depends neither on the load of a shared machine nor on the number
+    of workers; reported times (``seconds``) are wall-clock."""
+    return time.process_time() + _worker_cpu[0]
 
 
 @dataclass(frozen=True)
@@ -314,6 +320,45 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     return res.x, float(2 * res.cost), res.status > 0
 
 
+def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
+    """One start's unconstrained phase (run in a worker process with ``workers``):
+    (x, e, ok, cut_short, cpu seconds).  The same computation as in the serial
+    loop; a start cut short keeps the best design it evaluated."""
+    c0 = time.process_time()
+    tracker = _Tracker(problem)
+    tracker.stop_at = None if start_seconds is None else c0 + start_seconds
+    try:
+        x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+        cut = False
+    except _OutOfTime:
+        x, e, ok, cut = tracker.best_x, math.nan, False, True
+    return x, e, ok, cut, time.process_time() - c0, tracker.nfev
+
+
+def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds):
+    """Yield (label, g, precomputed) per start: with a pool, the unconstrained
+    phases of ``workers`` starts at a time run in the worker processes and
+    ``precomputed`` is their (x, e, ok, cut, cpu, nfev); without, None."""
+    it = iter(guesses)
+    while True:
+        batch = []
+        for label, g in it:
+            batch.append((label, np.asarray(g, dtype=float)))
+            if pool is None or len(batch) >= workers:
+                break
+        if not batch:
+            return
+        if pool is None or any(g.size != problem.size for _, g in batch):
+            for label, g in batch:
+                yield label, g, None
+            continue
+        futures = [pool.submit(_lm_start, problem, g, max_nfev, xtol, ftol, start_seconds)
+                   for _, g in batch]
+        results = [f.result() for f in futures]
+        for (label, g), res in zip(batch, results):
+            yield label, g, res
+
+
 def _augmented_lagrangian(tracker, problem, x0, max_nfev, xtol, ftol, tol, outer=8):
     """Equalities h(X) = 0 by an augmented Lagrangian around Levenberg–Marquardt:
     minimise ‖r‖² + ‖√ρ (h + λ/ρ)‖², then λ ← λ + ρ h, ρ ← 10 ρ while |h| shrinks
@@ -366,7 +411,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                        ftol: float = 1e-2, stage: str = "", events=None,
                        deadline: float | None = None,
                        start_seconds: float | None = None,
-                       cut_ok: float | None = None) -> SynthesisResult:
+                       cut_ok: float | None = None, pool=None, workers: int = 1) -> SynthesisResult:
     """Minimise the structural error from each guess in turn; keep the best.
 
     ``guesses`` is an iterable of (label, x), consumed lazily.  Stops early once
@@ -376,6 +421,10 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
     error is at most ``cut_ok``, default ``target``).  ``progress(iteration, error,
     elapsed_s, label)`` is called during each optimisation (label prefixed by
     ``stage``), ``events(dict)`` before and after each start (docs/synthesis.md).
+    ``pool`` (a ``concurrent.futures`` executor of processes) with ``workers`` > 1
+    runs the unconstrained phases of ``workers`` starts at a time there (no
+    ``progress`` during them); the starts are then taken in order exactly as in
+    the serial loop, so the result is the same (up to the CPU-time budgets).
     """
     t0 = time.perf_counter()
     tracker = _Tracker(problem, progress, t0, stage=stage)
@@ -393,7 +442,14 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             best = (x, e, ok, feasible)
         return feasible
 
-    for index, (label, g) in enumerate(guesses, 1):
+    batches = _lm_batches(problem, guesses, pool if workers > 1 else None, workers, max_nfev, xtol,
+                          ftol, start_seconds)
+    pending_cpu = 0.0  # CPU of worker starts taken so far from the current results
+    for index, (label, g, pre) in enumerate(batches, 1):
+        if pre is not None:
+            # serial order: this start would begin after the ones before it
+            _worker_cpu[0] += pending_cpu
+            pending_cpu = pre[4]
         if best is not None and deadline is not None and _budget_clock() > deadline:
             break
         g = np.asarray(g, dtype=float)
@@ -412,7 +468,13 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
         cut = False
         try:
-            x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+            if pre is None:
+                x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+            else:
+                x, e, ok, cut, _, worker_nfev = pre
+                tracker.nfev += worker_nfev
+                if cut:
+                    raise _OutOfTime()
             tracker.stop_at = None  # the constrained phases are never cut short
             if problem.has_equalities():
                 x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
@@ -427,7 +489,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         except _OutOfTime:
             # the budget is spent: the best design this start evaluated (its error
             # is re-computed below); it counts as stopped normally only at the target
-            x = tracker.best_x
+            x = tracker.best_x if pre is None else pre[0]
             e = problem.error(x)
             ok, cut = bool(good is not None and e <= good), True
         tracker.stop_at = None
@@ -442,6 +504,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                     "elapsed": time.perf_counter() - t0})
         if target is not None and best[3] and best[1] <= target:
             break
+    _worker_cpu[0] += pending_cpu
     if best is None:
         raise InputError("guess", "none", "at least one starting design is needed")
     if not best[3] and deferred:
@@ -455,6 +518,16 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                        "seconds": time.perf_counter() - ts, "cut_short": False,
                        "feasible": feasible, "x": x.tolist()})
     x, e, ok, _ = best
+    return regenerate(problem, x, ok, seconds=time.perf_counter() - t0, nfev=tracker.nfev,
+                      initial_error=float(initial), starts=starts)
+
+
+def regenerate(problem: SynthesisProblem, x, ok: bool = True, **fields) -> SynthesisResult:
+    """The result of design ``x`` on ``problem``, everything re-generated from x:
+    the motion, its points, times, speeds, structural error and bound violations;
+    converged if the optimiser stopped normally (``ok``), the motion covers the
+    path and every bound holds.  ``fields`` fill the result's other fields."""
+    x = np.asarray(x, dtype=float)
     t, Y, reached = problem.generate(x)
     ok_pts = np.isfinite(t)
     p, spd = problem.points(t[ok_pts], Y[ok_pts])
@@ -467,11 +540,13 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         "the optimiser stopped before convergence")
     # the reported error is that of the reported (re-generated) points
     e = problem.error(x)
+    fields.setdefault("seconds", 0.0)
+    fields.setdefault("nfev", 0)
+    fields.setdefault("initial_error", e)
     return SynthesisResult(x=x, structural_error=e, desired=problem.desired, generated=p,
                            times=t[ok_pts], speeds=spd, converged=converged, message=msg,
-                           seconds=time.perf_counter() - t0, nfev=tracker.nfev,
-                           initial_error=float(initial), starts=starts, violations=viol,
-                           reached=bool(reached), arm=problem.arm, terms=problem.terms)
+                           violations=viol, reached=bool(reached), arm=problem.arm,
+                           terms=problem.terms, **fields)
 
 
 # --------------------------------------------------------------------------
@@ -588,6 +663,19 @@ START_SECONDS = 2.5  # s of CPU: one start is cut short after max(this, time_lim
 MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
 
 
+def worker_pool(workers: int):
+    """A process pool of ``workers`` for the starts (None for 1): forked where the
+    platform has it (the children inherit the loaded, compiled integrator;
+    nothing is re-imported), else spawned."""
+    if workers <= 1:
+        return None
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+
+
 def _order_of(size: int, n: int) -> int | None:
     k, r = divmod(size // n - 1, 3) if size % n == 0 and size // n >= 4 else (None, 1)
     return k if r == 0 else None
@@ -643,22 +731,32 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
 
 
 def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont, deadline,
-                 start_seconds=None, cut_ok=None):
+                 start_seconds=None, cut_ok=None, pool=None, workers=1):
     """One model order: the starts in turn, then (if still above target) the
     continuation — the same starts on 2m segments, their best as a start on m."""
     stage = f"K={terms} "
-    problem = _problem(setup, terms)
+    user_m = setup.segments
+    m = solve_segments(setup.arm.n, terms, user_m, setup.kw["speed"] is not None)
+    problem = _problem(setup, terms, m)
+    if m != user_m:
+        # the order is solved on m = j N segments (the user's N points among them),
+        # so that its design variables are well determined; targets scale with the points
+        stage = f"K={terms} {m} segments "
+        scale = (m + 1) / (user_m + 1)
+        target = target * scale
+        cut_ok = None if cut_ok is None else cut_ok * scale
+    par = dict(pool=pool, workers=workers)
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
-                                start_seconds=start_seconds, cut_ok=cut_ok)
-    m = setup.segments
+                                start_seconds=start_seconds, cut_ok=cut_ok, **par)
     if (result.structural_error > target and m < 40 and cont
             and (deadline is None or _budget_clock() < deadline)):
         top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
         seeds = [(f"{d['guess']} (its {m}-segment optimum)", np.array(d["x"])) for d in top]
         finer = synthesize_problem(_problem(setup, terms, 2 * m), seeds, progress=progress,
                                    ftol=ftol, stage=f"{stage}{2 * m} segments ", events=events,
-                                   deadline=deadline, start_seconds=start_seconds, cut_ok=cut_ok)
+                                   deadline=deadline, start_seconds=start_seconds, cut_ok=cut_ok,
+                                   **par)
         again = synthesize_problem(problem, [(f"from {2 * m} segments", finer.x)],
                                    progress=progress, ftol=ftol, stage=stage, events=events,
                                    start_seconds=start_seconds, cut_ok=cut_ok)
@@ -670,7 +768,29 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
             result = again
         else:
             result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
+    if m != user_m:
+        # reported on the user's N segments, re-generated from the design
+        ok = result.message != "the optimiser stopped before convergence"
+        result = regenerate(_problem(setup, terms), result.x, ok, seconds=result.seconds,
+                            nfev=result.nfev, initial_error=result.initial_error, starts=result.starts)
     return result
+
+
+#: an order is solved on enough segments that its residuals number at least
+#: this many times its design variables (a multiple of the user's segments)
+FINE_RATIO = 1.2
+
+
+def solve_segments(n: int, terms: int, segments: int, speed: bool = False) -> int:
+    """The segments an order of ``terms`` Fourier terms is solved on: the user's
+    N, or the least multiple j N whose residuals (2 or 3 per point) number at
+    least ``FINE_RATIO`` x the n (1 + 3 K) design variables (at most 500)."""
+    per = 3 if speed else 2
+    need = FINE_RATIO * fourier_size(n, terms)
+    j = 1
+    while per * (j * segments + 1) < need and j * segments < 500:
+        j += 1
+    return min(j * segments, 500) if j > 1 else segments
 
 
 def _warm_starts(setup, best: SynthesisResult):
@@ -697,7 +817,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                accept: float = 0.01, progress=None, t_max: float | None = None,
                rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
                auto: bool = True, end_point: bool = False, max_terms: int = MAX_TERMS,
-               events=None, time_limit: float | str | None = "auto",
+               events=None, time_limit: float | str | None = "auto", workers: int = 1,
                _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
@@ -740,6 +860,12 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         constrained phase is slower; ``None``: no limit), and one start's
         unconstrained phase is cut short
         after max(``START_SECONDS``, time_limit / 4) s (its best design kept).
+    workers : run the starts' unconstrained phases on this many worker
+        processes, ``workers`` starts at a time (``concurrent.futures``, forked
+        where the platform allows, so nothing is re-imported or re-compiled);
+        the starts are taken in the serial order, so the result is the serial
+        one for the same seed (up to the CPU-time budgets, which count the
+        workers' CPU).  Default 1: no worker processes.
     """
     from .paths import ArcLengthTable
     t_start = time.perf_counter()
@@ -762,6 +888,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if isinstance(time_limit, str) and time_limit != "auto" or not isinstance(
             time_limit, (str, type(None))) and not (np.isfinite(time_limit) and time_limit > 0):
         raise InputError("time_limit", time_limit, "must be a finite number of seconds > 0")
+    if not isinstance(workers, (int, np.integer)) or not 1 <= workers <= 64:
+        raise InputError("workers", workers, "must be an integer in [1, 64]")
     if torque_max is not None:
         tq = np.asarray(torque_max, dtype=float)
         if tq.shape != (arm.n,) or not np.all(np.isfinite(tq)) or np.any(tq <= 0):
@@ -787,7 +915,6 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                          f"({arm.n} motors, {orders[0]} term(s)): {segments + 1} points give only "
                          f"{residuals} residuals; use at least "
                          f"{int(np.ceil(fourier_size(arm.n, orders[0]) / 2)) - 1} segments")
-    orders = [k for k in orders if fourier_size(arm.n, k) <= residuals]
     table = ArcLengthTable(path)
     desired, _, _ = table.equal_arc(segments)
     web = getattr(path, "frame", "absolute") == "web"
@@ -827,7 +954,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         tk = time.perf_counter()
         r = _solve_order(setup, K, guesses, target=target, progress=progress, events=events,
                          ftol=ftol, cont=cont, deadline=deadline, start_seconds=start_seconds,
-                         cut_ok=order_tol)
+                         cut_ok=order_tol, pool=pool, workers=workers)
         _finish(r, desired, limit, tolerance)
         nfev += r.nfev
         all_starts.extend(r.starts)
@@ -851,39 +978,44 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # 2 x accept of a segment, at most 1e-3 ft^2 (the acceptance of issue #12)
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
     order_tol = min(4 * target, 1e-3 * ft * ft)
-    if len(orders) == 1:
-        run(orders[0], _guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
-    else:
-        # pass 1: every start at the lowest order, then each higher order from
-        # warm starts only (the order below's best design + a new small term)
-        by_k = {}
-        for K in orders:
-            if late():
-                break
-            warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
-            guesses = (_guesses(setup, K, user, [], auto, starts, seed, tmax) if K == orders[0]
-                       else _guesses(setup, K, [], warm, auto, 0, seed, tmax, planned_only=True))
-            r = by_k[K] = run(K, guesses, False, "warm" if K != orders[0] else "starts")
-            if done(r):
-                break
-        # pass 2: every start and the continuation in segments at each order,
-        # warm-started from pass 1
-        if not done(state["best"]):
-            for K in orders[1:] + orders[:1]:
+    pool = worker_pool(workers)
+    try:
+        if len(orders) == 1:
+            run(orders[0], _guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
+        else:
+            # pass 1: every start at the lowest order, then each higher order from
+            # warm starts only (the order below's best design + a new small term)
+            by_k = {}
+            for K in orders:
                 if late():
                     break
-                if K == orders[0]:  # its starts were all tried: the best few, then continuation
-                    top = sorted(by_k[K].starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
-                    guesses = [(f"{d['guess']} (pass 1 optimum)", np.array(d["x"])) for d in top]
-                else:
-                    warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
-                    prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
-                    guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax)
-                r = run(K, guesses, True, "all starts")
-                if K not in by_k or r.structural_error < by_k[K].structural_error:
-                    by_k[K] = r
+                warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                guesses = (_guesses(setup, K, user, [], auto, starts, seed, tmax) if K == orders[0]
+                           else _guesses(setup, K, [], warm, auto, 0, seed, tmax, planned_only=True))
+                r = by_k[K] = run(K, guesses, False, "warm" if K != orders[0] else "starts")
                 if done(r):
                     break
+            # pass 2: every start and the continuation in segments at each order,
+            # warm-started from pass 1
+            if not done(state["best"]):
+                for K in orders[1:] + orders[:1]:
+                    if late():
+                        break
+                    if K == orders[0]:  # its starts were all tried: the best few, then continuation
+                        top = sorted(by_k[K].starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
+                        guesses = [(f"{d['guess']} (pass 1 optimum)", np.array(d["x"])) for d in top]
+                    else:
+                        warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                        prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
+                        guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax)
+                    r = run(K, guesses, True, "all starts")
+                    if K not in by_k or r.structural_error < by_k[K].structural_error:
+                        by_k[K] = r
+                    if done(r):
+                        break
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
     result = state["best"]
     result.start_ik = moved
     result.terms_tried = tried
@@ -947,14 +1079,9 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     if setup.segments < 80:
         out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
     K = max(t["K"] for t in tried) if tried else result.terms
-    m1 = setup.segments + 1
-    residuals = (3 if kw["speed"] is not None else 2) * m1
-    k_fit = max(k for k in range(1, 11) if fourier_size(arm.n, k) <= residuals) if \
-        fourier_size(arm.n, 1) <= residuals else 0
-    if K >= k_fit and k_fit < 10:
-        out.append(f"{setup.segments} segments allow at most K = {k_fit} terms ({residuals} residuals); "
-                   f"more segments (--segments {2 * setup.segments}) allow more terms")
-    elif K < 10:
+    if K < 10:
+        # orders whose design variables outnumber the residuals of N points are
+        # solved on a multiple of N segments (solve_segments): K is not capped by N
         out.append(f"more Fourier terms (--max-terms {min(10, K + 2)})")
     out.append(f"more random starts (--starts {min(100, max(6, 2 * len(result.starts)))}) or a longer "
                f"search (--time-limit)")

@@ -37,6 +37,9 @@ def register(p):
     p.add_argument("--time-limit", type=float, default=None,
                    help=f"no new start after this many seconds (default {TIME_LIMIT:g} s, "
                         f"4x with torque or angle bounds)")
+    p.add_argument("--workers", type=int, default=1,
+                   help="run the starts on this many worker processes (default 1: none; the result "
+                        "is the serial one)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("--guess", metavar="X1,...", help="initial design vector (tried first)")
     p.add_argument("--speed", type=float, help="constant desired speed SPD along the path (length/s)")
@@ -129,7 +132,7 @@ def run(args) -> int:
                        speed=args.speed, speed_weight=args.speed_weight, starts=args.starts,
                        seed=args.seed, torque_max=tmax, polish=args.polish,
                        end_point=args.end_exact, auto=not args.no_auto,
-                       max_terms=args.max_terms, t_max=args.t_max,
+                       max_terms=args.max_terms, t_max=args.t_max, workers=args.workers,
                        time_limit="auto" if args.time_limit is None else args.time_limit,
                        progress=bar.iteration if bar else None, events=bar.event if bar else None)
     finally:

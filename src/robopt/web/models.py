@@ -58,7 +58,7 @@ class ImportBody(Strict):
 
 class SynthesisParams(StrictParams):
     segments: int = Field(default=20, ge=2, le=100)
-    terms: int = Field(default=1, ge=1, le=4)
+    terms: Optional[int] = Field(default=None, ge=1, le=4)  # None: automatic order K = 1..6 (issue #12)
     guess: Union[Literal["thesis", "auto"],
                  Annotated[list[Annotated[float, Field(ge=-GUESS_MAX, le=GUESS_MAX)]],
                            Field(min_length=1, max_length=12 * 13)]] = "thesis"

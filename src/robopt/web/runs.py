@@ -125,11 +125,11 @@ def path_data(path) -> dict:
 def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     guess = p.get("guess")
     if guess == "thesis":
-        guess = thesis_guess(arm.n, p.get("terms", 1))
+        guess = thesis_guess(arm.n, p.get("terms") or 1)
     elif guess == "auto" or guess is None:
         guess = None
     t0, c0 = time.perf_counter(), time.process_time()
-    r = synthesize(arm, path, segments=p.get("segments", 20), terms=p.get("terms", 1), guess=guess,
+    r = synthesize(arm, path, segments=p.get("segments", 20), terms=p.get("terms"), guess=guess,
                    speed=p.get("speed"), starts=p.get("starts", 3), seed=p.get("seed", 0),
                    torque_max=p.get("torque_max"), end_point=p.get("end_exact", False),
                    polish=p.get("polish", False), progress=job.report)
@@ -139,7 +139,7 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     sim = simulate(arm0, FourierTorque(tuple(r.x), arm.n), t_end=float(r.times[-1]), samples=201)
     res = analyse(arm0, sim)
     c2 = time.process_time()
-    syn = synthesis_record(r, arm, names.get("path") or "web", p.get("segments", 20), p.get("terms", 1))
+    syn = synthesis_record(r, arm, names.get("path") or "web", p.get("segments", 20), r.terms)
     m = min(len(r.generated), len(r.desired))
     syn["point_errors"] = np.linalg.norm(np.asarray(r.generated[:m]) - np.asarray(r.desired[:m]), axis=1)
     data = to_dict(res, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
@@ -150,7 +150,8 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     data["anim"]["ee"] = data["ee"]
     summary = {"structural_error": r.structural_error, "initial_error": r.initial_error,
                "converged": r.converged, "lap_time": float(r.times[-1]), "message": r.message,
-               "position_rms": r.position_rms, "wall_seconds": time.perf_counter() - t0}
+               "position_rms": r.position_rms, "wall_seconds": time.perf_counter() - t0,
+               "terms": r.terms, "terms_tried": r.terms_tried}
     rid = _save(store, RUN_KINDS["synthesize"], arm, names.get("design"), path, names.get("path"),
                 {**{k: v for k, v in p.items() if k != "torque_max"}, "source": "web"}, data,
                 {"synthesis": c1 - c0, "analysis": c2 - c1}, summary)
