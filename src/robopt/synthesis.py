@@ -1093,6 +1093,12 @@ _KINDS = (("user", "your guess"), ("planned", "planned motions"),
           ("thesis", "the thesis pattern"), ("random", "random"), ("segment", "continuation in segments"))
 
 
+#: how the advice's sentences begin when the exact planner shows the path cannot be
+#: followed with these torques (a requested speed above V*, or a lap at V* longer
+#: than the time allowed)
+CANNOT_FOLLOW = ("the arm cannot follow the path", "even at the exact planner's top speed")
+
+
 def failure_message(result, tried, tips) -> str:
     """The one-line reason, what was tried, the best error per K and what to try."""
     best = {}
@@ -1101,6 +1107,9 @@ def failure_message(result, tried, tips) -> str:
     per_k = ", ".join(f"K={k}: {e:.3g}" for k, e in sorted(best.items()))
     n = len(result.starts)
     kinds = [name for key, name in _KINDS if any(key in s["guess"] for s in result.starts)]
-    return (f"{result.message}; tried {n} starts ({', '.join(kinds)}) at K = "
+    # the exact planner's evidence that the torques cannot follow the path leads
+    cannot = [t for t in tips if t.startswith(CANNOT_FOLLOW)]
+    lead = (cannot[0].split(":")[0] + " (exact planner's V*, see below); ") if cannot else ""
+    return (f"{lead}{result.message}; tried {n} starts ({', '.join(kinds)}) at K = "
             f"{', '.join(str(k) for k in sorted(best))}; best structural error per K: {per_k}; "
             f"try: " + "; ".join(tips))
