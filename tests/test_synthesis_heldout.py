@@ -71,9 +71,13 @@ def test_workers_give_the_serial_result():
     # the same local minimum (MINPACK's LM is deterministic up to rounding)
     path = Line((3.0, -0.5), (1.6, 1.2))
     from robopt.model import thesis_arm
-    kw = dict(segments=10, terms=1, auto=False, starts=3, time_limit=None, _continue=False)
+    kw = dict(segments=10, terms=1, auto=False, starts=3, _continue=False)
     r1 = synthesize(thesis_arm(), path, workers=1, **kw)
-    r2 = synthesize(thesis_arm(), path, workers=2, **kw)
+    # twice: the second pool is forked when worker CPU has been counted already
+    # (the budget clock's offset, inherited by the children, must not cut their starts)
+    for _ in range(2):
+        r2 = synthesize(thesis_arm(), path, workers=2, **kw)
+    assert not any(s["cut_short"] for s in r1.starts + r2.starts)
     assert [s["guess"] for s in r1.starts] == [s["guess"] for s in r2.starts]
     assert [s["initial_error"] for s in r1.starts] == [s["initial_error"] for s in r2.starts]
     for a, b in zip(r1.starts, r2.starts):

@@ -324,21 +324,22 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
     """One start's unconstrained phase (run in a worker process with ``workers``):
     (x, e, ok, cut_short, cpu seconds).  The same computation as in the serial
     loop; a start cut short keeps the best design it evaluated."""
-    c0 = time.process_time()
+    c0, w0 = time.process_time(), time.perf_counter()
     tracker = _Tracker(problem)
-    tracker.stop_at = None if start_seconds is None else c0 + start_seconds
+    # the budget clock of this (forked) process: its CPU plus the inherited offset
+    tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
         cut = False
     except _OutOfTime:
         x, e, ok, cut = tracker.best_x, math.nan, False, True
-    return x, e, ok, cut, time.process_time() - c0, tracker.nfev
+    return x, e, ok, cut, time.process_time() - c0, tracker.nfev, time.perf_counter() - w0
 
 
 def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds):
     """Yield (label, g, precomputed) per start: with a pool, the unconstrained
     phases of ``workers`` starts at a time run in the worker processes and
-    ``precomputed`` is their (x, e, ok, cut, cpu, nfev); without, None."""
+    ``precomputed`` is their (x, e, ok, cut, cpu, nfev, wall seconds); without, None."""
     it = iter(guesses)
     while True:
         batch = []
@@ -471,7 +472,8 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             if pre is None:
                 x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
             else:
-                x, e, ok, cut, _, worker_nfev = pre
+                x, e, ok, cut, _, worker_nfev, worker_wall = pre
+                ts -= worker_wall  # the start's seconds: its wall time in the worker
                 tracker.nfev += worker_nfev
                 if cut:
                     raise _OutOfTime()

@@ -91,5 +91,5 @@ def _suite():
 
 
 HELD_OUT = _suite()
-FAST_HELD_OUT = ("lissajous 1:3", "limacon with inner loop", "triangle (closed polyline)",
+FAST_HELD_OUT = ("lissajous 1:3", "triangle (closed polyline)",
                  "SVG wave (Beziers)", "circle on the web 1 ft/s", "scaled arm x0.8: ellipse")
