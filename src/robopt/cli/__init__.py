@@ -14,7 +14,7 @@ import sqlite3
 import sys
 import time
 
-from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError
+from ..errors import ConvergenceError, InfeasibleError, InputError, RobotError, one_line
 
 # Subcommand modules, in the order --help lists them.
 COMMANDS = ["simulate", "synthesize", "maxspeed", "plan", "playback", "ik", "move", "pickplace", "runs", "report", "serve", "demo", "study", "export"]
@@ -75,26 +75,45 @@ def _value_options(parser: argparse.ArgumentParser) -> dict[str, set[str]]:
     return out
 
 
+def _chosen_actions(parser: argparse.ArgumentParser, args):
+    """The actions of the chosen subcommand and of its chosen nested subcommands
+    (``runs list``): every parser on the way whose name is among the parsed values."""
+    out, todo = [], [parser]
+    chosen = {v for v in vars(args).values() if isinstance(v, str)}
+    while todo:
+        p = todo.pop()
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                todo.extend(sp for name, sp in action.choices.items()
+                            if (name == args.command if p is parser else name in chosen))
+            elif p is not parser:
+                out.append(action)
+    return out
+
+
 def check_number_options(parser: argparse.ArgumentParser, args) -> None:
     """Every ``type=float`` option of the chosen subcommand: |x| <= MAX_MAGNITUDE (so not
-    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE) — one check for every command
-    (docs/limits.md).  NaN is refused by each command's own check."""
-    from ..validate import MAX_MAGNITUDE, MIN_MAGNITUDE
-    for action in parser._actions:
-        if not isinstance(action, argparse._SubParsersAction) or args.command not in action.choices:
+    infinite) and not subnormal (0 < |x| < MIN_MAGNITUDE); every ``type=int`` option (counts,
+    seeds): |n| <= 2^63 - 1 — one check for every command (docs/limits.md).  NaN is refused
+    by each command's own check; each command adds its own ranges."""
+    from ..validate import MAX_INT, MAX_MAGNITUDE, MIN_MAGNITUDE
+    for a in _chosen_actions(parser, args):
+        if a.type not in (float, int) or not a.option_strings:
             continue
-        for a in action.choices[args.command]._actions:
-            if a.type is not float or not a.option_strings:
+        value = getattr(args, a.dest, None)
+        values = value if isinstance(value, list) else [value]
+        for v in values:
+            if v is None:
                 continue
-            value = getattr(args, a.dest, None)
-            values = value if isinstance(value, list) else [value]
-            for v in values:
-                if v is None:
-                    continue
-                # NaN is left to the command's own check (it names its field); inf is too large
-                if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
-                    raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
-                                     f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
+            if a.type is int:  # counts and seeds: a 64-bit integer at most (numpy, SQLite, C)
+                if abs(v) > MAX_INT:
+                    raise InputError(a.option_strings[-1], v, f"must be an integer of magnitude at "
+                                     f"most {MAX_INT} (2^63 - 1)", "command line")
+                continue
+            # NaN is left to the command's own check (it names its field); inf is too large
+            if abs(v) > MAX_MAGNITUDE or (v != 0 and abs(v) < MIN_MAGNITUDE):
+                raise InputError(a.option_strings[-1], v, f"must be a finite number of magnitude "
+                                 f"{MIN_MAGNITUDE:g} to {MAX_MAGNITUDE:g} (or 0)", "command line")
 
 
 def normalise_argv(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
@@ -122,37 +141,44 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(normalise_argv(parser, argv))
     if not getattr(args, "_run", None):
         parser.print_help()
+        print(f"robopt: error: a command is required: one of {', '.join(COMMANDS)} (see 'robopt --help')",
+              file=sys.stderr)
         return EXIT_INPUT
     args.cpu_start = time.process_time()  # CPU time of the run (runs.record_run)
     try:
         check_number_options(parser, args)
         return int(args._run(args) or 0)
     except InputError as exc:
-        print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
+        _say(args, f"error: {exc}")
         return EXIT_INPUT
     except (ConvergenceError, InfeasibleError) as exc:
-        print(f"robopt {args.command}: {exc}", file=sys.stderr)
+        _say(args, str(exc))
         return EXIT_FAIL
     except RobotError as exc:
-        print(f"robopt {args.command}: error: {exc}", file=sys.stderr)
+        _say(args, f"error: {exc}")
         return EXIT_FAIL
     except UnicodeDecodeError as exc:
-        print(f"robopt {args.command}: error: a file is not UTF-8 text ({exc.reason})", file=sys.stderr)
+        _say(args, f"error: a file is not UTF-8 text ({exc.reason})")
         return EXIT_INPUT
     except OSError as exc:  # files the user named: unreadable input, unwritable output
         where = f" '{exc.filename}'" if exc.filename else ""
-        print(f"robopt {args.command}: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        _say(args, f"error: cannot use{where}: {exc.strerror or exc}")
         return EXIT_INPUT
     except sqlite3.Error as exc:  # a store damaged or locked after it was opened
-        print(f"robopt {args.command}: error: the store cannot be used ({exc})", file=sys.stderr)
+        _say(args, f"error: the store cannot be used ({exc})")
         return EXIT_INPUT
     except (RecursionError, MemoryError) as exc:  # a limit missed by the validators: still one line
-        print(f"robopt {args.command}: error: the input is too large or too deeply nested "
-              f"({type(exc).__name__}); see docs/limits.md", file=sys.stderr)
+        _say(args, f"error: the input is too large or too deeply nested ({type(exc).__name__}); "
+                   "see docs/limits.md")
         return EXIT_INPUT
     except KeyboardInterrupt:
-        print(f"robopt {args.command}: interrupted", file=sys.stderr)
+        _say(args, "interrupted")
         return 130
+
+
+def _say(args, text: str) -> None:
+    """The one line of a refusal or failure on stderr: ``robopt CMD: TEXT``."""
+    print(one_line(f"robopt {args.command}: {text}", limit=4000), file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -47,6 +47,29 @@ class PathBody(Strict):
     samples: int = Field(default=201, ge=2, le=5000)
 
 
+class ScenarioBody(Strict):
+    """A pick & place scenario's tables (docs/pickplace.md, without ``design``) and, to check it
+    against, the design it will run with (default: the example pick & place arm)."""
+    scenario: dict[str, Any]
+    design: Optional[dict[str, Any]] = None
+    name: Optional[str] = Name
+
+
+class NameBody(Strict):
+    """A saved name (rename, duplicate, delete); ``new_name`` for rename and duplicate."""
+    name: str = Field(min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]*$")
+    new_name: Optional[str] = Field(default=None, min_length=1, max_length=200, pattern=r"^[^\x00-\x1f]*$")
+
+
+class ConvertBody(Strict):
+    design: dict[str, Any]
+    units: Literal["ft-slug-s", "m-kg-s"]
+
+
+class CompareBody(Strict):
+    ids: list[Annotated[int, Field(ge=1, le=ID_MAX, strict=True)]] = Field(min_length=2, max_length=8)
+
+
 class ImportBody(Strict):
     format: Literal["csv", "svg", "json"]
     text: str = Field(max_length=1_000_000)
@@ -100,12 +123,20 @@ class PickPlaceParams(StrictParams):
     policy: Optional[Literal["slow", "none"]] = None
 
 
+class AnimationParams(StrictParams):
+    run_id: int = Field(ge=1, le=ID_MAX)
+
+
+class StudyParams(StrictParams):
+    workers: int = Field(default=1, ge=1, le=2)   # threads of the embedded Dask cluster
+
+
 PARAMS = {"synthesize": SynthesisParams, "plan": PlanParams, "maxspeed": MaxSpeedParams,
-          "pickplace": PickPlaceParams}
+          "pickplace": PickPlaceParams, "study": StudyParams, "animation": AnimationParams}
 
 
 class JobBody(Strict):
-    kind: Literal["synthesize", "plan", "maxspeed", "pickplace"]
+    kind: Literal["synthesize", "plan", "maxspeed", "pickplace", "study", "animation"]
     design: Optional[dict[str, Any]] = None
     design_id: Optional[int] = Field(default=None, ge=1, le=ID_MAX, strict=True)
     design_name: Optional[str] = Name
@@ -114,4 +145,5 @@ class JobBody(Strict):
     path_name: Optional[str] = Name
     scenario: Optional[dict[str, Any]] = None
     scenario_name: Optional[str] = Name
+    study: Optional[str] = Field(default=None, max_length=200_000)   # a study file's text (kind "study")
     params: dict[str, Any] = Field(default_factory=dict)

@@ -148,6 +148,8 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     data["anim"] = anim_series(arm0, sim.t, sim.theta)
     data["anim"]["desired"] = r.desired
     data["anim"]["ee"] = data["ee"]
+    data["anim"]["ee_t"] = sim.t
+    data["anim"]["desired_on_web"] = path.frame == "web"
     summary = {"structural_error": r.structural_error, "initial_error": r.initial_error,
                "converged": r.converged, "lap_time": float(r.times[-1]), "message": r.message,
                "position_rms": r.position_rms, "wall_seconds": time.perf_counter() - t0,
@@ -179,8 +181,12 @@ def _motion_data(arm, table, motion, torque, tb, method, overshoot, extra=None):
     }
     data.update(extra or {})
     data["anim"] = anim_series(arm, motion.t, motion.theta)
+    # the desired curve as report.animation.desired_curve reads it: its points at t = 0 and whether
+    # they are on the fabric (frame "web") — the page's animation moves them with the web then
     data["anim"]["desired"] = table.path.sample(201)
+    data["anim"]["desired_on_web"] = table.path.frame == "web"
     data["anim"]["ee"] = motion.points
+    data["anim"]["ee_t"] = motion.t
     return data
 
 
@@ -361,6 +367,12 @@ JOBS = {"synthesize": run_synthesis, "plan": run_plan, "maxspeed": run_maxspeed,
 def execute(job, store_path: str, kind: str, design: dict, path, params: dict, names: dict):
     """A job's whole work, in its worker process: rebuild the inputs (validated by the
     server at submission; plain dicts cross the process boundary), run, store the run."""
+    if kind == "animation":
+        from .media import run_animation_job
+        return run_animation_job(job, store_path, params["run_id"])
+    if kind == "study":
+        from .studies import run_study_job
+        return run_study_job(job, store_path, design, path, params, names)
     arm = build_arm(design)
     target = path if kind == "pickplace" else build_path(path)
     store = Store(store_path)
@@ -376,7 +388,7 @@ def execute(job, store_path: str, kind: str, design: dict, path, params: dict, n
 def examples() -> dict:
     """The thesis design and paths, and the pick & place scenario, for the page's menus."""
     from ..model import read_toml, thesis_arm
-    out = {"designs": {}, "paths": {}, "scenarios": {}}
+    out = {"designs": {}, "paths": {}, "scenarios": {}, "studies": {}}
     try:
         out["designs"]["thesis-1984"] = read_toml(EXAMPLES / "thesis-1984.toml")
         out["designs"]["pickplace-arm"] = read_toml(EXAMPLES / "pickplace-arm.toml")
@@ -387,6 +399,7 @@ def examples() -> dict:
         sc = read_toml(EXAMPLES / "pickplace.toml")
         sc.pop("design", None)
         out["scenarios"]["pickplace"] = sc
+        out["studies"] = {"study": (EXAMPLES / "study.toml").read_text(encoding="utf-8")}
     except InputError:
         pass
     if not out["designs"]:
