@@ -41,7 +41,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import InfeasibleError, InputError
-from ..ik import analytic_fixed_first
+from ..ik import analytic_fixed_first, held_pair_ik
 from ..model import Arm, Link
 
 #: Samples per move used while searching for a minimum time / an intercept.
@@ -328,30 +328,23 @@ def tracking_states(arm: Arm, points, velocity, held, elbow: int = 1):
 
     Raises UnreachableError (robopt.ik) for a point out of the last two links' reach.
     """
-    L = arm.lengths
     n = arm.n
     P = np.atleast_2d(np.asarray(points, dtype=float))
-    q = analytic_fixed_first(arm, P, held, elbow)
     N = P.shape[0]
-    a_, b_ = q[:, n - 2], q[:, n - 1]
-    l1, l2 = L[n - 2], L[n - 1]
-    ua = np.stack([np.cos(a_), np.sin(a_)], axis=1)
-    ub = np.stack([np.cos(b_), np.sin(b_)], axis=1)
-    na = np.stack([-ua[:, 1], ua[:, 0]], axis=1)
-    nb = np.stack([-ub[:, 1], ub[:, 0]], axis=1)
-    J = np.stack([l1 * na, l2 * nb], axis=2)  # (N, 2, 2)
     v = np.broadcast_to(np.asarray(velocity, dtype=float), (N, 2))
-    w = np.linalg.solve(J, v[..., None])[..., 0]
-    wa, wb = w[:, :1], w[:, 1:]
-    rhs2 = l1 * ua * wa ** 2 + l2 * ub * wb ** 2
-    al = np.linalg.solve(J, rhs2[..., None])[..., 0]
-    aa, ab = al[:, :1], al[:, 1:]
-    rhs3 = 3 * (l1 * ua * wa * aa + l2 * ub * wb * ab) + l1 * na * wa ** 3 + l2 * nb * wb ** 3
-    jr = np.linalg.solve(J, rhs3[..., None])[..., 0]
-    Z = np.zeros((N, n))
-    W, A, Jk = Z.copy(), Z.copy(), Z.copy()
-    W[:, n - 2:], A[:, n - 2:], Jk[:, n - 2:] = w, al, jr
-    return q, W, A, Jk
+    zero = np.zeros((N, 2))
+    # the one kernel (robopt.ik.held_pair_ik): links 0..n-3 held, the target moving at v
+    # (its second and third time derivatives zero), the held angles not turning
+    r = held_pair_ik(arm, P, tuple(range(n - 2)), np.full((N, n - 2), float(held)),
+                     elbow=elbow, target_rates=(v, zero, zero),
+                     held_rates=(np.zeros((N, n - 2)),) * 3)
+    bad = np.flatnonzero(r.reach < 0)
+    if bad.size:  # the closed form's own message names the point and the reach
+        analytic_fixed_first(arm, P[bad[:1]], held, elbow)
+        raise InfeasibleError(f"tracking: the point {P[bad[0]].tolist()} is out of the last "
+                              "two links' reach")
+    W, A, Jk = r.rates
+    return r.theta, W, A, Jk
 
 
 def tracking_state(arm: Arm, point, velocity, held, elbow: int = 1) -> JointState:
