@@ -237,7 +237,7 @@ def _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where):
                 m = 0.5 * (a + b)
                 a, b = (m, b) if f(m) > 0 else (a, m)
             ratio, got, _ = _ratio(arm, free_arm, table, r, tb, a, v0, check_samples)
-            low = {"kind": "reach" if got is None else "torque", "speed": b}
+            low = {"kind": "reach" if got is None else "torque", "speed": float(b)}
             if got is None:
                 low["detail"] = f"the fabric carries the seam out of the arm's reach below {b:.6g}"
             else:
@@ -246,11 +246,11 @@ def _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where):
                 low["detail"] = (f"torque bound of {name} at s = {got[1][0]:.6g} below {b:.6g} "
                                  "(the slower the tip, the further the fabric carries the seam)")
             low["detail"] += f", {note}"
-            return [b, Vs], {"low": low, "high": high}
+            return [float(b), float(Vs)], {"low": low, "high": high}
         prev = v
-    low = {"kind": "none", "speed": prev,
+    low = {"kind": "none", "speed": float(prev),
            "detail": f"feasible down to {prev:.6g} (searched to V*/{WINDOW_SPAN:g}), {note}"}
-    return [prev, Vs], {"low": low, "high": high}
+    return [float(prev), float(Vs)], {"low": low, "high": high}
 
 
 __all__ = ["ShearedTable", "optimise_redundancy_web"]
