@@ -9,6 +9,7 @@ import pytest
 from fastapi.testclient import TestClient  # noqa: E402
 
 from robopt.web import create_app  # noqa: E402
+from webclient import loopback_client, wait  # noqa: E402,F401 - wait: the shared job poller
 from robopt.web.jobs import JobCancelled, JobQueue, QueueFull  # noqa: E402
 
 EX = Path(__file__).resolve().parents[1] / "examples"
@@ -16,8 +17,7 @@ EX = Path(__file__).resolve().parents[1] / "examples"
 
 @pytest.fixture(scope="module")
 def client(tmp_path_factory):
-    app = create_app(tmp_path_factory.mktemp("web") / "store.db")
-    with TestClient(app, raise_server_exceptions=False, base_url="http://127.0.0.1:8000") as c:
+    with loopback_client(tmp_path_factory.mktemp("web") / "store.db") as c:
         yield c
 
 
@@ -26,14 +26,6 @@ def ex(client):
     return client.get("/api/examples").json()
 
 
-def wait(client, job_id, timeout=60):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        j = client.get(f"/api/jobs/{job_id}").json()
-        if j["status"] not in ("queued", "running"):
-            return j
-        time.sleep(0.05)
-    raise AssertionError(f"job {job_id} still {j['status']} after {timeout} s")
 
 
 def test_health_openapi_and_page(client):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
-from test_web_api import wait  # noqa: E402 - the shared job poller
+from webclient import wait  # noqa: E402 - the shared job poller
 
 from robopt.web import create_app
 

@@ -9,18 +9,17 @@ by the package's scenario loader; DELETE /api/runs/{id}; POST /api/runs/compare;
 POST /api/designs/convert checked against the inverse dynamics of both unit systems.
 """
 
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
 from robopt.dynamics import inverse_dynamics
 from robopt.errors import InputError
-from robopt.model import arm_from_dict, read_toml
+from robopt.model import arm_from_dict
 from robopt.store import Store
-from robopt.web import create_app
+import webclient
+from webclient import loopback_client
 
 EX = Path(__file__).resolve().parents[1] / "examples"
 # 1 ft = 0.3048 m exactly (international foot), 1 lb = 4.4482216152605 N exactly (NIST SP 811),
@@ -31,8 +30,7 @@ SLUG, LBFT = LBF / FT, LBF * FT
 
 @pytest.fixture(scope="module")
 def client(tmp_path_factory):
-    app = create_app(tmp_path_factory.mktemp("projects") / "store.db", isolate=False)
-    with TestClient(app, raise_server_exceptions=False, base_url="http://127.0.0.1:8000") as c:
+    with loopback_client(tmp_path_factory.mktemp("projects") / "store.db", isolate=False) as c:
         yield c
 
 
@@ -42,13 +40,7 @@ def ex(client):
 
 
 def wait(client, job_id, timeout=120):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        j = client.get(f"/api/jobs/{job_id}").json()
-        if j["status"] not in ("queued", "running"):
-            return j
-        time.sleep(0.05)
-    raise AssertionError(f"job {job_id} still running after {timeout} s")
+    return webclient.wait(client, job_id, timeout)
 
 
 # ----------------------------------------------------------------------------- the store

@@ -10,16 +10,15 @@ decoded with imageio-ffmpeg's reader (frame count and size).
 
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
 from robopt.model import arm_from_dict
 from robopt.paths import ArcLengthTable, path_from_dict
 from robopt.planning import max_speed
-from robopt.web import create_app
+import webclient
+from webclient import loopback_client
 
 STUDY = '''
 name = "web-small"
@@ -52,8 +51,7 @@ PEAK = {"S-10": 10.0, "M-20": 20.0, "L-40": 40.0}   # examples/motors.toml, lb·
 
 @pytest.fixture(scope="module")
 def client(tmp_path_factory):
-    app = create_app(tmp_path_factory.mktemp("study") / "store.db")
-    with TestClient(app, raise_server_exceptions=False, base_url="http://127.0.0.1:8000") as c:
+    with loopback_client(tmp_path_factory.mktemp("study") / "store.db") as c:
         yield c
 
 
@@ -63,13 +61,7 @@ def ex(client):
 
 
 def wait(client, job_id, timeout=180):
-    t0 = time.time()
-    while time.time() - t0 < timeout:
-        j = client.get(f"/api/jobs/{job_id}").json()
-        if j["status"] not in ("queued", "running"):
-            return j
-        time.sleep(0.05)
-    raise AssertionError(f"job {job_id} still running after {timeout} s")
+    return webclient.wait(client, job_id, timeout)
 
 
 def _events(client, job_id):

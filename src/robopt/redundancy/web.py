@@ -170,7 +170,7 @@ def optimise_redundancy_web(arm, path, torque_max=None, *, web_speed: float, opt
         if done:
             break
     # the exact top speed with this held angle: V² z(V) = 1 on the curve of that V
-    def f(v):
+    def f(v):  # > 0: the check fails at speed v (inf: out of reach)
         return _ratio(arm, free_arm, table, r, tb, v, v0, check_samples)[0] - 1.0
 
     lo, hi = V * 0.98, V * 1.02
@@ -192,11 +192,7 @@ def optimise_redundancy_web(arm, path, torque_max=None, *, web_speed: float, opt
     if math.isfinite(fhi):
         Vs = brentq(f, lo, hi, xtol=1e-12 * V, rtol=1e-12)
     else:  # the high side leaves the reach: bisect to the feasible edge
-        a, b = lo, hi
-        for _ in range(60):
-            m = 0.5 * (a + b)
-            a, b = (m, b) if f(m) <= 0 else (a, m)
-        Vs = a
+        Vs = _edge(f, lo, hi, 60)[0]
     if f(Vs) > 0:  # Brent's root may sit a rounding above: step to the feasible side
         Vs = lo if f(lo) <= 0 and Vs - lo < 1e-9 * V else Vs * (1 - 1e-12)
     ratio, got, sheared = _ratio(arm, free_arm, table, r, tb, Vs, v0, check_samples)
@@ -206,7 +202,7 @@ def optimise_redundancy_web(arm, path, torque_max=None, *, web_speed: float, opt
     sin_rel = np.abs(np.sin(th[:, r.pair[1]] - th[:, r.pair[0]]))
     win, limits = None, {}
     if window:
-        win, limits = _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where)
+        win, limits = _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where, f)
     return replace(
         r, v_max=Vs, lap_time=table.total / Vs, s=s, points=sheared.point_at_s(s), theta=th,
         dtheta=d1, ddtheta=d2, torque=T, limiting_motor=where[1],
@@ -218,11 +214,18 @@ def optimise_redundancy_web(arm, path, torque_max=None, *, web_speed: float, opt
         seconds=time.perf_counter() - t0, _table=sheared)
 
 
-def _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where):
-    """[V_lo, V*] for the held angle of ``r``: the slowest speed passing the exact check."""
-    def f(v):
-        return _ratio(arm, free_arm, table, r, tb, v, v0, check_samples)[0] - 1.0
+def _edge(f, ok, bad, steps):
+    """Bisect between a speed ``ok`` that passes (f <= 0) and one ``bad`` that fails:
+    (the passing end, the failing end) after ``steps`` halvings."""
+    for _ in range(steps):
+        m = 0.5 * (ok + bad)
+        ok, bad = (m, bad) if f(m) <= 0 else (ok, m)
+    return ok, bad
 
+
+def _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where, f):
+    """[V_lo, V*] for the held angle of ``r``: the slowest speed passing the exact check
+    (``f`` as in :func:`optimise_redundancy_web`)."""
     note = ("with the optimised tool-angle schedule of V* held fixed (another schedule may "
             "allow slower speeds)")
     high = {"kind": "torque", "speed": Vs, "motor": f"T{where[1] + 1}{where[1] + 2}",
@@ -232,10 +235,7 @@ def _window(arm, free_arm, table, r, tb, v0, Vs, check_samples, where):
     prev = Vs
     for v in grid:
         if f(v) > 0:
-            a, b = v, prev  # a infeasible, b feasible
-            for _ in range(50):
-                m = 0.5 * (a + b)
-                a, b = (m, b) if f(m) > 0 else (a, m)
+            b, a = _edge(f, prev, v, 50)  # b passes, a fails
             ratio, got, _ = _ratio(arm, free_arm, table, r, tb, a, v0, check_samples)
             low = {"kind": "reach" if got is None else "torque", "speed": float(b)}
             if got is None:
