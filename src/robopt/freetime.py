@@ -70,9 +70,18 @@ MAX_ITER = 400
 WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-4, "bound_push": 1e-6,
                 "bound_frac": 1e-6}
 
+#: IPOPT options of every solver of this planner over the shared preset: MUMPS without its
+#: permuting scaling (the maximum-weight matching it computes at every factorisation).  The
+#: KKT systems of this transcription factor accurately without it; on the thesis ellipse
+#: (201 nodes) it took 60 % of the time of a factorisation, and the search directions
+#: without it need fewer iterations (docs/decisions.md, "Free-redundancy minimum time in
+#: under a second").
+LINEAR_OPTIONS = {"mumps_permuting_scaling": 0}
+
 #: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph; the
-#: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds).
-IPOPT_OPTIONS = dict(PRESETS["shared"])
+#: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds) and
+#: :data:`LINEAR_OPTIONS`.
+IPOPT_OPTIONS = dict(PRESETS["shared"], **LINEAR_OPTIONS)
 
 #: Built solvers, keyed by the arm's dynamics, the path, the node count and the band.
 SOLVERS = SolverCache(maxsize=16)
@@ -312,7 +321,8 @@ def _build(arm, path, N, banded, start="rest", end="rest", warm=False):
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
     # the shared preset; from a warm start (a solution on a coarser grid, or the same one
     # with tightened bounds) a small fixed barrier instead of the adaptive one
-    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **(WARM_OPTIONS if warm else {}))
+    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **LINEAR_OPTIONS,
+                          **(WARM_OPTIONS if warm else {}))
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
@@ -399,11 +409,12 @@ def _web_continuation(arm, table, tb, N, band, end, start, v0):
     steps = max(1, int(math.ceil(abs(v0) / WEB_STEP)))
     try:
         prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
-                             resimulate=False, start=start, web_speed=0.0, verify=False)
+                             resimulate=False, start=start, web_speed=0.0, verify=False,
+                             _coarse_stage=True)
         for k in range(1, steps):
             prev = min_time_free(arm, table, tb, nodes=N, band=band, end=end, coarse=None,
                                  resimulate=False, start=start, web_speed=v0 * k / steps,
-                                 guesses=[prev], verify=False)
+                                 guesses=[prev], verify=False, _coarse_stage=True)
     except (ConvergenceError, InfeasibleError):
         return []
     return [(f"web speed continuation from 0 in {steps} steps ({prev.best_guess})", prev)]
@@ -422,11 +433,14 @@ def distance_to_path(path, points, samples=1001, candidates=4):
     ug = np.linspace(0.0, 1.0, samples)
     pg = path.point(ug)
     k = min(int(candidates), samples)
-    if pts.shape[0] * samples <= 4e7:
-        d2 = ((pts[:, None, :] - pg[None, :, :]) ** 2).sum(axis=2)
-        idx = np.argpartition(d2, k - 1, axis=1)[:, :k]
-    else:
-        idx = np.array([np.argpartition(((pg - p) ** 2).sum(axis=1), k - 1)[:k] for p in pts])
+    # the nearest samples by |p − q|² − |p|² = |q|² − 2 p·q (one matrix product), in
+    # blocks of points that keep the (block, samples) array in cache
+    q2 = np.einsum("ij,ij->i", pg, pg)
+    block = max(1, int(2 ** 18 // samples))
+    idx = np.empty((pts.shape[0], k), dtype=np.intp)
+    for b in range(0, pts.shape[0], block):
+        d2 = q2[None, :] - 2.0 * (pts[b:b + block] @ pg.T)
+        idx[b:b + block] = np.argpartition(d2, k - 1, axis=1)[:, :k]
     best = np.full(pts.shape[0], np.inf)
     for j in range(k):
         u = ug[idx[:, j]]
@@ -631,8 +645,8 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             return StartRecord(label=label, status="skipped: a crank start converged",
                                seconds=0.0, iterations=0, values={"lap_time": math.nan}), None
         try:
-            x0 = _warm(g, N, n) if isinstance(g, FreeTimeResult) else \
-                _guess_from_ik(arm, table, N, g, tb, v0)[0]
+            x0 = _slowed(arm, _warm(g, N, n), N, n, tb) if isinstance(g, FreeTimeResult) \
+                else _guess_from_ik(arm, table, N, g, tb, v0)[0]
         except InfeasibleError as exc:
             return StartRecord(label=label, status=f"no guess: {exc}", seconds=0.0,
                                iterations=0, values={"lap_time": math.nan}), None
@@ -667,12 +681,11 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             lbg[-n * nt:] = np.repeat(-tb * scale, nt)
             ubg[-n * nt:] = np.repeat(tb * scale, nt)
             t0 = time.perf_counter()
-            # start from the same motion slowed down by sqrt(overshoot): at rest and without
-            # gravity it then meets the tightened bounds exactly (the torques go as 1/tf²),
+            # start from the same motion slowed down until its node and midpoint torques
+            # meet the tightened bounds (without gravity exactly: the torques go as 1/tf²),
             # so IPOPT stays in the optimum's basin instead of wandering off from an
             # infeasible start
-            xs = x.copy()
-            xs[-1] = x[-1] / math.sqrt(ratio)
+            xs = _slowed(arm, x, N, n, tb * scale)
             res = solver(x0=xs, p=par, lbx=xlb, ubx=xub, lbg=lbg, ubg=ubg)
             dt = time.perf_counter() - t0
             t_solve += dt
@@ -685,7 +698,8 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             x, status = np.asarray(res["x"]).ravel(), st
     X, tf = _unpack(x, N, n)
     return _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve,
-                   status, resimulate, resim_refine, end, start, v0, scale, verify, table)
+                   status, resimulate, resim_refine, end, start, v0, scale, verify, table,
+                   light=_coarse_stage)
 
 
 def _guess_record(rec):
@@ -750,8 +764,25 @@ def _warm(r, N, n):
     return np.r_[X.ravel(), tf]
 
 
+def _slowed(arm, x, N, n, bounds):
+    """The decision vector ``x`` slowed down (tf × sqrt(r), r > 1) so that the torques of
+    its bound rows (the nodes and the interval midpoints) meet ``bounds``; unchanged when
+    they do.  Without gravity and loads the torques go as 1/tf², so the slowed motion meets
+    the bounds exactly: a warm start from a coarser grid (whose torques between its nodes
+    exceed the bounds by a few per cent) then starts feasible and IPOPT stays in the
+    optimum's basin (on the thesis ellipse 41 -> 201 nodes: 35 iterations instead of 53)."""
+    X, tf = _unpack(x, N, n)
+    ratio = between_ratio(arm, X, tf, n, bounds, points=2)
+    if not ratio > 1.0:
+        return x
+    out = np.array(x, dtype=float)
+    out[-1] = tf * math.sqrt(ratio)
+    return out
+
+
 def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, status,
-            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False, table=None):
+            resimulate, refine, end, start="rest", v0=0.0, scale=1.0, verify=False, table=None,
+            light=False):
     from .dynamics import inverse_dynamics
     from .kinematics import end_effector
     t = np.linspace(0.0, tf, N)
@@ -781,7 +812,10 @@ def _result(arm, path, X, tf, n, N, tb, band, records, label, t_build, t_solve, 
         status = (f"{status}, but between the nodes the torques reach {ratio_fine:.4f} x the "
                   f"bound after {MAX_TIGHTEN} tightened solves: use more nodes")
     motion["ee_rel"] = rel(eeb, tb_)
-    between = float(np.max(distance_to_path(path, motion["ee_rel"])))
+    # an internal stage (a coarse grid's start, a web-speed continuation step) only hands
+    # its motion on as a warm start: its figures are never reported, so its distance from
+    # the path between the nodes is not measured (NaN)
+    between = math.nan if light else float(np.max(distance_to_path(path, motion["ee_rel"])))
     resim_err = resim_end = math.nan
     sim = None
     if resimulate:
