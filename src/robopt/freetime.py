@@ -65,23 +65,19 @@ MAX_ITER = 400
 #: IPOPT options (over the shared preset) of the solver that starts from an earlier solution
 #: (the refinement of the coarse grid's best start, the re-solves with tightened bounds, the
 #: web-speed continuation): a fixed barrier from mu = 1e-4 and starting points pushed only
-#: 1e-6 inside their bounds.  Same tolerances; measured on the thesis ellipse (41 -> 201
-#: nodes) 65 iterations instead of 100 (docs/benchmarks.md).
+#: 1e-6 inside their bounds (measured on the thesis ellipse, 41 -> 201 nodes, 65 iterations
+#: instead of 100), and MUMPS without its permuting scaling (the maximum-weight matching it
+#: computes at every factorisation: on the 201-node system most of a factorisation's time,
+#: and the search directions without it took 35 iterations instead of 53 from the same
+#: start).  Same tolerances.  The multi-start solvers keep MUMPS's default: there the other
+#: search directions led some starts to other local optima (docs/decisions.md, "Free-redundancy
+#: minimum time in under a second").
 WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-4, "bound_push": 1e-6,
-                "bound_frac": 1e-6}
+                "bound_frac": 1e-6, "mumps_permuting_scaling": 0}
 
-#: IPOPT options of every solver of this planner over the shared preset: MUMPS without its
-#: permuting scaling (the maximum-weight matching it computes at every factorisation).  The
-#: KKT systems of this transcription factor accurately without it; on the thesis ellipse
-#: (201 nodes) it took 60 % of the time of a factorisation, and the search directions
-#: without it need fewer iterations (docs/decisions.md, "Free-redundancy minimum time in
-#: under a second").
-LINEAR_OPTIONS = {"mumps_permuting_scaling": 0}
-
-#: IPOPT options of this planner: the shared ones (exact Hessian of the SX graph; the
-#: wall-time budget is read when a solver is built, robopt.optimal.solve_seconds) and
-#: :data:`LINEAR_OPTIONS`.
-IPOPT_OPTIONS = dict(PRESETS["shared"], **LINEAR_OPTIONS)
+#: IPOPT options of this planner's multi-start solvers: the shared ones (exact Hessian of the
+#: SX graph; the wall-time budget is read when a solver is built, robopt.optimal.solve_seconds).
+IPOPT_OPTIONS = dict(PRESETS["shared"])
 
 #: Built solvers, keyed by the arm's dynamics, the path, the node count and the band.
 SOLVERS = SolverCache(maxsize=16)
@@ -321,8 +317,7 @@ def _build(arm, path, N, banded, start="rest", end="rest", warm=False):
     nlp = {"x": x, "p": par, "f": tf, "g": ca.vertcat(*g)}
     # the shared preset; from a warm start (a solution on a coarser grid, or the same one
     # with tightened bounds) a small fixed barrier instead of the adaptive one
-    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **LINEAR_OPTIONS,
-                          **(WARM_OPTIONS if warm else {}))
+    solver = ipopt_solver("freetime", nlp, max_iter=MAX_ITER, **(WARM_OPTIONS if warm else {}))
     return solver, np.concatenate(lbg), np.concatenate(ubg), nv, kind
 
 
