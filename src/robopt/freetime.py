@@ -64,15 +64,15 @@ MAX_ITER = 400
 
 #: IPOPT options (over the shared preset) of the solver that starts from an earlier solution
 #: (the refinement of the coarse grid's best start, the re-solves with tightened bounds, the
-#: web-speed continuation): a fixed barrier from mu = 1e-4 and starting points pushed only
-#: 1e-6 inside their bounds (measured on the thesis ellipse, 41 -> 201 nodes, 65 iterations
-#: instead of 100), and MUMPS without its permuting scaling (the maximum-weight matching it
-#: computes at every factorisation: on the 201-node system most of a factorisation's time,
-#: and the search directions without it took 35 iterations instead of 53 from the same
-#: start).  Same tolerances.  The multi-start solvers keep MUMPS's default: there the other
-#: search directions led some starts to other local optima (docs/decisions.md, "Free-redundancy
-#: minimum time in under a second").
-WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-4, "bound_push": 1e-6,
+#: web-speed continuation), whose start :func:`_slowed` makes feasible for the torque rows:
+#: a fixed barrier from mu = 1e-6, starting points pushed only 1e-6 inside their bounds, and
+#: MUMPS without its permuting scaling (the maximum-weight matching it computes at every
+#: factorisation, most of a factorisation's time on the 201-node system).  Same tolerances.
+#: On the thesis ellipse, 41 -> 201 nodes, 28 iterations at ~5 ms instead of 77 at ~10 ms.
+#: The multi-start solvers keep MUMPS's default: with the other search directions some
+#: starts fell into other local optima (docs/decisions.md, "Free-redundancy minimum time in
+#: under a second").
+WARM_OPTIONS = {"mu_strategy": "monotone", "mu_init": 1e-6, "bound_push": 1e-6,
                 "bound_frac": 1e-6, "mumps_permuting_scaling": 0}
 
 #: IPOPT options of this planner's multi-start solvers: the shared ones (exact Hessian of the
