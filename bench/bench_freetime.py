@@ -89,10 +89,17 @@ def issue16(arm, repeats=3):
     issue16_min_time(arm, repeats)
 
 
-def issue16_min_time(arm, repeats=3):
+def issue16_min_time(arm, repeats=5):
     """The min-time half of issue16: 201 nodes, end free, cached solvers (target <= 1 s),
-    wall and CPU medians, the starts' IPOPT iterations and the load average."""
+    wall and CPU medians of ``repeats`` (at least 5) cached calls, the starts' IPOPT
+    iterations and seconds, the verification figures and the load average.
+
+    What is cached: the built solvers only (robopt.freetime.SOLVERS, per arm, path, node
+    count, band and boundary kinds).  Every timed call is a fresh start: its own guesses
+    from the IK, the coarse multi-start, the refinement from the coarse answer, the fine
+    torque check; nothing is carried over from the previous call's solution."""
     import statistics
+    repeats = max(5, int(repeats))
     with open("/proc/loadavg") as f:
         print(f"load average: {f.read().split()[:3]}")
     for mg in (1, None):
@@ -106,10 +113,13 @@ def issue16_min_time(arm, repeats=3):
             ts.append(time.perf_counter() - t0)
             cs.append(time.process_time() - c0)
         its = [g["iterations"] for g in r.guesses if g["iterations"] > 0]
+        ipopt = [round(g["seconds"], 3) for g in r.guesses if g["iterations"] > 0]
         print(f"min time, 201 nodes, end free, {'one start' if mg else 'all starts'}, cached "
               f"solver: lap {r.lap_time:.5f} s (verified: peak ratio {r.peak_ratio:.5f}, bounds "
-              f"x{r.bounds_scale:.4f}); median {statistics.median(ts):.2f} s wall, "
-              f"{statistics.median(cs):.2f} s CPU, best {min(ts):.2f} s; IPOPT iterations {its}")
+              f"x{r.bounds_scale:.4f}, path error between nodes {r.path_error_between:.1e} ft); "
+              f"median of {repeats} {statistics.median(ts):.3f} s wall, "
+              f"{statistics.median(cs):.3f} s CPU, best {min(ts):.3f} s; IPOPT iterations {its}, "
+              f"seconds {ipopt}")
     with open("/proc/loadavg") as f:
         print(f"load average at the end: {f.read().split()[:3]}")
 
