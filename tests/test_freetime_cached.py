@@ -10,7 +10,8 @@ that the faster refinement reaches the same optimum.
   the same start (an independent route; both to IPOPT's tol 1e-10).
 * Without gravity and loads at rest the problem is homogeneous in time (every torque goes
   as 1/tf²), so the optimum under bounds scaled by c is the unscaled optimum slowed by
-  1/sqrt(c): the verified call's lap after tightening is that closed form.
+  1/sqrt(c): the verified call's tightening uses that instead of a re-solve, checked here
+  against IPOPT solving the problem with the bounds c·Tmax.
 * distance_to_path against the nearest of 200,001 samples of the curve (a k-d tree).
 """
 
@@ -20,6 +21,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from robopt.dynamics import inverse_dynamics
 from robopt.freetime import SOLVERS, distance_to_path, min_time_free
 from robopt.model import thesis_arm
 from robopt.paths import Circle, Ellipse, ExpressionPath, Line
@@ -64,10 +66,18 @@ def test_tightened_bounds_give_the_slowed_optimum(unverified):
     cold, _ = unverified
     r = min_time_free(ARM, ELLIPSE, 20.0, **KW)  # verified between the nodes
     assert r.converged and r.bounds_scale < 1.0  # on 61 nodes the cubic overshoots between
-    assert r.peak_ratio <= 1.005
-    # homogeneous in time (no gravity, no loads, at rest): lap(c Tmax) = lap(Tmax) / sqrt(c)
+    # the torques of the returned motion, recomputed here, within the 0.5 % of the check
+    m = r.motion
+    assert np.abs(inverse_dynamics(ARM, m["theta"], m["omega"], m["alpha"])).max() <= 20.0 * 1.005
+    # homogeneous in time (no gravity, no loads, at rest): lap(c Tmax) = lap(Tmax) / sqrt(c);
+    # the tightening uses it instead of a new solve, so check it against IPOPT solving the
+    # problem with the bounds c Tmax from scratch
     assert not any(ARM.gravity) and not any(ARM.load_force) and not ARM.load_torque
-    assert r.lap_time == pytest.approx(cold.lap_time / math.sqrt(r.bounds_scale), rel=1e-7)
+    assert r.lap_time == pytest.approx(cold.lap_time / math.sqrt(r.bounds_scale), rel=1e-12)
+    tight = min_time_free(ARM, ELLIPSE, 20.0 * r.bounds_scale, verify=False, **KW)
+    assert tight.converged
+    assert r.lap_time == pytest.approx(tight.lap_time, rel=1e-8)
+    np.testing.assert_allclose(r.theta, tight.theta, atol=1e-5)
 
 
 EIGHT = ExpressionPath("2.4 + 0.5*cos(u)", "0.4*sin(2*u)", u_range=(0.0, 2 * np.pi))

@@ -666,6 +666,10 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
     best = (best_rec.label, payload[0], payload[1])
     label, x, status = best
     scale = 1.0
+    # Without gravity, loads and web speed every torque row goes as 1/tf² and nothing else
+    # depends on tf (the variables are in normalised time): the optimum under bounds c·Tmax
+    # is the optimum under Tmax with tf / sqrt(c), so a tightening needs no new solve.
+    homogeneous = not (v0 or any(arm.gravity) or any(arm.load_force) or arm.load_torque)
     if verify:  # the torques between the nodes are the motion's too: tighten until they hold
         for _ in range(MAX_TIGHTEN):
             X, tf = _unpack(x, N, n)
@@ -675,6 +679,16 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
             scale /= ratio
             lbg[-n * nt:] = np.repeat(-tb * scale, nt)
             ubg[-n * nt:] = np.repeat(tb * scale, nt)
+            if homogeneous:
+                # the problem is homogeneous in time: its optimum under the bounds / ratio is
+                # this one slowed by sqrt(ratio), exactly (no solve; checked again above)
+                x = np.array(x, dtype=float)
+                x[-1] = tf * math.sqrt(ratio)
+                records.append({"label": f"{label}, bounds x{scale:.5f}",
+                                "status": "time scaling (exact: no gravity, loads or web "
+                                          "speed)", "lap_time": float(x[-1]), "seconds": 0.0,
+                                "iterations": 0, "converged": True})
+                continue
             t0 = time.perf_counter()
             # start from the same motion slowed down until its node and midpoint torques
             # meet the tightened bounds (without gravity exactly: the torques go as 1/tf²),
@@ -765,7 +779,8 @@ def _slowed(arm, x, N, n, bounds):
     they do.  Without gravity and loads the torques go as 1/tf², so the slowed motion meets
     the bounds exactly: a warm start from a coarser grid (whose torques between its nodes
     exceed the bounds by a few per cent) then starts feasible and IPOPT stays in the
-    optimum's basin (on the thesis ellipse 41 -> 201 nodes: 35 iterations instead of 53)."""
+    optimum's basin (on the thesis ellipse 41 -> 201 nodes, the other options as before: 61
+    iterations instead of 77)."""
     X, tf = _unpack(x, N, n)
     ratio = between_ratio(arm, X, tf, n, bounds, points=2)
     if not ratio > 1.0:
