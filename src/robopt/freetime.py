@@ -535,7 +535,10 @@ def min_time_free(arm: Arm, path, torque_max=None, *, nodes=DEFAULT_NODES, band=
         (:data:`VERIFY_POINTS` per interval); while they exceed a bound by more than
         :data:`VERIFY_TOL` the bounds are tightened by the overshoot and the best start is
         solved again (at most :data:`MAX_TIGHTEN` times; ``bounds_scale`` reports the
-        factor).  False bounds the node torques only (the transcription's own figures).
+        factor) — without gravity, loads and web speed the problem is homogeneous in time
+        and the tightened optimum is the motion slowed by sqrt(overshoot), exactly, so no
+        solve is needed.  False bounds the node torques only (the transcription's own
+        figures).
 
     Returns
     -------
