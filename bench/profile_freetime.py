@@ -14,7 +14,11 @@ solver" is about.  The first call builds and caches the solvers; the second is p
 For (2) the solvers are built with IPOPT printing on (``ROBOPT_PROFILE_IPOPT``'s print
 level, default 3: statistics only); the figures of the call are the same as without.
 
-Run with ``python bench/profile_freetime.py`` (``--ipopt`` for part 2 too).
+``--suite``: the 14-case suite of docs/benchmarks.md (free16) instead — paths, arms, end
+states and web speeds the planner was not tuned on; per case and for one start / all starts
+the lap, the verified peak ratio, the bounds scale and the CPU time of a cached call.
+
+Run with ``python bench/profile_freetime.py`` (``--ipopt`` for part 2 too, ``--suite``).
 """
 
 from __future__ import annotations
@@ -31,8 +35,80 @@ from robopt.paths import Ellipse
 ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
 
 
+def suite_cases():
+    """(label, arm, path, keywords) of the suite."""
+    from robopt.model import Arm, Link
+    from robopt.paths import Arc, Circle, CompositePath, Line
+    arm = thesis_arm()
+
+    def rounded_rectangle(cx, cy, a, b, r):
+        return CompositePath([
+            Line((cx + a, cy), (cx + a, cy + b - r)), Arc((cx + a - r, cy + b - r), r, 0, 90),
+            Line((cx + a - r, cy + b), (cx - a + r, cy + b)),
+            Arc((cx - a + r, cy + b - r), r, 90, 90),
+            Line((cx - a, cy + b - r), (cx - a, cy - b + r)),
+            Arc((cx - a + r, cy - b + r), r, 180, 90),
+            Line((cx - a + r, cy - b), (cx + a - r, cy - b)),
+            Arc((cx + a - r, cy - b + r), r, 270, 90), Line((cx + a, cy - b + r), (cx + a, cy))])
+    s_curve = CompositePath([Arc((2.2, 0.3), 0.3, -90, 180), Arc((2.2, 0.9), 0.3, 270, -180)],
+                            frame="web")
+    other = Arm(links=tuple(Link(length=L, mass=m, inertia=i, cg=c) for L, m, i, c in
+                            zip((1.3, 1.3, 0.6), (0.3, 0.4, 0.15), (0.12, 0.15, 0.04),
+                                (0.7, 0.7, 0.35))), units="ft-slug-s", name="other arm")
+    web = Ellipse((2.5, 0.0), (0.85, 0.7), frame="web")
+    return [
+        ("thesis ellipse, end free, 201", arm, ELLIPSE, dict(nodes=201, end="free")),
+        ("thesis ellipse, rest to rest, 201", arm, ELLIPSE, dict(nodes=201, end="rest")),
+        ("thesis ellipse, band 0.036 ft, 201", arm, ELLIPSE,
+         dict(nodes=201, end="free", band=0.036)),
+        ("thesis ellipse, end free, 101", arm, ELLIPSE, dict(nodes=101, end="free")),
+        ("thesis ellipse, end free, 401", arm, ELLIPSE, dict(nodes=401, end="free")),
+        ("circle (2.2, -0.5) r 0.5, 201", arm, Circle((2.2, -0.5), 0.5),
+         dict(nodes=201, end="free")),
+        ("ellipse (2.3, 0.4) 0.6 x 0.45, rest, 151", arm, Ellipse((2.3, 0.4), (0.6, 0.45)),
+         dict(nodes=151, end="rest")),
+        ("line (3, 0.5)-(1.5, 0.2), rest, 201", arm, Line((3.0, 0.5), (1.5, 0.2)),
+         dict(nodes=201, end="rest")),
+        ("thesis ellipse, masses x1.5, inertias x0.7, 201", arm.scaled(mass=1.5, inertia=0.7),
+         ELLIPSE, dict(nodes=201, end="free")),
+        ("thesis ellipse, gravity -y, 201", arm.with_(gravity=(0.0, -32.17)), ELLIPSE,
+         dict(nodes=201, end="free")),
+        ("rounded rectangle (B-spline), 121", arm, rounded_rectangle(2.4, 0.0, 0.5, 0.35, 0.15),
+         dict(nodes=121, end="free")),
+        ("S-curve, other arm, web 1 ft/s, 81", other, s_curve,
+         dict(nodes=81, end="free", web_speed=1.0)),
+        ("issue #11 ellipse, web 1 ft/s, 201", arm, web,
+         dict(nodes=201, end="free", web_speed=1.0)),
+        ("issue #11 ellipse, web 2 ft/s, end web, 100", arm, web,
+         dict(nodes=100, end="web", web_speed=2.0)),
+    ]
+
+
+def suite() -> None:
+    from robopt.errors import RobotError
+    from robopt.freetime import min_time_free
+    for label, a, p, kw in suite_cases():
+        for mg in (1, None):
+            what = "one start" if mg else "all starts"
+            try:
+                min_time_free(a, p, 20.0, max_guesses=mg, resimulate=False, **kw)
+                c0 = time.process_time()
+                r = min_time_free(a, p, 20.0, max_guesses=mg, resimulate=False, **kw)
+                c = time.process_time() - c0
+            except RobotError as exc:
+                print(f"{label}, {what}: {type(exc).__name__}: {str(exc)[:120]}", flush=True)
+                continue
+            its = [g["iterations"] for g in r.guesses if g["iterations"] > 0]
+            print(f"{label}, {what}: lap {r.lap_time:.6f} s, peak ratio {r.peak_ratio:.5f}, "
+                  f"bounds x{r.bounds_scale:.4f}, converged {r.converged}, {c:.2f} s CPU, "
+                  f"iterations {its}", flush=True)
+
+
 def main() -> None:
     import robopt.freetime as ft
+    if "--suite" in sys.argv:
+        suite()
+        return
     arm = thesis_arm()
     if "--ipopt" in sys.argv:
         import os
