@@ -86,10 +86,10 @@ EIGHT = ExpressionPath("2.4 + 0.5*cos(u)", "0.4*sin(2*u)", u_range=(0.0, 2 * np.
 @pytest.mark.parametrize("path", [ELLIPSE, Circle((2.2, -0.5), 0.5), Line((3.0, 0.5), (1.5, 0.2)),
                                   EIGHT], ids=["ellipse", "circle", "line", "figure-eight"])
 def test_distance_matches_brute_force(path):
-    """300 points (two blocks of the nearest-sample search) within 0.2 of the curve,
-    against the least distance to 200,001 samples (SciPy's k-d tree): that overestimates the true distance d
-    by at most h²/(8 d) (1 + κ d) for a sample spacing h and curvature κ (the distance to a
-    chord's nearest sample), so brute − computed ∈ [−1e-12, 2 h² / (8 d)]."""
+    """300 points (two blocks of the nearest-sample search) within 0.2 of the curve, against
+    the least distance to 200,001 samples (SciPy's k-d tree): that overestimates the true
+    distance d by at most h²/(8 d) (1 + κ d) for a sample spacing h and curvature κ (the
+    distance to a chord's nearest sample), so brute − computed ∈ [−1e-12, 2 h² / (8 d)]."""
     rng = np.random.default_rng(7)
     u = rng.random(300)
     d1 = path.derivative(u, 1)
