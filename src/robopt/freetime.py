@@ -104,7 +104,7 @@ class FreeTimeResult:
     ee : (N, 2) end-effector positions.
     path_error_max : max distance of ``ee`` from the path at the nodes.
     path_error_between : the same for the piecewise-cubic motion between the
-        nodes (``resim_refine`` points per interval).
+        nodes (:data:`VERIFY_POINTS` points per interval, the ``motion``).
     resim_error_max : max distance from the path of the open-loop re-simulation
         (NaN if ``resimulate=False``).   resim_end_error : |p_ee − p(1)| at t[-1] there.
     peak_ratio : max |T_i| / Tmax_i of the motion: at the nodes and between them
