@@ -26,6 +26,15 @@ from robopt.paths import Ellipse
 from robopt.redundancy import optimise_redundancy
 
 ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
+#: the thesis ellipse traced clockwise (from (3.5, 0))
+CLOCKWISE = Ellipse((2.65, 0.0), (0.85, 0.7), sweep_deg=-360.0)
+
+
+def pickplace_arm():
+    """The thesis's pick & place arm (fig. 23, examples/pickplace-arm.toml)."""
+    from pathlib import Path
+    from robopt.model import load_arm
+    return load_arm(Path(__file__).parent.parent / "examples" / "pickplace-arm.toml")
 
 
 def redundancy(arm, terms, method="ipopt"):
@@ -133,11 +142,25 @@ def suite(arm):
         ("thesis ellipse, arm masses x1.5, inertias x0.7", arm.scaled(mass=1.5, inertia=0.7),
          ELLIPSE, dict(method="free")),
         ("line (3, 0.5)-(1.5, 0.2), ipopt", arm, Line((3.0, 0.5), (1.5, 0.2)), dict()),
+        # red16 (added before any tuning): another arm, a clockwise path, a small circle,
+        # and open laps off the thesis case
+        ("thesis ellipse, pick & place arm (fig. 23)", pickplace_arm(), ELLIPSE,
+         dict(method="free")),
+        ("thesis ellipse clockwise", arm, CLOCKWISE, dict(method="free")),
+        ("small circle (2.4, 0.3), r 0.2", arm, Circle((2.4, 0.3), 0.2), dict(method="free")),
+        ("open lap, thesis ellipse, no turn", arm, ELLIPSE, dict(lap="open", full_turn=False)),
+        ("open lap, thesis ellipse clockwise", arm, CLOCKWISE, dict(lap="open")),
+        ("open lap, off-centre circle (2.2, -0.5), r 0.5", arm, Circle((2.2, -0.5), 0.5),
+         dict(lap="open")),
     ]
-    for label, a, path, kw in cases:
+    only = [a for a in sys.argv[2:] if not a.startswith("-")]
+    for number, (label, a, path, kw) in enumerate(cases, 1):
+        if only and str(number) not in only:
+            continue
         c0, t0 = time.process_time(), time.perf_counter()
         r = optimise_redundancy(a, path, 20.0, **kw)
-        print(f"suite: {label}: V* = {r.v_max:.6f} ft/s, {time.perf_counter() - t0:.1f} s wall, "
+        print(f"suite {number}: {label}: V* = {r.v_max:.6f} ft/s, "
+              f"{time.perf_counter() - t0:.1f} s wall, "
               f"{time.process_time() - c0:.1f} s CPU")
 
 
