@@ -144,8 +144,8 @@ def suite(arm):
         ("line (3, 0.5)-(1.5, 0.2), ipopt", arm, Line((3.0, 0.5), (1.5, 0.2)), dict()),
         # red16 (added before any tuning): another arm, a clockwise path, a small circle,
         # and open laps off the thesis case
-        ("thesis ellipse, pick & place arm (fig. 23)", pickplace_arm(), ELLIPSE,
-         dict(method="free")),
+        ("ellipse (2.3, 0.3), axes 0.7 x 0.5, pick & place arm (fig. 23)", pickplace_arm(),
+         Ellipse((2.3, 0.3), (0.7, 0.5)), dict(method="free")),
         ("thesis ellipse clockwise", arm, CLOCKWISE, dict(method="free")),
         ("small circle (2.4, 0.3), r 0.2", arm, Circle((2.4, 0.3), 0.2), dict(method="free")),
         ("open lap, thesis ellipse, no turn", arm, ELLIPSE, dict(lap="open", full_turn=False)),

@@ -31,6 +31,26 @@ KNOTS = 200
 #: (turns, elbow) — those with the lowest peak ratio at the start (the all-angle stage
 #: re-optimises every angle but keeps its start's turns and branch).
 FREE_STARTS = 1
+#: Scaled epigraph solves (coefficient stage of "ipopt"/"free", the fast polishes): the
+#: ratios are divided by the start's peak ratio and the epigraph variable starts at this
+#: (just above the peak: measured 86 -> 26 IPOPT iterations per coefficient start).
+POLISH_Z0 = 1.05
+#: A polish from a smooth start that ends more than this fraction below the all-angle
+#: nodes' V* is followed by the unscaled polish from the fit to the nodes (the best kept).
+NODE_GAP = 0.01
+#: method="free": at most this many samples in the coefficient stage (coarse: the spline
+#: polish and the fine check that follow are exact).
+FREE_SAMPLES = 121
+#: Iteration cap of a fast polish (they converge in 17-71 from a smooth start; a stalled one
+#: is cut short and the whole-graph polish follows if the gap to the nodes stays open).
+FAST_ITER = 150
+#: lap="open": the fast polishes start from the fit to the nodes only if its exact V* is at
+#: least this fraction of the nodes' (the no-turn lap's fit gives 0.37 of 4.17 ft/s).
+FIT_RATIO = 0.5
+#: lap="open": epigraph samples per coefficient of the first (coarse) polish.
+OPEN_COARSE = 4
+#: IPOPT options of the fast polishes (scaled, warm-started from a smooth start).
+FAST_POLISH = {"tol": 1e-6, "acceptable_tol": 1e-5, "mu_strategy": "adaptive"}
 #: lap="open": the tool angle as a clamped cubic B-spline of (coefficients, exact
 #: epigraph samples per coefficient), by full_turn.  Measured: the no-turn lap stalls
 #: at (70, 16); the full turn gives 11.75 with (100, 10), 11.837 with (70, 16); a fit

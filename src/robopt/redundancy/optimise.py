@@ -24,9 +24,9 @@ from ..optimal import accepted
 from ..planning import max_speed, motor_names, path_table, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
-from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FREE_NODES, FREE_STARTS,
-                       KNOTS, MIN_SIN,
-                       OFFSETS, OPEN_CRANK, OPEN_PARK, OPEN_SPLINE, PARKS)
+from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
+                       FAST_ITER, FIT_RATIO, FREE_SAMPLES, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
+                       OPEN_PARK, OPEN_SPLINE, PARKS, POLISH_Z0)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
 from .transcriptions import (epigraph_solver, free_nodes, open_nodes, open_polish,
@@ -155,7 +155,10 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     B = 1 + 2 * terms if periodic else terms + 1
     outer = len(held_idx) - 1 if redundancy == "tool" else 0
     free_arm = unloaded_arm(arm)
-    sk = np.linspace(0.0, S, int(samples), endpoint=not periodic)
+    # method="free": the coefficient stage only picks the turns and branch and starts the
+    # polish, on at most FREE_SAMPLES samples (the polish and the check are exact)
+    K0 = min(int(samples), FREE_SAMPLES) if method == "free" else int(samples)
+    sk = np.linspace(0.0, S, K0, endpoint=not periodic)
     pk, p1k, p2k = table.frame_at_s(sk)
 
     # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
@@ -169,10 +172,11 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or v > 5000:
                 raise InputError(name, v, f"must be an integer from {lo} to 5000", "redundancy")
     ratio_fn, jac_fn = ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
-                                       p1k, p2k, tb)
+                                       p1k, p2k, tb, jacobian=method == "slsqp")
     if method in ("ipopt", "free"):
+        # scaled: the ratios over the start's peak ratio (the last parameter), z from 1.05
         solver, nx = epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
-                                      p1k, p2k, tb, maxiter, close_rows)
+                                      p1k, p2k, tb, maxiter, close_rows, scaled=True)
     nclose = 0 if close_rows is None else close_rows.shape[0]
     K = sk.size
     nt = arm.n * K
@@ -250,7 +254,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             tried.append(rec)
             continue
         if method in ("ipopt", "free"):
-            res = solver(x0=np.r_[x0c, z0], p=par,
+            res = solver(x0=np.r_[x0c, POLISH_Z0], p=np.r_[par, z0],
                          lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2),
                                    np.zeros(nclose)],
                          ubg=np.r_[np.full(2 * nt + K, np.inf), np.zeros(nclose)])
@@ -291,20 +295,42 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             src = Xn[:, held_idx].T
         else:
             src = thn[:-1, held_idx].T
+        # (2) the held angle as a periodic cubic B-spline on `knots` knots, polished on the
+        # exact epigraph: first from the coefficient solution (smooth: scaled, warm-started,
+        # FAST_POLISH), then — only if that ends more than NODE_GAP below the nodes' V* —
+        # from the fit to the nodes (the unscaled polish); the best verified V* is kept
         M = int(knots)
-        Cs = np.stack([fit_held_angle(src[j], sn, M, S, True, turns[j], "spline") for j in range(m)])
-        rec = {"label": f"spline held angle, {M} knots", "turns": int(turns[outer]), "elbow": e}
-        try:
-            Cs, st = spline_polish(arm, table, Cs, turns, held_idx, pair, e, tb, msin2, maxiter * 5)
-            has = HeldAngle(Cs, turns, S, True, "spline")
-            got = exact_check(arm, free_arm, table, has, held_idx, pair, e, tb, check_samples)
-            rec.update(v_max=1 / math.sqrt(got[0]), status=st)
-            if got[0] < zmax:
-                ha = has
-                zmax, where, th, d1, d2, tau = got
-        except (InfeasibleError, ValueError) as exc:
-            rec.update(v_max=0.0, status=f"rejected: {exc}")
-        tried.append(rec)
+        sf = np.arange(4 * M) * (S / (4 * M))
+        hf = ha(sf)[0].T
+        starts_p = [("from the coefficient solution",
+                     np.stack([fit_held_angle(hf[j], sf, M, S, True, turns[j], "spline")
+                               for j in range(m)]), "mapped", FAST_POLISH)]
+        fallback = ("from the all-angle nodes",
+                    np.stack([fit_held_angle(src[j], sn, M, S, True, turns[j], "spline")
+                              for j in range(m)]), "sx", None)
+        while starts_p:
+            how, Cs, build, opts = starts_p.pop(0)
+            fast = build == "mapped"
+            rec = {"label": f"spline held angle, {M} knots, {how}", "turns": int(turns[outer]),
+                   "elbow": e}
+            try:
+                Cs, st = spline_polish(arm, table, Cs, turns, held_idx, pair, e, tb, msin2,
+                                       FAST_ITER if fast else maxiter * 5, scaled=fast,
+                                       options=opts, build=build)
+                has = HeldAngle(Cs, turns, S, True, "spline")
+                got = exact_check(arm, free_arm, table, has, held_idx, pair, e, tb,
+                                  check_samples)
+                rec.update(v_max=1 / math.sqrt(got[0]), status=st)
+                if got[0] < zmax:
+                    ha = has
+                    zmax, where, th, d1, d2, tau = got
+            except (InfeasibleError, ValueError) as exc:
+                rec.update(v_max=0.0, status=f"rejected: {exc}")
+            tried.append(rec)
+            if fallback is not None and free_v is not None and \
+                    1 / math.sqrt(zmax) < free_v * (1 - NODE_GAP):
+                starts_p.append(fallback)
+            fallback = None
     V = 1.0 / math.sqrt(zmax)
     T = V * V * tau
     fixed = None
@@ -353,13 +379,47 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     tried.append({"label": f"open lap, {label}, free angles on {N} nodes",
                   "turns": int(turns[0]), "elbow": e, "v_max": free_v or 0.0, "status": st})
     C = fit_held_angle(src_h, s, M, S, False, 0.0, "ospline")[None, :]
-    C, st = open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, maxiter * 5,
-                         per_knot)
-    ha = HeldAngle(C, np.zeros(1), S, False, "ospline")
-    zmax, where, th, d1, d2, tau = exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb,
-                                                check_samples)
-    tried.append({"label": f"open spline tool angle, {M} coefficients", "turns": int(turns[0]),
-                  "elbow": e, "v_max": 1 / math.sqrt(zmax), "status": st})
+    # the fit itself, then the exact epigraph on OPEN_COARSE samples per coefficient (scaled),
+    # then on `per_knot` from there (scaled, FAST_POLISH); only if that ends more than
+    # NODE_GAP below the nodes' V*: the unscaled polish from the fit.  Each is checked
+    # exactly; the best verified V* is kept (a polish may only improve it).
+    best = None
+
+    def verified(Cc, label, status):
+        nonlocal best
+        ha_c = HeldAngle(Cc, np.zeros(1), S, False, "ospline")
+        try:
+            got = exact_check(arm, free_arm, table, ha_c, held_idx, pair, e, tb, check_samples)
+        except InfeasibleError as exc:
+            tried.append({"label": label, "turns": int(turns[0]), "elbow": e, "v_max": 0.0,
+                          "status": f"rejected: {exc}"})
+            return
+        tried.append({"label": label, "turns": int(turns[0]), "elbow": e,
+                      "v_max": 1 / math.sqrt(got[0]), "status": status})
+        if best is None or got[0] < best[0][0]:
+            best = (got, ha_c)
+
+    name = f"open spline tool angle, {M} coefficients"
+    verified(C, f"{name}, fitted to the nodes", "fit")
+    fit_v = 1 / math.sqrt(best[0][0]) if best else 0.0
+    if free_v is not None and fit_v >= FIT_RATIO * free_v:  # a usable start: the fast path
+        coarse = min(OPEN_COARSE, per_knot)
+        C1, st = open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, FAST_ITER,
+                             coarse, scaled=True, build="mapped")
+        verified(C1, f"{name}, {coarse} samples each", st)
+        if per_knot > coarse:
+            C2, st = open_polish(arm, table, best[1].coeffs, held_idx, pair, e, tb,
+                                 min_sin ** 2, FAST_ITER, per_knot, scaled=True,
+                                 options=FAST_POLISH, build="mapped")
+            verified(C2, f"{name}, {per_knot} samples each", st)
+    if best is None or free_v is None or 1 / math.sqrt(best[0][0]) < free_v * (1 - NODE_GAP):
+        C3, st = open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, maxiter * 5,
+                             per_knot)
+        verified(C3, f"{name}, {per_knot} samples each (whole-graph polish from the fit)", st)
+    if best is None:
+        raise ConvergenceError("no open-lap spline held angle stayed in the arm's reach "
+                               "between samples")
+    (zmax, where, th, d1, d2, tau), ha = best
     V = 1.0 / math.sqrt(zmax)
     T = V * V * tau
     fixed = None

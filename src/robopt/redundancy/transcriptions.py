@@ -20,7 +20,8 @@ import numpy as np
 
 from ..optimal import casadi_torques, ipopt_solver
 from .bases import basis
-from .defaults import HESSIAN
+from .defaults import HESSIAN, POLISH_Z0
+from .mapped import mapped_epigraph_solver, mapped_ratios
 
 
 def casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kind="fourier"):
@@ -74,10 +75,18 @@ def casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, kin
     return x, par, tau, reach
 
 
-def ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb):
+def ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
+                   kind="fourier", jacobian=True):
+    """(x, par) -> (τ/Tmax (n K,), reach (K,)) and the same with their Jacobians in x,
+    through the per-sample kernel mapped over the samples (:mod:`robopt.redundancy.mapped`;
+    the same values as :func:`casadi_ratios`, built in milliseconds)."""
     import casadi as ca
-    x, par, tau, reach = casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb)
+    x, par, tau, reach = mapped_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
+                                       kind)
+    tau, reach = ca.vec(tau.T), reach.T
     f = ca.Function("ratios", [x, par], [tau, reach])
+    if not jacobian:
+        return f, None
     j = ca.Function("ratios_jac", [x, par], [tau, reach, ca.jacobian(tau, x),
                                             ca.jacobian(reach, x)])
     return f, j
@@ -117,15 +126,30 @@ def slsqp_epigraph(ratio_fn, jac_fn, x0, par, msin2, maxiter, close_rows=None):
 
 
 def epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                     maxiter, close_rows=None, kind="fourier", hessian=None):
-    """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call)."""
+                     maxiter, close_rows=None, kind="fourier", hessian=None, options=None,
+                     scaled=False):
+    """IPOPT: min z s.t. z − τ ≥ 0, z + τ ≥ 0, reach ≥ min_sin² (bounds given at call).
+
+    Built by :func:`robopt.redundancy.mapped.mapped_epigraph_solver` (the kernel of
+    :func:`casadi_ratios` for one sample, mapped over the samples: the same
+    constraints, built and differentiated in a fraction of the time); ``options``
+    are extra IPOPT options; ``scaled`` adds the scale of the ratios as the last
+    parameter (:func:`robopt.redundancy.mapped.mapped_epigraph_solver`)."""
+    return mapped_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
+                                  maxiter, close_rows, kind, hessian, options, scaled)
+
+
+def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, maxiter,
+                       kind="fourier", hessian=None):
+    """:func:`epigraph_solver` on the whole SX graph of :func:`casadi_ratios` (seconds to
+    build with the exact Hessian; kept for the fallback polishes: from a rough start —
+    a spline fitted to the all-angle nodes — its rounding is the one those polishes
+    were tuned on, and the mapped build stalls on some, e.g. the no-turn open lap)."""
     import casadi as ca
     x, par, tau, reach = casadi_ratios(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb,
-                                        kind)
+                                       kind)
     z = ca.SX.sym("z")
     g = ca.vertcat(z - tau, z + tau, reach)
-    if close_rows is not None:
-        g = ca.vertcat(g, ca.mtimes(ca.DM(close_rows), x))
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
     return ipopt_solver("redundancy", nlp, "epigraph", max_iter=int(maxiter),
                         hessian_approximation=hessian or HESSIAN), x.numel() + 1
@@ -240,35 +264,63 @@ def open_nodes(arm, table, th0, tb, maxiter):
     return x[:-1].reshape((N, n), order="F"), float(x[-1]), solver.stats()["return_status"]
 
 
-def open_polish(arm, table, C, held_idx, pair, e, tb, msin2, maxiter, per_knot=4):
-    """The exact epigraph (IPOPT, exact Hessian) over open cubic B-spline coefficients."""
+def _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot, kind,
+            scaled, options, build="mapped"):
+    """The exact epigraph over cubic B-spline coefficients C (m, M) on ``per_knot`` samples
+    per coefficient (``kind`` "spline": periodic, "ospline": open, both ends sampled).
+
+    ``scaled``: the ratios are divided by the start's peak ratio on these samples and the
+    epigraph variable starts at :data:`POLISH_Z0` (a warm start just above the peak);
+    otherwise it starts at 1 on the unscaled ratios.  ``build`` "mapped"
+    (:func:`epigraph_solver`) or "sx" (:func:`sx_epigraph_solver`, unscaled, no
+    ``options``).  Returns (C, IPOPT status)."""
     m, M = C.shape
     S = table.total
-    K = M * per_knot + 1
-    sk = np.linspace(0.0, S, K)
+    periodic = kind == "spline"
+    K = M * per_knot + (0 if periodic else 1)
+    sk = np.arange(K) * (S / K) if periodic else np.linspace(0.0, S, K)
     pk, p1k, p2k = table.frame_at_s(sk)
-    solver, _ = epigraph_solver(arm, None, held_idx, pair, M, False, S, sk, pk, p1k, p2k, tb,
-                                 maxiter, kind="ospline", hessian="exact")
+    par = np.r_[turns, e]
+    z0 = 1.0
+    if scaled and build != "sx":
+        f, _ = ratio_function(arm, None, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k, tb,
+                              kind, jacobian=False)
+        tau0 = np.asarray(f(C.ravel(), par)[0]).ravel()
+        peak = float(np.max(np.abs(tau0)))
+        if np.isfinite(peak) and peak > 0:
+            par, z0 = np.r_[par, peak], POLISH_Z0
+        else:
+            scaled = False
+    else:
+        scaled = False
+    if build == "sx":
+        solver, _ = sx_epigraph_solver(arm, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k, tb,
+                                       maxiter, kind=kind, hessian="exact")
+    else:
+        solver, _ = epigraph_solver(arm, None, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k,
+                                    tb, maxiter, kind=kind, hessian="exact", options=options,
+                                    scaled=scaled)
     nt = arm.n * K
-    res = solver(x0=np.r_[C.ravel(), 1.0], p=np.r_[np.zeros(m), e],
+    res = solver(x0=np.r_[C.ravel(), z0], p=par,
                  lbg=np.r_[np.zeros(2 * nt), np.full(K, msin2)],
                  ubg=np.full(2 * nt + K, np.inf))
     x = np.asarray(res["x"]).ravel()
     return x[:-1].reshape(m, M), solver.stats()["return_status"]
 
 
-def spline_polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot=4):
-    """The exact epigraph (IPOPT, exact Hessian) over periodic cubic B-spline coefficients."""
-    m, M = C.shape
-    S = table.total
-    K = M * per_knot
-    sk = np.arange(K) * (S / K)
-    pk, p1k, p2k = table.frame_at_s(sk)
-    solver, _ = epigraph_solver(arm, None, held_idx, pair, M, True, S, sk, pk, p1k, p2k, tb,
-                                 maxiter, kind="spline", hessian="exact")
-    nt = arm.n * K
-    res = solver(x0=np.r_[C.ravel(), 1.0], p=np.r_[turns, e],
-                 lbg=np.r_[np.zeros(2 * nt), np.full(K, msin2)],
-                 ubg=np.full(2 * nt + K, np.inf))
-    x = np.asarray(res["x"]).ravel()
-    return x[:-1].reshape(m, M), solver.stats()["return_status"]
+def open_polish(arm, table, C, held_idx, pair, e, tb, msin2, maxiter, per_knot=4, scaled=False,
+                options=None, build="sx"):
+    """The exact epigraph (IPOPT, exact Hessian) over open cubic B-spline coefficients
+    (see :func:`_polish` for ``scaled``, ``options`` (extra IPOPT options) and ``build``;
+    the defaults are the original whole-graph polish)."""
+    return _polish(arm, table, C, np.zeros(C.shape[0]), held_idx, pair, e, tb, msin2, maxiter,
+                   per_knot, "ospline", scaled, options, build)
+
+
+def spline_polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot=4,
+                  scaled=False, options=None, build="sx"):
+    """The exact epigraph (IPOPT, exact Hessian) over periodic cubic B-spline coefficients
+    (see :func:`_polish` for ``scaled``, ``options`` (extra IPOPT options) and ``build``;
+    the defaults are the original whole-graph polish)."""
+    return _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_knot,
+                   "spline", scaled, options, build)
