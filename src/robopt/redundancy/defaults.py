@@ -38,9 +38,6 @@ POLISH_Z0 = 1.05
 #: A polish from a smooth start that ends more than this fraction below the all-angle
 #: nodes' V* is followed by the unscaled polish from the fit to the nodes (the best kept).
 NODE_GAP = 0.01
-#: method="free": at most this many samples in the coefficient stage (coarse: the spline
-#: polish and the fine check that follow are exact).
-FREE_SAMPLES = 121
 #: Iteration cap of a fast polish (they converge in 17-71 from a smooth start; a stalled one
 #: is cut short and the whole-graph polish follows if the gap to the nodes stays open).
 FAST_ITER = 150

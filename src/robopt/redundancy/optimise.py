@@ -25,7 +25,7 @@ from ..planning import max_speed, motor_names, path_table, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
 from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
-                       FAST_ITER, FIT_RATIO, FREE_SAMPLES, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
+                       FAST_ITER, FIT_RATIO, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
                        OPEN_PARK, OPEN_SPLINE, PARKS, POLISH_Z0)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
@@ -155,10 +155,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     B = 1 + 2 * terms if periodic else terms + 1
     outer = len(held_idx) - 1 if redundancy == "tool" else 0
     free_arm = unloaded_arm(arm)
-    # method="free": the coefficient stage only picks the turns and branch and starts the
-    # polish, on at most FREE_SAMPLES samples (the polish and the check are exact)
-    K0 = min(int(samples), FREE_SAMPLES) if method == "free" else int(samples)
-    sk = np.linspace(0.0, S, K0, endpoint=not periodic)
+    sk = np.linspace(0.0, S, int(samples), endpoint=not periodic)
     pk, p1k, p2k = table.frame_at_s(sk)
 
     # ---- one CasADi/IPOPT epigraph problem, parameters (turns, elbow) ---------------
