@@ -10,7 +10,8 @@ counter-clockwise), |T| <= 20 lb*ft each motor.
    free end speed (issue: 0.378 s), with a 0.036 ft band (issue: 0.298 s), and
    rest to rest; build vs solve time (target <= 2 s including the build);
    open-loop re-simulation error with node torques and with refined tables.
-Run with `python bench/bench_freetime.py` (or bench/run_all.py).
+Run with `python bench/bench_freetime.py` (or bench/run_all.py); `--issue16`, `--cold [N]`
+(issue #16 item 7: N fresh processes per case), `--suite [case numbers]`, `--min-time`.
 """
 
 from __future__ import annotations
@@ -98,6 +99,48 @@ def issue16(arm, repeats=3):
     issue16_min_time(arm, repeats)
 
 
+COLD = """
+import time
+c0, t0 = time.process_time(), time.perf_counter()
+from robopt.model import thesis_arm
+from robopt.paths import Ellipse
+from robopt.redundancy import optimise_redundancy
+c1, t1 = time.process_time(), time.perf_counter()
+r = optimise_redundancy(thesis_arm(), Ellipse((2.65, 0.0), (0.85, 0.7)), 20.0, **{kw})
+print(r.v_max, time.perf_counter() - t1, time.process_time() - c1, t1 - t0)
+"""
+
+
+def issue16_cold(repeats=3):
+    """Issue #16 item 7, cold: each run a fresh process (the robopt on this process's
+    path, e.g. PYTHONPATH=old/src for the code before), the call timed inside it (wall and
+    CPU; the imports apart); medians of ``repeats`` and the load average before/after."""
+    import os
+    import statistics
+    import subprocess
+    import sys
+    with open("/proc/loadavg") as f:
+        print(f"load average: {f.read().split()[:3]}")
+    for label, kw in (("periodic, free method", 'dict(method="free")'),
+                      ("open lap", 'dict(lap="open")')):
+        vs, ws, cs, im = [], [], [], []
+        for _ in range(repeats):
+            out = subprocess.run([sys.executable, "-c", COLD.replace("{kw}", kw)],
+                                 capture_output=True, text=True, check=True,
+                                 env=dict(os.environ)).stdout.split()
+            v, w, c, i = map(float, out[-4:])
+            vs.append(v)
+            ws.append(w)
+            cs.append(c)
+            im.append(i)
+        print(f"optimised redundancy ({label}), cold, {repeats} fresh processes: V* "
+              f"{', '.join(f'{v:.6f}' for v in vs)} ft/s; median {statistics.median(ws):.2f} s "
+              f"wall (runs {', '.join(f'{w:.2f}' for w in ws)}), {statistics.median(cs):.2f} s "
+              f"CPU; imports {statistics.median(im):.2f} s")
+    with open("/proc/loadavg") as f:
+        print(f"load average at the end: {f.read().split()[:3]}")
+
+
 def issue16_min_time(arm, repeats=3):
     """The min-time half of issue16: 201 nodes, end free, cached solvers (target <= 1 s),
     wall and CPU medians, the starts' IPOPT iterations and the load average."""
@@ -172,6 +215,10 @@ def main():
         return
     if "--suite" in sys.argv:
         suite(arm)
+        return
+    if "--cold" in sys.argv:
+        issue16_cold(int(sys.argv[sys.argv.index("--cold") + 1])
+                     if len(sys.argv) > sys.argv.index("--cold") + 1 else 3)
         return
     if "--min-time" in sys.argv:
         issue16_min_time(arm)

@@ -87,9 +87,12 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         then (1) every joint angle free on
         ``nodes`` nodes in s — end effector on the path at each node, periodic
         fourth-order finite differences for θ', θ'', the pair kept on the best
-        start's branch — warm-started from it, then (2) the held angle as a
-        periodic cubic B-spline on ``knots`` knots fitted to (1) and polished by
-        the exact epigraph (4 samples per knot); the better exact V* is returned).
+        start's branch — warm-started from it (its V*, on finite differences,
+        is ``free_v_max``), then (2) the held angle as a periodic cubic B-spline
+        on ``knots`` knots fitted to the coefficient solution and polished by the
+        exact epigraph (4 samples per knot; scaled, warm-started); only if that
+        ends more than ``NODE_GAP`` below (1)'s V*, also the spline fitted to (1),
+        polished on the whole-graph build; the best exactly checked V* is returned).
     nodes, knots : grids of ``method="free"``.
     lap : "periodic" (default; everything above) or "open": ONE open lap of a
         closed path — every joint angle free on ``nodes`` + 1 nodes s = 0..S, no
@@ -99,8 +102,12 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         crank (the tool from 0.95 × the centroid to p(s), full_turn=True) or with
         the tool's joint parked at (1.5, 0) (full_turn=False), pair on elbow +1;
         then the tool angle as a clamped (non-periodic) cubic B-spline of
-        ``open_knots`` coefficients (default by full_turn, ``OPEN_SPLINE``) fitted to the nodes, the first two links by
-        the closed form, polished by the exact epigraph and checked exactly.
+        ``open_knots`` coefficients (default by full_turn, ``OPEN_SPLINE``) fitted to the
+        nodes, the first two links by the closed form, polished by the exact epigraph
+        (if the fit keeps ``FIT_RATIO`` of the nodes' V*: on ``OPEN_COARSE`` samples per
+        coefficient, then on the full count, both scaled; if that ends more than
+        ``NODE_GAP`` below the nodes' V* or the fit is poor: the whole-graph polish from
+        the fit), every candidate checked exactly and the best returned.
         ``redundancy="tool"`` and n = 3 only.
 
     Returns
