@@ -38,6 +38,11 @@ POLISH_Z0 = 1.05
 #: A polish from a smooth start that ends more than this fraction below the all-angle
 #: nodes' V* is followed by the unscaled polish from the fit to the nodes (the best kept).
 NODE_GAP = 0.01
+#: method="free": every coefficient start is first probed with this many IPOPT iterations
+#: (scaled: the optima are reached in 26-29), then the FREE_CONTINUE best by their true peak
+#: ratio are solved on to convergence from there.
+FREE_PROBE_ITER = 10
+FREE_CONTINUE = 1
 #: Iteration cap of a fast polish (they converge in 17-71 from a smooth start; a stalled one
 #: is cut short and the whole-graph polish follows if the gap to the nodes stays open).
 FAST_ITER = 150

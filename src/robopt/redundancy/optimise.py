@@ -25,7 +25,7 @@ from ..planning import max_speed, motor_names, path_table, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
 from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
-                       FAST_ITER, FIT_RATIO, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
+                       FAST_ITER, FIT_RATIO, FREE_CONTINUE, FREE_PROBE_ITER, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
                        OPEN_PARK, OPEN_SPLINE, PARKS, POLISH_Z0)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
@@ -177,10 +177,17 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                 raise InputError(name, v, f"must be an integer from {lo} to 5000", "redundancy")
     ratio_fn, jac_fn = ratio_function(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
                                        p1k, p2k, tb, jacobian=method == "slsqp")
+    probe = method == "free" and FREE_PROBE_ITER < maxiter
     if method in ("ipopt", "free"):
-        # scaled: the ratios over the start's peak ratio (the last parameter), z from 1.05
-        solver, nx = epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
-                                      p1k, p2k, tb, maxiter, close_rows, scaled=True)
+        # scaled: the ratios over the start's peak ratio (the last parameter), z from 1.05;
+        # method="free" first probes every start with FREE_PROBE_ITER iterations and then
+        # continues the FREE_CONTINUE best (`full`)
+        full, nx = epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
+                                   p1k, p2k, tb, maxiter, close_rows, scaled=True)
+        solver = full
+        if probe:
+            solver, _ = epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk,
+                                        p1k, p2k, tb, FREE_PROBE_ITER, close_rows, scaled=True)
     nclose = 0 if close_rows is None else close_rows.shape[0]
     K = sk.size
     nt = arm.n * K
@@ -237,6 +244,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
             ok0 = bool(np.all(np.isfinite(tau0)) and reach0.min() >= 0)
             runs.append((label, turns, C, e, float(np.max(np.abs(tau0))) if ok0 else math.inf))
     solved = {}
+    probes = []  # method="free": (peak ratio, x, turns, elbow, label) after the probe
     if method == "free":
         # the all-angle stage re-optimises every angle but keeps the turns and the pair's
         # branch of its start: solve, for each (turns, elbow), the FREE_STARTS starts with
@@ -270,12 +278,35 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x[:-1], par))
         ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
         z = float(np.max(np.abs(tau))) if ok else math.inf
+        if probe:
+            status = f"probe, {FREE_PROBE_ITER} iterations: {status}"
         rec.update(v_max=1 / math.sqrt(z) if ok and z > 0 else 0.0,
                    status=status if ok else "unreachable or singular")
         if ok and (best is None or z < best[0]):
             best = (z, x[:-1].reshape(m, B), turns, e)
+        if ok and probe:
+            probes.append((z, x[:-1], turns, e, label))
         solved[group] = solved.get(group, 0) + ok
         tried.append(rec)
+    if probe and probes:
+        best = None
+        for z1, x1, turns, e, label in sorted(probes, key=lambda r: r[0])[:FREE_CONTINUE]:
+            par = np.r_[turns, e]
+            res = full(x0=np.r_[x1, POLISH_Z0], p=np.r_[par, z1],
+                       lbg=np.r_[np.full(2 * nt, 0.0), np.full(K, msin2), np.zeros(nclose)],
+                       ubg=np.r_[np.full(2 * nt + K, np.inf), np.zeros(nclose)])
+            x = np.asarray(res["x"]).ravel()[:-1]
+            tau, reach = (np.asarray(v).ravel() for v in ratio_fn(x, par))
+            ok = bool(np.all(np.isfinite(tau)) and reach.min() >= msin2 * 0.999)
+            z = float(np.max(np.abs(tau))) if ok else math.inf
+            if not ok or z > z1:  # keep the probe's iterate
+                x, z = x1, z1
+            tried.append({"label": f"{label}, continued", "turns": int(turns[outer]),
+                          "elbow": e, "v_max": 1 / math.sqrt(z),
+                          "status": full.stats()["return_status"] if ok else
+                          "unreachable or singular (the probe's iterate kept)"})
+            if best is None or z < best[0]:
+                best = (z, x.reshape(m, B), turns, e)
     if best is None:
         raise ConvergenceError(f"no start gave a reachable, non-singular motion "
                                f"({len(tried)} tried: {[r['label'] for r in tried]})")
