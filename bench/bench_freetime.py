@@ -10,7 +10,8 @@ counter-clockwise), |T| <= 20 lb*ft each motor.
    free end speed (issue: 0.378 s), with a 0.036 ft band (issue: 0.298 s), and
    rest to rest; build vs solve time (target <= 2 s including the build);
    open-loop re-simulation error with node torques and with refined tables.
-Run with `python bench/bench_freetime.py` (or bench/run_all.py).
+Run with `python bench/bench_freetime.py` (or bench/run_all.py); `--issue16`, `--cold [N]`
+(issue #16 item 7: N fresh processes per case), `--suite [case numbers]`, `--min-time`.
 """
 
 from __future__ import annotations
@@ -26,6 +27,15 @@ from robopt.paths import Ellipse
 from robopt.redundancy import optimise_redundancy
 
 ELLIPSE = Ellipse((2.65, 0.0), (0.85, 0.7))
+#: the thesis ellipse traced clockwise (from (3.5, 0))
+CLOCKWISE = Ellipse((2.65, 0.0), (0.85, 0.7), sweep_deg=-360.0)
+
+
+def pickplace_arm():
+    """The thesis's pick & place arm (fig. 23, examples/pickplace-arm.toml)."""
+    from pathlib import Path
+    from robopt.model import load_arm
+    return load_arm(Path(__file__).parent.parent / "examples" / "pickplace-arm.toml")
 
 
 def redundancy(arm, terms, method="ipopt"):
@@ -89,6 +99,48 @@ def issue16(arm, repeats=3):
     issue16_min_time(arm, repeats)
 
 
+COLD = """
+import time
+c0, t0 = time.process_time(), time.perf_counter()
+from robopt.model import thesis_arm
+from robopt.paths import Ellipse
+from robopt.redundancy import optimise_redundancy
+c1, t1 = time.process_time(), time.perf_counter()
+r = optimise_redundancy(thesis_arm(), Ellipse((2.65, 0.0), (0.85, 0.7)), 20.0, **{kw})
+print(r.v_max, time.perf_counter() - t1, time.process_time() - c1, t1 - t0)
+"""
+
+
+def issue16_cold(repeats=3):
+    """Issue #16 item 7, cold: each run a fresh process (the robopt on this process's
+    path, e.g. PYTHONPATH=old/src for the code before), the call timed inside it (wall and
+    CPU; the imports apart); medians of ``repeats`` and the load average before/after."""
+    import os
+    import statistics
+    import subprocess
+    import sys
+    with open("/proc/loadavg") as f:
+        print(f"load average: {f.read().split()[:3]}")
+    for label, kw in (("periodic, free method", 'dict(method="free")'),
+                      ("open lap", 'dict(lap="open")')):
+        vs, ws, cs, im = [], [], [], []
+        for _ in range(repeats):
+            out = subprocess.run([sys.executable, "-c", COLD.replace("{kw}", kw)],
+                                 capture_output=True, text=True, check=True,
+                                 env=dict(os.environ)).stdout.split()
+            v, w, c, i = map(float, out[-4:])
+            vs.append(v)
+            ws.append(w)
+            cs.append(c)
+            im.append(i)
+        print(f"optimised redundancy ({label}), cold, {repeats} fresh processes: V* "
+              f"{', '.join(f'{v:.6f}' for v in vs)} ft/s; median {statistics.median(ws):.2f} s "
+              f"wall (runs {', '.join(f'{w:.2f}' for w in ws)}), {statistics.median(cs):.2f} s "
+              f"CPU; imports {statistics.median(im):.2f} s")
+    with open("/proc/loadavg") as f:
+        print(f"load average at the end: {f.read().split()[:3]}")
+
+
 def issue16_min_time(arm, repeats=5):
     """The min-time half of issue16: 201 nodes, end free, cached solvers (target <= 1 s),
     wall and CPU medians of ``repeats`` (at least 5) cached calls, the starts' IPOPT
@@ -143,11 +195,25 @@ def suite(arm):
         ("thesis ellipse, arm masses x1.5, inertias x0.7", arm.scaled(mass=1.5, inertia=0.7),
          ELLIPSE, dict(method="free")),
         ("line (3, 0.5)-(1.5, 0.2), ipopt", arm, Line((3.0, 0.5), (1.5, 0.2)), dict()),
+        # red16 (added before any tuning): another arm, a clockwise path, a small circle,
+        # and open laps off the thesis case
+        ("ellipse (2.3, 0.3), axes 0.7 x 0.5, pick & place arm (fig. 23)", pickplace_arm(),
+         Ellipse((2.3, 0.3), (0.7, 0.5)), dict(method="free")),
+        ("thesis ellipse clockwise", arm, CLOCKWISE, dict(method="free")),
+        ("small circle (2.4, 0.3), r 0.2", arm, Circle((2.4, 0.3), 0.2), dict(method="free")),
+        ("open lap, thesis ellipse, no turn", arm, ELLIPSE, dict(lap="open", full_turn=False)),
+        ("open lap, thesis ellipse clockwise", arm, CLOCKWISE, dict(lap="open")),
+        ("open lap, off-centre circle (2.2, -0.5), r 0.5", arm, Circle((2.2, -0.5), 0.5),
+         dict(lap="open")),
     ]
-    for label, a, path, kw in cases:
+    only = [a for a in sys.argv[2:] if not a.startswith("-")]
+    for number, (label, a, path, kw) in enumerate(cases, 1):
+        if only and str(number) not in only:
+            continue
         c0, t0 = time.process_time(), time.perf_counter()
         r = optimise_redundancy(a, path, 20.0, **kw)
-        print(f"suite: {label}: V* = {r.v_max:.6f} ft/s, {time.perf_counter() - t0:.1f} s wall, "
+        print(f"suite {number}: {label}: V* = {r.v_max:.6f} ft/s, "
+              f"{time.perf_counter() - t0:.1f} s wall, "
               f"{time.process_time() - c0:.1f} s CPU")
 
 
@@ -159,6 +225,10 @@ def main():
         return
     if "--suite" in sys.argv:
         suite(arm)
+        return
+    if "--cold" in sys.argv:
+        issue16_cold(int(sys.argv[sys.argv.index("--cold") + 1])
+                     if len(sys.argv) > sys.argv.index("--cold") + 1 else 3)
         return
     if "--min-time" in sys.argv:
         issue16_min_time(arm)
