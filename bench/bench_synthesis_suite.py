@@ -14,7 +14,10 @@ re-simulated error <= 1e-3 ft^2, the issue's acceptance) and the median / max
 times.  The time budgets inside the synthesis run on CPU time, so what is
 tried does not depend on the machine's load; wall time does.
 
-    .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both] [--workers N] [name ...]
+    .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both | --third | --all] [--workers N] [name ...]
+
+``--third`` runs tests/suites/synthesis_heldout2.py (the generalisation guard, written
+before the tuning of synth12c); ``--all`` the three suites.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -38,6 +42,7 @@ from robopt.model import arm_to_dict, thesis_arm  # noqa: E402
 from robopt.paths import dumps_path  # noqa: E402
 from robopt.synthesis import synthesize  # noqa: E402
 from suites.synthesis_heldout import HELD_OUT  # noqa: E402
+from suites.synthesis_heldout2 import HELD_OUT2  # noqa: E402
 from suites.synthesis_paths import SUITE, resimulated_error  # noqa: E402
 
 ACCEPT = 1e-3  # ft^2
@@ -68,6 +73,7 @@ def run_one(name, path, arm, tmp, extra=()):
     per_k = " ".join(f"K{t['K']}:{t['error']:.2g}" for t in data["terms_tried"])
     print(f"{name:45s} {'ok  ' if ok else 'FAIL'} exit {rc} K={data['terms']} "
           f"F={data['structural_error']:.3g} resim {e:.3g}  wall {wall:5.2f} s  cpu {cpu:5.2f} s  "
+          f"load {os.getloadavg()[0]:.1f}  "
           f"[{per_k}]", flush=True)
     if rc != 0:
         print("    " + data["message"][:400], flush=True)
@@ -86,8 +92,9 @@ def summary(label, rows):
 
 
 def main(argv):
-    held = "--held-out" in argv or "--both" in argv
-    dev = "--held-out" not in argv
+    held = "--held-out" in argv or "--both" in argv or "--all" in argv
+    third = "--third" in argv or "--all" in argv
+    dev = not ({"--held-out", "--third"} & set(argv))
     extra = []
     if "--workers" in argv:
         extra = ["--workers", argv[argv.index("--workers") + 1]]
@@ -98,6 +105,8 @@ def main(argv):
         suites.append(("development suite", [(nm, p, thesis_arm().with_(web_speed=v)) for nm, p, v in SUITE]))
     if held:
         suites.append(("held-out suite", HELD_OUT))
+    if third:
+        suites.append(("third (held-out 2) suite", HELD_OUT2))
     with tempfile.TemporaryDirectory() as tmp:
         for label, suite in suites:
             rows = [run_one(nm, p, arm, tmp, extra) for nm, p, arm in suite if not names or nm in names]
