@@ -64,6 +64,25 @@ def _model(p, t, K):
     return v
 
 
+def _jacobian(p, t, K):
+    """(N, 1 + 3K) exact derivatives of :func:`_model` (the refinement's Jacobian:
+    with finite differences the refinement cost ~0.3 s per motor at K >= 3)."""
+    J = np.empty((t.size, 1 + 3 * K))
+    J[:, 0] = 1.0
+    for k in range(K):
+        a, b, c = p[1 + 3 * k: 4 + 3 * k]
+        cb, sb = np.cos(b * t), np.sin(b * t)
+        J[:, 1 + 3 * k] = cb
+        J[:, 2 + 3 * k] = t * (c * cb - a * sb)
+        J[:, 3 + 3 * k] = sb
+    return J
+
+
+#: the refinement stops after this many evaluations per coefficient (a start
+#: needs a good fit, not the last digit)
+REFINE_NFEV = 20
+
+
 def fit_motor(t, y, terms=1, freq_grid=None) -> np.ndarray:
     """(1 + 3K,) Fourier coefficients a0, (a_k, b_k, c_k) fitted to one torque history."""
     span = t[-1] - t[0]
@@ -73,8 +92,9 @@ def fit_motor(t, y, terms=1, freq_grid=None) -> np.ndarray:
         b.append(best_frequency(t, y, b, np.asarray(grid, dtype=float)))
     coef, _ = _linear_fit(t, y, b)
     p0 = _pack(coef, b)
-    res = least_squares(lambda p: _model(p, t, terms) - y, p0, method="lm")
-    return res.x
+    res = least_squares(lambda p: _model(p, t, terms) - y, p0, jac=lambda p: _jacobian(p, t, terms),
+                        method="lm", max_nfev=REFINE_NFEV * p0.size)
+    return res.x if res.cost <= 0.5 * float(((_model(p0, t, terms) - y) ** 2).sum()) else p0
 
 
 def fit_fourier(t, T, terms: int = 1, freq_grid=None) -> np.ndarray:

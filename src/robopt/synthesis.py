@@ -706,7 +706,7 @@ def _problem(setup: _Setup, terms: int, segments: int | None = None) -> Synthesi
 def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False):
     """The starts of one order, lazily: user's, warm starts from the order below,
     planned motions, today's automatic rest-to-rest fits, thesis pattern, random."""
-    from .synthesis_starts import planned_guesses
+    from .synthesis_starts import path_corners, planned_guesses, resolved_guesses
     seen = []
 
     def fresh(g):
@@ -720,9 +720,17 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
         if np.asarray(g).size == fourier_size(n, terms) and fresh(g):
             yield label, g
     if auto:
-        for label, g in planned_guesses(setup.arm, setup.path, setup.table.total, terms, tmax):
-            if fresh(g):
-                yield label, g
+        # a path with corners: motions that rest at each corner first (the tool
+        # must stop there); planned motions; the path's own timing (smooth paths)
+        corners = not setup.web and path_corners(setup.table).size > 0
+        kinds = (["stops"] if corners else []) + ["planned"] + ([] if corners or setup.web else ["natural"])
+        for kind in kinds:
+            gen = (planned_guesses(setup.arm, setup.path, setup.table.total, terms, tmax)
+                   if kind == "planned" else
+                   resolved_guesses(setup.arm, setup.path, setup.table, terms, tmax, kind=kind))
+            for label, g in gen:
+                if fresh(g):
+                    yield label, g
         if not setup.web and not planned_only:
             for label, g in automatic_guesses(setup.arm, setup.table, terms, tmax):
                 if fresh(g):

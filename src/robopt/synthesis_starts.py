@@ -134,3 +134,190 @@ def extend_design(x, n, terms, frequencies, amplitude=0.02) -> np.ndarray:
         out[i, -3:] = (eps, f[i], eps)
     assert out.size == fourier_size(n, terms + 1)
     return out.ravel()
+
+
+# --------------------------------------------------------------------------
+# Resolved starts: held angles chosen away from singularity, stops at corners
+# --------------------------------------------------------------------------
+
+#: an interior breakpoint where the path's tangent turns by more than this is a
+#: corner, where the planned starts bring the tool to rest (deg)
+CORNER_DEG = 20.0
+#: candidate held angles per held link for the resolved starts (a grid over the turn)
+HOLD_GRID = 24
+#: the held angle moves from its initial value to the chosen one over this fraction
+#: of the path (a quintic smoothstep in s), then stays
+BLEND_FRACTION = 0.3
+#: samples of the planned motion per piece between corners (at least 201 in all)
+PIECE_SAMPLES = 64
+
+
+def path_corners(table, min_turn_deg: float = CORNER_DEG) -> np.ndarray:
+    """(C,) arc lengths of the path's interior breakpoints where the tangent turns
+    by more than ``min_turn_deg`` (one-sided tangents either side)."""
+    from .planning import path_breaks, path_frames
+    bp = path_breaks(table)
+    if bp.size == 0:
+        return bp
+    eps = 1e-7 * table.total
+    _, a, _ = path_frames(table, np.clip(bp - eps, 0.0, table.total))
+    _, b, _ = path_frames(table, np.clip(bp + eps, 0.0, table.total))
+    turn = np.degrees(np.abs(np.angle((a[:, 0] - 1j * a[:, 1]) * (b[:, 0] + 1j * b[:, 1]))))
+    return np.sort(bp[turn > min_turn_deg])
+
+
+def stop_timing(total: float, corners, lap: float, samples: int = 201):
+    """(t, s, ṡ, s̈): rest to rest on each piece between the corners (cycloidal law
+    s = L (τ − sin 2πτ / 2π) per piece), the piece times ∝ sqrt(length) (equal
+    peak path accelerations) summing to ``lap`` s."""
+    knots = np.concatenate([[0.0], np.asarray(corners, dtype=float), [total]])
+    L = np.diff(knots)
+    T = lap * np.sqrt(L) / np.sqrt(L).sum()
+    per = max(PIECE_SAMPLES, int(np.ceil(samples / L.size)))
+    ts, ss, sds, sdds, t0 = [], [], [], [], 0.0
+    for j in range(L.size):
+        last = j == L.size - 1
+        tau = np.linspace(0.0, 1.0, per, endpoint=last)
+        w = 2 * np.pi
+        ss.append(knots[j] + L[j] * (tau - np.sin(w * tau) / w))
+        sds.append(L[j] / T[j] * (1 - np.cos(w * tau)))
+        sdds.append(L[j] / T[j] ** 2 * w * np.sin(w * tau))
+        ts.append(t0 + T[j] * tau)
+        t0 += T[j]
+    t, s, sd, sdd = (np.concatenate(v) for v in (ts, ss, sds, sdds))
+    return t, np.clip(s, 0.0, total), sd, sdd
+
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x ** 3 * (10 - 15 * x + 6 * x * x), 30 * x * x * (1 - x) ** 2, 60 * x * (1 - x) * (1 - 2 * x)
+
+
+def held_sets(n: int):
+    """{name: held link indices (0-based)}: the planners' 'tool' and 'first'
+    resolutions, and for three links the middle link held too."""
+    out = {"tool": tuple(range(2, n)), "first": tuple(range(n - 2))}
+    if n == 3:
+        out["middle"] = (1,)
+    return out
+
+
+def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION):
+    """Exact θ, θ'(s), θ''(s) (N, n) along the path with the held links moving from
+    their initial angles (the arm's θ0) to ``h_end`` over the first ``blend`` of the
+    path (quintic smoothstep), the pair on the initial configuration's branch; and
+    the least |sin| of the pair (0 where a sample is out of reach)."""
+    from .ik import held_pair_ik
+    from .planning import path_frames
+    hidx = list(held_index)
+    h0 = np.asarray(arm.theta0, dtype=float)[hidx]
+    dh = np.asarray(h_end, dtype=float) - h0
+    sb = max(blend * table.total, 1e-12)
+    g, g1, g2 = _smoothstep(np.asarray(s) / sb)
+    h = h0[None, :] + np.outer(g, dh)
+    h1, h2 = np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
+    p, p1, p2 = path_frames(table, s)
+    best = None
+    for elbow in (1, -1):
+        r = held_pair_ik(arm, p, hidx, h, elbow=elbow, target_rates=(p1, p2), held_rates=(h1, h2))
+        d = np.abs(np.angle(np.exp(1j * (r.theta[0] - np.asarray(arm.theta0))))).max()
+        if best is None or d < best[0]:
+            best = (d, r)
+    d, r = best
+    if d > 1e-6:
+        raise ValueError("the resolution does not start at the arm's initial configuration")
+    worst = 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
+    return r.theta, r.rates[0], r.rates[1], worst
+
+
+def natural_timing(path, table, lap: float, ramp_fraction: float = 0.25, samples: int = 241):
+    """(t, s, ṡ, s̈): the path's own parameter u at a constant rate after a ramp from
+    rest over ``ramp_fraction`` of the lap (the rate blended by a quintic
+    smoothstep), u = 1 at ``lap`` s.  An ellipse, a Lissajous figure or an
+    epicycle traced so is a sum of a few sinusoids in time: its exact torques
+    have few harmonics, so the Fourier form fits them far better than a constant
+    path speed's (whose torques peak with the curvature)."""
+    tr = ramp_fraction * lap
+    w = 1.0 / (lap - tr / 2)
+    t = np.linspace(0.0, lap, samples)
+    x = np.clip(t / max(tr, 1e-12), 0.0, 1.0)
+    g, g1, _ = _smoothstep(x)
+    u = np.where(t < tr, w * tr * (2.5 * x ** 4 - 3 * x ** 5 + x ** 6), w * tr / 2 + w * (t - tr))
+    u = np.clip(u, 0.0, 1.0)
+    ud, udd = w * g, np.where(t < tr, w * g1 / max(tr, 1e-12), 0.0)
+    d1, d2 = path.derivative(u, 1), path.derivative(u, 2)
+    sp = np.hypot(d1[:, 0], d1[:, 1])
+    sd = sp * ud
+    sdd = (d1 * d2).sum(axis=1) / sp * ud ** 2 + sp * udd
+    return t, np.clip(table.s_of_u(u), 0.0, table.total), sd, sdd
+
+
+def timing_law(kind, path, table, corners, lap, samples=201):
+    """(t, s, ṡ, s̈) of a timing ``kind``: "stops" (:func:`stop_timing`) or
+    "natural" (:func:`natural_timing`)."""
+    if kind == "natural":
+        return natural_timing(path, table, lap, samples=max(samples, 121))
+    return stop_timing(table.total, corners, lap, samples)
+
+
+def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="stops", samples=201):
+    """(t, T (N, n), least |sin| of the pair): exact torques of the timing ``kind``
+    (:func:`timing_law`) with the held angles of :func:`resolved_rates`."""
+    from .dynamics import inverse_dynamics
+    t, s, sd, sdd = timing_law(kind, path, table, corners, lap, samples)
+    th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end)
+    om = d1 * sd[:, None]
+    al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
+    return t, inverse_dynamics(arm, th, om, al), worst
+
+
+def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, grid=HOLD_GRID,
+                     min_sin=0.05, per_set=2, kind="stops"):
+    """Yield (label, x): Fourier fits of exact motions that start at rest in the
+    arm's initial configuration, timed by ``kind`` (:func:`timing_law`): "stops"
+    rests at each corner of the path (:func:`path_corners`; one rest-to-rest lap
+    when there is none), "natural" follows the path's own parameter (nothing is
+    yielded for a path with corners, where the tool must stop), with each resolution's held angle
+    moved to the value on a ``grid`` over the turn whose exact torques peak least
+    (away from singular poses: the pair's |sin| ≥ ``min_sin``), the initial value
+    kept as a candidate; the ``per_set`` best per resolution, best first across
+    resolutions.  The lap makes the exact torques peak at the motors' bound (or
+    ``peak``): torques ∝ 1 / lap² without gravity, load or web."""
+    from .errors import RobotError
+    if arm.n < 3 or any(arm.gravity) or any(arm.load_force) or arm.load_torque:
+        return
+    corners = path_corners(table)
+    if kind == "natural" and corners.size:
+        return
+    bound = np.broadcast_to(np.asarray(torque_max if torque_max is not None else peak, dtype=float),
+                            (arm.n,))
+    cands = []
+    for name, hidx in held_sets(arm.n).items():
+        h0 = np.asarray(arm.theta0, dtype=float)[list(hidx)]
+        ends = [h0] + [h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
+        scored = []
+        for k, h in enumerate(ends):
+            try:
+                t, T, worst = resolved_torques(arm, path, table, corners, 1.0, hidx, h, kind, samples=121)
+            except (RobotError, ValueError, FloatingPointError):
+                continue
+            ratio = float(np.max(np.abs(T) / bound))
+            if worst >= min_sin and np.isfinite(ratio) and ratio > 0:
+                scored.append((ratio, k, h))
+        scored.sort(key=lambda c: c[0])
+        cands += [(ratio, name, hidx, k, h) for ratio, k, h in scored[:per_set]]
+    cands.sort(key=lambda c: c[0])
+    n_hold = len(next(iter(held_sets(arm.n).values())))
+    for ratio, name, hidx, k, h in cands:
+        lap = float(np.sqrt(ratio))
+        try:
+            t, T, _ = resolved_torques(arm, path, table, corners, lap, hidx, h, kind)
+            x = fit_fourier(t, T, terms)
+        except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
+            continue
+        if np.all(np.isfinite(x)):
+            turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
+            held = f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if n_hold == 1 else " ...")
+            timing = ("natural timing" if kind == "natural" else
+                      f"rests at {corners.size} corner(s)" if corners.size else "rest to rest")
+            yield f"resolved: {held}, {timing}, lap {lap:.3g} s", x
