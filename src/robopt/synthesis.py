@@ -22,6 +22,7 @@ automatic one — are tried and the best kept.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -286,10 +287,17 @@ class _Tracker:
     best_x: np.ndarray | None = None
     stop_at: float | None = None  # budget-clock time at which this start is cut short
     start_best: float = math.inf
+    start_e0: float = math.inf  # the start's initial error
+    hopeless_at: float | None = None  # budget-clock time of the start's progress check
 
     def residuals(self, x):
-        if self.stop_at is not None and _budget_clock() > self.stop_at and self.best_x is not None:
-            raise _OutOfTime()
+        if self.stop_at is not None and self.best_x is not None:
+            now = _budget_clock()
+            # cut short when the budget is spent, or (a hopeless trajectory) when
+            # after HOPELESS_SECONDS the start has not even halved its error
+            if now > self.stop_at or (self.hopeless_at is not None and now > self.hopeless_at
+                                      and self.start_best > HOPELESS_RATIO * self.start_e0):
+                raise _OutOfTime()
         self.nfev += 1
         r = self.problem.residuals(x)
         e = float(r @ r)
@@ -328,6 +336,8 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
     tracker = _Tracker(problem)
     # the budget clock of this (forked) process: its CPU plus the inherited offset
     tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
+    tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
+    tracker.start_e0 = problem.error(g)
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
         cut = False
@@ -465,8 +475,9 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         e0 = problem.error(g)
         if initial is None:
             initial = e0
-        tracker.start_best, tracker.best_x = math.inf, None
+        tracker.start_best, tracker.best_x, tracker.start_e0 = math.inf, None, e0
         tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
+        tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
         cut = False
         try:
             if pre is None:
@@ -477,7 +488,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                 tracker.nfev += worker_nfev
                 if cut:
                     raise _OutOfTime()
-            tracker.stop_at = None  # the constrained phases are never cut short
+            tracker.stop_at = tracker.hopeless_at = None  # the constrained phases are never cut short
             if problem.has_equalities():
                 x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
             if _violated(problem, x):
@@ -494,7 +505,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             x = tracker.best_x if pre is None else pre[0]
             e = problem.error(x)
             ok, cut = bool(good is not None and e <= good), True
-        tracker.stop_at = None
+        tracker.stop_at = tracker.hopeless_at = None
         feasible = keep(x, e, ok)
         seconds = time.perf_counter() - ts
         starts.append({"guess": label, "terms": problem.terms, "segments": problem.segments,
@@ -660,7 +671,12 @@ def default_guesses(n: int, terms: int, starts: int, seed: int = 0):
 
 
 CONTINUATION_STARTS = 3  # the best starts of m segments re-solved on 2m
+RANK_TERMS = 2  # the exact motions are ranked by the error of a fit of this many terms
+FIRST_STARTS = 3  # automatic order, pass 1: fresh starts per order after the warm ones
+ORDER_TOL_FACTOR = 16  # the order stops rising at this x the target (rms 4 x accept), <= 1e-3 ft^2
 TIME_LIMIT = 10.0  # s of CPU: no new start or order after this (default); None: no limit
+HOPELESS_SECONDS = 0.5  # s of CPU: a start that has not halved its error by then ...
+HOPELESS_RATIO = 0.5  # ... (best <= this x its initial error) is cut short
 START_SECONDS = 2.5  # s of CPU: one start is cut short after max(this, time_limit / 4)
 MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
 
@@ -693,6 +709,35 @@ class _Setup:
     web: bool
     moved: bool
     kw: dict
+    motions: dict = field(default_factory=dict)  # exact motions per kind, fitted per K
+
+    def exact_motions(self, kind, tmax):
+        """The exact motions of one kind of start, computed once: "stops" / "natural"
+        (:func:`robopt.synthesis_starts.resolved_motions`), "planned"
+        (:func:`robopt.synthesis_starts.planned_motions`)."""
+        from .synthesis_starts import planned_motions, resolved_motions
+        if kind not in self.motions:
+            self.motions[kind] = (planned_motions(self.arm, self.path, self.table.total, tmax)
+                                  if kind == "planned" else
+                                  resolved_motions(self.arm, self.path, self.table, tmax, kind=kind))
+        return self.motions[kind]
+
+    def ranked_motions(self, tmax):
+        """Every exact motion of the automatic starts (:meth:`exact_motions`: rests at
+        corners or rest to rest, the path's own timing, planned motions), ranked by
+        their Fourier content: the relative rms error of a ``RANK_TERMS``-term fit
+        of their torques, least first — the motion the torque model can follow best
+        is tried first at every order."""
+        from .synthesis_starts import fit_error
+        if "ranked" not in self.motions:
+            kinds = ["planned"] if self.web else ["stops", "natural", "planned"]
+            scored = []
+            for kind in kinds:
+                for label, t, T in self.exact_motions(kind, tmax):
+                    scored.append((fit_error(t, T, RANK_TERMS), label, t, T))
+            scored.sort(key=lambda m: m[0])
+            self.motions["ranked"] = [(label, t, T) for _, label, t, T in scored]
+        return self.motions["ranked"]
 
 
 def _problem(setup: _Setup, terms: int, segments: int | None = None) -> SynthesisProblem:
@@ -703,13 +748,17 @@ def _problem(setup: _Setup, terms: int, segments: int | None = None) -> Synthesi
                             web=setup.web, **kw)
 
 
-def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False):
+def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False, skip=()):
     """The starts of one order, lazily: user's, warm starts from the order below,
-    planned motions, today's automatic rest-to-rest fits, thesis pattern, random."""
-    from .synthesis_starts import path_corners, planned_guesses, resolved_guesses
+    the exact motions' fits (:meth:`_Setup.start_kinds`), today's automatic
+    rest-to-rest fits, thesis pattern, random; labels in ``skip`` left out."""
+    from .synthesis_starts import fitted_guesses
     seen = []
+    skip = set(skip)
 
-    def fresh(g):
+    def fresh(g, label=None):
+        if label in skip:
+            return False
         g = np.asarray(g, dtype=float)
         if any(g.shape == h.shape and np.allclose(g, h) for h in seen):
             return False
@@ -717,26 +766,19 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
         return True
     n = setup.arm.n
     for label, g in list(user) + list(warm):
-        if np.asarray(g).size == fourier_size(n, terms) and fresh(g):
+        if np.asarray(g).size == fourier_size(n, terms) and fresh(g, label):
             yield label, g
     if auto:
-        # a path with corners: motions that rest at each corner first (the tool
-        # must stop there); planned motions; the path's own timing (smooth paths)
-        corners = not setup.web and path_corners(setup.table).size > 0
-        kinds = (["stops"] if corners else []) + ["planned"] + ([] if corners or setup.web else ["natural"])
-        for kind in kinds:
-            gen = (planned_guesses(setup.arm, setup.path, setup.table.total, terms, tmax)
-                   if kind == "planned" else
-                   resolved_guesses(setup.arm, setup.path, setup.table, terms, tmax, kind=kind))
-            for label, g in gen:
-                if fresh(g):
-                    yield label, g
+        motions = [m for m in setup.ranked_motions(tmax) if m[0] not in skip]
+        for label, g in fitted_guesses(motions, terms):
+            if fresh(g, label):
+                yield label, g
         if not setup.web and not planned_only:
             for label, g in automatic_guesses(setup.arm, setup.table, terms, tmax):
-                if fresh(g):
+                if fresh(g, label):
                     yield label, g
     for label, g in ([] if planned_only else default_guesses(n, terms, starts, seed)):
-        if fresh(g):
+        if fresh(g, label):
             yield label, g
 
 
@@ -803,21 +845,37 @@ def solve_segments(n: int, terms: int, segments: int, speed: bool = False) -> in
     return min(j * segments, 500) if j > 1 else segments
 
 
+#: amplitudes of the warm start's new term, relative to the motor's largest one,
+#: tried in turn until the structural error is at most WARM_GROWTH x the design's own
+WARM_AMPLITUDES = (0.02, 2e-3, 2e-4)
+WARM_GROWTH = 2.0
+
+
 def _warm_starts(setup, best: SynthesisResult):
-    """Starts of order K + 1 from the best design of order K (synthesis_starts)."""
+    """Starts of order K + 1 from the best design of order K (synthesis_starts):
+    the new term as large as it can be without more than doubling the error
+    (the motion can be very sensitive to a new frequency)."""
     from .synthesis_starts import extend_design, residual_frequency
     n, K = setup.arm.n, best.terms
+    problem = _problem(setup, K + 1, solve_segments(n, K + 1, setup.segments,
+                                                    setup.kw["speed"] is not None))
+    base = problem.error(extend_design(best.x, n, K, 1.0, amplitude=0.0))
+
+    def sized(b):
+        for amp in WARM_AMPLITUDES:
+            x = extend_design(best.x, n, K, b, amplitude=amp)
+            if problem.error(x) <= WARM_GROWTH * base:
+                break
+        return x
     out = []
     m1 = best.generated.shape[0]
     if m1 >= 4 and best.times.size >= 4:
         R = best.desired[:m1] - best.generated
         b = residual_frequency(best.times[:m1], R)
-        out.append((f"K={K} best + a term at the residual's frequency {b:.3g} rad/s",
-                    extend_design(best.x, n, K, b)))
+        out.append((f"K={K} best + a term at the residual's frequency {b:.3g} rad/s", sized(b)))
     P = np.asarray(best.x).reshape(n, 1 + 3 * K)
     harmonic = 2.0 * np.abs(P[:, 2])
-    out.append((f"K={K} best + a term at twice each motor's first frequency",
-                extend_design(best.x, n, K, harmonic)))
+    out.append((f"K={K} best + a term at twice each motor's first frequency", sized(harmonic)))
     return out
 
 
@@ -959,10 +1017,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     tried, all_starts, nfev = [], [], 0
     state = {"best": None}
 
-    def run(K, guesses, cont, phase):
+    def run(K, guesses, cont, phase, stop_at=None):
         nonlocal nfev
         tk = time.perf_counter()
-        r = _solve_order(setup, K, guesses, target=target, progress=progress, events=events,
+        r = _solve_order(setup, K, guesses, target=stop_at or target, progress=progress, events=events,
                          ftol=ftol, cont=cont, deadline=deadline, start_seconds=start_seconds,
                          cut_ok=order_tol, pool=pool, workers=workers)
         _finish(r, desired, limit, tolerance)
@@ -987,38 +1045,38 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # order_tol: the structural error at which the order stops rising: rms within
     # 2 x accept of a segment, at most 1e-3 ft^2 (the acceptance of issue #12)
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
-    order_tol = min(4 * target, 1e-3 * ft * ft)
+    order_tol = min(ORDER_TOL_FACTOR * target, 1e-3 * ft * ft)
     pool = worker_pool(workers)
     try:
         if len(orders) == 1:
             run(orders[0], _guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
         else:
-            # pass 1: every start at the lowest order, then each higher order from
-            # warm starts only (the order below's best design + a new small term)
-            by_k = {}
+            # pass 1, breadth first: at each order the warm starts (the order
+            # below's best design + a new small term) and the first FIRST_STARTS
+            # fresh starts (the exact motions' fits at this order first)
+            by_k, tried_at = {}, {}
             for K in orders:
                 if late():
                     break
                 warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
-                guesses = (_guesses(setup, K, user, [], auto, starts, seed, tmax) if K == orders[0]
-                           else _guesses(setup, K, [], warm, auto, 0, seed, tmax, planned_only=True))
-                r = by_k[K] = run(K, guesses, False, "warm" if K != orders[0] else "starts")
+                first = itertools.islice(_guesses(setup, K, user if K == orders[0] else [], [], auto,
+                                                  starts, seed, tmax), FIRST_STARTS)
+                r = by_k[K] = run(K, itertools.chain(warm, first), False, "warm" if warm else "starts",
+                                  order_tol)
+                tried_at[K] = {d["guess"] for d in r.starts}
                 if done(r):
                     break
-            # pass 2: every start and the continuation in segments at each order,
-            # warm-started from pass 1
+            # pass 2: every other start and the continuation in segments at each
+            # order, warm-started from pass 1
             if not done(state["best"]):
-                for K in orders[1:] + orders[:1]:
+                for K in orders:
                     if late():
                         break
-                    if K == orders[0]:  # its starts were all tried: the best few, then continuation
-                        top = sorted(by_k[K].starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
-                        guesses = [(f"{d['guess']} (pass 1 optimum)", np.array(d["x"])) for d in top]
-                    else:
-                        warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
-                        prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
-                        guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax)
-                    r = run(K, guesses, True, "all starts")
+                    warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                    prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
+                    guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax,
+                                       skip=tried_at.get(K, ()))
+                    r = run(K, guesses, True, "all starts", order_tol)
                     if K not in by_k or r.structural_error < by_k[K].structural_error:
                         by_k[K] = r
                     if done(r):

@@ -8,6 +8,11 @@
   so the exact torques peak at the motors' bound (or at the thesis guess's
   scale); the held angle is the initial one, or the nearest of a few offsets
   from it with which the planner can follow the whole path.  Paths drawn on the moving web are planned relative to the web.
+* :func:`resolved_motions` — exact motions that start at rest in the arm's own
+  initial configuration, with a held angle moved away from singular poses
+  (``robopt.ik.held_pair_ik``, a grid over the turn, the least peak torque) and
+  timed either to rest at each corner of the path (a polyline's tool must stop
+  there) or by the path's own parameter (few harmonics in the torques).
 * :func:`extend_design` / :func:`residual_frequency` — the warm start of order
   K + 1 from the solution of order K: the old terms kept, a new small term per
   motor whose frequency is seeded from the spectrum of the remaining point
@@ -80,25 +85,60 @@ def planned_motion_torques(arm, path, length, *, ramp_fraction=0.5, redundancy="
     return t, T, V, offset
 
 
-def planned_guesses(arm, path, length, terms=1, torque_max=None, peak=20.0,
-                    ramps=RAMPS, redundancies=REDUNDANCIES):
-    """Yield (label, x): Fourier fits of exact planned motions (see module doc).
-    Resolutions or timings the planner cannot follow are skipped."""
+def planned_motions(arm, path, length, torque_max=None, peak=20.0, ramps=RAMPS,
+                    redundancies=REDUNDANCIES):
+    """[(label, t, T), ...]: the exact planned motions of :func:`planned_guesses`
+    (independent of the order K: computed once per synthesis and fitted per K)."""
     if arm.n < 3:
-        return
+        return []
     bound = np.asarray(torque_max, dtype=float) if torque_max is not None else peak
+    out = []
     for ramp in ramps:
         for red in redundancies:
             try:
                 t, T, V, off = planned_motion_torques(arm, path, length, ramp_fraction=ramp,
                                                       redundancy=red, bound=bound)
-                x = fit_fourier(t, T, terms)
             except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
                 continue
-            if np.all(np.isfinite(x)):
-                held = f"{red} held" + (f" {off:+d} deg" if off else "")
-                yield (f"planned: {held}, ramps {ramp:g} of the path, V {V:.3g}, "
-                       f"lap {t[-1]:.3g} s", x)
+            held = f"{red} held" + (f" {off:+d} deg" if off else "")
+            out.append((f"planned: {held}, ramps {ramp:g} of the path, V {V:.3g}, lap {t[-1]:.3g} s",
+                        t, T))
+    return out
+
+
+def fitted_guesses(motions, terms):
+    """Yield (label, x): the Fourier form of ``terms`` terms fitted to each motion
+    [(label, t, T), ...] in turn (motions the fit cannot follow are skipped)."""
+    for label, t, T in motions:
+        try:
+            x = fit_fourier(t, T, terms)
+        except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
+            continue
+        if np.all(np.isfinite(x)):
+            yield label, x
+
+
+def fit_error(t, T, terms) -> float:
+    """Relative rms error of the ``terms``-term Fourier fit of torques T (N, n) at
+    t (N,): ‖fit − T‖ / ‖T‖ (inf if the fit fails) — how much of the motion's
+    torque the model of that order can carry."""
+    from .torque import FourierTorque
+    try:
+        x = fit_fourier(t, T, terms)
+        F = np.asarray(FourierTorque(tuple(x), T.shape[1])(t), dtype=float)
+    except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
+        return float("inf")
+    F = F if F.shape == T.shape else F.T
+    e = float(np.sqrt(((F - T) ** 2).sum() / max((T ** 2).sum(), 1e-300)))
+    return e if np.isfinite(e) else float("inf")
+
+
+def planned_guesses(arm, path, length, terms=1, torque_max=None, peak=20.0,
+                    ramps=RAMPS, redundancies=REDUNDANCIES):
+    """Yield (label, x): Fourier fits of exact planned motions (see module doc).
+    Resolutions or timings the planner cannot follow are skipped."""
+    yield from fitted_guesses(planned_motions(arm, path, length, torque_max, peak, ramps,
+                                              redundancies), terms)
 
 
 def residual_frequency(t, residuals, span=None, grid=None) -> float:
@@ -271,24 +311,24 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
     return t, inverse_dynamics(arm, th, om, al), worst
 
 
-def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, grid=HOLD_GRID,
+def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRID,
                      min_sin=0.05, per_set=2, kind="stops"):
-    """Yield (label, x): Fourier fits of exact motions that start at rest in the
-    arm's initial configuration, timed by ``kind`` (:func:`timing_law`): "stops"
-    rests at each corner of the path (:func:`path_corners`; one rest-to-rest lap
-    when there is none), "natural" follows the path's own parameter (nothing is
-    yielded for a path with corners, where the tool must stop), with each resolution's held angle
-    moved to the value on a ``grid`` over the turn whose exact torques peak least
-    (away from singular poses: the pair's |sin| ≥ ``min_sin``), the initial value
-    kept as a candidate; the ``per_set`` best per resolution, best first across
-    resolutions.  The lap makes the exact torques peak at the motors' bound (or
-    ``peak``): torques ∝ 1 / lap² without gravity, load or web."""
+    """[(label, t, T), ...]: exact motions that start at rest in the arm's initial
+    configuration, timed by ``kind`` (:func:`timing_law`): "stops" rests at each
+    corner of the path (:func:`path_corners`; one rest-to-rest lap when there is
+    none), "natural" follows the path's own parameter (none for a path with
+    corners, where the tool must stop); each resolution's held angle moved to
+    the value on a ``grid`` over the turn whose exact torques peak least (away
+    from singular poses: the pair's |sin| ≥ ``min_sin``), the initial value kept
+    as a candidate; the ``per_set`` best per resolution, the least peak first
+    across resolutions.  The lap makes the exact torques peak at the motors'
+    bound (or ``peak``): torques ∝ 1 / lap² without gravity, load or web."""
     from .errors import RobotError
     if arm.n < 3 or any(arm.gravity) or any(arm.load_force) or arm.load_torque:
-        return
+        return []
     corners = path_corners(table)
     if kind == "natural" and corners.size:
-        return
+        return []
     bound = np.broadcast_to(np.asarray(torque_max if torque_max is not None else peak, dtype=float),
                             (arm.n,))
     cands = []
@@ -307,17 +347,22 @@ def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, grid
         scored.sort(key=lambda c: c[0])
         cands += [(ratio, name, hidx, k, h) for ratio, k, h in scored[:per_set]]
     cands.sort(key=lambda c: c[0])
-    n_hold = len(next(iter(held_sets(arm.n).values())))
+    out = []
     for ratio, name, hidx, k, h in cands:
         lap = float(np.sqrt(ratio))
         try:
             t, T, _ = resolved_torques(arm, path, table, corners, lap, hidx, h, kind)
-            x = fit_fourier(t, T, terms)
-        except (RobotError, ValueError, np.linalg.LinAlgError, FloatingPointError):
+        except (RobotError, ValueError, FloatingPointError):
             continue
-        if np.all(np.isfinite(x)):
-            turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
-            held = f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if n_hold == 1 else " ...")
-            timing = ("natural timing" if kind == "natural" else
-                      f"rests at {corners.size} corner(s)" if corners.size else "rest to rest")
-            yield f"resolved: {held}, {timing}, lap {lap:.3g} s", x
+        turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
+        held = f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ...")
+        timing = ("natural timing" if kind == "natural" else
+                  f"rests at {corners.size} corner(s)" if corners.size else "rest to rest")
+        out.append((f"resolved: {held}, {timing}, lap {lap:.3g} s", t, T))
+    return out
+
+
+def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, kind="stops", **kw):
+    """Yield (label, x): Fourier fits of :func:`resolved_motions` at ``terms`` terms."""
+    yield from fitted_guesses(resolved_motions(arm, path, table, torque_max, peak, kind=kind, **kw),
+                              terms)
