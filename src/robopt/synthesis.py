@@ -727,16 +727,26 @@ class _Setup:
         corners or rest to rest, the path's own timing, planned motions), ranked by
         their Fourier content: the relative rms error of a ``RANK_TERMS``-term fit
         of their torques, least first — the motion the torque model can follow best
-        is tried first at every order."""
-        from .synthesis_starts import fit_error
+        is tried first at every order (on a path with corners, the motions that
+        rest there before the others)."""
+        from .synthesis_starts import fit_error, path_corners
         if "ranked" not in self.motions:
-            kinds = ["planned"] if self.web else ["stops", "natural", "planned"]
-            scored = []
-            for kind in kinds:
-                for label, t, T in self.exact_motions(kind, tmax):
-                    scored.append((fit_error(t, T, RANK_TERMS), label, t, T))
-            scored.sort(key=lambda m: m[0])
-            self.motions["ranked"] = [(label, t, T) for _, label, t, T in scored]
+            if self.web:
+                groups = [["planned"]]
+            elif path_corners(self.table).size:
+                # the planned motions pass the corners at speed: their joint rates jump
+                # there, the torque impulse is not in the samples, so their fits only
+                # come after the motions that rest at the corners
+                groups = [["stops"], ["planned"]]
+            else:
+                groups = [["stops", "natural", "planned"]]
+            ranked = []
+            for kinds in groups:
+                scored = [(fit_error(t, T, RANK_TERMS), label, t, T)
+                          for kind in kinds for label, t, T in self.exact_motions(kind, tmax)]
+                scored.sort(key=lambda m: m[0])
+                ranked += [(label, t, T) for _, label, t, T in scored]
+            self.motions["ranked"] = ranked
         return self.motions["ranked"]
 
 
@@ -1156,7 +1166,8 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     return out
 
 
-_KINDS = (("user", "your guess"), ("planned", "planned motions"),
+_KINDS = (("user", "your guess"), ("resolved", "exact motions resting at corners or on the path's own timing"),
+          ("planned", "planned motions"),
           ("auto: rest-to-rest", "rest-to-rest fits"), ("best + a term", "warm starts from K-1"),
           ("thesis", "the thesis pattern"), ("random", "random"), ("segment", "continuation in segments"))
 

@@ -1,0 +1,128 @@
+"""Resolved exact-motion starts of the synthesis (issue #12, synth12c): corners of
+the path found from its breakpoints, timings that rest at each corner or follow
+the path's own parameter, held angles moved away from singular poses from the
+arm's own initial configuration; the failures they fix (the square wave with
+four right angles, the phased 1:3 Lissajous), and the third held-out suite.
+
+Oracles: closed forms (a polyline's turn angles, the cycloidal law's rests, a
+circle's constant rate), forward kinematics and finite differences of the
+returned angles (independent of the closed-form rates), and every converged
+synthesis re-simulated independently (tests/suites/synthesis_paths.resimulated_error).
+"""
+
+import numpy as np
+import pytest
+
+from robopt.kinematics import end_effector
+from robopt.model import thesis_arm
+from robopt.paths import ArcLengthTable, Circle, Polyline, SplinePath
+from robopt.synthesis import start_on_path, synthesize
+from robopt.synthesis_starts import (fit_error, natural_timing, path_corners, resolved_motions,
+                                     resolved_rates, stop_timing)
+
+from suites.synthesis_heldout import HELD_OUT
+from suites.synthesis_heldout2 import FAST_HELD_OUT2, HELD_OUT2
+from suites.synthesis_paths import resimulated_error
+
+ACCEPT = 1e-3  # ft^2, issue #12's acceptance
+BY_NAME = {name: (path, arm) for name, path, arm in HELD_OUT + HELD_OUT2}
+SQUARE = Polyline([(1.8, -0.4), (1.8, 0.0), (2.2, 0.0), (2.2, -0.4), (2.6, -0.4), (2.6, 0.0)])
+
+
+def test_corners_are_the_breakpoints_where_the_tangent_turns():
+    # the square wave turns 90 deg at s = 0.4, 0.8, 1.2, 1.6 ft (sides of 0.4 ft)
+    np.testing.assert_allclose(path_corners(ArcLengthTable(SQUARE)), [0.4, 0.8, 1.2, 1.6], atol=1e-9)
+    # a polyline with a 10 deg bend has no corner at the 20 deg threshold, one at 5 deg
+    a = np.radians(10.0)
+    bent = Polyline([(2.0, 0.0), (2.5, 0.0), (2.5 + 0.5 * np.cos(a), 0.5 * np.sin(a))])
+    assert path_corners(ArcLengthTable(bent)).size == 0
+    np.testing.assert_allclose(path_corners(ArcLengthTable(bent), min_turn_deg=5.0), [0.5], atol=1e-9)
+    # smooth curves: none (a circle; a closed spline's knots are C2)
+    assert path_corners(ArcLengthTable(Circle(center=(2.0, 0.0), radius=0.4))).size == 0
+    spline = SplinePath([(2.0, 0.0), (2.4, 0.3), (2.2, 0.6), (1.8, 0.3)], closed=True)
+    assert path_corners(ArcLengthTable(spline)).size == 0
+
+
+def test_stop_timing_rests_at_each_corner():
+    corners = np.array([0.4, 1.3])
+    t, s, sd, sdd = stop_timing(2.0, corners, lap=3.0, samples=301)
+    assert t[0] == 0.0 and t[-1] == pytest.approx(3.0)
+    assert s[0] == 0.0 and s[-1] == pytest.approx(2.0)
+    assert np.all(np.diff(s) >= -1e-12)
+    # pieces 0.4, 0.9, 0.7 ft, times proportional to sqrt(length) (equal peak accelerations)
+    L = np.array([0.4, 0.9, 0.7])
+    T = 3.0 * np.sqrt(L) / np.sqrt(L).sum()
+    for c, tc in zip(corners, np.cumsum(T)[:-1]):
+        k = int(np.argmin(np.abs(t - tc)))
+        assert t[k] == pytest.approx(tc, abs=1e-12)
+        assert s[k] == pytest.approx(c, abs=1e-12) and abs(sd[k]) < 1e-12 and abs(sdd[k]) < 1e-9
+    # the cycloid's peak speed 2 L / T on each piece, its acceleration integrates to the speed
+    assert sd.max() == pytest.approx((2 * L / T).max(), rel=1e-3)
+    i = slice(0, 100)
+    np.testing.assert_allclose(np.gradient(sd[i], t[i])[5:-5], sdd[i][5:-5], rtol=2e-3, atol=1e-3)
+
+
+def test_natural_timing_follows_the_parameter_after_a_ramp_from_rest():
+    circle = Circle(center=(2.0, 0.0), radius=0.5)
+    table = ArcLengthTable(circle)
+    lap = 2.0
+    t, s, sd, sdd = natural_timing(circle, table, lap, ramp_fraction=0.25, samples=401)
+    assert sd[0] == 0.0 and s[0] == 0.0 and s[-1] == pytest.approx(table.total, rel=1e-9)
+    # after the ramp (0.5 s) the parameter runs at the constant rate 1 / (lap - ramp / 2):
+    # on a circle that is a constant speed 2 pi r / 1.75 s and no path acceleration
+    after = t > 0.5 + 1e-9
+    np.testing.assert_allclose(sd[after], 2 * np.pi * 0.5 / 1.75, rtol=1e-9)
+    np.testing.assert_allclose(sdd[after], 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.gradient(s, t)[1:-1], sd[1:-1], rtol=1e-3, atol=1e-3)
+
+
+def test_resolved_rates_start_at_the_arms_configuration_and_stay_on_the_path():
+    table = ArcLengthTable(SQUARE)
+    arm, _ = start_on_path(thesis_arm(), table.equal_arc(20)[0][0])
+    s = np.linspace(0.0, table.total, 2001)
+    h_end = arm.theta0[2] + np.radians(40.0)
+    th, d1, d2, worst = resolved_rates(arm, table, s, (2,), [h_end], blend=0.3)
+    np.testing.assert_allclose(th[0], arm.theta0, atol=1e-12)  # the motion starts where the arm is
+    np.testing.assert_allclose(end_effector(arm, th), table.point_at_s(s), atol=1e-10)
+    assert np.all(th[s >= 0.3 * table.total, 2] == pytest.approx(h_end))  # held after the blend
+    assert worst > 0.05
+    # the closed-form rates against finite differences of the angles, away from the corners
+    fd = np.gradient(th, s, axis=0)
+    away = np.all(np.abs(s[:, None] - np.array([0.4, 0.8, 1.2, 1.6])) > 0.01, axis=1)
+    away[[0, -1]] = False
+    np.testing.assert_allclose(fd[away], d1[away], rtol=1e-3, atol=1e-3)
+
+
+def test_resolved_motions_are_exact_starts_ranked_and_fitted():
+    table = ArcLengthTable(SQUARE)
+    arm, _ = start_on_path(thesis_arm(), table.equal_arc(20)[0][0])
+    motions = resolved_motions(arm, SQUARE, table, kind="stops")
+    assert motions and all("rests at 4 corner(s)" in label for label, _, _ in motions)
+    # the natural timing is left out on a path with corners (the tool must stop there)
+    assert resolved_motions(arm, SQUARE, table, kind="natural") == []
+    for label, t, T in motions:
+        assert np.abs(T).max() == pytest.approx(20.0, rel=1e-6)  # the lap puts the peak at 20 lb ft
+        e = [fit_error(t, T, k) for k in (1, 2, 3)]
+        assert 0 < e[2] <= e[1] <= e[0] < 1.0  # more terms carry more of the torque
+
+
+@pytest.mark.parametrize("name", ["square-wave polyline", "lissajous 1:3 phased"])
+def test_the_two_held_out_failures_converge_by_default(name):
+    # issue #12 acceptance on the two paths the last session left at F = 0.033 and
+    # 0.51 ft^2: exit 0 and the independently re-simulated error <= 1e-3 ft^2
+    path, arm = BY_NAME[name]
+    r = synthesize(arm, path)
+    assert r.converged, r.message
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
+
+
+@pytest.mark.parametrize("name", FAST_HELD_OUT2)
+def test_default_synthesis_converges_on_the_third_held_out_suite(name):
+    path, arm = BY_NAME[name]
+    r = synthesize(arm, path)
+    assert r.converged, r.message
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    np.testing.assert_allclose(g, r.generated, atol=5e-4)
