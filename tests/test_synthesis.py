@@ -185,22 +185,31 @@ def test_automatic_guess_needs_no_insight():
 
 
 def test_joint_angle_bounds_are_constraints():
-    # Unconstrained, the elliptical arc's best motion swings the last link to ~128°;
-    # with theta_max_deg = 110 on that link the synthesis must keep it below.
+    # The elliptical arc's unconstrained default motion swings the last link away
+    # from its start angle; a bound halfway to that swing's extreme (the other side
+    # left 30 deg beyond the motion) is violated by it, and the synthesis with the
+    # bound must keep the link inside, still meeting the thesis's printed error.
     from robopt.model import Link
     arm = thesis_arm()
-    links = list(arm.links)
-    lk = links[2]
-    links[2] = Link(lk.length, lk.mass, lk.inertia, lk.cg, theta_min_deg=-10.0, theta_max_deg=110.0)
-    bounded = arm.with_(links=tuple(links))
     path = load_path(PATHS / "elliptical-arc.toml")
     free = synthesize(arm, path, segments=10)
-    th_free = simulate(free.arm, FourierTorque(tuple(free.x), 3), at=np.linspace(0, free.times[-1], 1000)).theta
-    assert np.degrees(th_free[:, 2].max()) > 110.0
+    th_free = np.degrees(simulate(free.arm, FourierTorque(tuple(free.x), 3),
+                                  at=np.linspace(0, free.times[-1], 1000)).theta[:, 2])
+    start, lo, hi = np.degrees(free.arm.theta0[2]), th_free.min(), th_free.max()
+    if hi - start > start - lo:
+        bounds = (lo - 30.0, start + (hi - start) / 2)
+    else:
+        bounds = (start - (start - lo) / 2, hi + 30.0)
+    assert lo < bounds[0] or hi > bounds[1]  # the unconstrained motion violates the bound
+    links = list(arm.links)
+    lk = links[2]
+    links[2] = Link(lk.length, lk.mass, lk.inertia, lk.cg, theta_min_deg=float(bounds[0]),
+                    theta_max_deg=float(bounds[1]))
+    bounded = arm.with_(links=tuple(links))
     r = synthesize(bounded, path, segments=10)
     th = simulate(r.arm, FourierTorque(tuple(r.x), 3), at=np.linspace(0, r.times[-1], 1000)).theta
     assert r.converged and r.violations["theta_rad"] == 0.0
-    assert -10.0 <= np.degrees(th[:, 2].min()) and np.degrees(th[:, 2].max()) <= 110.0
+    assert bounds[0] <= np.degrees(th[:, 2].min()) and np.degrees(th[:, 2].max()) <= bounds[1]
     assert r.structural_error <= _printed_error("fig22_elliptical_arc")
 
 
