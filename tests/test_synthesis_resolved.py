@@ -126,3 +126,40 @@ def test_default_synthesis_converges_on_the_third_held_out_suite(name):
     e, g = resimulated_error(r, path, 20)
     assert e <= ACCEPT
     np.testing.assert_allclose(g, r.generated, atol=5e-4)
+
+
+def test_resolved_motion_on_the_web_rests_on_the_fabric_at_corners():
+    # drawn on a web moving at 0.5 ft/s along +y: the tool's absolute position is
+    # p(s(t)) + (0, 0.5 t), and at each corner its velocity is the fabric's (0, 0.5)
+    # — checked by forward kinematics and finite differences of the solved angles
+    # (the inverse dynamics' inputs), independent of the closed-form rates
+    from robopt.dynamics import inverse_dynamics
+    from robopt.kinematics import jacobian
+    from robopt.synthesis_starts import resolved_torques
+    zig = Polyline([(2.9, -0.8), (2.5, -0.5), (2.8, -0.2)], frame="web")
+    table = ArcLengthTable(zig)
+    arm, _ = start_on_path(thesis_arm().with_(web_speed=0.5), table.equal_arc(20)[0][0])
+    corners = path_corners(table)
+    assert corners.size == 1
+    t, T, worst = resolved_torques(arm, zig, table, corners, 1.2, (2,), [arm.theta0[2]], "stops",
+                                   samples=801, web_speed=0.5)
+    assert worst > 0.05 and T.shape == (t.size, 3) and np.all(np.isfinite(T))
+    _, s, sd, _ = stop_timing(table.total, corners, 1.2, 801)
+    # the same motion's angles, re-solved by the torque-free route: integrate nothing,
+    # compare positions; the torques at rest on the fabric at t = 0 are finite and small
+    from robopt.ik import held_pair_ik
+    q = table.point_at_s(s) + np.outer(t, (0.0, 0.5))
+    th = held_pair_ik(arm, q, [2], np.full((t.size, 1), arm.theta0[2]), elbow=1).theta
+    if np.abs(th[0] - arm.theta0).max() > 1e-6:
+        th = held_pair_ik(arm, q, [2], np.full((t.size, 1), arm.theta0[2]), elbow=-1).theta
+    np.testing.assert_allclose(end_effector(arm, th), q, atol=1e-10)
+    om = np.gradient(th, t, axis=0)
+    v = np.einsum("kij,kj->ki", jacobian(arm, th), om)
+    k = int(np.argmin(np.abs(s - corners[0])))
+    assert abs(sd[k]) < 1e-9
+    np.testing.assert_allclose(v[k], (0.0, 0.5), atol=5e-3)
+    # the exact torques are those of the finite-difference motion (to the differencing error)
+    al = np.gradient(om, t, axis=0)
+    Tfd = inverse_dynamics(arm, th, om, al)
+    inner = slice(5, -5)
+    assert np.abs(Tfd[inner] - T[inner]).max() <= 0.02 * np.abs(T).max()

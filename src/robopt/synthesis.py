@@ -719,7 +719,8 @@ class _Setup:
         if kind not in self.motions:
             self.motions[kind] = (planned_motions(self.arm, self.path, self.table.total, tmax)
                                   if kind == "planned" else
-                                  resolved_motions(self.arm, self.path, self.table, tmax, kind=kind))
+                                  resolved_motions(self.arm, self.path, self.table, tmax, kind=kind,
+                                                   web_speed=self.arm.web_speed if self.web else 0.0))
         return self.motions[kind]
 
     def ranked_motions(self, tmax):
@@ -732,7 +733,9 @@ class _Setup:
         from .synthesis_starts import fit_error, path_corners
         if "ranked" not in self.motions:
             if self.web:
-                groups = [["planned"]]
+                # measured on the suites' web paths: the planned motions (constant speed
+                # relative to the fabric) finish them sooner than the resolved ones
+                groups = [["planned"], ["stops", "natural"]]
             elif path_corners(self.table).size:
                 # the planned motions pass the corners at speed: their joint rates jump
                 # there, the torque impulse is not in the samples, so their fits only

@@ -300,19 +300,50 @@ def timing_law(kind, path, table, corners, lap, samples=201):
     return stop_timing(table.total, corners, lap, samples)
 
 
-def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="stops", samples=201):
+def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="stops", samples=201,
+                     web_speed=0.0):
     """(t, T (N, n), least |sin| of the pair): exact torques of the timing ``kind``
-    (:func:`timing_law`) with the held angles of :func:`resolved_rates`."""
+    (:func:`timing_law`) with the held angles of :func:`resolved_rates`.  With a
+    ``web_speed`` v0 the path is drawn on the web: the tool's target is
+    p(s(t)) + (0, v0 t), solved in time (``robopt.ik.held_pair_ik`` with rates in t),
+    so that at a corner the tool rests on the moving fabric."""
     from .dynamics import inverse_dynamics
     t, s, sd, sdd = timing_law(kind, path, table, corners, lap, samples)
-    th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end)
-    om = d1 * sd[:, None]
-    al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
-    return t, inverse_dynamics(arm, th, om, al), worst
+    if not web_speed:
+        th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end)
+        om = d1 * sd[:, None]
+        al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
+        return t, inverse_dynamics(arm, th, om, al), worst
+    from .ik import held_pair_ik
+    from .planning import path_frames
+    hidx = list(held_index)
+    h0 = np.asarray(arm.theta0, dtype=float)[hidx]
+    dh = np.asarray(h_end, dtype=float) - h0
+    sb = max(BLEND_FRACTION * table.total, 1e-12)
+    g, g1, g2 = _smoothstep(s / sb)
+    h = h0[None, :] + np.outer(g, dh)
+    h1, h2 = np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)  # d/ds, d²/ds²
+    hd = h1 * sd[:, None]
+    hdd = h2 * sd[:, None] ** 2 + h1 * sdd[:, None]
+    p, p1, p2 = path_frames(table, s)
+    q = p + np.outer(t, (0.0, web_speed))
+    qd = p1 * sd[:, None] + np.array([0.0, web_speed])
+    qdd = p2 * sd[:, None] ** 2 + p1 * sdd[:, None]
+    best = None
+    for elbow in (1, -1):
+        r = held_pair_ik(arm, q, hidx, h, elbow=elbow, target_rates=(qd, qdd), held_rates=(hd, hdd))
+        d = np.abs(np.angle(np.exp(1j * (r.theta[0] - np.asarray(arm.theta0))))).max()
+        if best is None or d < best[0]:
+            best = (d, r)
+    d, r = best
+    if d > 1e-6:
+        raise ValueError("the resolution does not start at the arm's initial configuration")
+    worst = 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
+    return t, inverse_dynamics(arm, r.theta, r.rates[0], r.rates[1]), worst
 
 
 def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRID,
-                     min_sin=0.05, per_set=2, kind="stops"):
+                     min_sin=0.05, per_set=2, kind="stops", web_speed=0.0):
     """[(label, t, T), ...]: exact motions that start at rest in the arm's initial
     configuration, timed by ``kind`` (:func:`timing_law`): "stops" rests at each
     corner of the path (:func:`path_corners`; one rest-to-rest lap when there is
@@ -322,38 +353,58 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     from singular poses: the pair's |sin| ≥ ``min_sin``), the initial value kept
     as a candidate; the ``per_set`` best per resolution, the least peak first
     across resolutions.  The lap makes the exact torques peak at the motors'
-    bound (or ``peak``): torques ∝ 1 / lap² without gravity, load or web."""
+    bound (or ``peak``): torques ∝ 1 / lap² without gravity, load or web, so one
+    evaluation at 1 s fixes it; otherwise (``web_speed`` v0: the path on the
+    fabric, :func:`resolved_torques`) three more rescalings, keeping the last
+    lap that stays in reach (a slow lap carries the path out of the workspace)."""
     from .errors import RobotError
-    if arm.n < 3 or any(arm.gravity) or any(arm.load_force) or arm.load_torque:
+    if arm.n < 3:
         return []
     corners = path_corners(table)
     if kind == "natural" and corners.size:
         return []
     bound = np.broadcast_to(np.asarray(torque_max if torque_max is not None else peak, dtype=float),
                             (arm.n,))
+    exact = not (web_speed or any(arm.gravity) or any(arm.load_force) or arm.load_torque)
+    unloaded = arm if exact else arm.with_(gravity=(0.0, 0.0), load_force=(0.0, 0.0), load_torque=0.0)
+
+    def ratio_of(T):
+        r = float(np.max(np.abs(T) / bound))
+        return r if np.isfinite(r) and r > 0 else None
     cands = []
     for name, hidx in held_sets(arm.n).items():
         h0 = np.asarray(arm.theta0, dtype=float)[list(hidx)]
         ends = [h0] + [h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
         scored = []
         for k, h in enumerate(ends):
-            try:
-                t, T, worst = resolved_torques(arm, path, table, corners, 1.0, hidx, h, kind, samples=121)
+            try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
+                t, T, worst = resolved_torques(unloaded, path, table, corners, 1.0, hidx, h, kind,
+                                               samples=121)
             except (RobotError, ValueError, FloatingPointError):
                 continue
-            ratio = float(np.max(np.abs(T) / bound))
-            if worst >= min_sin and np.isfinite(ratio) and ratio > 0:
+            ratio = ratio_of(T)
+            if worst >= min_sin and ratio is not None:
                 scored.append((ratio, k, h))
         scored.sort(key=lambda c: c[0])
         cands += [(ratio, name, hidx, k, h) for ratio, k, h in scored[:per_set]]
     cands.sort(key=lambda c: c[0])
     out = []
     for ratio, name, hidx, k, h in cands:
-        lap = float(np.sqrt(ratio))
-        try:
-            t, T, _ = resolved_torques(arm, path, table, corners, lap, hidx, h, kind)
-        except (RobotError, ValueError, FloatingPointError):
+        lap, found = float(np.sqrt(ratio)), None
+        for _ in range(1 if exact else 4):
+            try:
+                t, T, worst = resolved_torques(arm, path, table, corners, lap, hidx, h, kind,
+                                               web_speed=web_speed)
+            except (RobotError, ValueError, FloatingPointError):
+                break
+            r = ratio_of(T)
+            if worst < min_sin or r is None:
+                break
+            found = (lap, t, T)
+            lap = lap * float(np.sqrt(r))
+        if found is None:
             continue
+        lap, t, T = found
         turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
         held = f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ...")
         timing = ("natural timing" if kind == "natural" else
@@ -363,6 +414,7 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
 
 
 def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, kind="stops", **kw):
+    # kw: grid, min_sin, per_set, web_speed (see resolved_motions)
     """Yield (label, x): Fourier fits of :func:`resolved_motions` at ``terms`` terms."""
     yield from fitted_guesses(resolved_motions(arm, path, table, torque_max, peak, kind=kind, **kw),
                               terms)
