@@ -188,6 +188,8 @@ HOLD_GRID = 24
 #: the held angle moves from its initial value to the chosen one over this fraction
 #: of the path (a quintic smoothstep in s), then stays
 BLEND_FRACTION = 0.3
+#: samples of the candidate held angles' motions when they are scored (peak torque)
+SCORE_SAMPLES = 121
 #: samples of the planned motion per piece between corners (at least 201 in all)
 PIECE_SAMPLES = 64
 
@@ -296,7 +298,7 @@ def timing_law(kind, path, table, corners, lap, samples=201):
     """(t, s, ṡ, s̈) of a timing ``kind``: "stops" (:func:`stop_timing`) or
     "natural" (:func:`natural_timing`)."""
     if kind == "natural":
-        return natural_timing(path, table, lap, samples=max(samples, 121))
+        return natural_timing(path, table, lap, samples=samples)
     return stop_timing(table.total, corners, lap, samples)
 
 
@@ -379,7 +381,7 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
         for k, h in enumerate(ends):
             try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
                 t, T, worst = resolved_torques(unloaded, path, table, corners, 1.0, hidx, h, kind,
-                                               samples=121)
+                                               samples=SCORE_SAMPLES)
             except (RobotError, ValueError, FloatingPointError):
                 continue
             ratio = ratio_of(T)
