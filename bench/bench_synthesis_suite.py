@@ -16,6 +16,7 @@ tried does not depend on the machine's load; wall time does.
 
     .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both | --third | --all] [--workers N] [name ...]
 
+``--thesis`` times the thesis ellipse from the thesis guess instead.
 ``--third`` runs tests/suites/synthesis_heldout2.py (the generalisation guard, written
 before the tuning of synth12c); ``--all`` the three suites.
 """
@@ -91,7 +92,27 @@ def summary(label, rows):
           flush=True)
 
 
+def thesis_ellipse(runs=7):
+    """The thesis ellipse from the thesis guess (examples/paths/ellipse.toml, fig. 19 arm):
+    median CPU seconds of ``runs`` runs after one warm-up (target <= 0.2 s)."""
+    from robopt.paths import load_path
+    from robopt.synthesis import thesis_guess
+    path = load_path(Path(__file__).resolve().parents[1] / "examples" / "paths" / "ellipse.toml")
+    synthesize(thesis_arm(), path, guess=thesis_guess(3))
+    cpus = []
+    for _ in range(runs):
+        c0 = time.process_time()
+        r = synthesize(thesis_arm(), path, guess=thesis_guess(3))
+        cpus.append(time.process_time() - c0)
+    print(f"thesis ellipse from the thesis guess: median {statistics.median(cpus):.3f} s CPU "
+          f"(min {min(cpus):.3f}) of {runs}; F = {r.structural_error:.3g} ft^2, K = {r.terms}, "
+          f"{r.nfev} evaluations", flush=True)
+
+
 def main(argv):
+    if "--thesis" in argv:
+        thesis_ellipse()
+        return
     held = "--held-out" in argv or "--both" in argv or "--all" in argv
     third = "--third" in argv or "--all" in argv
     dev = not ({"--held-out", "--third"} & set(argv))
