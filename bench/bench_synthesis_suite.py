@@ -16,6 +16,7 @@ tried does not depend on the machine's load; wall time does.
 
     .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both | --third | --all] [--workers N] [name ...]
 
+``--probe`` runs tests/suites/synthesis_probe.py (a fourth set, for development).
 ``--thesis`` times the thesis ellipse from the thesis guess instead.
 ``--third`` runs tests/suites/synthesis_heldout2.py (the generalisation guard, written
 before the tuning of synth12c); ``--all`` the three suites.
@@ -44,6 +45,7 @@ from robopt.paths import dumps_path  # noqa: E402
 from robopt.synthesis import synthesize  # noqa: E402
 from suites.synthesis_heldout import HELD_OUT  # noqa: E402
 from suites.synthesis_heldout2 import HELD_OUT2  # noqa: E402
+from suites.synthesis_probe import PROBE  # noqa: E402
 from suites.synthesis_paths import SUITE, resimulated_error  # noqa: E402
 
 ACCEPT = 1e-3  # ft^2
@@ -115,7 +117,8 @@ def main(argv):
         return
     held = "--held-out" in argv or "--both" in argv or "--all" in argv
     third = "--third" in argv or "--all" in argv
-    dev = not ({"--held-out", "--third"} & set(argv))
+    probe = "--probe" in argv
+    dev = not ({"--held-out", "--third", "--probe"} & set(argv))
     extra = []
     if "--workers" in argv:
         extra = ["--workers", argv[argv.index("--workers") + 1]]
@@ -128,6 +131,8 @@ def main(argv):
         suites.append(("held-out suite", HELD_OUT))
     if third:
         suites.append(("third (held-out 2) suite", HELD_OUT2))
+    if probe:
+        suites.append(("probe set", PROBE))
     with tempfile.TemporaryDirectory() as tmp:
         for label, suite in suites:
             rows = [run_one(nm, p, arm, tmp, extra) for nm, p, arm in suite if not names or nm in names]

@@ -729,26 +729,40 @@ class _Setup:
         their Fourier content: the relative rms error of a ``RANK_TERMS``-term fit
         of their torques, least first — the motion the torque model can follow best
         is tried first at every order (on a path with corners, the motions that
-        rest there before the others)."""
+        rest there before the others; on the moving web the planned ones first, or
+        with corners the two kinds alternately)."""
         from .synthesis_starts import fit_error, path_corners
         if "ranked" not in self.motions:
-            if self.web:
+            corners = path_corners(self.table).size > 0
+            # groups in turn, each ranked; an "interleave" group alternates its kinds
+            if self.web and corners:
+                # on the fabric both win somewhere (suites: the zig-zag from a planned
+                # motion in 1.9 s CPU, 9.1 s resting first; the probe's square resting
+                # first in 5.2 s, not in 10 s planned first): alternate them
+                groups = [("interleave", ["stops", "planned"])]
+            elif self.web:
                 # measured on the suites' web paths: the planned motions (constant speed
                 # relative to the fabric) finish them sooner than the resolved ones
-                groups = [["planned"], ["stops", "natural"]]
-            elif path_corners(self.table).size:
+                groups = [("rank", ["planned"]), ("rank", ["stops", "natural"])]
+            elif corners:
                 # the planned motions pass the corners at speed: their joint rates jump
                 # there, the torque impulse is not in the samples, so their fits only
                 # come after the motions that rest at the corners
-                groups = [["stops"], ["planned"]]
+                groups = [("rank", ["stops"]), ("rank", ["planned"])]
             else:
-                groups = [["stops", "natural", "planned"]]
+                groups = [("rank", ["stops", "natural", "planned"])]
             ranked = []
-            for kinds in groups:
-                scored = [(fit_error(t, T, RANK_TERMS), label, t, T)
-                          for kind in kinds for label, t, T in self.exact_motions(kind, tmax)]
-                scored.sort(key=lambda m: m[0])
-                ranked += [(label, t, T) for _, label, t, T in scored]
+            for how, kinds in groups:
+                lists = []
+                for kind in kinds:
+                    scored = [(fit_error(t, T, RANK_TERMS), label, t, T)
+                              for label, t, T in self.exact_motions(kind, tmax)]
+                    lists.append(sorted(scored, key=lambda m: m[0]))
+                if how == "rank":
+                    merged = sorted((m for lst in lists for m in lst), key=lambda m: m[0])
+                else:
+                    merged = [m for tier in itertools.zip_longest(*lists) for m in tier if m is not None]
+                ranked += [(label, t, T) for _, label, t, T in merged]
             self.motions["ranked"] = ranked
         return self.motions["ranked"]
 
