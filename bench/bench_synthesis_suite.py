@@ -118,7 +118,7 @@ def main(argv):
     held = "--held-out" in argv or "--both" in argv or "--all" in argv
     third = "--third" in argv or "--all" in argv
     probe = "--probe" in argv
-    dev = not ({"--held-out", "--third", "--probe"} & set(argv))
+    dev = "--all" in argv or not ({"--held-out", "--third", "--probe"} & set(argv))
     extra = []
     if "--workers" in argv:
         extra = ["--workers", argv[argv.index("--workers") + 1]]
