@@ -777,7 +777,7 @@ def _problem(setup: _Setup, terms: int, segments: int | None = None) -> Synthesi
 
 def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False, skip=()):
     """The starts of one order, lazily: user's, warm starts from the order below,
-    the exact motions' fits (:meth:`_Setup.start_kinds`), today's automatic
+    the exact motions' fits (:meth:`_Setup.ranked_motions`), today's automatic
     rest-to-rest fits, thesis pattern, random; labels in ``skip`` left out."""
     from .synthesis_starts import fitted_guesses
     seen = []
@@ -929,8 +929,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         error reaches the target (``accept``), each order warm-started from the
         best design of the order below (``result.terms_tried``).
     guess : a design vector to start from (tried first; with automatic order at
-        the order its size gives); then, with ``auto``, the planned-motion starts
-        (:func:`robopt.synthesis_starts.planned_guesses`), the automatic
+        the order its size gives); then, with ``auto``, the fits of exact motions
+        along the path, ranked by their Fourier content (:meth:`_Setup.ranked_motions`:
+        :func:`robopt.synthesis_starts.resolved_motions`, resting at corners or on
+        the path's own timing, and :func:`robopt.synthesis_starts.planned_motions`), the automatic
         rest-to-rest starts (:func:`automatic_guesses`), the thesis's pattern and
         seeded multi-starts (``starts``, ``seed``).
     speed, speed_weight : a constant desired speed SPD (length/s) and the
