@@ -163,3 +163,12 @@ def test_resolved_motion_on_the_web_rests_on_the_fabric_at_corners():
     Tfd = inverse_dynamics(arm, th, om, al)
     inner = slice(5, -5)
     assert np.abs(Tfd[inner] - T[inner]).max() <= 0.02 * np.abs(T).max()
+
+
+def test_failure_on_a_path_with_corners_says_the_tool_must_rest_there():
+    # one term, no automatic starts, one start, 1 s: the square wave is not finished,
+    # and the advice names its 4 corners against the 1 term tried (path_corners above)
+    r = synthesize(thesis_arm(), SQUARE, max_terms=1, auto=False, starts=1, time_limit=1.0)
+    assert not r.converged
+    assert r.advice[0].startswith("the path has 4 corners where the tool must come to rest")
+    assert "the path has 4 corners" in r.message and "--max-terms 10" in r.message

@@ -715,12 +715,16 @@ class _Setup:
         """The exact motions of one kind of start, computed once: "stops" / "natural"
         (:func:`robopt.synthesis_starts.resolved_motions`), "planned"
         (:func:`robopt.synthesis_starts.planned_motions`)."""
-        from .synthesis_starts import planned_motions, resolved_motions
+        from .synthesis_starts import planned_motions, resolved_motions, stand_in_motions
+        v0 = self.arm.web_speed if self.web else 0.0
         if kind not in self.motions:
             self.motions[kind] = (planned_motions(self.arm, self.path, self.table.total, tmax)
                                   if kind == "planned" else
+                                  stand_in_motions(self.arm, self.path, self.kw["desired"], tmax,
+                                                   web_speed=v0)
+                                  if kind == "stand-in" else
                                   resolved_motions(self.arm, self.path, self.table, tmax, kind=kind,
-                                                   web_speed=self.arm.web_speed if self.web else 0.0))
+                                                   web_speed=v0))
         return self.motions[kind]
 
     def ranked_motions(self, tmax):
@@ -739,7 +743,7 @@ class _Setup:
                 # on the fabric both win somewhere (suites: the zig-zag from a planned
                 # motion in 1.9 s CPU, 9.1 s resting first; the probe's square resting
                 # first in 5.2 s, not in 10 s planned first): alternate them
-                groups = [("interleave", ["stops", "planned"])]
+                groups = [("interleave", ["stops", "planned", "stand-in"])]
             elif self.web:
                 # measured on the suites' web paths: the planned motions (constant speed
                 # relative to the fabric) finish them sooner than the resolved ones
@@ -748,7 +752,9 @@ class _Setup:
                 # the planned motions pass the corners at speed: their joint rates jump
                 # there, the torque impulse is not in the samples, so their fits only
                 # come after the motions that rest at the corners
-                groups = [("rank", ["stops"]), ("rank", ["planned"])]
+                # the smooth stand-in through the points (corners cut) alternates with them:
+                # on a hexagon whose corners fall between the points it starts 10x closer
+                groups = [("interleave", ["stops", "stand-in"]), ("rank", ["planned"])]
             else:
                 groups = [("rank", ["stops", "natural", "planned"])]
             ranked = []
@@ -1176,6 +1182,15 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     if setup.segments < 80:
         out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
     K = max(t["K"] for t in tried) if tried else result.terms
+    from .synthesis_starts import path_corners
+    corners = path_corners(setup.table).size
+    if corners >= K:
+        # each corner is a rest of the tool: the torques of a motion that stops there
+        # carry about one cycle per corner, more than K free frequencies per motor follow
+        out.insert(0, f"the path has {corners} corners where the tool must come to rest (or turn "
+                      f"sharply), as many as or more than the {K} Fourier terms per motor tried: "
+                      f"allow more terms and time (--max-terms 10 --time-limit 60), or split the "
+                      f"path at its corners")
     if K < 10:
         # orders whose design variables outnumber the residuals of N points are
         # solved on a multiple of N segments (solve_segments): K is not capped by N

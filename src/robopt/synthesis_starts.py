@@ -415,6 +415,26 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     return out
 
 
+def stand_in_motions(arm, path, points, torque_max=None, peak=20.0, web_speed=0.0):
+    """[(label, t, T), ...]: the :func:`resolved_motions` on the path's own timing
+    ("natural") along a smooth stand-in of the path — the periodic (closed path) or
+    not-a-knot cubic spline through the equal-arc points ``points`` (m + 1, 2) the
+    structural error scores.  Only those points are matched, so a curve that cuts
+    the corners between them is a fair target; its motion does not have to stop."""
+    from .errors import RobotError
+    from .paths import ArcLengthTable, SplinePath
+    pts = np.asarray(points, dtype=float)
+    closed = bool(np.hypot(*(pts[0] - pts[-1])) <= 1e-9 * max(1.0, float(np.abs(pts).max())))
+    try:
+        stand = SplinePath(pts[:-1] if closed else pts, closed=closed, frame=path.frame)
+        table = ArcLengthTable(stand)
+        out = resolved_motions(arm, stand, table, torque_max, peak, kind="natural", web_speed=web_speed)
+    except (RobotError, ValueError, FloatingPointError):
+        return []
+    return [(label.replace("resolved:", "resolved (smooth stand-in through the points):", 1), t, T)
+            for label, t, T in out]
+
+
 def resolved_guesses(arm, path, table, terms=1, torque_max=None, peak=20.0, kind="stops", **kw):
     # kw: grid, min_sin, per_set, web_speed (see resolved_motions)
     """Yield (label, x): Fourier fits of :func:`resolved_motions` at ``terms`` terms."""
