@@ -18,7 +18,7 @@ import numpy as np
 
 from .dynamics import kinetic_energy, motor_power, newton_euler, potential_energy
 from .kinematics import Kinematics, kinematics
-from .model import Arm
+from .model import Arm, motor_names
 from .simulate import Simulation
 
 
@@ -45,10 +45,8 @@ def analyse(arm: Arm, sim: Simulation) -> Analysis:
                     power=motor_power(sim.torque, sim.omega))
 
 
-def torque_names(n: int) -> list[str]:
-    """The thesis's names of the motor torques: T12, T23, T34, … (ground = body 1)."""
-    sep = "" if n < 9 else "_"
-    return [f"T{i + 1}{sep}{i + 2}" for i in range(n)]
+#: The thesis's names of the motor torques: T12, T23, T34, … (robopt.model.motor_names).
+torque_names = motor_names
 
 
 def pin_names(n: int) -> list[str]:

@@ -202,6 +202,13 @@ def _check_keys(table, allowed, where, source):
     keys(table, allowed, where, source)
 
 
+def motor_names(n: int) -> list[str]:
+    """The thesis's names of the n motors, T12, T23, T34, ... (T_i,i+1: the motor between
+    body i and body i + 1, body 1 the ground); from 9 links on with an underscore (T9_10)."""
+    sep = "" if n < 9 else "_"
+    return [f"T{i + 1}{sep}{i + 2}" for i in range(n)]
+
+
 def arm_from_dict(data: dict, source: str = "<design>") -> Arm:
     """Build and validate an :class:`Arm` from a parsed design file (see docs/design-file.md).
 

@@ -48,7 +48,7 @@ import numpy as np
 from .dynamics import inverse_dynamics, newton_euler
 from .errors import InfeasibleError, InputError
 from .ik import pair_angles, pair_rates
-from .model import Arm
+from .model import Arm, motor_names  # noqa: F401 - motor_names: public here too
 from .paths import ArcLengthTable, Path
 
 #: |sin(relative angle of the solved pair)| below this is a singularity.
@@ -63,11 +63,6 @@ REDUNDANCY = ("first", "tool")
 
 class SingularPathError(InfeasibleError):
     """The path drives the solved two-link pair through a stretched/folded pose."""
-
-
-def motor_names(n: int) -> list[str]:
-    """Thesis names of the n motors: T12, T23, T34, ... (body 1 is the ground)."""
-    return [f"T{i + 1}{i + 2}" for i in range(n)]
 
 
 def _fmt(x) -> str:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .analysis import torque_names
+from .model import motor_names as torque_names
 
 RUN_KINDS = {"synthesize": "synthesis", "simulate": "analysis", "plan": "plan", "maxspeed": "maxspeed",
              "pickplace": "pickplace"}

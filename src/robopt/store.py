@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError, RobotError
+from .model import motor_names  # noqa: F401 - motor_names: public here too (reports import it)
 
 SCHEMA_VERSION = 3
 DEFAULT_FILE = "robopt.db"
@@ -684,12 +685,6 @@ def outcome_status(result, summary=None) -> str:
 
 
 # --------------------------------------------------------------------------- export
-def motor_names(n: int) -> list[str]:
-    """T12, T23, T34, ... (T_i,i+1; with an underscore from 9 links on: T9_10)."""
-    sep = "" if n < 9 else "_"
-    return [f"T{i + 1}{sep}{i + 2}" for i in range(n)]
-
-
 def series_columns(result: dict, key: str, rows: int):
     """result[key] as a (rows, k) float array, or None when it is not a series of that length
     (a scalar, a string, a ragged list, another length, missing)."""

@@ -34,14 +34,16 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {text} (see '{self.prog} --help')\n")
 
 
-def _modules():
-    mods = []
-    for name in COMMANDS:
-        mods.append(importlib.import_module(f".{name}", __name__))
-    return mods
+def _modules(names=None):
+    return [importlib.import_module(f".{name}", __name__) for name in (names or COMMANDS)]
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(commands: list[str] | None = None) -> argparse.ArgumentParser:
+    """The ``robopt`` parser with the subcommands ``commands`` (default: all of them).
+
+    :func:`main` registers only the command the line names first (``robopt maxspeed ...``):
+    each subcommand module imports what it needs, so a command does not wait for the
+    others' imports (the compiled integrator's, 0.4 s, for a ``maxspeed``)."""
     parser = OneLineParser(
         prog="robopt",
         description="Computer-aided design of high-speed planar robot arms (ROBOPT). "
@@ -52,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
     parser.add_argument("--version", action="version", version=f"robopt {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for mod in _modules():
+    for mod in _modules(commands):
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP,
                            epilog="example:\n  " + mod.EXAMPLE,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -137,7 +139,7 @@ def normalise_argv(parser: argparse.ArgumentParser, argv: list[str]) -> list[str
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
+    parser = build_parser([argv[0]] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(normalise_argv(parser, argv))
     if not getattr(args, "_run", None):
         parser.print_help()

@@ -40,8 +40,9 @@ POLISH_Z0 = 1.05
 NODE_GAP = 0.01
 #: method="free": every coefficient start is first probed with this many IPOPT iterations
 #: (scaled: the optima are reached in 26-29), then the FREE_CONTINUE best by their true peak
-#: ratio are solved on to convergence from there.
-FREE_PROBE_ITER = 10
+#: ratio are solved on to convergence from there.  5 and 10 rank the starts alike on the
+#: 11 cases of bench/bench_freetime.py --suite (the same V* to 1e-6; 5 is 0.3 s faster cold).
+FREE_PROBE_ITER = 5
 FREE_CONTINUE = 1
 #: Iteration cap of a fast polish (they converge in 17-71 from a smooth start; a stalled one
 #: is cut short and the whole-graph polish follows if the gap to the nodes stays open).
