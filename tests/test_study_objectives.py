@@ -168,3 +168,24 @@ def test_cycle_305mm_is_unit_invariant(tmp_path):
         assert rec["status"] == "ok", rec["reason"]
         out[name] = rec["objectives"]["cycle_305mm"]
     assert out["si"] == pytest.approx(out["ft"], rel=1e-4)
+
+
+def test_vmax_optimal_is_the_maxspeed_commands_figure(tmp_path, capsys):
+    """vmax_optimal (2 s a design since issue #16 item 7) is what `robopt maxspeed
+    best.toml --path P --redundancy optimal --json` prints as v_max on the design the study
+    writes back: the same deterministic run (exact equality), verified by the command's exact
+    fine check (peak ratio <= 1)."""
+    st = study_from_dict(base(objectives=["vmax_optimal", "moving_mass"]), source="s.toml")
+    rec = _eval(st, {"link[0].length": 1.6, "motor": "B"})
+    assert rec["status"] == "ok", rec["reason"]
+    best = write_outputs(st, [rec], [0], 0, tmp_path)["best_design"]
+    assert main(["maxspeed", best, "--path", str(EX / "paths" / "ellipse.toml"),
+                 "--redundancy", "optimal", "--json"]) == 0
+    ms = json.loads(capsys.readouterr().out)
+    assert rec["objectives"]["vmax_optimal"] == ms["v_max"]
+    chk = [c for c in rec["checks"] if "vmax_optimal_peak_ratio" in c][0]
+    assert chk["vmax_optimal_peak_ratio"] == ms["peak_ratio"] and ms["peak_ratio"] <= 1.0 + 1e-9
+    # the optimised redundancy is never slower than holding the tool (the held-tool V* is a
+    # feasible point of its search)
+    assert main(["maxspeed", best, "--path", str(EX / "paths" / "ellipse.toml"), "--json"]) == 0
+    assert ms["v_max"] >= json.loads(capsys.readouterr().out)["v_max"]
