@@ -80,10 +80,11 @@ def test_mapped_equals_whole_graph(kind, periodic, B):
 
 
 def _verified_best(res):
-    """The highest V* among the candidates that were checked exactly."""
-    vs = [g["v_max"] for g in res.guesses
-          if not g["label"].startswith(("free angles", "open lap,"))
-          and not g["status"].startswith(("not solved", "start unreachable", "rejected"))]
+    """The highest V* among the candidates that were checked exactly (``exact``: the
+    coefficient solution's check and the polishes; every record says which it is)."""
+    assert all(isinstance(g["exact"], bool) for g in res.guesses)
+    vs = [g["v_max"] for g in res.guesses if g["exact"]]
+    assert any(g["label"].endswith("exact check") for g in res.guesses if g["exact"])
     return max(vs)
 
 
@@ -101,6 +102,9 @@ def test_periodic_returns_the_best_verified_candidate():
                               compare=False, offsets=(0.0,), parks=(0.95,))
     assert res.v_max == pytest.approx(_verified_best(res), rel=1e-12)
     assert _recheck(res, CIRCLE) <= 1 + 1e-6
+    # the message names the checked candidate that was returned, not a sample figure
+    named = res.message.split("best start, checked exactly: ")[1]
+    assert [g["v_max"] for g in res.guesses if g["label"] == named] == [res.v_max]
     polish = [g for g in res.guesses if g["label"].startswith("spline held angle")]
     assert polish and "from the coefficient solution" in polish[0]["label"]
 

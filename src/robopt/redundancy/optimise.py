@@ -314,6 +314,9 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
     ha = HeldAngle(C, turns, S, periodic)
     zmax, where, th, d1, d2, tau = exact_check(arm, free_arm, table, ha, held_idx, pair, e, tb,
                                                 check_samples)
+    tried.append({"label": f"the best coefficient solution ({B} coefficients per held angle), "
+                           "exact check", "turns": int(turns[outer]), "elbow": e,
+                  "v_max": 1 / math.sqrt(zmax), "status": "exact check", "exact": True})
     s = np.linspace(0.0, S, int(check_samples))
     free_v = None
     if method == "free":
@@ -355,7 +358,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
                 has = HeldAngle(Cs, turns, S, True, "spline")
                 got = exact_check(arm, free_arm, table, has, held_idx, pair, e, tb,
                                   check_samples)
-                rec.update(v_max=1 / math.sqrt(got[0]), status=st)
+                rec.update(v_max=1 / math.sqrt(got[0]), status=st, exact=True)
                 if got[0] < zmax:
                     ha = has
                     zmax, where, th, d1, d2, tau = got
@@ -376,6 +379,8 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         except Exception:  # noqa: BLE001 - the comparison is informative only
             fixed = None
     sin_rel = np.abs(np.sin(th[:, pair[1]] - th[:, pair[0]]))
+    for g in tried:  # the other figures are on a transcription's samples or nodes
+        g.setdefault("exact", False)
     return RedundancyResult(
         v_max=V, lap_time=S / V, s=s, points=table.point_at_s(s), theta=th, dtheta=d1,
         ddtheta=d2, torque=T, held=tuple(held_idx), pair=pair, held_angle=ha, turns=turns,
@@ -430,7 +435,7 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
                           "status": f"rejected: {exc}"})
             return
         tried.append({"label": label, "turns": int(turns[0]), "elbow": e,
-                      "v_max": 1 / math.sqrt(got[0]), "status": status})
+                      "v_max": 1 / math.sqrt(got[0]), "status": status, "exact": True})
         if best is None or got[0] < best[0][0]:
             best = (got, ha_c)
 
@@ -466,6 +471,8 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
             fixed = None
     sc = np.linspace(0.0, S, int(check_samples))
     sin_rel = np.abs(np.sin(th[:, pair[1]] - th[:, pair[0]]))
+    for g in tried:  # the other figures are on a transcription's samples or nodes
+        g.setdefault("exact", False)
     return RedundancyResult(
         v_max=V, lap_time=S / V, s=sc, points=table.point_at_s(sc), theta=th, dtheta=d1,
         ddtheta=d2, torque=T, held=tuple(held_idx), pair=pair, held_angle=ha, turns=turns,

@@ -43,7 +43,10 @@ class RedundancyResult:
     min_sin : smallest |sin| of the pair's relative angle (distance from a singularity).
     fixed_v_max : V* of the planning module's constant hold of the same links at
         the arm's initial angles (None if it could not be computed).
-    guesses : list of dicts {label, turns, elbow, v_max, status} for every start.
+    guesses : list of dicts {label, turns, elbow, v_max, status, exact} for every start
+        and stage; ``exact`` True: ``v_max`` is the exact fine-grid check's (the polishes,
+        the best coefficient solution); False: on the stage's own samples or nodes (a
+        transcription's figure, not verified between them).
     seconds : wall time.
     free_v_max : ``method="free"`` only: V* of the all-angle transcription on its
         nodes (finite differences; an estimate of the attainable V*, not checked).
@@ -102,8 +105,9 @@ class RedundancyResult:
 
     @property
     def message(self) -> str:
-        best = max(self.guesses, key=lambda g: g.get("v_max") or 0.0) if self.guesses else {}
-        return (f"V* from the exact check on {self.s.size} points; best start: "
+        checked = [g for g in self.guesses if g.get("exact")]
+        best = max(checked, key=lambda g: g.get("v_max") or 0.0) if checked else {}
+        return (f"V* from the exact check on {self.s.size} points; best start, checked exactly: "
                 f"{best.get('label', '-')}")
 
     @property
