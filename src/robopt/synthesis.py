@@ -289,14 +289,18 @@ class _Tracker:
     start_best: float = math.inf
     start_e0: float = math.inf  # the start's initial error
     hopeless_at: float | None = None  # budget-clock time of the start's progress check
+    floor: float = 0.0  # the error that is good enough: progress is the share of e0 - floor gained
 
     def residuals(self, x):
         if self.stop_at is not None and self.best_x is not None:
             now = _budget_clock()
             # cut short when the budget is spent, or (a hopeless trajectory) when
-            # after HOPELESS_SECONDS the start has not even halved its error
-            if now > self.stop_at or (self.hopeless_at is not None and now > self.hopeless_at
-                                      and self.start_best > HOPELESS_RATIO * self.start_e0):
+            # after HOPELESS_SECONDS the start has not even halved its gap to the good
+            # error (a warm start near it is not cut for lacking room to halve its error)
+            if now > self.stop_at or (
+                    self.hopeless_at is not None and now > self.hopeless_at
+                    and self.start_e0 > self.floor
+                    and self.start_best - self.floor > HOPELESS_RATIO * (self.start_e0 - self.floor)):
                 raise _OutOfTime()
         self.nfev += 1
         r = self.problem.residuals(x)
@@ -328,7 +332,7 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     return res.x, float(2 * res.cost), res.status > 0
 
 
-def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
+def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0):
     """One start's unconstrained phase (run in a worker process with ``workers``):
     (x, e, ok, cut_short, cpu seconds).  The same computation as in the serial
     loop; a start cut short keeps the best design it evaluated."""
@@ -337,7 +341,7 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
     # the budget clock of this (forked) process: its CPU plus the inherited offset
     tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
     tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
-    tracker.start_e0 = problem.error(g)
+    tracker.start_e0, tracker.floor = problem.error(g), floor
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
         cut = False
@@ -346,7 +350,7 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds):
     return x, e, ok, cut, time.process_time() - c0, tracker.nfev, time.perf_counter() - w0
 
 
-def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds):
+def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds, floor=0.0):
     """Yield (label, g, precomputed) per start: with a pool, the unconstrained
     phases of ``workers`` starts at a time run in the worker processes and
     ``precomputed`` is their (x, e, ok, cut, cpu, nfev, wall seconds); without, None."""
@@ -363,7 +367,7 @@ def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_sec
             for label, g in batch:
                 yield label, g, None
             continue
-        futures = [pool.submit(_lm_start, problem, g, max_nfev, xtol, ftol, start_seconds)
+        futures = [pool.submit(_lm_start, problem, g, max_nfev, xtol, ftol, start_seconds, floor)
                    for _, g in batch]
         results = [f.result() for f in futures]
         for (label, g), res in zip(batch, results):
@@ -442,6 +446,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
     starts, best = [], None
     initial = None
     good = cut_ok if cut_ok is not None else target
+    tracker.floor = good
     best_feasible, deferred = None, []
 
     def keep(x, e, ok):
@@ -454,7 +459,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         return feasible
 
     batches = _lm_batches(problem, guesses, pool if workers > 1 else None, workers, max_nfev, xtol,
-                          ftol, start_seconds)
+                          ftol, start_seconds, good)
     pending_cpu = 0.0  # CPU of worker starts taken so far from the current results
     for index, (label, g, pre) in enumerate(batches, 1):
         if pre is not None:
@@ -799,7 +804,8 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
         return True
     n = setup.arm.n
     for label, g in list(user) + list(warm):
-        if np.asarray(g).size == fourier_size(n, terms) and fresh(g, label):
+        # by value only: a warm start rebuilt from an improved design keeps its label
+        if np.asarray(g).size == fourier_size(n, terms) and fresh(g):
             yield label, g
     if auto:
         motions = [m for m in setup.ranked_motions(tmax) if m[0] not in skip]
@@ -945,8 +951,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         weight of its term in F.
     torque_max : (n,) |T| bounds per motor (default: the design's, if every
         motor has one); ``use_angle_bounds``: respect the links' angle bounds.
-    accept : the target: stop trying further starts (and orders) once the rms
-        point error is below ``accept`` × the segment length.
+    accept : the target: with a fixed order, stop trying further starts once the
+        rms point error is below ``accept`` × the segment length; with the automatic
+        order the search stops (starts and orders) at ``ORDER_TOL_FACTOR`` (16) × that
+        structural error — an rms of 4 × ``accept`` × the segment length — or at
+        1e-3 ft² (9.3e-5 m²), whichever is smaller.
     end_point : an optional equality constraint — the generated path ends
         exactly (to ``EQ_TOL``) at the desired end point.
     polish : keep iterating to a tight tolerance (slower, smaller error).
@@ -1077,8 +1086,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def late():
         return deadline is not None and _budget_clock() > deadline
 
-    # order_tol: the structural error at which the order stops rising: rms within
-    # 2 x accept of a segment, at most 1e-3 ft^2 (the acceptance of issue #12)
+    # order_tol: the structural error at which the search stops (starts and orders): rms
+    # within 4 x accept of a segment (ORDER_TOL_FACTOR = 16 on the squares), at most
+    # 1e-3 ft^2 (the acceptance of issue #12)
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
     order_tol = min(ORDER_TOL_FACTOR * target, 1e-3 * ft * ft)
     pool = worker_pool(workers)
