@@ -88,3 +88,14 @@ def test_planner_results_share_one_vocabulary():
         names = {f.name for f in fields}
         bad += [f"{name}: no {v}" for v in VOCABULARY if v not in names and not hasattr(cls, v)]
     assert bad == []
+
+
+def test_one_motor_naming():
+    """The motors are named T_i,i+1 (the thesis's naming: the motor between body i and body i + 1, body
+    1 the ground) by one function, with an underscore from 9 links on so that T9_10 and
+    T91_0 cannot be confused; the older names are the same function."""
+    from robopt import analysis, planning, store
+    from robopt.model import motor_names
+    assert motor_names(3) == ["T12", "T23", "T34"]
+    assert motor_names(9)[-2:] == ["T8_9", "T9_10"] and motor_names(8)[-1] == "T89"
+    assert planning.motor_names is store.motor_names is analysis.torque_names is motor_names

@@ -783,7 +783,10 @@ def _slowed(arm, x, N, n, bounds):
     the bounds exactly: a warm start from a coarser grid (whose torques between its nodes
     exceed the bounds by a few per cent) then starts feasible and IPOPT stays in the
     optimum's basin (on the thesis ellipse 41 -> 201 nodes, the other options as before: 61
-    iterations instead of 77)."""
+    iterations instead of 77).  On a moving web the rows that carry the web's displacement
+    (v0·tf) are then off by v0·Δtf, so the start is feasible for the torques only; the web
+    laps of bench/bench_webtime.py --min-time are the same to 5 digits with it (re-measured
+    2026-12-16 21:37: 0.34907, 0.34115, 0.33291, 0.31837 s)."""
     X, tf = _unpack(x, N, n)
     ratio = between_ratio(arm, X, tf, n, bounds, points=2)
     if not ratio > 1.0:

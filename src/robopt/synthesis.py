@@ -1197,10 +1197,12 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
     if corners >= K:
         # each corner is a rest of the tool: the torques of a motion that stops there
         # carry about one cycle per corner, more than K free frequencies per motor follow
-        out.insert(0, f"the path has {corners} corners where the tool must come to rest (or turn "
-                      f"sharply), as many as or more than the {K} Fourier terms per motor tried: "
-                      f"allow more terms and time (--max-terms 10 --time-limit 60), or split the "
-                      f"path at its corners")
+        more = "allow more terms and time (--max-terms 10 --time-limit 60), or split" if K < 10 \
+            else "allow more time (--time-limit 60), or split"
+        out.insert(0, f"the path has {corners} corner{'s' if corners != 1 else ''} where the tool "
+                      f"must come to rest (or turn sharply), as many as or more than the {K} "
+                      f"Fourier term{'s' if K != 1 else ''} per motor tried: {more} the path at "
+                      f"its corners")
     if K < 10:
         # orders whose design variables outnumber the residuals of N points are
         # solved on a multiple of N segments (solve_segments): K is not capped by N
