@@ -409,6 +409,41 @@ def path_breaks(table) -> np.ndarray:
     return np.asarray(table.s_of_u(bp), dtype=float) if bp.size else np.empty(0)
 
 
+#: An interior breakpoint where the path's unit tangent turns by more than this (rad) is a
+#: corner (a kink): there the tool's velocity changes direction in no time unless it is at
+#: rest, which takes an unbounded torque.
+KINK_TOL = 1e-4
+
+
+def tangent_kinks(table, tol: float = KINK_TOL):
+    """The path's corners: ``(s, angle)``, the arc lengths (length unit) of the interior
+    breakpoints where the unit tangent turns by more than ``tol`` and the turn there
+    (rad, in (tol, π]); empty arrays on a smooth (G1) path."""
+    bs = path_breaks(table)
+    if not bs.size:
+        return bs, bs
+    t_in = table.frame_at_s(bs, side="left")[1]
+    t_out = table.frame_at_s(bs, side="right")[1]
+    ang = np.arccos(np.clip(np.sum(t_in * t_out, axis=1), -1.0, 1.0))
+    keep = ang > tol
+    return bs[keep], ang[keep]
+
+
+def refuse_kinks(table, what: str) -> None:
+    """InfeasibleError if the path has corners: a motion at a constant speed > 0 (``what``)
+    cannot pass one (the velocity's direction would jump: an unbounded torque)."""
+    ks, ang = tangent_kinks(table)
+    if ks.size:
+        p = table.point_at_s(ks[:1])[0]
+        raise InfeasibleError(
+            f"{what}: the path has {ks.size} corner{'s' if ks.size != 1 else ''} (the first at "
+            f"s = {ks[0]:.6g}, point ({p[0]:.6g}, {p[1]:.6g}), where the tangent turns "
+            f"{math.degrees(ang[0]):.4g} deg): at a constant speed the tool's velocity would "
+            "change direction in no time there, which takes an unbounded torque (V* = 0). "
+            "Round the corners (fillets, or a spline through the points), or plan a motion that "
+            "stops at them: robopt plan --time-optimal")
+
+
 def check_grid(table, samples: int) -> np.ndarray:
     """``samples`` equal arc-length steps on [0, length], plus both sides of every
     breakpoint (s_b ∓ :data:`BREAK_SIDE` × length, and s_b itself); sorted, unique."""
@@ -598,6 +633,7 @@ def max_speed(arm: Arm, path, *, torque_max=None, samples=DEFAULT_SAMPLES, redun
                          "web motion", "planning")
     kw = dict(redundancy=redundancy, hold=hold, elbow=elbow, web_speed=web_speed,
               singular_sin=singular_sin)
+    refuse_kinks(table, "no constant top speed V*")
     grid = check_grid(table, N)
     ik = path_ik(arm, table, s=grid, redundancy=redundancy, hold=hold, elbow=elbow,
                  singular_sin=singular_sin)

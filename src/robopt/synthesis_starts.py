@@ -42,7 +42,9 @@ HOLD_OFFSETS_DEG = (0, 30, -30, 60, -60, 90, -90, 120, -120, 150, -150, 180)
 def _planned_torques(arm, path, speed, ramp, redundancy, samples, hold):
     from .planning import path_torques
     from .timeopt import ramped_motion
-    m = ramped_motion(arm, path, speed, ramp=ramp, samples=samples, redundancy=redundancy, hold=hold)
+    # a start guess only: on a path with corners its torques miss their impulses
+    m = ramped_motion(arm, path, speed, ramp=ramp, samples=samples, redundancy=redundancy, hold=hold,
+                      corners="ignore")
     return m.t, path_torques(arm, m)
 
 

@@ -50,8 +50,8 @@ from .dynamics import inverse_dynamics
 from .errors import InfeasibleError, InputError
 from .model import Arm
 from .planning import (DEFAULT_SAMPLES, SINGULAR_SIN, Motion, PathIK, actuator_sizing,
-                       check_grid, path_ik, path_rates, path_table, solve_path_points,
-                       torque_bounds, web_speed_of)
+                       check_grid, path_ik, path_rates, path_table, refuse_kinks,
+                       solve_path_points, tangent_kinks, torque_bounds, web_speed_of)
 
 #: Default number of grid points of the time-optimal profile.
 DEFAULT_GRID = 1000
@@ -185,8 +185,8 @@ def _motion_from_law(arm, table, t, s, sd, sdd, speed, *, redundancy, hold, elbo
 def ramped_motion(arm: Arm, path, speed: float, *, ramp: float | None = None,
                   ramp_time: float | None = None, shape: str = "quintic",
                   samples: int = DEFAULT_SAMPLES, t=None, redundancy: str = "tool", hold=None,
-                  elbow=None, web_speed=None, singular_sin: float = SINGULAR_SIN
-                  ) -> ProfiledMotion:
+                  elbow=None, web_speed=None, singular_sin: float = SINGULAR_SIN,
+                  corners: str = "refuse") -> ProfiledMotion:
     """θ, ω, α along the path at constant speed V with smooth ramps from and to rest.
 
     Parameters
@@ -199,6 +199,10 @@ def ramped_motion(arm: Arm, path, speed: float, *, ramp: float | None = None,
     t : optional (N,) times, s.
     redundancy, hold, elbow, singular_sin : as :func:`robopt.planning.path_ik`.
     web_speed : override of ``arm.web_speed`` (used only for ``"web"`` paths).
+    corners : "refuse" (default): a path with corners (:func:`robopt.planning.tangent_kinks`)
+        raises InfeasibleError — at a cruise speed the velocity jumps there, an unbounded
+        torque the samples would not show; "ignore": the motion anyway (a start guess only,
+        e.g. for the synthesis; its torques miss the corners' impulses).
 
     Returns
     -------
@@ -207,6 +211,10 @@ def ramped_motion(arm: Arm, path, speed: float, *, ramp: float | None = None,
     ``J α = p''(s) ṡ² + p'(s) s̈ − J̇(ω) ω`` (exact, no differencing).
     """
     table = path_table(path)
+    if corners not in ("refuse", "ignore"):
+        raise InputError("corners", corners, "must be 'refuse' or 'ignore'", "timeopt")
+    if corners == "refuse":
+        refuse_kinks(table, f"no motion at a constant speed of {speed:g}")
     law = ramp_law(table.total, speed, ramp=ramp, ramp_time=ramp_time, shape=shape)
     if t is None:
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (
@@ -790,6 +798,10 @@ def time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRID,
     with np.errstate(divide="ignore"):
         xmax_w = (wb[None, :] / co.dphi) ** 2
     xmax = xmax_w.min(axis=1)
+    # at a corner of the path (the tangent turns) the tool must be at rest: ṡ = 0 there
+    kinks = tangent_kinks(table)[0]
+    if kinks.size:
+        xmax[np.isin(s, kinks)] = 0.0
     scale, first, solves = 1.0, None, 0
     while True:
         topp = _topp_numba if solver == "numba" else _topp_toppra

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import ConvergenceError, InfeasibleError, InputError
 from ..model import Arm
 from ..optimal import accepted
-from ..planning import max_speed, motor_names, path_table, torque_bounds
+from ..planning import max_speed, motor_names, path_table, refuse_kinks, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
 from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
@@ -124,6 +124,7 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         raise InputError("arm", getattr(arm, "n", arm), "must be an Arm with at least 3 links",
                          "redundancy")
     table = path_table(path)
+    refuse_kinks(table, "no constant top speed V* with optimised redundancy")
     tb, _ = torque_bounds(arm, torque_max)
     held_idx, pair = _layout(arm.n, redundancy)
     for name, v, lo in (("terms", terms, 0), ("samples", samples, 16),
