@@ -89,3 +89,18 @@ def test_plan_at_a_given_speed_refuses_a_corner(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "no motion at a constant speed of 1: the path has 3 corners" in err
     assert "Traceback" not in err
+
+
+def test_moving_web_time_optimal_refuses_a_corner(tmp_path, capsys):
+    # the web planner's grid would pass the corners at speed: refused, not a wrong lap
+    f = tmp_path / "rect.toml"
+    f.write_text(dumps_path(Polyline(PTS, closed=True, frame="web")))
+    design = tmp_path / "web.toml"
+    design.write_text(open("examples/thesis-1984.toml").read().replace(
+        "[web]\nspeed = 0.0", "[web]\nspeed = 0.5"))
+    assert "speed = 0.5" in design.read_text()
+    assert main(["plan", str(design), "--path", str(f), "--torque-max", "20",
+                 "--time-optimal"]) == 1
+    err = capsys.readouterr().err
+    assert "no time-optimal profile on the moving web: the path has 3 corners" in err
+    assert "Traceback" not in err

@@ -429,19 +429,23 @@ def tangent_kinks(table, tol: float = KINK_TOL):
     return bs[keep], ang[keep]
 
 
-def refuse_kinks(table, what: str) -> None:
-    """InfeasibleError if the path has corners: a motion at a constant speed > 0 (``what``)
-    cannot pass one (the velocity's direction would jump: an unbounded torque)."""
+CONSTANT_SPEED_AT_CORNERS = (
+    "at a constant speed the tool's velocity would change direction in no time there, which "
+    "takes an unbounded torque (V* = 0). Round the corners (fillets, or a spline through the "
+    "points), or plan a motion that stops at them: robopt plan --time-optimal")
+
+
+def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS) -> None:
+    """InfeasibleError if the path has corners (:func:`tangent_kinks`): ``what`` cannot be
+    done, ``why`` (default: a motion at a constant speed > 0 cannot pass one — the velocity's
+    direction would jump, an unbounded torque)."""
     ks, ang = tangent_kinks(table)
     if ks.size:
         p = table.point_at_s(ks[:1])[0]
         raise InfeasibleError(
             f"{what}: the path has {ks.size} corner{'s' if ks.size != 1 else ''} (the first at "
             f"s = {ks[0]:.6g}, point ({p[0]:.6g}, {p[1]:.6g}), where the tangent turns "
-            f"{math.degrees(ang[0]):.4g} deg): at a constant speed the tool's velocity would "
-            "change direction in no time there, which takes an unbounded torque (V* = 0). "
-            "Round the corners (fillets, or a spline through the points), or plan a motion that "
-            "stops at them: robopt plan --time-optimal")
+            f"{math.degrees(ang[0]):.4g} deg): {why}")
 
 
 def check_grid(table, samples: int) -> np.ndarray:

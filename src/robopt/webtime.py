@@ -67,7 +67,7 @@ from .ik import UnreachableError, analytic_fixed_first, analytic_fixed_last, hel
 from .model import Arm
 from .optimal import SolverCache, accepted, arm_key, ipopt_solver, solve_status
 from .paths import ArcLengthTable, Path
-from .planning import torque_bounds
+from .planning import refuse_kinks, torque_bounds
 from .timeopt import interval_times, topp_profile
 
 DEFAULT_GRID = 201
@@ -371,6 +371,10 @@ def web_time_optimal(arm: Arm, path, *, torque_max=None, grid: int = DEFAULT_GRI
     if getattr(table.path, "frame", "absolute") != "web":
         v0 = 0.0
     tb, wb = torque_bounds(arm, torque_max)
+    refuse_kinks(table, "no time-optimal profile on the moving web", why=(
+        "the tool would have to rest on the fabric at every corner, which this planner does not "
+        "model yet (its grid would pass them at speed). Round the corners (fillets, or a spline "
+        "through the points)"))
     held, pair = _layout(n, redundancy)
     if hold is None:
         hold = np.asarray(arm.theta0, dtype=float)[held]
