@@ -424,6 +424,10 @@ def tangent_kinks(table, tol: float = KINK_TOL):
         return bs, bs
     t_in = table.frame_at_s(bs, side="left")[1]
     t_out = table.frame_at_s(bs, side="right")[1]
+    # normalised here: a view of the table (redundancy.web's sheared one) may not give unit
+    # tangents
+    t_in = t_in / np.hypot(*t_in.T)[:, None]
+    t_out = t_out / np.hypot(*t_out.T)[:, None]
     ang = np.arccos(np.clip(np.sum(t_in * t_out, axis=1), -1.0, 1.0))
     keep = ang > tol
     return bs[keep], ang[keep]
