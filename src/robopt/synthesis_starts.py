@@ -198,16 +198,10 @@ PIECE_SAMPLES = 64
 
 def path_corners(table, min_turn_deg: float = CORNER_DEG) -> np.ndarray:
     """(C,) arc lengths of the path's interior breakpoints where the tangent turns
-    by more than ``min_turn_deg`` (one-sided tangents either side)."""
-    from .planning import path_breaks, path_frames
-    bp = path_breaks(table)
-    if bp.size == 0:
-        return bp
-    eps = 1e-7 * table.total
-    _, a, _ = path_frames(table, np.clip(bp - eps, 0.0, table.total))
-    _, b, _ = path_frames(table, np.clip(bp + eps, 0.0, table.total))
-    turn = np.degrees(np.abs(np.angle((a[:, 0] - 1j * a[:, 1]) * (b[:, 0] + 1j * b[:, 1]))))
-    return np.sort(bp[turn > min_turn_deg])
+    by more than ``min_turn_deg`` (:func:`robopt.planning.tangent_kinks`, the planners'
+    corners, with this coarser threshold: a start rests only at a marked corner)."""
+    from .planning import tangent_kinks
+    return np.sort(tangent_kinks(table, tol=np.radians(min_turn_deg))[0])
 
 
 def stop_timing(total: float, corners, lap: float, samples: int = 201):
