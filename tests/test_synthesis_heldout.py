@@ -23,9 +23,8 @@ from robopt.synthesis import solve_segments, synthesize
 
 from reference import EXAMPLES
 from suites.synthesis_heldout import FAST_HELD_OUT, HELD_OUT
-from suites.synthesis_paths import resimulated_error
+from suites.synthesis_paths import default_synthesis_accepted
 
-ACCEPT = 1e-3  # ft^2, issue #12's acceptance
 BY_NAME = {name: (path, arm) for name, path, arm in HELD_OUT}
 
 
@@ -46,10 +45,7 @@ def test_held_out_suite_is_varied_and_inside_each_arms_workspace():
 @pytest.mark.parametrize("name", FAST_HELD_OUT)
 def test_default_synthesis_converges_on_held_out_paths(name):
     path, arm = BY_NAME[name]
-    r = synthesize(arm, path)
-    assert r.converged, r.message
-    e, g = resimulated_error(r, path, 20)
-    assert e <= ACCEPT
+    r, e, g = default_synthesis_accepted(arm, path)
     # chord length and linear interpolation on 40001 samples: ~1e-7 ft per point
     assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
     np.testing.assert_allclose(g, r.generated, atol=5e-4)

@@ -22,9 +22,8 @@ from robopt.synthesis_starts import (fit_error, natural_timing, path_corners, re
 
 from suites.synthesis_heldout import HELD_OUT
 from suites.synthesis_heldout2 import FAST_HELD_OUT2, HELD_OUT2
-from suites.synthesis_paths import resimulated_error
+from suites.synthesis_paths import default_synthesis_accepted
 
-ACCEPT = 1e-3  # ft^2, issue #12's acceptance
 BY_NAME = {name: (path, arm) for name, path, arm in HELD_OUT + HELD_OUT2}
 SQUARE = Polyline([(1.8, -0.4), (1.8, 0.0), (2.2, 0.0), (2.2, -0.4), (2.6, -0.4), (2.6, 0.0)])
 
@@ -111,20 +110,14 @@ def test_the_two_held_out_failures_converge_by_default(name):
     # issue #12 acceptance on the two paths the last session left at F = 0.033 and
     # 0.51 ft^2: exit 0 and the independently re-simulated error <= 1e-3 ft^2
     path, arm = BY_NAME[name]
-    r = synthesize(arm, path)
-    assert r.converged, r.message
-    e, g = resimulated_error(r, path, 20)
-    assert e <= ACCEPT
+    r, e, g = default_synthesis_accepted(arm, path)
     assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
 
 
 @pytest.mark.parametrize("name", FAST_HELD_OUT2)
 def test_default_synthesis_converges_on_the_third_held_out_suite(name):
     path, arm = BY_NAME[name]
-    r = synthesize(arm, path)
-    assert r.converged, r.message
-    e, g = resimulated_error(r, path, 20)
-    assert e <= ACCEPT
+    r, e, g = default_synthesis_accepted(arm, path)
     np.testing.assert_allclose(g, r.generated, atol=5e-4)
 
 

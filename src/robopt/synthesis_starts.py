@@ -245,27 +245,40 @@ def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION):
     their initial angles (the arm's θ0) to ``h_end`` over the first ``blend`` of the
     path (quintic smoothstep), the pair on the initial configuration's branch; and
     the least |sin| of the pair (0 where a sample is out of reach)."""
-    from .ik import held_pair_ik
     from .planning import path_frames
+    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total)
+    p, p1, p2 = path_frames(table, s)
+    r, worst = _from_initial_branch(arm, p, hidx, h, (p1, p2), (h1, h2))
+    return r.theta, r.rates[0], r.rates[1], worst
+
+
+def _held_blend(arm, held_index, h_end, s, length):
+    """(indices, h, h'(s), h''(s)): the held angles from the arm's θ0 to ``h_end`` by a
+    quintic smoothstep over the first ``length`` of arc length."""
     hidx = list(held_index)
     h0 = np.asarray(arm.theta0, dtype=float)[hidx]
     dh = np.asarray(h_end, dtype=float) - h0
-    sb = max(blend * table.total, 1e-12)
+    sb = max(length, 1e-12)
     g, g1, g2 = _smoothstep(np.asarray(s) / sb)
-    h = h0[None, :] + np.outer(g, dh)
-    h1, h2 = np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
-    p, p1, p2 = path_frames(table, s)
+    return hidx, h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
+
+
+def _from_initial_branch(arm, target, hidx, h, target_rates, held_rates):
+    """The kernel :func:`robopt.ik.held_pair_ik` on the elbow branch that starts at the
+    arm's initial configuration (ValueError if neither does), and the least |sin| of the
+    pair (0 where a sample is out of reach)."""
+    from .ik import held_pair_ik
     best = None
     for elbow in (1, -1):
-        r = held_pair_ik(arm, p, hidx, h, elbow=elbow, target_rates=(p1, p2), held_rates=(h1, h2))
+        r = held_pair_ik(arm, target, hidx, h, elbow=elbow, target_rates=target_rates,
+                         held_rates=held_rates)
         d = np.abs(np.angle(np.exp(1j * (r.theta[0] - np.asarray(arm.theta0))))).max()
         if best is None or d < best[0]:
             best = (d, r)
     d, r = best
     if d > 1e-6:
         raise ValueError("the resolution does not start at the arm's initial configuration")
-    worst = 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
-    return r.theta, r.rates[0], r.rates[1], worst
+    return r, 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
 
 
 def natural_timing(path, table, lap: float, ramp_fraction: float = 0.25, samples: int = 241):
@@ -312,31 +325,15 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
         om = d1 * sd[:, None]
         al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
         return t, inverse_dynamics(arm, th, om, al), worst
-    from .ik import held_pair_ik
     from .planning import path_frames
-    hidx = list(held_index)
-    h0 = np.asarray(arm.theta0, dtype=float)[hidx]
-    dh = np.asarray(h_end, dtype=float) - h0
-    sb = max(BLEND_FRACTION * table.total, 1e-12)
-    g, g1, g2 = _smoothstep(s / sb)
-    h = h0[None, :] + np.outer(g, dh)
-    h1, h2 = np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)  # d/ds, d²/ds²
+    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, BLEND_FRACTION * table.total)
     hd = h1 * sd[:, None]
     hdd = h2 * sd[:, None] ** 2 + h1 * sdd[:, None]
     p, p1, p2 = path_frames(table, s)
     q = p + np.outer(t, (0.0, web_speed))
     qd = p1 * sd[:, None] + np.array([0.0, web_speed])
     qdd = p2 * sd[:, None] ** 2 + p1 * sdd[:, None]
-    best = None
-    for elbow in (1, -1):
-        r = held_pair_ik(arm, q, hidx, h, elbow=elbow, target_rates=(qd, qdd), held_rates=(hd, hdd))
-        d = np.abs(np.angle(np.exp(1j * (r.theta[0] - np.asarray(arm.theta0))))).max()
-        if best is None or d < best[0]:
-            best = (d, r)
-    d, r = best
-    if d > 1e-6:
-        raise ValueError("the resolution does not start at the arm's initial configuration")
-    worst = 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
+    r, worst = _from_initial_branch(arm, q, hidx, h, (qd, qdd), (hd, hdd))
     return t, inverse_dynamics(arm, r.theta, r.rates[0], r.rates[1]), worst
 
 

@@ -76,3 +76,19 @@ def resimulated_error(r, path, segments):
 SUITE = _suite()
 FAST = ("ellipse rotated 35 deg", "ellipse clockwise", "line vertical", "rounded rectangle",
         "S-curve spline", "line on the web")
+
+
+#: ft^2: issue #12's acceptance of a default synthesis (exit 0 and the re-simulated error)
+ACCEPT = 1e-3
+
+
+def default_synthesis_accepted(arm, path, segments=20):
+    """The default synthesis of ``path``, checked against issue #12's acceptance: converged,
+    and the independently re-simulated error (:func:`resimulated_error`) <= ACCEPT.
+    Returns (result, re-simulated error, re-simulated points)."""
+    from robopt.synthesis import synthesize
+    r = synthesize(arm, path, segments=segments)
+    assert r.converged, r.message
+    e, g = resimulated_error(r, path, segments)
+    assert e <= ACCEPT
+    return r, e, g
