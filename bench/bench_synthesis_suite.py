@@ -16,6 +16,8 @@ tried does not depend on the machine's load; wall time does.
 
     .venv/bin/python bench/bench_synthesis_suite.py [--held-out | --both | --third | --all] [--workers N] [name ...]
 
+``--corners`` runs tests/suites/synthesis_corners.py (paths with many corners: stars,
+polygons, a zig-zag, a cross, a square wave, SVG paths mixing arcs and lines; corners12).
 ``--probe`` runs tests/suites/synthesis_probe.py (a fourth set, for development).
 ``--thesis`` times the thesis ellipse from the thesis guess instead.
 ``--third`` runs tests/suites/synthesis_heldout2.py (the generalisation guard, written
@@ -44,6 +46,7 @@ from robopt.model import arm_to_dict, thesis_arm  # noqa: E402
 from robopt.paths import dumps_path  # noqa: E402
 from robopt.synthesis import synthesize  # noqa: E402
 from suites.synthesis_heldout import HELD_OUT  # noqa: E402
+from suites.synthesis_corners import CORNERS  # noqa: E402
 from suites.synthesis_heldout2 import HELD_OUT2  # noqa: E402
 from suites.synthesis_probe import PROBE  # noqa: E402
 from suites.synthesis_paths import SUITE, resimulated_error  # noqa: E402
@@ -118,7 +121,8 @@ def main(argv):
     held = "--held-out" in argv or "--both" in argv or "--all" in argv
     third = "--third" in argv or "--all" in argv
     probe = "--probe" in argv
-    dev = "--all" in argv or not ({"--held-out", "--third", "--probe"} & set(argv))
+    corners = "--corners" in argv
+    dev = "--all" in argv or not ({"--held-out", "--third", "--probe", "--corners"} & set(argv))
     extra = []
     if "--workers" in argv:
         extra = ["--workers", argv[argv.index("--workers") + 1]]
@@ -131,6 +135,8 @@ def main(argv):
         suites.append(("held-out suite", HELD_OUT))
     if third:
         suites.append(("third (held-out 2) suite", HELD_OUT2))
+    if corners:
+        suites.append(("corners suite", CORNERS))
     if probe:
         suites.append(("probe set", PROBE))
     with tempfile.TemporaryDirectory() as tmp:

@@ -684,6 +684,18 @@ HOPELESS_SECONDS = 0.5  # s of CPU: a start that has not halved its error by the
 HOPELESS_RATIO = 0.5  # ... (best <= this x its initial error) is cut short
 START_SECONDS = 2.5  # s of CPU: one start is cut short after max(this, time_limit / 4)
 MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
+#: paths with many corners (issue #12, corners12; absolute paths with at least
+#: SWEEP_CORNERS corners, synthesis_starts.path_corners): the automatic order goes up to
+#: CORNER_MAX_TERMS; after pass 1's order SWEEP_AFTER the orders SWEEP_ORDERS are tried
+#: from the fits of the first SWEEP_STARTS smooth stand-in motions; the default budget
+#: grows by CORNER_SECONDS per corner, at most CORNER_SECONDS_MAX
+SWEEP_CORNERS = 4
+CORNER_MAX_TERMS = 10
+SWEEP_AFTER = 3
+SWEEP_ORDERS = (8, 10, 6, 9, 7)
+SWEEP_STARTS = 2
+CORNER_SECONDS = 0.5
+CORNER_SECONDS_MAX = 4.0
 
 
 def worker_pool(workers: int):
@@ -821,6 +833,14 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
             yield label, g
 
 
+def _sweep_guesses(setup, terms, tmax):
+    """The corner sweep's starts at order ``terms``: the fits of the first
+    ``SWEEP_STARTS`` smooth stand-in motions (:meth:`_Setup.ranked_motions`)."""
+    from .synthesis_starts import STAND_IN_LABEL, fitted_guesses
+    stand = [m for m in setup.ranked_motions(tmax) if m[0].startswith(STAND_IN_LABEL)]
+    yield from fitted_guesses(stand[:SWEEP_STARTS], terms)
+
+
 def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont, deadline,
                  start_seconds=None, cut_ok=None, pool=None, workers=1):
     """One model order: the starts in turn, then (if still above target) the
@@ -923,7 +943,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                seed: int = 0, torque_max=None, use_angle_bounds: bool = True,
                accept: float = 0.01, progress=None, t_max: float | None = None,
                rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
-               auto: bool = True, end_point: bool = False, max_terms: int = MAX_TERMS,
+               auto: bool = True, end_point: bool = False, max_terms: int | None = None,
                events=None, time_limit: float | str | None = "auto", workers: int = 1,
                _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
@@ -985,8 +1005,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         raise InputError("segments", segments, "must be an integer in [2, 500]")
     if terms is not None and (not isinstance(terms, (int, np.integer)) or not 1 <= terms <= 10):
         raise InputError("terms", terms, "must be an integer in [1, 10] (or None: automatic)")
-    if not isinstance(max_terms, (int, np.integer)) or not 1 <= max_terms <= 10:
-        raise InputError("max_terms", max_terms, "must be an integer in [1, 10]")
+    if max_terms is not None and (not isinstance(max_terms, (int, np.integer)) or not 1 <= max_terms <= 10):
+        raise InputError("max_terms", max_terms, "must be an integer in [1, 10] (or None: automatic)")
     if speed is not None and not (np.isfinite(speed) and speed > 0):
         raise InputError("speed", speed, "must be a finite speed > 0")
     if not (np.isfinite(speed_weight) and speed_weight >= 0):
@@ -1017,6 +1037,15 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             raise InputError("guess", f"{g.size} values",
                              f"needs {sizes} values ({arm.n} motors x (1 + 3 x K terms))")
         user = [("user", g)]
+    table = ArcLengthTable(path)
+    web = getattr(path, "frame", "absolute") == "web"
+    from .synthesis_starts import path_corners
+    corners = path_corners(table).size
+    # many corners (an absolute path): more orders, a longer budget and the sweep of
+    # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
+    many = not web and corners >= SWEEP_CORNERS
+    if max_terms is None:
+        max_terms = CORNER_MAX_TERMS if many else MAX_TERMS
     orders = [terms] if terms is not None else list(range(1, max_terms + 1))
     if terms is None and user:
         orders = [k for k in orders if k >= _order_of(user[0][1].size, arm.n)] or [_order_of(user[0][1].size, arm.n)]
@@ -1027,9 +1056,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                          f"({arm.n} motors, {orders[0]} term(s)): {segments + 1} points give only "
                          f"{residuals} residuals; use at least "
                          f"{int(np.ceil(fourier_size(arm.n, orders[0]) / 2)) - 1} segments")
-    table = ArcLengthTable(path)
     desired, _, _ = table.equal_arc(segments)
-    web = getattr(path, "frame", "absolute") == "web"
     if not web or arm.web_speed == 0:
         check_workspace(arm, desired)
     arm, moved = start_on_path(arm, desired[0])
@@ -1055,6 +1082,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if time_limit == "auto":
         bounded = tmax is not None or lo is not None or end_point
         time_limit = TIME_LIMIT * (4 if bounded else 1)
+        if many:
+            time_limit += min(CORNER_SECONDS * corners, CORNER_SECONDS_MAX)
     deadline = None if time_limit is None else _budget_clock() + time_limit
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
     ftol = 1e-8 if polish else 1e-2
@@ -1100,15 +1129,35 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             # below's best design + a new small term) and the first FIRST_STARTS
             # fresh starts (the exact motions' fits at this order first)
             by_k, tried_at = {}, {}
+
+            def keep(K, r):
+                tried_at.setdefault(K, set()).update(d["guess"] for d in r.starts)
+                if K not in by_k or r.structural_error < by_k[K].structural_error:
+                    by_k[K] = r
+            swept = not (many and auto and terms is None)
             for K in orders:
                 if late():
                     break
+                if not swept and K > SWEEP_AFTER:
+                    # many corners: the high orders straight from the smooth stand-in's fits
+                    # (measured: the 10-vertex star at K = 8 in 1.2 s from the first one,
+                    # where the orders' climb needs 36 s)
+                    swept = True
+                    for Ks in [k for k in SWEEP_ORDERS if orders[0] <= k <= orders[-1]]:
+                        if late():
+                            break
+                        r = run(Ks, _sweep_guesses(setup, Ks, tmax), False, "corner sweep", order_tol)
+                        keep(Ks, r)
+                        if done(r):
+                            break
+                    if done(state["best"]):
+                        break
                 warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
                 first = itertools.islice(_guesses(setup, K, user if K == orders[0] else [], [], auto,
-                                                  starts, seed, tmax), FIRST_STARTS)
-                r = by_k[K] = run(K, itertools.chain(warm, first), False, "warm" if warm else "starts",
-                                  order_tol)
-                tried_at[K] = {d["guess"] for d in r.starts}
+                                                  starts, seed, tmax, skip=tried_at.get(K, ())),
+                                         FIRST_STARTS)
+                r = run(K, itertools.chain(warm, first), False, "warm" if warm else "starts", order_tol)
+                keep(K, r)
                 if done(r):
                     break
             # pass 2: every other start and the continuation in segments at each

@@ -408,6 +408,10 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     return out
 
 
+#: how the labels of the smooth stand-in motions begin
+STAND_IN_LABEL = "resolved (smooth stand-in through the points):"
+
+
 def stand_in_motions(arm, path, points, torque_max=None, peak=20.0, web_speed=0.0):
     """[(label, t, T), ...]: the :func:`resolved_motions` on the path's own timing
     ("natural") along a smooth stand-in of the path — the periodic (closed path) or
@@ -424,7 +428,7 @@ def stand_in_motions(arm, path, points, torque_max=None, peak=20.0, web_speed=0.
         out = resolved_motions(arm, stand, table, torque_max, peak, kind="natural", web_speed=web_speed)
     except (RobotError, ValueError, FloatingPointError):
         return []
-    return [(label.replace("resolved:", "resolved (smooth stand-in through the points):", 1), t, T)
+    return [(label.replace("resolved:", STAND_IN_LABEL, 1), t, T)
             for label, t, T in out]
 
 

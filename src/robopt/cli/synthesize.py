@@ -11,7 +11,7 @@ import numpy as np
 from ..analysis import fourier_text
 from ..model import arm_to_dict, load_arm
 from ..paths import load_path
-from ..synthesis import MAX_TERMS, TIME_LIMIT, synthesize
+from ..synthesis import CORNER_MAX_TERMS, MAX_TERMS, SWEEP_CORNERS, TIME_LIMIT, synthesize
 from ..validate import MAX_GUESS, MAX_STARTS, integer
 from .common import emit_json, parse_floats, torque_bounds_option
 from .runs import add_record_option, record_run
@@ -30,8 +30,9 @@ def register(p):
     p.add_argument("--terms", type=int, default=None,
                    help="Fourier terms per motor K, fixed (default: automatic, K = 1, 2, ... --max-terms "
                         "until the structural error meets the target; K = 1 is the thesis)")
-    p.add_argument("--max-terms", type=int, default=MAX_TERMS,
-                   help=f"highest K the automatic model order tries (default {MAX_TERMS})")
+    p.add_argument("--max-terms", type=int, default=None,
+                   help=f"highest K the automatic model order tries (default {MAX_TERMS}; "
+                        f"{CORNER_MAX_TERMS} on a path with {SWEEP_CORNERS} or more corners)")
     p.add_argument("--t-max", type=float, default=None,
                    help="longest motion considered, s (default 20)")
     p.add_argument("--time-limit", type=float, default=None,
