@@ -39,6 +39,10 @@ from .torque import fourier_size
 
 
 EQ_TOL = 1e-6  # equality constraints hold to this (length units)
+#: accepted integrator steps of one motion at most: a motion that needs more to cover
+#: the path is not reached (measured: the suites' motions take at most ~21 000; on a
+#: 19-corner zig-zag a few wild high-order designs took 100 000 steps, 1.2 s each)
+MAX_STEPS = 40_000
 
 #: CPU seconds spent by worker processes on this process's starts (``workers``)
 _worker_cpu = [0.0]
@@ -95,7 +99,7 @@ class SynthesisProblem:
         n = self.arm.n
         P = np.asarray(x, dtype=float).reshape(n, 1 + 3 * self.terms)
         t, Y, status, _, _, _ = _d.integrate(self._y0, self.t_max, self._targets, 1, self.rtol,
-                                             self.atol, 100_000, self._prm, 0, P, np.zeros(2),
+                                             self.atol, MAX_STEPS, self._prm, 0, P, np.zeros(2),
                                              _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
         return t, Y, status == _d.STATUS_OK
 
@@ -233,6 +237,7 @@ class SynthesisResult:
     terms: int = 1
     terms_tried: list = field(default_factory=list)
     advice: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
 
     @property
     def segments(self) -> int:
@@ -258,6 +263,7 @@ class SynthesisResult:
             "violations": self.violations, "reached": self.reached,
             "terms_tried": [dict(k) for k in self.terms_tried],
             "advice": list(self.advice),
+            "warnings": list(self.warnings),
             "units": {"length": arm.unit_names["length"], "torque": arm.unit_names["torque"],
                       "time": "s", "frequency": "rad/s"},
         }
@@ -426,7 +432,8 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                        ftol: float = 1e-2, stage: str = "", events=None,
                        deadline: float | None = None,
                        start_seconds: float | None = None,
-                       cut_ok: float | None = None, pool=None, workers: int = 1) -> SynthesisResult:
+                       cut_ok: float | None = None, pool=None, workers: int = 1,
+                       target_error=None) -> SynthesisResult:
     """Minimise the structural error from each guess in turn; keep the best.
 
     ``guesses`` is an iterable of (label, x), consumed lazily.  Stops early once
@@ -440,6 +447,8 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
     runs the unconstrained phases of ``workers`` starts at a time there (no
     ``progress`` during them); the starts are then taken in order exactly as in
     the serial loop, so the result is the same (up to the CPU-time budgets).
+    ``target_error(x)``: the error compared with ``target`` (default: this
+    problem's; an order solved on finer segments passes the user's points' error).
     """
     t0 = time.perf_counter()
     tracker = _Tracker(problem, progress, t0, stage=stage)
@@ -482,6 +491,11 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             initial = e0
         tracker.start_best, tracker.best_x, tracker.start_e0 = math.inf, None, e0
         tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
+        if tracker.stop_at is not None and deadline is not None:
+            # a start begun near the end of the budget is cut DEADLINE_GRACE after it
+            # (the wall time of the command stays near the budget)
+            now = _budget_clock()
+            tracker.stop_at = min(tracker.stop_at, max(deadline, now) + DEADLINE_GRACE)
         tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
         cut = False
         try:
@@ -520,7 +534,8 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             events({"event": "done", "terms": problem.terms, "index": index, "label": label,
                     "stage": stage, "initial_error": e0, "error": e, "seconds": seconds,
                     "elapsed": time.perf_counter() - t0})
-        if target is not None and best[3] and best[1] <= target:
+        if target is not None and best[3] and (
+                best[1] if target_error is None else target_error(best[0])) <= target:
             break
     _worker_cpu[0] += pending_cpu
     if best is None:
@@ -683,13 +698,15 @@ TIME_LIMIT = 10.0  # s of CPU: no new start or order after this (default); None:
 HOPELESS_SECONDS = 0.5  # s of CPU: a start that has not halved its error by then ...
 HOPELESS_RATIO = 0.5  # ... (best <= this x its initial error) is cut short
 START_SECONDS = 2.5  # s of CPU: one start is cut short after max(this, time_limit / 4)
+DEADLINE_GRACE = 1.0  # s of CPU: ... and at most this long after the budget's end
 MAX_TERMS = 6  # the automatic model order tries K = 1 .. MAX_TERMS
+ACCEPT_FT2 = 1e-3  # ft^2: issue #12's bar; a converged result above it carries a warning
 #: paths with many corners (issue #12, corners12; absolute paths with at least
 #: SWEEP_CORNERS corners, synthesis_starts.path_corners): the automatic order goes up to
 #: CORNER_MAX_TERMS; after pass 1's order SWEEP_AFTER the orders SWEEP_ORDERS are tried
 #: from the fits of the first SWEEP_STARTS smooth stand-in motions; the default budget
 #: grows by CORNER_SECONDS per corner, at most CORNER_SECONDS_MAX
-SWEEP_CORNERS = 4
+SWEEP_CORNERS = 3
 CORNER_MAX_TERMS = 10
 SWEEP_AFTER = 3
 SWEEP_ORDERS = (8, 10, 6, 9, 7)
@@ -849,14 +866,16 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     user_m = setup.segments
     m = solve_segments(setup.arm.n, terms, user_m, setup.kw["speed"] is not None)
     problem = _problem(setup, terms, m)
+    par = dict(pool=pool, workers=workers)
     if m != user_m:
         # the order is solved on m = j N segments (the user's N points among them),
-        # so that its design variables are well determined; targets scale with the points
+        # so that its design variables are well determined; the tolerance of a cut start
+        # scales with the points, the target is met on the user's points themselves
+        # (a subset: their error is at most the m points')
         stage = f"K={terms} {m} segments "
         scale = (m + 1) / (user_m + 1)
-        target = target * scale
         cut_ok = None if cut_ok is None else cut_ok * scale
-    par = dict(pool=pool, workers=workers)
+        par["target_error"] = _problem(setup, terms).error
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
                                 start_seconds=start_seconds, cut_ok=cut_ok, **par)
@@ -1119,7 +1138,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # within 4 x accept of a segment (ORDER_TOL_FACTOR = 16 on the squares), at most
     # 1e-3 ft^2 (the acceptance of issue #12)
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
-    order_tol = min(ORDER_TOL_FACTOR * target, 1e-3 * ft * ft)
+    order_tol = min(ORDER_TOL_FACTOR * target, ACCEPT_FT2 * ft * ft)
     pool = worker_pool(workers)
     try:
         if len(orders) == 1:
@@ -1187,6 +1206,20 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if not result.converged:
         result.advice = advice(setup, result, tried, target)
         result.message = failure_message(result, tried, result.advice)
+    elif result.structural_error > ACCEPT_FT2 * ft * ft:
+        # inside the tool's tolerance (rms <= tolerance x the segment) but above the bar
+        # the automatic order aims at: said, not hidden (exit status unchanged)
+        unit = arm.unit_names["length"]
+        bar = ACCEPT_FT2 * ft * ft
+        result.warnings.append(
+            f"the structural error F = {result.structural_error:.3g} {unit}^2 is above "
+            f"{bar:.3g} {unit}^2, the error the automatic search aims at, though the rms point "
+            f"error {result.position_rms:.3g} {unit} is within the tolerance {limit:.3g} {unit} "
+            f"({tolerance:g} x the segment length)"
+            + (f"; a longer search may lower it (--time-limit {2 * time_limit:g}"
+               + (f" --max-terms {min(10, max(t['K'] for t in tried) + 2)}" if tried and
+                  max(t['K'] for t in tried) < 10 else "") + ")" if time_limit else ""))
+        result.message = f"converged; warning: {result.warnings[0]}"
     return result
 
 

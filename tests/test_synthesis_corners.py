@@ -1,0 +1,117 @@
+"""Default synthesis on paths with many corners (issue #12, corners12):
+tests/suites/synthesis_corners.py (stars, polygons, a zig-zag, a cross, a square
+wave, SVG paths mixing arcs and lines), a representative subset here (the whole
+suite: bench/bench_synthesis_suite.py --corners); the high-order sweep from the
+smooth stand-in; the warning when a converged result is above 1e-3 ft^2.
+
+Every accepted result is checked by the independent re-simulation of
+tests/suites/synthesis_paths.resimulated_error (robopt.simulate on 40001 equal
+time steps, chord lengths, linear interpolation).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from robopt.cli import main
+from robopt.model import arm_to_dict, thesis_arm
+from robopt.paths import ArcLengthTable, Ellipse, Polyline, dumps_path
+from robopt.synthesis import (ACCEPT_FT2, CORNER_MAX_TERMS, MAX_TERMS, SWEEP_CORNERS, SWEEP_ORDERS,
+                              synthesize)
+from robopt.synthesis_starts import path_corners
+
+from suites.synthesis_corners import CORNERS, FAST_CORNERS, regular_polygon
+from suites.synthesis_paths import ACCEPT, default_synthesis_accepted
+
+BY_NAME = {name: (path, arm) for name, path, arm in CORNERS}
+
+
+def _signed_area(points):
+    x, y = np.asarray(points).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def test_corner_suite_is_varied_and_inside_the_workspace():
+    assert len(CORNERS) >= 8 and set(FAST_CORNERS) <= set(BY_NAME)
+    names = " ".join(BY_NAME)
+    for word in ("10-vertex concave star", "{7/3}", "{5/2}", "octagon", "dodecagon", "zig-zag 10 teeth",
+                 "cross outline (12 corners)", "square wave", "SVG", "clockwise"):
+        assert word in names, word
+    counts, areas, opened = [], [], 0
+    for name, path, arm in CORNERS:
+        table = ArcLengthTable(path)
+        pts = table.equal_arc(400)[0]
+        r = np.hypot(*pts.T)
+        assert r.max() < arm.reach and r.min() > 0.5, name  # inside the fig. 19 arm's annulus
+        counts.append(path_corners(table).size)
+        if np.hypot(*(pts[0] - pts[-1])) > 1e-9:
+            opened += 1
+        else:
+            areas.append(_signed_area(pts[:-1]))
+    # many corners (the polylines' interior vertices, the SVG paths' sharp joins)
+    assert sum(c >= 6 for c in counts) >= 6 and max(counts) >= 11
+    assert opened >= 3 and any(a < 0 for a in areas) and any(a > 0 for a in areas)
+    # sizes and places varied: path lengths 2.2 .. 5.5 ft, centres spread across the workspace
+    lengths = [ArcLengthTable(p).total for _, p, _ in CORNERS]
+    assert min(lengths) < 2.5 and max(lengths) > 5.0
+    centres = np.array([ArcLengthTable(p).equal_arc(100)[0].mean(axis=0) for _, p, _ in CORNERS])
+    assert np.ptp(centres[:, 0]) > 0.8 and np.ptp(centres[:, 1]) > 1.2
+
+
+@pytest.mark.parametrize("name", FAST_CORNERS)
+def test_default_synthesis_meets_the_acceptance_on_paths_with_many_corners(name):
+    path, arm = BY_NAME[name]
+    r, e, g = default_synthesis_accepted(arm, path)
+    # chord length and linear interpolation on 40001 samples: ~1e-7 ft per point
+    assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
+    np.testing.assert_allclose(g, r.generated, atol=5e-4)
+    assert r.generated.shape == (21, 2) and r.segments == 20  # reported on the user's segments
+    assert not r.warnings  # at or below the bar: nothing to warn about
+    if name == "10-vertex concave star":
+        # 9 interior corners: the order passes MAX_TERMS via the sweep from the stand-in
+        phases = {t["phase"] for t in r.terms_tried}
+        assert "corner sweep" in phases and r.terms > MAX_TERMS
+        assert all(t["K"] <= CORNER_MAX_TERMS for t in r.terms_tried)
+
+
+def test_a_smooth_path_keeps_the_old_order_range_and_no_sweep():
+    r = synthesize(thesis_arm(), Ellipse(center=(2.2, 0.4), axes=(0.45, 0.8)))
+    assert r.converged and r.terms <= MAX_TERMS
+    assert all(t["phase"] != "corner sweep" for t in r.terms_tried)
+
+
+def test_max_terms_caps_the_corner_sweep():
+    # the octagon (7 interior corners >= SWEEP_CORNERS) with a short budget and
+    # --max-terms 6: the sweep, if reached, tries only its orders <= 6
+    path = Polyline(regular_polygon((2.0, -0.6), 0.4, 8, start_deg=22.5), closed=True)
+    assert path_corners(ArcLengthTable(path)).size >= SWEEP_CORNERS
+    r = synthesize(thesis_arm(), path, max_terms=6, time_limit=4.0)
+    assert all(t["K"] <= 6 for t in r.terms_tried)
+    assert [k for k in SWEEP_ORDERS if k <= 6] == [6]
+
+
+def test_a_converged_result_above_the_bar_says_so(tmp_path):
+    # K = 1 on the octagon: the rms point error is ~0.013 ft (F ~ 3.6e-3 ft^2 over 21
+    # points), inside a 0.2 x segment tolerance (0.024 ft) but above 1e-3 ft^2: exit 0,
+    # and the message and JSON carry a warning naming F and the bar
+    path = Polyline(regular_polygon((2.0, -0.6), 0.4, 8, start_deg=22.5), closed=True)
+    r = synthesize(thesis_arm(), path, terms=1, tolerance=0.2)
+    assert r.converged and r.structural_error > ACCEPT_FT2 == ACCEPT
+    assert len(r.warnings) == 1 and f"F = {r.structural_error:.3g} ft^2" in r.warnings[0]
+    assert "0.001 ft^2" in r.warnings[0] and r.message.startswith("converged; warning:")
+    assert r.to_dict()["warnings"] == r.warnings
+    # below the bar: no warning (the thesis's own K = 1 ellipse from the design's start)
+    ok = synthesize(thesis_arm(), Ellipse(center=(2.2, 0.4), axes=(0.45, 0.8)), terms=1)
+    assert ok.converged and ok.structural_error <= ACCEPT and ok.warnings == []
+    assert ok.message == "converged"
+
+
+def test_cli_json_reports_the_warning_and_exit_0(tmp_path, capsys):
+    design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
+    import tomli_w
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm())))
+    pfile.write_text(dumps_path(Ellipse(center=(2.2, 0.4), axes=(0.45, 0.8))))
+    rc = main(["synthesize", str(design), "--path", str(pfile), "--terms", "1", "--json", "--quiet"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0 and data["warnings"] == [] and data["structural_error"] <= ACCEPT
