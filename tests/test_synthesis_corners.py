@@ -82,13 +82,14 @@ def test_a_smooth_path_keeps_the_old_order_range_and_no_sweep():
 
 
 def test_max_terms_caps_the_corner_sweep():
-    # the octagon (7 interior corners >= SWEEP_CORNERS) with a short budget and
-    # --max-terms 6: the sweep, if reached, tries only its orders <= 6
-    path = Polyline(regular_polygon((2.0, -0.6), 0.4, 8, start_deg=22.5), closed=True)
+    # the 10-vertex star (9 interior corners >= SWEEP_CORNERS) with --max-terms 6: the
+    # sweep runs after K = 3 but tries only its orders <= 6 (of 8, 10, 6, 9, 7: just 6)
+    path, arm = BY_NAME["10-vertex concave star"]
     assert path_corners(ArcLengthTable(path)).size >= SWEEP_CORNERS
-    r = synthesize(thesis_arm(), path, max_terms=6, time_limit=4.0)
+    r = synthesize(arm, path, max_terms=6, time_limit=6.0)
+    sweep = [t["K"] for t in r.terms_tried if t["phase"] == "corner sweep"]
+    assert sweep == [6] and [k for k in SWEEP_ORDERS if k <= 6] == [6]
     assert all(t["K"] <= 6 for t in r.terms_tried)
-    assert [k for k in SWEEP_ORDERS if k <= 6] == [6]
 
 
 def test_a_converged_result_above_the_bar_says_so(tmp_path):
@@ -115,3 +116,15 @@ def test_cli_json_reports_the_warning_and_exit_0(tmp_path, capsys):
     rc = main(["synthesize", str(design), "--path", str(pfile), "--terms", "1", "--json", "--quiet"])
     data = json.loads(capsys.readouterr().out)
     assert rc == 0 and data["warnings"] == [] and data["structural_error"] <= ACCEPT
+
+
+def test_many_corners_on_a_two_link_arm_has_no_stand_in_and_no_sweep():
+    # the stand-in motions hold a link (three links or more): a two-link arm has none,
+    # so the corner sweep is skipped and the orders climb as before (no crash)
+    from robopt.model import Arm, Link
+    arm = Arm(links=(Link(length=1.5, mass=0.5, inertia=0.1, cg=0.75),
+                     Link(length=1.2, mass=0.3, inertia=0.05, cg=0.6)), units="ft-slug-s")
+    path = Polyline(regular_polygon((1.8, 0.3), 0.3, 8), closed=True)
+    r = synthesize(arm, path, time_limit=2.0)
+    assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
+    assert np.isfinite(r.structural_error)

@@ -1165,7 +1165,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     for Ks in [k for k in SWEEP_ORDERS if orders[0] <= k <= orders[-1]]:
                         if late():
                             break
-                        r = run(Ks, _sweep_guesses(setup, Ks, tmax), False, "corner sweep", order_tol)
+                        guesses = list(_sweep_guesses(setup, Ks, tmax))
+                        if not guesses:  # no stand-in motion (a two-link arm, an unreachable spline)
+                            break
+                        r = run(Ks, guesses, False, "corner sweep", order_tol)
                         keep(Ks, r)
                         if done(r):
                             break

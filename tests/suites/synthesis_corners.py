@@ -104,4 +104,4 @@ def _suite():
 
 
 CORNERS = _suite()
-FAST_CORNERS = ("10-vertex concave star", "octagon", "SVG slot (lines, arc, Bezier)")
+FAST_CORNERS = ("10-vertex concave star", "SVG bracket (open, arcs and lines)")
