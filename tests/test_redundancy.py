@@ -127,6 +127,26 @@ def test_open_lap_no_turn(open_no_turn):
     assert _recheck(open_no_turn) <= 1 + 1e-6
 
 
+def test_open_lap_never_below_the_periodic_optimum():
+    # The ellipse moved 0.05 ft toward the base: the nodes' tool angle rides the reach, its
+    # spline fit leaves the reach (before: ConvergenceError "no open-lap spline held angle
+    # stayed in the arm's reach"). A periodic lap is an open lap too, so the open lap's V*
+    # is at least the periodic coefficient optimum's (same full_turn), both verified.
+    moved = Ellipse(center=(2.6, 0.0), axes=(0.85, 0.7))
+    got = optimise_redundancy(ARM, moved, 20.0, full_turn=False, compare=False, lap="open",
+                              check_samples=4001)
+    per = optimise_redundancy(ARM, moved, 20.0, full_turn=False, compare=False, method="ipopt",
+                              check_samples=4001)
+    assert got.lap == "open" and got.turns[0] == 0
+    assert got.v_max >= per.v_max * (1 - 1e-3)  # the fit of a smooth optimum: 4e-4 measured
+    s = np.linspace(0.0, got.s[-1], 20001)
+    th, d1, d2 = got.ik_at(s)
+    ee = np.stack([np.cos(th) @ ARM.lengths, np.sin(th) @ ARM.lengths], axis=1)
+    assert np.abs(ee - ArcLengthTable(moved).point_at_s(s)).max() < 1e-9
+    T = got.v_max ** 2 * inverse_dynamics(ARM, th, d1, d2)
+    assert float(np.max(np.abs(T) / 20.0)) <= 1 + 1e-6
+
+
 def test_periodic_is_the_default(turn):
     assert turn.lap == "periodic"
 

@@ -59,6 +59,10 @@ FAST_POLISH = {"tol": 1e-6, "acceptable_tol": 1e-5, "mu_strategy": "adaptive"}
 #: at (70, 16); the full turn gives 11.75 with (100, 10), 11.837 with (70, 16); a fit
 #: on ~200 coefficients to the 201 nodes is ill-conditioned (it oscillates).
 OPEN_SPLINE = {True: (70, 14), False: (100, 4)}
+#: lap="open": wall-time cap (s) of the whole-graph polish from the fit to the nodes once
+#: another candidate has verified (from a poor fit it is erratic: measured 3 s to 4.1636 on
+#: the thesis ellipse, 70-160 s to a rejected iterate with the centre moved 1e-7 ft).
+OPEN_WHOLE_SECONDS = 10.0
 #: lap="open" starts: crank park at this fraction of the centroid; no-turn park point.
 OPEN_CRANK = 0.95
 OPEN_PARK = (1.5, 0.0)

@@ -20,13 +20,13 @@ import numpy as np
 
 from ..errors import ConvergenceError, InfeasibleError, InputError
 from ..model import Arm
-from ..optimal import accepted
+from ..optimal import accepted, solve_seconds
 from ..planning import max_speed, motor_names, path_table, refuse_kinks, torque_bounds
 from .bases import basis
 from .check import exact_check, unloaded_arm
 from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
                        FAST_ITER, FIT_RATIO, FREE_CONTINUE, FREE_PROBE_ITER, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
-                       OPEN_PARK, OPEN_SPLINE, PARKS, POLISH_Z0)
+                       OPEN_PARK, OPEN_SPLINE, OPEN_WHOLE_SECONDS, PARKS, POLISH_Z0)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
 from .transcriptions import (epigraph_solver, free_nodes, open_nodes, open_polish,
@@ -106,8 +106,12 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         nodes, the first two links by the closed form, polished by the exact epigraph
         (if the fit keeps ``FIT_RATIO`` of the nodes' V*: on ``OPEN_COARSE`` samples per
         coefficient, then on the full count, both scaled; if that ends more than
-        ``NODE_GAP`` below the nodes' V* or the fit is poor: the whole-graph polish from
-        the fit), every candidate checked exactly and the best returned.
+        ``NODE_GAP`` below the nodes' V* or the fit is poor: the periodic lap's
+        coefficient optimum (``method="ipopt"``, same ``full_turn``, its elbow) — a
+        feasible open lap too — fitted by the spline and polished (fast, scaled); if the
+        gap is still open, the whole-graph polish from the fit), every candidate
+        checked exactly and the best returned (so the open lap's V* is never below the
+        periodic coefficient optimum's when that one verifies).
         ``redundancy="tool"`` and n = 3 only.
 
     Returns
@@ -426,19 +430,23 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     # exactly; the best verified V* is kept (a polish may only improve it).
     best = None
 
-    def verified(Cc, label, status):
+    def verified(Cc, label, status, elb=e, nturns=None):
         nonlocal best
         ha_c = HeldAngle(Cc, np.zeros(1), S, False, "ospline")
+        nt = int(turns[0]) if nturns is None else int(nturns)
         try:
-            got = exact_check(arm, free_arm, table, ha_c, held_idx, pair, e, tb, check_samples)
+            got = exact_check(arm, free_arm, table, ha_c, held_idx, pair, elb, tb, check_samples)
         except InfeasibleError as exc:
-            tried.append({"label": label, "turns": int(turns[0]), "elbow": e, "v_max": 0.0,
+            tried.append({"label": label, "turns": nt, "elbow": elb, "v_max": 0.0,
                           "status": f"rejected: {exc}"})
             return
-        tried.append({"label": label, "turns": int(turns[0]), "elbow": e,
+        tried.append({"label": label, "turns": nt, "elbow": elb,
                       "v_max": 1 / math.sqrt(got[0]), "status": status, "exact": True})
         if best is None or got[0] < best[0][0]:
-            best = (got, ha_c)
+            best = (got, ha_c, elb, nt)
+
+    def gap():
+        return best is None or free_v is None or 1 / math.sqrt(best[0][0]) < free_v * (1 - NODE_GAP)
 
     name = f"open spline tool angle, {M} coefficients"
     verified(C, f"{name}, fitted to the nodes", "fit")
@@ -453,14 +461,38 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
                                  min_sin ** 2, FAST_ITER, per_knot, scaled=True,
                                  options=FAST_POLISH, build="mapped")
             verified(C2, f"{name}, {per_knot} samples each", st)
-    if best is None or free_v is None or 1 / math.sqrt(best[0][0]) < free_v * (1 - NODE_GAP):
+    if gap():
+        # the fit to the nodes is poor where the nodes ride the reach (a small error in the
+        # tool angle there sends the pair out of reach or its rates far up): start from the
+        # periodic lap's smooth coefficient optimum instead, itself a feasible open lap
+        try:
+            per = optimise_redundancy(arm, table, tb, full_turn=full_turn, min_sin=min_sin,
+                                      maxiter=maxiter, compare=False, method="ipopt",
+                                      check_samples=check_samples)
+        except (ConvergenceError, InfeasibleError):
+            per = None
+        if per is not None:
+            sp = np.linspace(0.0, S, 8 * M + 1)  # well over M: a fit, not an interpolation
+            Cp = fit_held_angle(per.held_angle(sp)[0][:, 0], sp, M, S, False, 0.0, "ospline")[None, :]
+            pt = int(np.round(per.turns[0]))
+            verified(Cp, f"{name}, fitted to the periodic lap's optimum ({per.v_max:.6g})", "fit",
+                     per.elbow, pt)
+            if best is not None and best[1].coeffs is Cp:
+                C4, st = open_polish(arm, table, Cp, held_idx, pair, per.elbow, tb, min_sin ** 2,
+                                     FAST_ITER, per_knot, scaled=True, options=FAST_POLISH,
+                                     build="mapped")
+                verified(C4, f"{name}, {per_knot} samples each, from the periodic lap", st,
+                         per.elbow, pt)
+    if gap():
+        cap = None if best is None else {"max_wall_time": min(solve_seconds(), OPEN_WHOLE_SECONDS)}
         C3, st = open_polish(arm, table, C, held_idx, pair, e, tb, min_sin ** 2, maxiter * 5,
-                             per_knot)
+                             per_knot, options=cap)
         verified(C3, f"{name}, {per_knot} samples each (whole-graph polish from the fit)", st)
     if best is None:
         raise ConvergenceError("no open-lap spline held angle stayed in the arm's reach "
                                "between samples")
-    (zmax, where, th, d1, d2, tau), ha = best
+    (zmax, where, th, d1, d2, tau), ha, e, nt = best
+    turns = np.array([float(nt)])
     V = 1.0 / math.sqrt(zmax)
     T = V * V * tau
     fixed = None

@@ -140,7 +140,7 @@ def epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, 
 
 
 def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, maxiter,
-                       kind="fourier", hessian=None):
+                       kind="fourier", hessian=None, options=None):
     """:func:`epigraph_solver` on the whole SX graph of :func:`casadi_ratios` (seconds to
     build with the exact Hessian; kept for the fallback polishes: from a rough start —
     a spline fitted to the all-angle nodes — its rounding is the one those polishes
@@ -152,7 +152,7 @@ def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb
     g = ca.vertcat(z - tau, z + tau, reach)
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
     return ipopt_solver("redundancy", nlp, "epigraph", max_iter=int(maxiter),
-                        hessian_approximation=hessian or HESSIAN), x.numel() + 1
+                        hessian_approximation=hessian or HESSIAN, **(options or {})), x.numel() + 1
 
 
 def free_nodes(arm, table, th0, wind, pair, elbow, tb, min_sin, maxiter):
@@ -272,8 +272,7 @@ def _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_kno
     ``scaled``: the ratios are divided by the start's peak ratio on these samples and the
     epigraph variable starts at :data:`POLISH_Z0` (a warm start just above the peak);
     otherwise it starts at 1 on the unscaled ratios.  ``build`` "mapped"
-    (:func:`epigraph_solver`) or "sx" (:func:`sx_epigraph_solver`, unscaled, no
-    ``options``).  Returns (C, IPOPT status)."""
+    (:func:`epigraph_solver`) or "sx" (:func:`sx_epigraph_solver`, unscaled).  Returns (C, IPOPT status)."""
     m, M = C.shape
     S = table.total
     periodic = kind == "spline"
@@ -295,7 +294,7 @@ def _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_kno
         scaled = False
     if build == "sx":
         solver, _ = sx_epigraph_solver(arm, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k, tb,
-                                       maxiter, kind=kind, hessian="exact")
+                                       maxiter, kind=kind, hessian="exact", options=options)
     else:
         solver, _ = epigraph_solver(arm, None, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k,
                                     tb, maxiter, kind=kind, hessian="exact", options=options,
