@@ -12,7 +12,7 @@ import pytest
 from robopt.dynamics import inverse_dynamics
 from robopt.errors import InputError
 from robopt.model import thesis_arm
-from robopt.paths import ArcLengthTable, Ellipse, Line
+from robopt.paths import ArcLengthTable, Ellipse, Line, SplinePath
 from robopt.redundancy import optimise_redundancy
 
 ARM = thesis_arm()
@@ -144,6 +144,24 @@ def test_open_lap_never_below_the_periodic_optimum():
     ee = np.stack([np.cos(th) @ ARM.lengths, np.sin(th) @ ARM.lengths], axis=1)
     assert np.abs(ee - ArcLengthTable(moved).point_at_s(s)).max() < 1e-9
     T = got.v_max ** 2 * inverse_dynamics(ARM, th, d1, d2)
+    assert float(np.max(np.abs(T) / 20.0)) <= 1 + 1e-6
+
+
+def test_open_lap_allowing_the_turn_is_never_slower():
+    # Allowing a full turn only enlarges the feasible set, so its V* is at least the no-turn
+    # one. On this closed spline the crank start's nodes end on a 2-turn lap at 0.09 ft/s
+    # (before: 3.92 ft/s returned with the turn allowed, 4.89 without).
+    pebble = SplinePath([(2.0, -0.3), (2.6, -0.4), (2.8, 0.1), (2.4, 0.5), (1.9, 0.3)],
+                        closed=True)
+    turn = optimise_redundancy(ARM, pebble, 20.0, full_turn=True, compare=False, lap="open",
+                               check_samples=4001)
+    none = optimise_redundancy(ARM, pebble, 20.0, full_turn=False, compare=False, lap="open",
+                               check_samples=4001)
+    assert turn.full_turn and not none.full_turn
+    assert turn.v_max >= none.v_max * (1 - 1e-9)
+    s = np.linspace(0.0, turn.s[-1], 20001)
+    th, d1, d2 = turn.ik_at(s)
+    T = turn.v_max ** 2 * inverse_dynamics(ARM, th, d1, d2)
     assert float(np.max(np.abs(T) / 20.0)) <= 1 + 1e-6
 
 

@@ -63,6 +63,10 @@ OPEN_SPLINE = {True: (70, 14), False: (100, 4)}
 #: another candidate has verified (from a poor fit it is erratic: measured 3 s to 4.1636 on
 #: the thesis ellipse, 70-160 s to a rejected iterate with the centre moved 1e-7 ft).
 OPEN_WHOLE_SECONDS = 10.0
+#: lap="open": wall-time cap (s) of the all-angle node solve (the thesis ellipse's take
+#: < 1 s; a crank start far from a good lap took 68 s to a 2-turn lap at 0.09 ft/s, after
+#: which the fallbacks of the fit find 3.9-4.9). A capped solve counts as not converged.
+OPEN_NODES_SECONDS = 10.0
 #: lap="open" starts: crank park at this fraction of the centroid; no-turn park point.
 OPEN_CRANK = 0.95
 OPEN_PARK = (1.5, 0.0)

@@ -13,6 +13,7 @@ T12, T23, ... in outputs).  Input ``torque_max`` in lb·ft (or N·m); V* in leng
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -26,7 +27,7 @@ from .bases import basis
 from .check import exact_check, unloaded_arm
 from .defaults import (CHECK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_TERMS, FAST_POLISH, FREE_NODES,
                        FAST_ITER, FIT_RATIO, FREE_CONTINUE, FREE_PROBE_ITER, FREE_STARTS, KNOTS, MIN_SIN, NODE_GAP, OFFSETS, OPEN_COARSE, OPEN_CRANK,
-                       OPEN_PARK, OPEN_SPLINE, OPEN_WHOLE_SECONDS, PARKS, POLISH_Z0)
+                       OPEN_NODES_SECONDS, OPEN_PARK, OPEN_SPLINE, OPEN_WHOLE_SECONDS, PARKS, POLISH_Z0)
 from .held import HeldAngle, fit_held_angle, held_angle_ik, pair_ik
 from .result import RedundancyResult
 from .transcriptions import (epigraph_solver, free_nodes, open_nodes, open_polish,
@@ -153,8 +154,24 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
         for name, v, lo in (("nodes", nodes, 40), ("open_knots", M, 8)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo or v > 5000:
                 raise InputError(name, v, f"must be an integer from {lo} to 5000", "redundancy")
-        return _open_lap(arm, table, tb, full_turn, int(nodes), int(M), per_knot, min_sin,
-                         maxiter, check_samples, compare, t_start)
+        res, rescued = _open_lap(arm, table, tb, full_turn, int(nodes), int(M), per_knot,
+                                 min_sin, maxiter, check_samples, compare, t_start)
+        if rescued and full_turn and open_knots is None:
+            # the crank's start needed the fallbacks: a lap without the turn is allowed
+            # too and may be faster (measured: a closed spline "pebble", 3.92 with the
+            # crank's fallbacks, 4.89 without a turn)
+            Mn, pn = OPEN_SPLINE[False]
+            try:
+                alt, _ = _open_lap(arm, table, tb, False, int(nodes), Mn, pn, min_sin, maxiter,
+                                   check_samples, compare, t_start)
+            except ConvergenceError:
+                alt = None
+            if alt is not None:
+                tried = res.guesses + alt.guesses
+                if alt.v_max > res.v_max:
+                    res = dataclasses.replace(alt, full_turn=True)
+                res = dataclasses.replace(res, guesses=tried)
+        return dataclasses.replace(res, seconds=time.perf_counter() - t_start)
     periodic = closed if periodic is None else (bool(periodic) and closed)
     # a closed lap with a non-periodic basis: h(S) − h(0) = 2π turns, rates free
     close_rows = None
@@ -417,7 +434,8 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     z = np.zeros((N, 1))
     th0 = pair_ik(arm, held_idx, pair, e, ang[:, None], z, z, p, p1, p2)[0]
     tried = []
-    Xn, zf, st = open_nodes(arm, table, th0, tb, maxiter * 5)
+    Xn, zf, st = open_nodes(arm, table, th0, tb, maxiter * 5,
+                            min(solve_seconds(), OPEN_NODES_SECONDS))
     free_v = 1 / math.sqrt(zf) if accepted(st) and zf > 0 else None
     src_h = Xn[:, 2] if free_v is not None else ang
     turns = np.array([float(np.round((src_h[-1] - src_h[0]) / (2 * np.pi)))])
@@ -461,7 +479,8 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
                                  min_sin ** 2, FAST_ITER, per_knot, scaled=True,
                                  options=FAST_POLISH, build="mapped")
             verified(C2, f"{name}, {per_knot} samples each", st)
-    if gap():
+    rescued = gap()
+    if rescued:
         # the fit to the nodes is poor where the nodes ride the reach (a small error in the
         # tool angle there sends the pair out of reach or its rates far up): start from the
         # periodic lap's smooth coefficient optimum instead, itself a feasible open lap
@@ -506,7 +525,7 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
     sin_rel = np.abs(np.sin(th[:, pair[1]] - th[:, pair[0]]))
     for g in tried:  # the other figures are on a transcription's samples or nodes
         g.setdefault("exact", False)
-    return RedundancyResult(
+    result = RedundancyResult(
         v_max=V, lap_time=S / V, s=sc, points=table.point_at_s(sc), theta=th, dtheta=d1,
         ddtheta=d2, torque=T, held=tuple(held_idx), pair=pair, held_angle=ha, turns=turns,
         elbow=e, redundancy="tool", full_turn=full_turn, limiting_motor=where[1],
@@ -516,3 +535,4 @@ def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, c
         min_sin=float(sin_rel.min()), fixed_v_max=fixed, guesses=tried,
         seconds=time.perf_counter() - t_start, free_v_max=free_v, lap="open",
         _arm=arm, _table=table)
+    return result, rescued

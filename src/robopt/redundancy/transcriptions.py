@@ -228,13 +228,14 @@ def _open_stencils(N, h):
     return D1.tocsc(), D2.tocsc()
 
 
-def open_nodes(arm, table, th0, tb, maxiter):
+def open_nodes(arm, table, th0, tb, maxiter, max_wall_time=None):
     """Every joint angle free on N nodes s = 0..S of ONE open lap.
 
     No periodicity and no branch constraint: the end poses and rates are free.
     θ', θ'' by fourth-order central differences inside, one-sided fourth-order
     stencils at the first/last two nodes; the end effector on p(s_k); minimise z
-    with ±τ_i(s_k)/Tmax_i ≤ z.  Returns (θ (N, n), z, IPOPT status).
+    with ±τ_i(s_k)/Tmax_i ≤ z (``max_wall_time``: IPOPT's cap, s; default the shared
+    budget).  Returns (θ (N, n), z, IPOPT status).
     """
     import casadi as ca
     N, n = th0.shape
@@ -254,7 +255,8 @@ def open_nodes(arm, table, th0, tb, maxiter):
     ey = sum(L[i] * ca.sin(X[:, i]) for i in range(n)) - ca.DM(pk[:, 1])
     g = ca.vertcat(ex, ey, z - tau, z + tau)
     nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
-    solver = ipopt_solver("redundancy_open", nlp, "nodes", max_iter=int(maxiter))
+    extra = {} if max_wall_time is None else {"max_wall_time": float(max_wall_time)}
+    solver = ipopt_solver("redundancy_open", nlp, "nodes", max_iter=int(maxiter), **extra)
     z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(th0)))))
     nt = n * N
     res = solver(x0=np.r_[th0.ravel(order="F"), z0],
