@@ -99,7 +99,7 @@ def test_a_converged_result_above_the_bar_says_so(tmp_path):
     path = Polyline(regular_polygon((2.0, -0.6), 0.4, 8, start_deg=22.5), closed=True)
     r = synthesize(thesis_arm(), path, terms=1, tolerance=0.2)
     assert r.converged and r.structural_error > ACCEPT_FT2 == ACCEPT
-    assert len(r.warnings) == 1 and f"F = {r.structural_error:.3g} ft^2" in r.warnings[0]
+    assert len(r.warnings) == 1 and f"F = {r.structural_error:.4g} ft^2" in r.warnings[0]
     assert "0.001 ft^2" in r.warnings[0] and r.message.startswith("converged; warning:")
     assert r.to_dict()["warnings"] == r.warnings
     # below the bar: no warning (the thesis's own K = 1 ellipse from the design's start)

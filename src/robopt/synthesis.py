@@ -1215,7 +1215,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         unit = arm.unit_names["length"]
         bar = ACCEPT_FT2 * ft * ft
         result.warnings.append(
-            f"the structural error F = {result.structural_error:.3g} {unit}^2 is above "
+            f"the structural error F = {result.structural_error:.4g} {unit}^2 is above "
             f"{bar:.3g} {unit}^2, the error the automatic search aims at, though the rms point "
             f"error {result.position_rms:.3g} {unit} is within the tolerance {limit:.3g} {unit} "
             f"({tolerance:g} x the segment length)"
