@@ -128,3 +128,14 @@ def test_many_corners_on_a_two_link_arm_has_no_stand_in_and_no_sweep():
     r = synthesize(arm, path, time_limit=2.0)
     assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
     assert np.isfinite(r.structural_error)
+
+
+@pytest.mark.parametrize("value", ["0", "11", "-3"])
+def test_cli_max_terms_out_of_range_is_one_line_exit_2(tmp_path, capsys, value):
+    import tomli_w
+    design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm())))
+    pfile.write_text(dumps_path(BY_NAME["octagon"][0]))
+    rc = main(["synthesize", str(design), "--path", str(pfile), "--max-terms", value, "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "\n" not in err and "max_terms" in err and value in err and "[1, 10]" in err

@@ -1025,7 +1025,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if terms is not None and (not isinstance(terms, (int, np.integer)) or not 1 <= terms <= 10):
         raise InputError("terms", terms, "must be an integer in [1, 10] (or None: automatic)")
     if max_terms is not None and (not isinstance(max_terms, (int, np.integer)) or not 1 <= max_terms <= 10):
-        raise InputError("max_terms", max_terms, "must be an integer in [1, 10] (or None: automatic)")
+        raise InputError("max_terms", max_terms, "must be an integer in [1, 10] (omitted: 6, or 10 on a path "
+                         "with many corners)")
     if speed is not None and not (np.isfinite(speed) and speed > 0):
         raise InputError("speed", speed, "must be a finite speed > 0")
     if not (np.isfinite(speed_weight) and speed_weight >= 0):
