@@ -389,6 +389,54 @@ def _default_guesses(arm, table, N, tmax):
                 r = path_ik(arm, table, s=s, redundancy=red, elbow=e)
                 return r.theta, r.dtheta, r.ddtheta
             out.append((f"{red} fixed, elbow {e:+d}", ik))
+    if arm.n == 3:
+        out += _reaching_guesses(arm, table)
+    return out
+
+
+def _reaching_guesses(arm, table, samples=201):
+    """Starts for a path the design's initial held angles cannot follow (a line from near
+    the base out to the reach, a circle beside the base): per resolution whose initial
+    angle leaves the reach, the constant held angle that keeps the whole path in reach
+    (:func:`robopt.holds.constant_hold`); if neither resolution has one, a held angle
+    varying along the path (:func:`robopt.holds.varying_hold`, smoothed by a clamped
+    cubic B-spline)."""
+    from .holds import constant_hold, pair_margin, varying_hold
+    from .planning import path_ik
+    from .redundancy import HeldAngle, fit_held_angle, held_angle_ik
+    S = table.total
+    sg = np.linspace(0.0, S, samples)
+    pts = table.point_at_s(sg)
+    out, reached = [], False
+    for red, idx in (("tool", 2), ("first", 0)):
+        h0 = float(np.asarray(arm.theta0, dtype=float)[idx])
+        if pair_margin(arm, pts, [h0], red).min() > 0:
+            reached = True
+            continue
+        h = constant_hold(arm, pts, red)
+        if h is None:
+            continue
+        reached = True
+        for e in (1, -1):
+            def ik(s, red=red, e=e, h=h):
+                r = path_ik(arm, table, s=s, redundancy=red, hold=h, elbow=e)
+                return r.theta, r.dtheta, r.ddtheta
+            out.append((f"{red} held at {math.degrees(h):.0f} deg (in reach), elbow {e:+d}", ik))
+    if reached:
+        return out
+    for red, held_idx, pair in (("tool", [2], (0, 1)), ("first", [0], (1, 2))):
+        hv = varying_hold(arm, pts, red)
+        if hv is None:
+            continue
+        C = fit_held_angle(hv, sg, 16, S, False, 0.0, "ospline")[None]
+        ha = HeldAngle(C, np.zeros(1), S, False, "ospline")
+        for e in (1, -1):
+            def ik(s, ha=ha, e=e, held_idx=held_idx, pair=pair):
+                th, d1, d2, reach = held_angle_ik(arm, table, ha, held_idx, pair, e, s)
+                if reach.min() < 0:
+                    raise InfeasibleError("varying held angle out of reach")
+                return th, d1, d2
+            out.append((f"{red} angle varying in reach, elbow {e:+d}", ik))
     return out
 
 

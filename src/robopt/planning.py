@@ -136,6 +136,26 @@ class PathIK:
     min_sin: float
 
 
+def hold_advice(arm, points, redundancy) -> str:
+    """"; holding ... keeps the whole path in reach (...)" — the constant held angle
+    (:func:`robopt.holds.constant_hold`, this resolution first, then the other) that
+    reaches every point of ``points``, or a pointer to the varying ones; "" for n ≠ 3."""
+    from .holds import constant_hold
+    if arm.n != 3:
+        return ""
+    names = {"tool": "the tool (link 3)", "first": "link 1"}
+    for red in (redundancy, "first" if redundancy == "tool" else "tool"):
+        h = constant_hold(arm, points, red)
+        if h is not None:
+            deg = int(round(math.degrees(h))) % 360
+            deg = deg - 360 if deg > 180 else deg
+            flag = "" if red == "tool" else " --redundancy first"
+            return (f"; holding {names[red]} at {deg} deg keeps the whole path in reach "
+                    f"(hold = {math.radians(deg):.6g} rad; CLI:{flag} --hold-deg {deg})")
+    return ("; no constant held angle reaches the whole path: let it vary along the path "
+            "(robopt maxspeed --redundancy optimal, robopt plan --min-time-free)")
+
+
 def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
     """Closed-form IK (the kernel :func:`robopt.ik.pair_angles`) at each point of a path.
 
@@ -185,7 +205,7 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
                 f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
                 f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
                 f"{a + 1} and {b + 1} ({redundancy} held) reach distances {_fmt(lo)} to "
-                f"{_fmt(hi)} but it lies {_fmt(d[k])} away")
+                f"{_fmt(hi)} but it lies {_fmt(d[k])} away{hold_advice(arm, points, redundancy)}")
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
     _check_angle_bounds(arm, theta, points, s)
