@@ -233,7 +233,10 @@ def _smoothstep(x):
 
 def held_sets(n: int):
     """{name: held link indices (0-based)}: the planners' 'tool' and 'first'
-    resolutions, and for three links the middle link held too."""
+    resolutions, and for three links the middle link held too; for two links none
+    ({"two-link": ()}: the pair's closed form on the initial branch)."""
+    if n == 2:  # no redundancy: the two links in closed form, nothing held
+        return {"two-link": ()}
     out = {"tool": tuple(range(2, n)), "first": tuple(range(n - 2))}
     if n == 3:
         out["middle"] = (1,)
@@ -353,7 +356,7 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     fabric, :func:`resolved_torques`) three more rescalings, keeping the last
     lap that stays in reach (a slow lap carries the path out of the workspace)."""
     from .errors import RobotError
-    if arm.n < 3:
+    if arm.n < 2:
         return []
     corners = path_corners(table)
     if kind == "natural" and corners.size:
@@ -369,7 +372,8 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     cands = []
     for name, hidx in held_sets(arm.n).items():
         h0 = np.asarray(arm.theta0, dtype=float)[list(hidx)]
-        ends = [h0] + [h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
+        ends = [h0] + ([h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
+                       if hidx else [])  # two links: nothing to hold, one motion
         scored = []
         for k, h in enumerate(ends):
             try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
@@ -401,7 +405,8 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
             continue
         lap, t, T = found
         turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
-        held = f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ...")
+        held = ("two links in closed form" if not hidx else
+                f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ..."))
         timing = ("natural timing" if kind == "natural" else
                   f"rests at {corners.size} corner(s)" if corners.size else "rest to rest")
         out.append((f"resolved: {held}, {timing}, lap {lap:.3g} s", t, T))
