@@ -403,10 +403,27 @@ def path_frames(table, s):
 
 def path_breaks(table) -> np.ndarray:
     """(B,) arc lengths of the path's interior breakpoints (``Path.breakpoints``),
-    where p is not analytic (joins of lines and arcs, spline knots)."""
+    where p is not analytic (joins of lines and arcs, spline knots), and of its interior
+    stationary points (|dp/du| = 0: cusps, retracted Bézier handles): the table's
+    ``breakpoints_s``."""
+    bs = getattr(table, "breakpoints_s", None)
+    if bs is not None:
+        return np.asarray(bs, dtype=float)
     bp = np.asarray(getattr(table.path, "breakpoints", np.empty(0)), dtype=float)
     bp = bp[(bp > 0.0) & (bp < 1.0)]
     return np.asarray(table.s_of_u(bp), dtype=float) if bp.size else np.empty(0)
+
+
+def path_stops(table) -> np.ndarray:
+    """(K,) arc lengths of the interior stationary points where the path's curvature grows
+    without bound (a cusp, a retracted Bézier handle: like |s - s_b|^-1/2): at any speed
+    ṡ > 0 the tool's acceleration ṡ² p''(s) would be unbounded, so a motion must be at
+    rest there, as at a corner, even where the tangent does not turn."""
+    ss = np.asarray(getattr(table, "stationary_s", np.empty(0)), dtype=float)
+    if not ss.size:
+        return ss
+    flags = np.asarray(table.stationary_unbounded, dtype=bool)
+    return ss[flags & (ss > 0.0) & (ss < table.total)]
 
 
 #: An interior breakpoint where the path's unit tangent turns by more than this (rad) is a
@@ -418,7 +435,9 @@ KINK_TOL = 1e-4
 def tangent_kinks(table, tol: float = KINK_TOL):
     """The path's corners: ``(s, angle)``, the arc lengths (length unit) of the interior
     breakpoints where the unit tangent turns by more than ``tol`` and the turn there
-    (rad, in (tol, π]); empty arrays on a smooth (G1) path."""
+    (rad, in (tol, π]), and of the stationary points of :func:`path_stops` (unbounded
+    curvature: the tool must stop there too), whatever their turn (a retracted handle: 0);
+    empty arrays on a smooth (G1) path.  A cusp turns π."""
     bs = path_breaks(table)
     if not bs.size:
         return bs, bs
@@ -429,7 +448,7 @@ def tangent_kinks(table, tol: float = KINK_TOL):
     t_in = t_in / np.hypot(*t_in.T)[:, None]
     t_out = t_out / np.hypot(*t_out.T)[:, None]
     ang = np.arccos(np.clip(np.sum(t_in * t_out, axis=1), -1.0, 1.0))
-    keep = ang > tol
+    keep = (ang > tol) | np.isin(bs, path_stops(table))
     return bs[keep], ang[keep]
 
 
@@ -439,6 +458,12 @@ CONSTANT_SPEED_AT_CORNERS = (
     "points), or plan a motion that stops at them: robopt plan --time-optimal")
 
 
+UNBOUNDED_CURVATURE = (
+    "at a constant speed V the tool's acceleration V² κ would be unbounded there, which "
+    "takes an unbounded torque (V* = 0). Move the Bézier handle off its end point, or plan "
+    "a motion that stops there: robopt plan --time-optimal")
+
+
 def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS) -> None:
     """InfeasibleError if the path has corners (:func:`tangent_kinks`): ``what`` cannot be
     done, ``why`` (default: a motion at a constant speed > 0 cannot pass one — the velocity's
@@ -446,10 +471,15 @@ def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS) -> None
     ks, ang = tangent_kinks(table)
     if ks.size:
         p = table.point_at_s(ks[:1])[0]
+        how = f"where the tangent turns {math.degrees(ang[0]):.4g} deg"
+        if np.isin(ks[0], path_stops(table)):
+            how += (", a stationary point (dp/du = 0: a cusp or a retracted Bézier handle) "
+                    "where the curvature grows without bound")
+            if why == CONSTANT_SPEED_AT_CORNERS and ang[0] <= KINK_TOL:
+                why = UNBOUNDED_CURVATURE
         raise InfeasibleError(
             f"{what}: the path has {ks.size} corner{'s' if ks.size != 1 else ''} (the first at "
-            f"s = {ks[0]:.6g}, point ({p[0]:.6g}, {p[1]:.6g}), where the tangent turns "
-            f"{math.degrees(ang[0]):.4g} deg): {why}")
+            f"s = {ks[0]:.6g}, point ({p[0]:.6g}, {p[1]:.6g}), {how}): {why}")
 
 
 def check_grid(table, samples: int) -> np.ndarray:
@@ -1020,7 +1050,8 @@ def check_motors(arm: Arm, motion: Motion, motors, torque=None) -> list[dict]:
 __all__ = [
     "SINGULAR_SIN", "DEFAULT_SAMPLES", "REDUNDANCY", "SingularPathError", "motor_names",
     "PathIK", "path_ik", "Motion", "timed_motion", "path_torques", "MaxSpeed",
-    "closed_form_applies", "max_speed", "path_table", "path_breaks", "check_grid", "path_frames",
+    "closed_form_applies", "max_speed", "path_table", "path_breaks", "path_stops", "check_grid",
+    "path_frames",
     "VERIFY_TOL", "torque_bounds",
     "web_speed_of", "solve_path_points", "path_rates", "Motor", "actuator_sizing", "check_motors",
 ]

@@ -21,13 +21,25 @@ Derivatives along arc length are derived from the ``u``-derivatives, with
     p_ss = (p_uu - (p_uu . t) t) / sigma**2
 
 so they are exact on the path, not differences of the spline.
+
+Stationary points (``|dp/du| = 0`` at isolated ``u``: cusps, retracted Bézier
+handles, reparameterisations such as ``u**3``) are found on the grid and
+located by bisection on ``dp/du . d2p/du2`` (the derivative of ``|dp/du|^2 / 2``,
+which changes sign there); they become grid nodes and, inside the path,
+breakpoints (:attr:`ArcLengthTable.breakpoints_s`).  There the inverse is
+bracketed (safeguarded Newton inside its table interval, monotone PCHIP start),
+the unit tangent is the one-sided limit (``+-d2p/du2`` normalised, or the
+tangent just beside when that vanishes too) and ``p_ss`` / the curvature, often
+unbounded there (like ``|s - s_b|^-1/2``), are capped at their values
+:data:`STATIONARY_SIDE` x length beside the point on that side.  A path that is
+stationary over a whole interval is refused.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.polynomial.legendre import leggauss
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from robopt.errors import InputError
 
@@ -41,6 +53,22 @@ S_TOLERANCE = 1e-9
 BREAK_SNAP = 1e-12
 #: A speed below this fraction of the mean speed counts as zero (stationary point).
 STATIONARY = 1e-9
+#: Arc length (relative to the total) beside a stationary point where its capped
+#: ``p_ss`` and curvature are taken (the planners' check grids sample the same offset,
+#: :data:`robopt.planning.BREAK_SIDE`).
+STATIONARY_SIDE = 1e-9
+#: |d2p/du2| below this fraction of the mean speed at a stationary point counts as zero
+#: too (then the tangent's limit is read just beside the point).
+STATIONARY_SECOND = 1e-6
+#: Curvature growth test at a stationary point: |kappa| at ``GROWTH_NEAR`` x length beside it
+#: above ``GROWTH_RATIO`` x its value at 100 x that distance (and above
+#: ``GROWTH_FLOOR`` / length) means the curvature is unbounded there (|s - s_b|^-1/2 gives
+#: a ratio of 10, a bounded curvature about 1).
+GROWTH_NEAR = 1e-7
+GROWTH_RATIO = 3.0
+GROWTH_FLOOR = 1e-3
+#: Safeguarded Newton iterations at most, in the table intervals next to a stationary point.
+MAX_BRACKETED = 100
 
 
 def _grid(path, samples):
@@ -57,14 +85,34 @@ def _grid(path, samples):
     return u
 
 
+def _with_nodes(u, nodes):
+    """The grid ``u`` with ``nodes`` (sorted, in [0, 1]) inserted exactly; grid points
+    within ``_MERGE`` of a node are dropped (0 and 1 stay)."""
+    if not nodes.size:
+        return u
+    d = np.abs(u - nodes[_nearest(nodes, u)])
+    keep = (d > _MERGE) | (u == 0.0) | (u == 1.0)
+    return np.union1d(u[keep], nodes)
+
+
+def _nearest(sorted_values, x):
+    """Index of the nearest of ``sorted_values`` (K >= 1,) to each ``x`` (N,)."""
+    j = np.clip(np.searchsorted(sorted_values, x), 1, max(sorted_values.size - 1, 1))
+    if sorted_values.size == 1:
+        return np.zeros(x.size, dtype=int)
+    left = np.abs(x - sorted_values[j - 1]) <= np.abs(sorted_values[j] - x)
+    return np.where(left, j - 1, j)
+
+
 class ArcLengthTable:
     """Arc length ``s(u)`` of a path and its inverse ``u(s)``.
 
     Parameters
     ----------
     path : Path
-        Any path; its points and derivatives must be finite and
-        ``|dp/du| > 0`` everywhere.
+        Any path; its points and derivatives must be finite.  ``|dp/du|`` may
+        vanish at isolated points (stationary points: cusps, retracted Bézier
+        handles), not over an interval.
     samples : int
         Equal parameter steps for step (i), >= 3 (default 2001, as in the
         thesis's "equal theta" table but denser).
@@ -82,13 +130,22 @@ class ArcLengthTable:
         The table: parameter values and the arc length at each.
     breakpoints_s : ndarray, shape (B,)
         Arc length at each of the path's :attr:`~Path.breakpoints` (joins,
-        vertices, knots), where curvature may jump; :meth:`u_of_s` maps these
-        to the breakpoints' exact parameters.
+        vertices, knots), where curvature may jump, and at each interior
+        stationary point; sorted.  :meth:`u_of_s` maps these to their exact
+        parameters.
+    stationary_u, stationary_s : ndarray, shape (K,)
+        The stationary points (``|dp/du| = 0`` on at least one side), the path's
+        ends included, in ``u`` and in arc length; sorted.
+    stationary_unbounded : ndarray of bool, shape (K,)
+        Whether the curvature grows without bound beside each (a cusp, a
+        retracted handle: like ``|s - s_b|^-1/2``; not a mere reparameterisation
+        such as ``u**3`` of a line).  A motion must be at rest there.
 
     Raises
     ------
     InputError
-        Zero length, non-finite points or derivatives, or a stationary point.
+        Zero length, non-finite points or derivatives, or a path that is
+        stationary over an interval.
     """
 
     def __init__(self, path, *, samples=2001, nodes=8, refine=True):
@@ -101,15 +158,31 @@ class ArcLengthTable:
         self.u = _grid(path, int(samples))
         self._check_finite()
         increments = self._integrate(self.u[:-1], self.u[1:])
-        self.s = np.concatenate(([0.0], np.cumsum(increments)))
-        self.total = float(self.s[-1])
+        self.total = float(np.sum(increments))
         if not self.total > 0.0 or not np.isfinite(self.total):
             raise InputError("path", repr(path), f"a curve of positive finite length (length {self.total})")
-        self._check_speed()
-        self._inverse = CubicSpline(self.s, self.u)
+        self._check_moving(increments)
+        self._limits = None
+        stat = self._find_stationary()
+        if stat.size and not np.all(np.isin(stat, self.u)):
+            self.u = _with_nodes(self.u, stat)
+            increments = self._integrate(self.u[:-1], self.u[1:])
+        self.s = np.concatenate(([0.0], np.cumsum(increments)))
+        self.total = float(self.s[-1])
+        self.stationary_u = stat
+        # a monotone start for the inverse where du/ds is unbounded (PCHIP), else the spline
+        self._inverse = (PchipInterpolator if stat.size else CubicSpline)(self.s, self.u)
+        node_stat = np.isin(self.u, stat)
+        self._near = (node_stat[:-1] | node_stat[1:]) if stat.size else None
         bu = np.asarray(path.breakpoints, dtype=float)
+        bu = np.union1d(bu, stat)
         self._break_u = bu[(bu > 0.0) & (bu < 1.0)]
         self.breakpoints_s = self.s_of_u(self._break_u) if self._break_u.size else np.empty(0)
+        self.stationary_s = self.s_of_u(stat) if stat.size else np.empty(0)
+        self.stationary_s[stat == 0.0] = 0.0
+        self.stationary_s[stat == 1.0] = self.total
+        self._limits = self._stationary_limits() if stat.size else None
+        self.stationary_unbounded = (self._unbounded() if stat.size else np.zeros(0, dtype=bool))
 
     # -- construction checks --------------------------------------------------------
     def _check_finite(self):
@@ -121,15 +194,124 @@ class ArcLengthTable:
                 at = float(self.u[np.argmax(bad)])
                 raise InputError("path", repr(self.path), f"finite {what} (not finite at u={at:g})")
 
-    def _check_speed(self):
-        speed = np.hypot(*self.path.derivative(self.u, 1).T)
-        low = speed <= STATIONARY * self.total
-        if np.any(low):
-            at = float(self.u[np.argmax(low)])
+    def _check_moving(self, increments):
+        """Refuse a path that does not move over a whole table interval."""
+        still = increments <= STATIONARY * self.total * np.diff(self.u)
+        if np.any(still):
+            k = int(np.argmax(still))
+            end = k
+            while end + 1 < still.size and still[end + 1]:
+                end += 1
             raise InputError(
                 "path", repr(self.path),
-                f"a regular curve: |dp/du| vanishes at u={at:g}, where the tangent is undefined "
-                "(reparameterise the curve or remove the cusp)")
+                f"a curve that keeps moving: |dp/du| vanishes over a whole interval, path "
+                f"parameter u from {self.u[k]:g} to {self.u[end + 1]:g} (a pause, not an "
+                "isolated stationary point); remove the pause from the parameterisation")
+
+    def _find_stationary(self):
+        """The stationary points, sorted, shape (K,): grid nodes where ``|dp/du|`` (either
+        side) is below ``STATIONARY`` x the mean speed, and speed minima between nodes
+        (a sign change of ``g = dp/du . d2p/du2``) located by bisection on ``g``."""
+        path, G, thr = self.path, self.u, STATIONARY * self.total
+        d1r, d1l = path.derivative(G, 1), path.derivative(G, 1, side="left")
+        vmin = np.minimum(np.hypot(*d1r.T), np.hypot(*d1l.T))
+        found = [G[vmin <= thr]]
+        gr = np.sum(d1r * path.derivative(G, 2), axis=1)
+        gl = np.sum(d1l * path.derivative(G, 2, side="left"), axis=1)
+        i = np.flatnonzero((gr[:-1] < 0.0) & (gl[1:] > 0.0))
+        if i.size:
+            lo, hi = G[i].copy(), G[i + 1].copy()
+            for _ in range(80):
+                mid = 0.5 * (lo + hi)
+                neg = np.sum(path.derivative(mid, 1) * path.derivative(mid, 2), axis=1) < 0.0
+                lo, hi = np.where(neg, mid, lo), np.where(neg, hi, mid)
+                if np.all(hi <= np.nextafter(lo, 2.0)):
+                    break
+            v_lo, v_hi = self._speed(lo), self._speed(hi)
+            root, v = np.where(v_lo <= v_hi, lo, hi), np.minimum(v_lo, v_hi)
+            found.append(root[v <= thr])
+        u = np.sort(np.concatenate(found))
+        if not u.size:
+            return u
+        u[u <= _MERGE] = 0.0
+        u[u >= 1.0 - _MERGE] = 1.0
+        bp = np.concatenate(([0.0, 1.0], np.asarray(path.breakpoints, dtype=float)))
+        out = []
+        for grp in np.split(u, np.flatnonzero(np.diff(u) > _MERGE) + 1):
+            on_bp = grp[np.isin(grp, bp)]
+            if on_bp.size:
+                out.append(on_bp[0])
+            else:
+                out.append(grp[np.argmin(self._speed_min(grp))])
+        return np.unique(np.array(out, dtype=float))
+
+    def _speed_min(self, u):
+        return np.minimum(self._speed(u), np.hypot(*self.path.derivative(u, 1, side="left").T))
+
+    def _stationary_limits(self):
+        """Per side ('right', 'left'): the unit tangent's limit at each stationary point,
+        and ``p_ss`` and the curvature capped at their values ``STATIONARY_SIDE`` x length
+        beside it on that side; each (K, 2), (K, 2), (K,)."""
+        u, sb, L = self.stationary_u, self.stationary_s, self.total
+        thr = STATIONARY * L
+        out = {}
+        for side, sign in (("right", 1.0), ("left", -1.0)):
+            t = np.zeros((u.size, 2))
+            pss, kap = np.zeros((u.size, 2)), np.zeros(u.size)
+            valid = (u < 1.0) if sign > 0 else (u > 0.0)
+            p1 = self.path.derivative(u, 1, side=side)
+            p2 = self.path.derivative(u, 2, side=side)
+            n1, n2 = np.hypot(*p1.T), np.hypot(*p2.T)
+            for k in np.flatnonzero(valid):
+                beside = self._beside(sb[k], sign, STATIONARY_SIDE)
+                if beside is None:
+                    continue
+                _, q_k, c_k = self._raw(np.array([beside]))
+                pss[k], kap[k] = q_k[0], c_k[0]
+                if n1[k] > thr:  # regular on this side (a one-sided stationary point)
+                    t[k] = p1[k] / n1[k]
+                elif n2[k] > STATIONARY_SECOND * L:  # p' ~ p''(u - u_b): the limit is +-p''
+                    t[k] = sign * p2[k] / n2[k]
+                else:  # p'' vanishes too: read the tangent just beside
+                    near = self._beside(sb[k], sign, 1e-12)
+                    t[k] = self._raw(np.array([near]))[0][0] if near is not None else t[k]
+            out[side] = [t, pss, kap, valid]
+        for a, b in (("right", "left"), ("left", "right")):  # an end has one side: copy it
+            miss = ~out[a][3]
+            for j in range(3):
+                out[a][j][miss] = out[b][j][miss]
+        return {side: tuple(v[:3]) for side, v in out.items()}
+
+    def _beside(self, s_b, sign, rel):
+        """The ``u`` at ``rel`` x length beside ``s_b`` on side ``sign`` where the speed is
+        no longer negligible (the offset grows x100 until it is), or None past an end."""
+        L, thr = self.total, STATIONARY * self.total
+        while rel <= 1e-3:
+            s = s_b + sign * rel * L
+            if s < 0.0 or s > L:
+                return None
+            u = float(self.u_of_s(np.array([s]))[0])
+            if self._speed(np.array([u]))[0] > thr:
+                return u
+            rel *= 100.0
+        return None
+
+    def _unbounded(self):
+        """``stationary_unbounded``: curvature growth beside each stationary point."""
+        sb, L = self.stationary_s, self.total
+        others = np.union1d(np.union1d(self.breakpoints_s, sb), [0.0, L])
+        flags = np.zeros(sb.size, dtype=bool)
+        for k, s0 in enumerate(sb):
+            gap = np.min(np.abs(others[others != s0] - s0)) if others.size > 1 else L
+            far = min(100.0 * GROWTH_NEAR * L, 0.25 * gap)
+            for sign in (1.0, -1.0):
+                pts = s0 + sign * np.array([far / 100.0, far])
+                if pts.min() < 0.0 or pts.max() > L:
+                    continue
+                kap = np.abs(self._raw(self.u_of_s(pts))[2])
+                if kap[0] > GROWTH_RATIO * kap[1] and kap[0] * L > GROWTH_FLOOR:
+                    flags[k] = True
+        return flags
 
     # -- quadrature -------------------------------------------------------------------
     def _speed(self, u):
@@ -159,6 +341,20 @@ class ArcLengthTable:
             raise InputError("s", float(s[~ok][0]), f"arc lengths in [0, {self.total!r}]")
         return np.clip(s, 0.0, self.total)
 
+    def _newton(self, u, s, lo, hi):
+        """One safeguarded Newton step on ``s_of_u(u) = s`` inside ``[lo, hi]``: the
+        bracket shrinks to the residual's sign and a step that leaves it (or divides by
+        a vanishing speed) is replaced by bisection.  Returns (u, lo, hi, |residual|)."""
+        r = self.s_of_u(u) - s
+        hi = np.where(r > 0.0, np.minimum(hi, u), hi)
+        lo = np.where(r < 0.0, np.maximum(lo, u), lo)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = u - r / self._speed(u)
+        ok = np.isfinite(new) & (new >= lo) & (new <= hi)
+        new = np.where(ok, new, 0.5 * (lo + hi))
+        new = np.where(r == 0.0, u, new)
+        return new, lo, hi, np.abs(r)
+
     def u_of_s(self, s, *, newton_steps=2):
         """Parameter at arc length ``s``.
 
@@ -167,18 +363,26 @@ class ArcLengthTable:
         s : array_like, shape (N,)
             Arc lengths in [0, total], length units.
         newton_steps : int
-            Newton polishing steps when ``refine`` is set.
+            Newton polishing steps when ``refine`` is set (in the table intervals next
+            to a stationary point, safeguarded steps continue until ``s`` is met to
+            rounding).
 
         Returns
         -------
         ndarray, shape (N,)
-            ``u`` in [0, 1].
+            ``u`` in [0, 1], inside the table interval that holds ``s``.
         """
         s = self._as_s(s)
-        u = np.clip(self._inverse(s), 0.0, 1.0)
+        i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.u.size - 2)
+        lo, hi = self.u[i], self.u[i + 1]
+        u = np.clip(self._inverse(s), lo, hi)
         if self.refine:
             for _ in range(newton_steps):
-                u = np.clip(u - (self.s_of_u(u) - s) / self._speed(u), 0.0, 1.0)
+                u, lo, hi, _ = self._newton(u, s, lo, hi)
+            if self._near is not None:
+                sel = np.flatnonzero(self._near[i])
+                if sel.size:
+                    u[sel] = self._bracketed(u[sel], s[sel], lo[sel], hi[sel])
         u[s == 0.0] = 0.0
         u[s == self.total] = 1.0
         if self._break_u.size:  # at a breakpoint's arc length, its exact parameter
@@ -188,23 +392,51 @@ class ArcLengthTable:
                 u[near] = self._break_u[kk[near]]
         return u
 
+    def _bracketed(self, u, s, lo, hi):
+        """Safeguarded Newton to convergence (next to a stationary point, where ``du/ds``
+        is unbounded and plain Newton steps would divide by a vanishing speed)."""
+        tol = 4.0 * np.finfo(float).eps * self.total
+        todo = np.arange(u.size)
+        for _ in range(MAX_BRACKETED):
+            new, lo_t, hi_t, r = self._newton(u[todo], s[todo], lo[todo], hi[todo])
+            done = (r <= tol) | (hi_t <= np.nextafter(lo_t, 2.0))
+            u[todo] = np.where(r <= tol, u[todo], new)
+            lo[todo], hi[todo] = lo_t, hi_t
+            todo = todo[~done]
+            if not todo.size:
+                break
+        return u
+
     def point_at_s(self, s):
         """``p(s)``, shape (N, 2), length units."""
         return self.path.point(self.u_of_s(s))
 
+    def _raw(self, u, side="right"):
+        """Unit tangent, ``p_ss`` and signed curvature at ``u`` from the ``u``-derivatives,
+        shapes (N, 2), (N, 2), (N,); at a stationary point (speed below ``STATIONARY``)
+        the one-sided limit of the tangent and the capped ``p_ss`` and curvature."""
+        pu = self.path.derivative(u, 1, side=side)
+        puu = self.path.derivative(u, 2, side=side)
+        sigma = np.hypot(*pu.T)
+        low = sigma <= STATIONARY * self.total
+        sig = np.where(low, 1.0, sigma)[:, None]
+        t = pu / sig
+        pss = (puu - np.sum(puu * t, axis=1)[:, None] * t) / sig**2
+        kap = (pu[:, 0] * puu[:, 1] - pu[:, 1] * puu[:, 0]) / sig[:, 0] ** 3
+        if np.any(low) and self._limits is not None:
+            k = _nearest(self.stationary_u, u[low])
+            lt, lq, lk = self._limits[side]
+            t[low], pss[low], kap[low] = lt[k], lq[k], lk[k]
+        return t, pss, kap
+
     def tangent_at_s(self, s, *, side="right"):
         """``dp/ds``, the unit tangent, shape (N, 2); ``side`` as in :meth:`frame_at_s`."""
-        pu = self.path.derivative(self.u_of_s(s), 1, side=side)
-        return pu / np.hypot(*pu.T)[:, None]
+        return self._raw(self.u_of_s(s), self._side(side))[0]
 
     def second_at_s(self, s, *, side="right"):
         """``d2p/ds2``, shape (N, 2), per length unit (normal times curvature);
         ``side`` as in :meth:`frame_at_s`."""
-        u = self.u_of_s(s)
-        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
-        sigma = np.hypot(*pu.T)[:, None]
-        t = pu / sigma
-        return (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
+        return self._raw(self.u_of_s(s), self._side(side))[1]
 
     def frame_at_s(self, s, *, side="right"):
         """``p(s)``, ``p'(s)`` and ``p''(s)`` together, each (N, 2), with one
@@ -212,23 +444,28 @@ class ArcLengthTable:
 
         At a breakpoint's arc length (:attr:`breakpoints_s`) the derivatives
         are the one-sided limits of ``side``: ``'right'`` (default, the piece
-        that starts there) or ``'left'`` (the piece that ends there)."""
+        that starts there) or ``'left'`` (the piece that ends there).  At a
+        stationary point (:attr:`stationary_s`) ``p'`` is the tangent's
+        one-sided limit and ``p''`` is capped: its value ``STATIONARY_SIDE`` x
+        length beside the point on that side (finite; the curvature is often
+        unbounded there, and the planners stop the motion at such a point)."""
         u = self.u_of_s(s)
-        p = self.path.point(u)
-        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
-        sigma = np.hypot(*pu.T)[:, None]
-        t = pu / sigma
-        return p, t, (puu - np.sum(puu * t, axis=1)[:, None] * t) / sigma**2
+        t, pss, _ = self._raw(u, self._side(side))
+        return self.path.point(u), t, pss
 
     def curvature_at_s(self, s, *, side="right"):
         """Signed curvature ``x' y'' - y' x''`` (s-derivatives), shape (N,), 1/length.
 
         Positive where the path turns counter-clockwise; ``side`` as in
-        :meth:`frame_at_s`.
+        :meth:`frame_at_s` (capped the same way at a stationary point).
         """
-        u = self.u_of_s(s)
-        pu, puu = self.path.derivative(u, 1, side=side), self.path.derivative(u, 2, side=side)
-        return (pu[:, 0] * puu[:, 1] - pu[:, 1] * puu[:, 0]) / np.hypot(*pu.T) ** 3
+        return self._raw(self.u_of_s(s), self._side(side))[2]
+
+    @staticmethod
+    def _side(side):
+        if side not in ("right", "left"):
+            raise InputError("side", side, "'right' or 'left'")
+        return side
 
     def equal_arc(self, m):
         """``m`` equal arc-length segments: (points (m+1, 2), u (m+1,), s (m+1,))."""

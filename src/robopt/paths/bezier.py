@@ -35,9 +35,12 @@ class Bezier(Path):
     ----------
     points : array_like, shape (3, 2) or (4, 2)
         Control points ``P_0 .. P_k``, length units.  The curve runs from
-        ``P_0`` to ``P_k``.  ``P_1`` must differ from ``P_0`` and ``P_{k-1}``
-        from ``P_k``: otherwise ``dp/du`` vanishes at that end (the
-        parameterisation stops there) and the curve is refused.
+        ``P_0`` to ``P_k``.  A control point may sit on its end point (a
+        retracted handle, as drawing programs write): ``dp/du`` vanishes there,
+        the tangent is still defined (the limit, towards the next distinct
+        control point) and :class:`~robopt.paths.ArcLengthTable` treats it as a
+        stationary point.  Control points that are all the same point (zero
+        length) are refused.
     """
 
     kind = "bezier"
@@ -47,12 +50,10 @@ class Bezier(Path):
         ctrl = as_points(points, "points", minimum=3)
         if len(ctrl) not in (3, 4):
             raise InputError("points", ctrl.tolist(), "3 (quadratic) or 4 (cubic) control points")
-        for end, inner, which in ((0, 1, "start"), (-1, -2, "end")):
-            if np.array_equal(ctrl[end], ctrl[inner]):
-                raise InputError(
-                    "points", ctrl.tolist(),
-                    f"a Bézier whose control point next to its {which} differs from the {which} "
-                    f"(dp/du = 0 there); move that control point off the end point")
+        if np.all(ctrl == ctrl[0]):
+            raise InputError(
+                "points", ctrl.tolist(),
+                "control points that are not all the same point (this Bézier has zero length)")
         self._set("points", ctrl)
         diffs = [ctrl]
         for _ in range(2):

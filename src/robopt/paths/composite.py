@@ -54,8 +54,23 @@ def segment_length(seg):
 
     def speed(t):
         return float(np.hypot(*seg.derivative(np.array([t]), 1)[0]))
-    value, _ = quad(speed, 0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=200)
+    # |q'| has a kink where q' = 0 inside (a cusp): split the integral there (q' = 0
+    # needs x' = 0, the roots of a polynomial of degree <= 2)
+    split = _interior_roots(np.diff(seg.points, axis=0)[:, 0]) if isinstance(seg, Bezier) else []
+    value, _ = quad(speed, 0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=200, points=split or None)
     return float(value)
+
+
+def _interior_roots(coef):
+    """Real roots in (0, 1) of the Bernstein polynomial with coefficients ``coef``."""
+    k = len(coef) - 1
+    t = np.polynomial.Polynomial([0.0, 1.0])
+    poly = sum(math.comb(k, j) * (1 - t) ** (k - j) * t ** j * c for j, c in enumerate(coef))
+    if np.allclose(poly.coef, 0.0):
+        return []
+    r = poly.roots()
+    r = r.real[np.abs(r.imag) <= 1e-12]
+    return sorted(float(x) for x in r if 0.0 < x < 1.0)
 
 
 _LINE, _ELLIPSE, _CUBIC = 0, 1, 2
