@@ -138,10 +138,15 @@ def test_s_out_of_range_refused():
     table.u_of_s([table.total * (1 + 1e-12)])  # rounding slack is clipped
 
 
-def test_stationary_point_refused():
-    # x = u^3 has dp/du = 0 at u = 0: the tangent is undefined there.
-    with pytest.raises(InputError, match="vanishes"):
-        ArcLengthTable(ExpressionPath("u**3", "0", (-1.0, 1.0)))
+def test_isolated_stationary_point_accepted_a_pause_refused():
+    # x = u^3 has dp/du = 0 at u = 0, an isolated stationary point: accepted (it used to be
+    # refused); the curve is the segment [-1, 1] of the x axis, length 2 (closed form)
+    table = ArcLengthTable(ExpressionPath("u**3", "0", (-1.0, 1.0)))
+    assert table.total == pytest.approx(2.0, rel=1e-14)
+    np.testing.assert_array_equal(table.stationary_u, [0.5])
+    # x = max(u, 0.5) does not move for u < 0.5: stationary over an interval, refused
+    with pytest.raises(InputError, match="vanishes over a whole interval, path parameter u from 0 to 0.5"):
+        ArcLengthTable(ExpressionPath("max(u, 0.5)", "0", (0.0, 1.0)))
 
 
 def test_non_finite_derivative_refused():

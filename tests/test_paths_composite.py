@@ -227,9 +227,13 @@ def test_closed_must_be_true_to_the_geometry():
     assert CompositePath(square).closed and not CompositePath(square, closed=False).closed
 
 
-def test_bezier_with_a_control_point_on_its_end_is_refused():
-    with pytest.raises(InputError, match="control point next to its start"):
-        Bezier([[0, 0], [0, 0], [1, 1], [2, 0]])
+def test_bezier_with_a_control_point_on_its_end_is_accepted_a_point_refused():
+    # a retracted handle (P1 = P0) used to be refused; now the curve is accepted and its
+    # tangent at the start is the limit towards P2 (dp/du = 6 t (P2 - P0) + O(t^2))
+    b = Bezier([[0, 0], [0, 0], [1, 1], [2, 0]])
+    np.testing.assert_allclose(ArcLengthTable(b).tangent_at_s([0.0]), [[2 ** -0.5, 2 ** -0.5]], atol=1e-15)
+    with pytest.raises(InputError, match="not all the same point .this Bézier has zero length"):
+        Bezier([[1, 2], [1, 2], [1, 2], [1, 2]])
     with pytest.raises(InputError, match="3 .quadratic. or 4"):
         Bezier([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]])
 

@@ -150,7 +150,6 @@ def test_degenerate_segments_follow_the_specification():
     ("M 0 0 A 1e308 1e308 0 0 1 1 0", "radii at most"),
     ("M 0 0 A 1e7 1 0 0 1 1 0", "radii at most"),
     ("M 0 0 l 1e308 0 l 1e308 0", "finite"),
-    ("M 0 0 L 1 0 S 2 1 3 0", "control point next to its start"),   # S after L: c1 = current point
     ("M 0 0 L 0 0", "positive length"),
 ])
 def test_degenerate_input_is_a_clear_input_error(d, needle):

@@ -67,8 +67,11 @@ STATIONARY_SECOND = 1e-6
 GROWTH_NEAR = 1e-7
 GROWTH_RATIO = 3.0
 GROWTH_FLOOR = 1e-3
-#: Safeguarded Newton iterations at most, in the table intervals next to a stationary point.
+#: Safeguarded Newton iterations at most, in the table intervals near a stationary point.
 MAX_BRACKETED = 100
+#: Table intervals on each side of a stationary point where u_of_s iterates to convergence
+#: (u(s) is like sqrt(s - s_b) there, so the interpolated start is poor a few intervals out).
+NEAR_INTERVALS = 16
 
 
 def _grid(path, samples):
@@ -171,9 +174,15 @@ class ArcLengthTable:
         self.total = float(self.s[-1])
         self.stationary_u = stat
         # a monotone start for the inverse where du/ds is unbounded (PCHIP), else the spline
-        self._inverse = (PchipInterpolator if stat.size else CubicSpline)(self.s, self.u)
-        node_stat = np.isin(self.u, stat)
-        self._near = (node_stat[:-1] | node_stat[1:]) if stat.size else None
+        # (on s / total, so that tiny or huge lengths cannot overflow the slopes)
+        self._inverse = (PchipInterpolator if stat.size else CubicSpline)(self.s / self.total, self.u)
+        self._near = None
+        if stat.size:  # the intervals within NEAR_INTERVALS of a stationary node
+            near = np.zeros(self.u.size + 2 * NEAR_INTERVALS, dtype=int)
+            j = np.flatnonzero(np.isin(self.u, stat))
+            np.add.at(near, j, 1)
+            np.add.at(near, j + 2 * NEAR_INTERVALS, -1)
+            self._near = np.cumsum(near)[NEAR_INTERVALS:NEAR_INTERVALS + self.u.size - 1] > 0
         bu = np.asarray(path.breakpoints, dtype=float)
         bu = np.union1d(bu, stat)
         self._break_u = bu[(bu > 0.0) & (bu < 1.0)]
@@ -375,7 +384,8 @@ class ArcLengthTable:
         s = self._as_s(s)
         i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.u.size - 2)
         lo, hi = self.u[i], self.u[i + 1]
-        u = np.clip(self._inverse(s), lo, hi)
+        u = self._inverse(s / self.total)
+        u = np.clip(np.where(np.isfinite(u), u, lo), lo, hi)
         if self.refine:
             for _ in range(newton_steps):
                 u, lo, hi, _ = self._newton(u, s, lo, hi)
@@ -421,8 +431,9 @@ class ArcLengthTable:
         low = sigma <= STATIONARY * self.total
         sig = np.where(low, 1.0, sigma)[:, None]
         t = pu / sig
-        pss = (puu - np.sum(puu * t, axis=1)[:, None] * t) / sig**2
-        kap = (pu[:, 0] * puu[:, 1] - pu[:, 1] * puu[:, 0]) / sig[:, 0] ** 3
+        a = puu / sig  # divided one power at a time: sigma**3 of a tiny path underflows
+        kap = (t[:, 0] * a[:, 1] - t[:, 1] * a[:, 0]) / sig[:, 0]
+        pss = kap[:, None] * np.column_stack((-t[:, 1], t[:, 0]))  # = (p_uu - (p_uu.t) t) / sigma^2
         if np.any(low) and self._limits is not None:
             k = _nearest(self.stationary_u, u[low])
             lt, lq, lk = self._limits[side]
