@@ -1,0 +1,135 @@
+"""Planning on paths with stationary points: a cusp is a corner (the tangent turns 180 deg)
+and a retracted Bézier handle is a stop too (no turn, but the curvature grows like
+|s - s_b|^-1/2, so any speed there needs an unbounded acceleration; tests/test_paths_stationary.py
+checks that law against its closed form).  The tool rests at both: the time-optimal profile
+has s-dot = 0 there and the constant-speed planners refuse them.
+
+References: with s-dot = 0 at the stops the pieces between them are independent
+rest-to-rest problems, so the lap is the sum of the pieces' laps, each solved on its own
+path (as tests/test_corners.py does for polygons; the two differ only by the grids'
+discretisation, 5e-4 relative allowed there too).  A reparameterised smooth curve (u**3) is
+not a stop: its top speed is the plain curve's.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from robopt.cli import main
+from robopt.errors import InfeasibleError
+from robopt.model import thesis_arm
+from robopt.paths import (ArcLengthTable, Bezier, Circle, ExpressionPath, Line, load_path,
+                          path_from_svg)
+from robopt.planning import max_speed, path_stops, tangent_kinks
+from robopt.timeopt import time_optimal
+
+DESIGN = "examples/thesis-1984.toml"
+TWO_PI = 2.0 * math.pi
+ASTROID = ExpressionPath("2.2+0.4*cos(u)**3", "0.4*sin(u)**3", (0.0, TWO_PI))
+HEART = ExpressionPath("2.2+0.03*16*sin(u)**3",
+                       "0.03*(13*cos(u)-5*cos(2*u)-2*cos(3*u)-cos(4*u))", (0.0, TWO_PI))
+# a line, then a cubic whose first handle is retracted onto the join: tangent continuous
+# ((1, 0) on both sides), curvature unbounded just after the join
+HANDLE_D = "M 0 0 L 50 0 C 50 0 100 0 150 -40"
+HANDLE = path_from_svg(HANDLE_D, scale=0.008, offset=(1.8, -0.3))
+LINE_U3 = ExpressionPath("2.2+0.4*u**3", "0.1*u**3", (-1.0, 1.0))
+CIRCLE_U3 = ExpressionPath("2.2+0.4*cos(pi*u**3)", "0.4*sin(pi*u**3)", (-1.0, 1.0))
+
+
+def strict_json(text):
+    def refuse(c):
+        raise AssertionError(f"non-finite number {c} in the JSON output")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_cusps_and_retracted_handles_are_corners_reparameterisations_are_not():
+    s, ang = tangent_kinks(ArcLengthTable(ASTROID))
+    np.testing.assert_allclose(s, [0.6, 1.2, 1.8], atol=1e-12)       # 1.5 a per quarter
+    np.testing.assert_allclose(ang, math.pi, atol=1e-12)
+    t = ArcLengthTable(HEART)
+    s, ang = tangent_kinks(t)
+    np.testing.assert_allclose(s, [t.total / 2], rtol=1e-14)
+    np.testing.assert_allclose(ang, math.pi, atol=1e-12)             # the bottom: a cusp
+    s, ang = tangent_kinks(ArcLengthTable(HANDLE))
+    np.testing.assert_allclose(s, [0.4], atol=1e-14)                 # the join, 50 x 0.008
+    np.testing.assert_allclose(ang, 0.0, atol=1e-12)                 # no turn, but a stop
+    np.testing.assert_allclose(path_stops(ArcLengthTable(HANDLE)), [0.4], atol=1e-14)
+    # the synthesis's coarser corner threshold still sees the stop (turn 0 < 20 deg)
+    assert tangent_kinks(ArcLengthTable(HANDLE), tol=math.radians(20))[0].size == 1
+    for smooth in (LINE_U3, CIRCLE_U3):
+        t = ArcLengthTable(smooth)
+        assert t.breakpoints_s.size == 1 and tangent_kinks(t)[0].size == 0
+
+
+def test_constant_speed_planners_refuse_stops_and_not_reparameterisations(tmp_path, capsys):
+    arm = thesis_arm()
+    with pytest.raises(InfeasibleError, match=r"3 corners \(the first at s = 0.6, point \(2.2, 0.4\), "
+                       r"where the tangent turns 180 deg, a stationary point"):
+        max_speed(arm, ASTROID, torque_max=20.0)
+    with pytest.raises(InfeasibleError, match=r"turns 0 deg, a stationary point .* curvature grows without "
+                       r"bound\): at a constant speed V the tool's acceleration V² κ would be unbounded"):
+        max_speed(arm, HANDLE, torque_max=20.0)
+    f = tmp_path / "handle.toml"
+    f.write_text(f'type = "svg"\nd = "{HANDLE_D}"\nscale = 0.008\noffset = [1.8, -0.3]\n')
+    assert main(["maxspeed", DESIGN, "--path", str(f), "--torque-max", "20"]) == 1
+    err = capsys.readouterr().err
+    assert "curvature grows without bound" in err and "Traceback" not in err and len(err.splitlines()) == 1
+    # u**3 only slows the parameter: V* is the plain line's and circle's
+    for shaped, plain in ((LINE_U3, Line((1.8, -0.1), (2.6, 0.1))),
+                          (CIRCLE_U3, Circle((2.2, 0.0), 0.4, start_deg=-180.0))):
+        v = max_speed(arm, shaped, torque_max=20.0).v_max
+        assert v == pytest.approx(max_speed(arm, plain, torque_max=20.0).v_max, rel=1e-6)
+
+
+def test_time_optimal_stops_at_the_cusps_of_an_astroid():
+    arm = thesis_arm()
+    r = time_optimal(arm, ASTROID, torque_max=20.0)
+    assert r.converged and r.peak_ratio <= 1.0 + 1e-3
+    for a in (r.x, r.u, r.t, r.torque, r.fine_torque, r.motion.omega, r.motion.alpha):
+        assert np.all(np.isfinite(a))
+    for sb in (0.6, 1.2, 1.8):
+        at = np.isclose(r.s, sb, rtol=0, atol=1e-12)
+        assert at.any() and np.all(r.x[at] == 0.0)
+    # each quarter on a grid as dense as the whole path's (250 of its 1000 points): 3.1e-4
+    # apart measured, 8e-5 at 4x the points, 2e-5 at 16x (the grid's error, the curvature
+    # being unbounded at the ends of each quarter)
+    quarters = sum(time_optimal(arm, ExpressionPath("2.2+0.4*cos(u)**3", "0.4*sin(u)**3",
+                                                    (k * math.pi / 2, (k + 1) * math.pi / 2)),
+                                torque_max=20.0, grid=250).lap_time for k in range(4))
+    assert r.lap_time == pytest.approx(quarters, rel=5e-4)
+
+
+def test_time_optimal_rests_on_a_retracted_handle():
+    arm = thesis_arm()
+    r = time_optimal(arm, HANDLE, torque_max=20.0)
+    assert r.converged and r.peak_ratio <= 1.0 + 1e-3 and r.scale == 1.0   # no bound tightened
+    for a in (r.x, r.t, r.torque, r.fine_torque, r.motion.alpha):
+        assert np.all(np.isfinite(a))
+    at = np.isclose(r.s, 0.4, rtol=0, atol=1e-13)
+    assert at.any() and np.all(r.x[at] == 0.0)
+    line, bez = HANDLE.segments
+    pieces = (time_optimal(arm, Line(line.start, line.end), torque_max=20.0).lap_time
+              + time_optimal(arm, Bezier(bez.points), torque_max=20.0).lap_time)
+    assert r.lap_time == pytest.approx(pieces, rel=5e-4)
+
+
+@pytest.mark.parametrize("d, offset", [("M 0 0 C 0 0 50 80 100 0", (2.0, -0.3)), (HANDLE_D, (1.8, -0.3))])
+def test_plan_and_synthesize_an_svg_with_a_retracted_handle(tmp_path, capsys, d, offset):
+    f = tmp_path / "seam.toml"
+    f.write_text(f'type = "svg"\nd = "{d}"\nscale = 0.008\noffset = [{offset[0]}, {offset[1]}]\n')
+    assert main(["plan", DESIGN, "--path", str(f), "--torque-max", "20", "--time-optimal", "--json"]) == 0
+    out = strict_json(capsys.readouterr().out)
+    s, sd = np.array(out["s"]), np.array(out["sdot"])
+    assert sd[0] == 0.0 and sd[-1] == 0.0 and np.all(np.isfinite(np.array(out["omega"])))
+    for sb in path_stops(ArcLengthTable(load_path(f))):
+        at = np.isclose(s, sb, rtol=0, atol=1e-12)
+        assert at.any() and np.all(sd[at] == 0.0)
+    rc = main(["synthesize", DESIGN, "--path", str(f), "--segments", "10", "--time-limit", "2"])
+    cap = capsys.readouterr()
+    assert rc in (0, 1) and "Traceback" not in cap.err
+    if rc == 1:
+        assert cap.err.strip()
