@@ -80,9 +80,11 @@ def _grid(path, samples):
     Points closer than ``_MERGE`` to their predecessor are dropped (``1`` is
     kept), so no quadrature interval is degenerate.
     """
-    u = np.union1d(np.linspace(0.0, 1.0, samples), np.asarray(path.breakpoints, dtype=float))
-    u = u[(u >= 0.0) & (u <= 1.0)]
-    keep = np.concatenate(([True], np.diff(u) > _MERGE))
+    bp = np.asarray(path.breakpoints, dtype=float)
+    bp = np.unique(bp[(bp > 0.0) & (bp < 1.0)])
+    # equal steps within _MERGE of a breakpoint give way to it (the breakpoint must be a node)
+    u = _with_nodes(np.linspace(0.0, 1.0, samples), bp)
+    keep = np.concatenate(([True], np.diff(u) > _MERGE)) | np.isin(u, bp)
     u = u[keep]
     u[-1] = 1.0
     return u
@@ -245,14 +247,12 @@ class ArcLengthTable:
         u[u <= _MERGE] = 0.0
         u[u >= 1.0 - _MERGE] = 1.0
         bp = np.concatenate(([0.0, 1.0], np.asarray(path.breakpoints, dtype=float)))
-        out = []
-        for grp in np.split(u, np.flatnonzero(np.diff(u) > _MERGE) + 1):
-            on_bp = grp[np.isin(grp, bp)]
-            if on_bp.size:
-                out.append(on_bp[0])
-            else:
-                out.append(grp[np.argmin(self._speed_min(grp))])
-        return np.unique(np.array(out, dtype=float))
+        # one per cluster closer than _MERGE: a breakpoint (or an end) if there is one, else
+        # the slowest
+        gid = np.concatenate(([0], np.cumsum(np.diff(u) > _MERGE)))
+        order = np.lexsort((self._speed_min(u), ~np.isin(u, bp), gid))
+        first = order[np.concatenate(([True], np.diff(gid[order]) > 0))]
+        return np.unique(u[first])
 
     def _speed_min(self, u):
         return np.minimum(self._speed(u), np.hypot(*self.path.derivative(u, 1, side="left").T))
@@ -260,30 +260,31 @@ class ArcLengthTable:
     def _stationary_limits(self):
         """Per side ('right', 'left'): the unit tangent's limit at each stationary point,
         and ``p_ss`` and the curvature capped at their values ``STATIONARY_SIDE`` x length
-        beside it on that side; each (K, 2), (K, 2), (K,)."""
+        beside it on that side; each (K, 2), (K, 2), (K,).  Vectorised over the points."""
         u, sb, L = self.stationary_u, self.stationary_s, self.total
         thr = STATIONARY * L
         out = {}
         for side, sign in (("right", 1.0), ("left", -1.0)):
+            valid = (u < 1.0) if sign > 0 else (u > 0.0)
             t = np.zeros((u.size, 2))
             pss, kap = np.zeros((u.size, 2)), np.zeros(u.size)
-            valid = (u < 1.0) if sign > 0 else (u > 0.0)
+            ub = self._beside(sb, sign, STATIONARY_SIDE, valid)
+            ok = valid & np.isfinite(ub)
+            if np.any(ok):
+                _, pss[ok], kap[ok] = self._raw(ub[ok])
             p1 = self.path.derivative(u, 1, side=side)
             p2 = self.path.derivative(u, 2, side=side)
             n1, n2 = np.hypot(*p1.T), np.hypot(*p2.T)
-            for k in np.flatnonzero(valid):
-                beside = self._beside(sb[k], sign, STATIONARY_SIDE)
-                if beside is None:
-                    continue
-                _, q_k, c_k = self._raw(np.array([beside]))
-                pss[k], kap[k] = q_k[0], c_k[0]
-                if n1[k] > thr:  # regular on this side (a one-sided stationary point)
-                    t[k] = p1[k] / n1[k]
-                elif n2[k] > STATIONARY_SECOND * L:  # p' ~ p''(u - u_b): the limit is +-p''
-                    t[k] = sign * p2[k] / n2[k]
-                else:  # p'' vanishes too: read the tangent just beside
-                    near = self._beside(sb[k], sign, 1e-12)
-                    t[k] = self._raw(np.array([near]))[0][0] if near is not None else t[k]
+            regular = n1 > thr            # a one-sided stationary point: this side is regular
+            second = ~regular & (n2 > STATIONARY_SECOND * L)   # p' ~ p''(u - u_b): +-p''
+            t[regular] = p1[regular] / n1[regular, None]
+            t[second] = sign * p2[second] / n2[second, None]
+            rest = valid & ~regular & ~second    # p'' vanishes too: the tangent just beside
+            if np.any(rest):
+                un = self._beside(sb, sign, 1e-12, rest)
+                fine = rest & np.isfinite(un)
+                if np.any(fine):
+                    t[fine] = self._raw(un[fine])[0]
             out[side] = [t, pss, kap, valid]
         for a, b in (("right", "left"), ("left", "right")):  # an end has one side: copy it
             miss = ~out[a][3]
@@ -291,35 +292,43 @@ class ArcLengthTable:
                 out[a][j][miss] = out[b][j][miss]
         return {side: tuple(v[:3]) for side, v in out.items()}
 
-    def _beside(self, s_b, sign, rel):
-        """The ``u`` at ``rel`` x length beside ``s_b`` on side ``sign`` where the speed is
-        no longer negligible (the offset grows x100 until it is), or None past an end."""
+    def _beside(self, s_b, sign, rel, mask):
+        """(K,) the ``u`` at ``rel`` x length beside each ``s_b`` on side ``sign`` where the
+        speed is no longer negligible (the offset grows x100 until it is, up to 1e-3 x
+        length); NaN where ``mask`` is False, past an end, or still stationary."""
         L, thr = self.total, STATIONARY * self.total
-        while rel <= 1e-3:
-            s = s_b + sign * rel * L
-            if s < 0.0 or s > L:
-                return None
-            u = float(self.u_of_s(np.array([s]))[0])
-            if self._speed(np.array([u]))[0] > thr:
-                return u
+        out = np.full(s_b.size, np.nan)
+        todo = np.flatnonzero(mask)
+        while todo.size and rel <= 1e-3:
+            s = s_b[todo] + sign * rel * L
+            inside = (s >= 0.0) & (s <= L)
+            todo, s = todo[inside], s[inside]
+            u = self.u_of_s(s) if s.size else s
+            moving = self._speed(u) > thr if s.size else np.zeros(0, dtype=bool)
+            out[todo[moving]] = u[moving]
+            todo = todo[~moving]
             rel *= 100.0
-        return None
+        return out
 
     def _unbounded(self):
         """``stationary_unbounded``: curvature growth beside each stationary point."""
         sb, L = self.stationary_s, self.total
         others = np.union1d(np.union1d(self.breakpoints_s, sb), [0.0, L])
+        # distance to the nearest other breakpoint, stationary point or end
+        j = np.searchsorted(others, sb)
+        below = others[np.clip(j - 1, 0, others.size - 1)]
+        above = others[np.clip(j + 1, 0, others.size - 1)]
+        gap = np.minimum(np.where(below < sb, sb - below, L), np.where(above > sb, above - sb, L))
+        far = np.minimum(100.0 * GROWTH_NEAR * L, 0.25 * gap)
         flags = np.zeros(sb.size, dtype=bool)
-        for k, s0 in enumerate(sb):
-            gap = np.min(np.abs(others[others != s0] - s0)) if others.size > 1 else L
-            far = min(100.0 * GROWTH_NEAR * L, 0.25 * gap)
-            for sign in (1.0, -1.0):
-                pts = s0 + sign * np.array([far / 100.0, far])
-                if pts.min() < 0.0 or pts.max() > L:
-                    continue
-                kap = np.abs(self._raw(self.u_of_s(pts))[2])
-                if kap[0] > GROWTH_RATIO * kap[1] and kap[0] * L > GROWTH_FLOOR:
-                    flags[k] = True
+        for sign in (1.0, -1.0):
+            near_s, far_s = sb + sign * far / 100.0, sb + sign * far
+            ok = (np.minimum(near_s, far_s) >= 0.0) & (np.maximum(near_s, far_s) <= L) & (far > 0.0)
+            if not np.any(ok):
+                continue
+            kap = np.abs(self._raw(self.u_of_s(np.concatenate([near_s[ok], far_s[ok]])))[2])
+            k_near, k_far = np.split(kap, 2)
+            flags[ok] |= (k_near > GROWTH_RATIO * k_far) & (k_near * L > GROWTH_FLOOR)
         return flags
 
     # -- quadrature -------------------------------------------------------------------
