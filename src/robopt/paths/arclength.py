@@ -80,11 +80,9 @@ def _grid(path, samples):
     Points closer than ``_MERGE`` to their predecessor are dropped (``1`` is
     kept), so no quadrature interval is degenerate.
     """
-    bp = np.asarray(path.breakpoints, dtype=float)
-    bp = np.unique(bp[(bp > 0.0) & (bp < 1.0)])
-    # equal steps within _MERGE of a breakpoint give way to it (the breakpoint must be a node)
-    u = _with_nodes(np.linspace(0.0, 1.0, samples), bp)
-    keep = np.concatenate(([True], np.diff(u) > _MERGE)) | np.isin(u, bp)
+    u = np.union1d(np.linspace(0.0, 1.0, samples), np.asarray(path.breakpoints, dtype=float))
+    u = u[(u >= 0.0) & (u <= 1.0)]
+    keep = np.concatenate(([True], np.diff(u) > _MERGE))
     u = u[keep]
     u[-1] = 1.0
     return u
@@ -175,9 +173,13 @@ class ArcLengthTable:
         self.s = np.concatenate(([0.0], np.cumsum(increments)))
         self.total = float(self.s[-1])
         self.stationary_u = stat
-        # a monotone start for the inverse where du/ds is unbounded (PCHIP), else the spline
-        # (on s / total, so that tiny or huge lengths cannot overflow the slopes)
-        self._inverse = (PchipInterpolator if stat.size else CubicSpline)(self.s / self.total, self.u)
+        # a monotone start for the inverse where du/ds is unbounded (PCHIP, on s / total so
+        # that tiny lengths cannot overflow its slopes), else the cubic spline
+        if stat.size:
+            self._inverse_scale = 1.0 / self.total
+            self._inverse = PchipInterpolator(self.s * self._inverse_scale, self.u)
+        else:
+            self._inverse_scale, self._inverse = None, CubicSpline(self.s, self.u)
         self._near = None
         if stat.size:  # the intervals within NEAR_INTERVALS of a stationary node
             near = np.zeros(self.u.size + 2 * NEAR_INTERVALS, dtype=int)
@@ -227,6 +229,11 @@ class ArcLengthTable:
         d1r, d1l = path.derivative(G, 1), path.derivative(G, 1, side="left")
         vmin = np.minimum(np.hypot(*d1r.T), np.hypot(*d1l.T))
         found = [G[vmin <= thr]]
+        # the path's own breakpoints too (one within _MERGE past a grid step is not a node)
+        bp = np.asarray(path.breakpoints, dtype=float)
+        bp = bp[(bp > 0.0) & (bp < 1.0)]
+        if bp.size:
+            found.append(bp[self._speed_min(bp) <= thr])
         gr = np.sum(d1r * path.derivative(G, 2), axis=1)
         gl = np.sum(d1l * path.derivative(G, 2, side="left"), axis=1)
         i = np.flatnonzero((gr[:-1] < 0.0) & (gl[1:] > 0.0))
@@ -391,14 +398,19 @@ class ArcLengthTable:
             ``u`` in [0, 1], inside the table interval that holds ``s``.
         """
         s = self._as_s(s)
-        i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.u.size - 2)
-        lo, hi = self.u[i], self.u[i + 1]
-        u = self._inverse(s / self.total)
-        u = np.clip(np.where(np.isfinite(u), u, lo), lo, hi)
-        if self.refine:
-            for _ in range(newton_steps):
-                u, lo, hi, _ = self._newton(u, s, lo, hi)
-            if self._near is not None:
+        if self._near is None:  # no stationary point: the spline and plain Newton steps
+            u = np.clip(self._inverse(s), 0.0, 1.0)
+            if self.refine:
+                for _ in range(newton_steps):
+                    u = np.clip(u - (self.s_of_u(u) - s) / self._speed(u), 0.0, 1.0)
+        else:  # bracketed: each s inside its table interval
+            i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.u.size - 2)
+            lo, hi = self.u[i], self.u[i + 1]
+            u = self._inverse(s * self._inverse_scale)
+            u = np.clip(np.where(np.isfinite(u), u, lo), lo, hi)
+            if self.refine:
+                for _ in range(newton_steps):
+                    u, lo, hi, _ = self._newton(u, s, lo, hi)
                 sel = np.flatnonzero(self._near[i])
                 if sel.size:
                     u[sel] = self._bracketed(u[sel], s[sel], lo[sel], hi[sel])
@@ -440,9 +452,20 @@ class ArcLengthTable:
         low = sigma <= STATIONARY * self.total
         sig = np.where(low, 1.0, sigma)[:, None]
         t = pu / sig
-        a = puu / sig  # divided one power at a time: sigma**3 of a tiny path underflows
-        kap = (t[:, 0] * a[:, 1] - t[:, 1] * a[:, 0]) / sig[:, 0]
-        pss = kap[:, None] * np.column_stack((-t[:, 1], t[:, 0]))  # = (p_uu - (p_uu.t) t) / sigma^2
+        with np.errstate(all="ignore"):
+            pss = (puu - np.sum(puu * t, axis=1)[:, None] * t) / sig**2
+            kap = (pu[:, 0] * puu[:, 1] - pu[:, 1] * puu[:, 0]) / sig[:, 0] ** 3
+        # sigma**3 of a tiny path underflows: one power at a time there; and on a path with
+        # stationary points everywhere (near one, sigma is small and the projection's
+        # rounding grows like 1/sigma**2; kappa times the normal is exactly normal)
+        bad = ~(np.isfinite(kap) & np.all(np.isfinite(pss), axis=1))
+        if self._near is not None:
+            bad[:] = True
+        if np.any(bad):
+            a = puu[bad] / sig[bad]
+            tb = t[bad]
+            kap[bad] = (tb[:, 0] * a[:, 1] - tb[:, 1] * a[:, 0]) / sig[bad, 0]
+            pss[bad] = kap[bad, None] * np.column_stack((-tb[:, 1], tb[:, 0]))
         if np.any(low) and self._limits is not None:
             k = _nearest(self.stationary_u, u[low])
             lt, lq, lk = self._limits[side]
