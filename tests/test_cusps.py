@@ -133,3 +133,15 @@ def test_plan_and_synthesize_an_svg_with_a_retracted_handle(tmp_path, capsys, d,
     assert rc in (0, 1) and "Traceback" not in cap.err
     if rc == 1:
         assert cap.err.strip()
+
+
+def test_cli_constant_speed_and_optimised_redundancy_refuse_a_cusp(tmp_path, capsys):
+    f = tmp_path / "astroid.toml"
+    f.write_text('type = "expression"\nx = "2.2+0.4*cos(u)**3"\ny = "0.4*sin(u)**3"\n'
+                 'u_range = [0.0, 6.283185307179586]\n')
+    for extra in (["plan", DESIGN, "--path", str(f), "--speed", "0.5"],
+                  ["maxspeed", DESIGN, "--path", str(f), "--torque-max", "20", "--redundancy", "optimal"]):
+        assert main(extra) == 1
+        err = capsys.readouterr().err
+        assert "3 corners" in err and "turns 180 deg, a stationary point" in err
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1
