@@ -140,7 +140,7 @@ def epigraph_solver(arm, free_arm, held_idx, pair, B, periodic, S, sk, pk, p1k, 
 
 
 def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb, maxiter,
-                       kind="fourier", hessian=None):
+                       kind="fourier", hessian=None, options=None):
     """:func:`epigraph_solver` on the whole SX graph of :func:`casadi_ratios` (seconds to
     build with the exact Hessian; kept for the fallback polishes: from a rough start —
     a spline fitted to the all-angle nodes — its rounding is the one those polishes
@@ -152,7 +152,7 @@ def sx_epigraph_solver(arm, held_idx, pair, B, periodic, S, sk, pk, p1k, p2k, tb
     g = ca.vertcat(z - tau, z + tau, reach)
     nlp = {"x": ca.vertcat(x, z), "p": par, "f": z, "g": g}
     return ipopt_solver("redundancy", nlp, "epigraph", max_iter=int(maxiter),
-                        hessian_approximation=hessian or HESSIAN), x.numel() + 1
+                        hessian_approximation=hessian or HESSIAN, **(options or {})), x.numel() + 1
 
 
 def free_nodes(arm, table, th0, wind, pair, elbow, tb, min_sin, maxiter):
@@ -228,13 +228,14 @@ def _open_stencils(N, h):
     return D1.tocsc(), D2.tocsc()
 
 
-def open_nodes(arm, table, th0, tb, maxiter):
+def open_nodes(arm, table, th0, tb, maxiter, max_wall_time=None):
     """Every joint angle free on N nodes s = 0..S of ONE open lap.
 
     No periodicity and no branch constraint: the end poses and rates are free.
     θ', θ'' by fourth-order central differences inside, one-sided fourth-order
     stencils at the first/last two nodes; the end effector on p(s_k); minimise z
-    with ±τ_i(s_k)/Tmax_i ≤ z.  Returns (θ (N, n), z, IPOPT status).
+    with ±τ_i(s_k)/Tmax_i ≤ z (``max_wall_time``: IPOPT's cap, s; default the shared
+    budget).  Returns (θ (N, n), z, IPOPT status).
     """
     import casadi as ca
     N, n = th0.shape
@@ -254,7 +255,8 @@ def open_nodes(arm, table, th0, tb, maxiter):
     ey = sum(L[i] * ca.sin(X[:, i]) for i in range(n)) - ca.DM(pk[:, 1])
     g = ca.vertcat(ex, ey, z - tau, z + tau)
     nlp = {"x": ca.vertcat(ca.vec(X), z), "f": z, "g": g}
-    solver = ipopt_solver("redundancy_open", nlp, "nodes", max_iter=int(maxiter))
+    extra = {} if max_wall_time is None else {"max_wall_time": float(max_wall_time)}
+    solver = ipopt_solver("redundancy_open", nlp, "nodes", max_iter=int(maxiter), **extra)
     z0 = float(np.max(np.abs(np.asarray(ca.Function("t", [X], [tau])(th0)))))
     nt = n * N
     res = solver(x0=np.r_[th0.ravel(order="F"), z0],
@@ -272,8 +274,7 @@ def _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_kno
     ``scaled``: the ratios are divided by the start's peak ratio on these samples and the
     epigraph variable starts at :data:`POLISH_Z0` (a warm start just above the peak);
     otherwise it starts at 1 on the unscaled ratios.  ``build`` "mapped"
-    (:func:`epigraph_solver`) or "sx" (:func:`sx_epigraph_solver`, unscaled, no
-    ``options``).  Returns (C, IPOPT status)."""
+    (:func:`epigraph_solver`) or "sx" (:func:`sx_epigraph_solver`, unscaled).  Returns (C, IPOPT status)."""
     m, M = C.shape
     S = table.total
     periodic = kind == "spline"
@@ -295,7 +296,7 @@ def _polish(arm, table, C, turns, held_idx, pair, e, tb, msin2, maxiter, per_kno
         scaled = False
     if build == "sx":
         solver, _ = sx_epigraph_solver(arm, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k, tb,
-                                       maxiter, kind=kind, hessian="exact")
+                                       maxiter, kind=kind, hessian="exact", options=options)
     else:
         solver, _ = epigraph_solver(arm, None, held_idx, pair, M, periodic, S, sk, pk, p1k, p2k,
                                     tb, maxiter, kind=kind, hessian="exact", options=options,
