@@ -145,3 +145,21 @@ def test_cli_constant_speed_and_optimised_redundancy_refuse_a_cusp(tmp_path, cap
         err = capsys.readouterr().err
         assert "3 corners" in err and "turns 180 deg, a stationary point" in err
         assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_cusp_on_a_grid_step_gives_no_sliver_interval():
+    # the deltoid's cusps sit at L/3 and 2L/3: equal steps 333 and 666 of 999 fall on them
+    # but for rounding.  The check grid keeps the cusp's own points (s_b, s_b +- 1e-9 L) and
+    # drops the step (before: a 1e-16 interval next to the stop).  The lap is the three arcs'
+    # (each on a third of the grid: 8e-6 apart measured)
+    from robopt.planning import BREAK_SIDE, check_grid
+    x, y = "2.2+0.1*(2*cos(u)+cos(2*u))", "0.1*(2*sin(u)-sin(2*u))"
+    t = ArcLengthTable(ExpressionPath(x, y, (0.0, TWO_PI)))
+    assert t.total == pytest.approx(16 * 0.1, rel=1e-14)                 # 16 a
+    assert np.diff(check_grid(t, 1000)).min() > 0.5 * BREAK_SIDE * t.total
+    arm = thesis_arm()
+    r = time_optimal(arm, t, torque_max=20.0)
+    assert r.converged and np.all(r.x[np.isin(r.s, t.breakpoints_s)] == 0.0)
+    arcs = sum(time_optimal(arm, ExpressionPath(x, y, (k * TWO_PI / 3, (k + 1) * TWO_PI / 3)),
+                            torque_max=20.0, grid=333).lap_time for k in range(3))
+    assert r.lap_time == pytest.approx(arcs, rel=1e-4)

@@ -368,6 +368,8 @@ MAX_CHECK_SAMPLES = 256_001
 #: Half-width (fraction of the path length) of the two samples taken either side of
 #: each breakpoint, so a quantity that jumps there is seen on both sides.
 BREAK_SIDE = 1e-9
+#: An equal step of :func:`check_grid` this close (relative) to a breakpoint's point is dropped.
+GRID_DUPLICATE = 1e-12
 
 
 #: Path frames (p, p', p'') on the planners' grids, per arc-length table: a grid is a
@@ -490,7 +492,15 @@ def check_grid(table, samples: int) -> np.ndarray:
     bs = path_breaks(table)
     if bs.size:
         d = BREAK_SIDE * S
-        s = np.union1d(s, np.clip(np.concatenate([bs - d, bs, bs + d]), 0.0, S))
+        extra = np.unique(np.clip(np.concatenate([bs - d, bs, bs + d]), 0.0, S))
+        # an equal step that equals one of them but for rounding gives way to it (a grid
+        # interval of 1e-16 next to a stop would hold the profile at rest: "stops inside")
+        j = np.clip(np.searchsorted(extra, s), 1, max(extra.size - 1, 1))
+        gap = np.abs(s - extra[j - 1])
+        if extra.size > 1:
+            gap = np.minimum(gap, np.abs(extra[j] - s))
+        dup = (gap <= GRID_DUPLICATE * S) & (gap > 0.0) & (s > 0.0) & (s < S)
+        s = np.union1d(s[~dup], extra)
     return s
 
 
