@@ -118,16 +118,28 @@ def test_cli_json_reports_the_warning_and_exit_0(tmp_path, capsys):
     assert rc == 0 and data["warnings"] == [] and data["structural_error"] <= ACCEPT
 
 
-def test_many_corners_on_a_two_link_arm_has_no_stand_in_and_no_sweep():
-    # the stand-in motions hold a link (three links or more): a two-link arm has none,
-    # so the corner sweep is skipped and the orders climb as before (no crash)
+def test_without_stand_in_motions_the_sweep_is_skipped(monkeypatch):
+    # the sweep starts from the smooth stand-in motions only: when there are none (the
+    # spline through the points out of reach, say) it is skipped and the orders climb as
+    # before, with no "no starting design" error
+    import robopt.synthesis_starts as starts
+    monkeypatch.setattr(starts, "stand_in_motions", lambda *a, **k: [])
+    path, arm = BY_NAME["10-vertex concave star"]
+    r = synthesize(arm, path, time_limit=3.0)
+    assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
+    assert max(t["K"] for t in r.terms_tried) > 3 and np.isfinite(r.structural_error)
+
+
+def test_many_corners_on_a_two_link_arm():
+    # two links: the stand-in is the pair's closed form (synthesis_starts.held_sets(2)),
+    # so the sweep runs there too; the result is re-generated from its design
     from robopt.model import Arm, Link
     arm = Arm(links=(Link(length=1.5, mass=0.5, inertia=0.1, cg=0.75),
                      Link(length=1.2, mass=0.3, inertia=0.05, cg=0.6)), units="ft-slug-s")
     path = Polyline(regular_polygon((1.8, 0.3), 0.3, 8), closed=True)
-    r = synthesize(arm, path, time_limit=2.0)
-    assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
-    assert np.isfinite(r.structural_error)
+    r = synthesize(arm, path, time_limit=3.0)
+    assert r.terms_tried and np.isfinite(r.structural_error)
+    assert r.x.size == 2 * (1 + 3 * r.terms)
 
 
 @pytest.mark.parametrize("value", ["0", "11", "-3"])
