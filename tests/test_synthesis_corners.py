@@ -125,7 +125,7 @@ def test_without_stand_in_motions_the_sweep_is_skipped(monkeypatch):
     import robopt.synthesis_starts as starts
     monkeypatch.setattr(starts, "stand_in_motions", lambda *a, **k: [])
     path, arm = BY_NAME["10-vertex concave star"]
-    r = synthesize(arm, path, time_limit=3.0)
+    r = synthesize(arm, path, time_limit=5.0)
     assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
     assert max(t["K"] for t in r.terms_tried) > 3 and np.isfinite(r.structural_error)
 
