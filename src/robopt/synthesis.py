@@ -523,7 +523,10 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             # is re-computed below); it counts as stopped normally only at the target
             x = tracker.best_x if pre is None else pre[0]
             e = problem.error(x)
-            ok, cut = bool(good is not None and e <= good), True
+            # (on finer segments: or the user's points meet the target)
+            ok = bool(good is not None and e <= good or target is not None and target_error is not None
+                      and target_error(x) <= target)
+            cut = True
         tracker.stop_at = tracker.hopeless_at = None
         feasible = keep(x, e, ok)
         seconds = time.perf_counter() - ts
