@@ -48,14 +48,22 @@ def pair_margin(arm, points, h, redundancy: str = "tool") -> np.ndarray:
 
 
 def constant_hold(arm, points, redundancy: str = "tool", min_sin: float = 0.05,
-                  grid: int = 360):
+                  grid: int = 360, scored: int = 201):
     """The constant held angle (rad, in [0, 2π)) on a ``grid`` over the turn that keeps
     every point in reach with the largest least margin, if that margin is at least
-    ``min_sin``²; else None."""
+    ``min_sin``²; else None.  The grid is scored on at most ``scored`` of the points
+    (evenly spaced) and the best few angles are then checked on all of them, so a
+    planner's fine grid costs no more than a coarse one."""
+    pts = np.asarray(points, dtype=float)
     h = np.linspace(0.0, 2 * np.pi, int(grid), endpoint=False)
-    worst = pair_margin(arm, points, h, redundancy).min(axis=0)
-    k = int(np.argmax(worst))
-    return float(h[k]) if worst[k] >= min_sin ** 2 else None
+    sub = pts[np.unique(np.linspace(0, len(pts) - 1, min(len(pts), int(scored))).astype(int))]
+    worst = pair_margin(arm, sub, h, redundancy).min(axis=0)
+    for k in np.argsort(worst)[::-1][:8]:
+        if worst[k] < min_sin ** 2:
+            break
+        if pair_margin(arm, pts, h[k:k + 1], redundancy).min() >= min_sin ** 2:
+            return float(h[k])
+    return None
 
 
 def varying_hold(arm, points, redundancy: str = "tool", min_sin: float = 0.05,
