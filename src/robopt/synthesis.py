@@ -755,7 +755,7 @@ class _Setup:
         from .synthesis_starts import planned_motions, resolved_motions, stand_in_motions
         v0 = self.arm.web_speed if self.web else 0.0
         if kind not in self.motions:
-            self.motions[kind] = (planned_motions(self.arm, self.path, self.table.total, tmax)
+            self.motions[kind] = (planned_motions(self.arm, self.table, self.table.total, tmax)
                                   if kind == "planned" else
                                   stand_in_motions(self.arm, self.path, self.kw["desired"], tmax,
                                                    web_speed=v0)

@@ -90,9 +90,12 @@ def planned_motion_torques(arm, path, length, *, ramp_fraction=0.5, redundancy="
 def planned_motions(arm, path, length, torque_max=None, peak=20.0, ramps=RAMPS,
                     redundancies=REDUNDANCIES):
     """[(label, t, T), ...]: the exact planned motions of :func:`planned_guesses`
-    (independent of the order K: computed once per synthesis and fitted per K)."""
+    (independent of the order K: computed once per synthesis and fitted per K);
+    ``path`` a Path or its ArcLengthTable (built once here, not per motion)."""
+    from .planning import path_table
     if arm.n < 3:
         return []
+    path = path_table(path)
     bound = np.asarray(torque_max, dtype=float) if torque_max is not None else peak
     out = []
     for ramp in ramps:
