@@ -113,6 +113,16 @@ def test_progress_and_events_name_the_order_and_the_start():
     assert all(e["error"] <= e["initial_error"] * (1 + 1e-9) for e in done)
 
 
+def test_failure_when_the_budget_ends_below_the_top_order():
+    # the budget ends after K = 1 (no new order after 0.01 s): the advice says the budget
+    # stopped below the highest order instead of asking for more terms than were allowed
+    path, _ = BY_NAME["figure eight"]
+    r = synthesize(thesis_arm(), path, max_terms=6, starts=1, auto=False, time_limit=0.01)
+    assert not r.converged and max(t["K"] for t in r.terms_tried) < 6
+    assert any("the time budget ended at K = " in a and "before K = 6" in a for a in r.advice)
+    assert not any("more Fourier terms" in a for a in r.advice)
+
+
 def test_failure_says_what_was_tried_and_what_to_try():
     # One term, no automatic starts, one start: the figure eight is missed, and the
     # message lists the error per K and concrete options.

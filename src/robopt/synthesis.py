@@ -1211,7 +1211,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     result.nfev = nfev
     result.seconds = time.perf_counter() - t_start
     if not result.converged:
-        result.advice = advice(setup, result, tried, target)
+        result.advice = advice(setup, result, tried, target, max(orders))
         result.message = failure_message(result, tried, result.advice)
     elif result.structural_error > ACCEPT_FT2 * ft * ft:
         # inside the tool's tolerance (rms <= tolerance x the segment) but above the bar
@@ -1243,8 +1243,9 @@ def _finish(result, desired, limit, tolerance):
 # Advice on failure
 # --------------------------------------------------------------------------
 
-def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
-    """What to try when the synthesis did not converge (plain sentences)."""
+def advice(setup: _Setup, result: SynthesisResult, tried, target, top: int | None = None) -> list[str]:
+    """What to try when the synthesis did not converge (plain sentences); ``top``: the
+    highest order the search was allowed (a budget that ended below it says so)."""
     arm, kw = setup.arm, setup.kw
     unit = arm.unit_names["length"]
     out = []
@@ -1292,7 +1293,11 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target) -> list[str]:
                       f"must come to rest (or turn sharply), as many as or more than the {K} "
                       f"Fourier term{'s' if K != 1 else ''} per motor tried: {more} the path at "
                       f"its corners")
-    if K < 10:
+    if top is not None and K < top:
+        # the budget ended before the highest order allowed was tried
+        out.append(f"a longer search (--time-limit 60): the time budget ended at K = {K}, "
+                   f"before K = {top}")
+    elif K < 10:
         # orders whose design variables outnumber the residuals of N points are
         # solved on a multiple of N segments (solve_segments): K is not capped by N
         out.append(f"more Fourier terms (--max-terms {min(10, K + 2)})")

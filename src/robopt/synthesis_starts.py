@@ -305,7 +305,10 @@ def natural_timing(path, table, lap: float, ramp_fraction: float = 0.25, samples
     d1, d2 = path.derivative(u, 1), path.derivative(u, 2)
     sp = np.hypot(d1[:, 0], d1[:, 1])
     sd = sp * ud
-    sdd = (d1 * d2).sum(axis=1) / sp * ud ** 2 + sp * udd
+    # d|p'|/du = p'.p''/|p'|; at a stationary sample (|p'| = 0) its one-sided limits are
+    # -|p''| and +|p''|, and their mean 0 is taken (a start guess, not a reported figure)
+    dsp = np.divide((d1 * d2).sum(axis=1), sp, out=np.zeros_like(sp), where=sp > 0)
+    sdd = dsp * ud ** 2 + sp * udd
     return t, np.clip(table.s_of_u(u), 0.0, table.total), sd, sdd
 
 
