@@ -163,3 +163,41 @@ def test_a_cusp_on_a_grid_step_gives_no_sliver_interval():
     arcs = sum(time_optimal(arm, ExpressionPath(x, y, (k * TWO_PI / 3, (k + 1) * TWO_PI / 3)),
                             torque_max=20.0, grid=333).lap_time for k in range(3))
     assert r.lap_time == pytest.approx(arcs, rel=1e-4)
+
+
+def test_constant_speed_refuses_a_stationary_end_but_a_ramp_rests_there():
+    # a retracted handle at the start: the constant-speed V* passes s = 0 at speed V, where
+    # the curvature grows without bound (before: V* = 0.054 ft/s set by the curvature cap);
+    # a motion with ramps from rest starts at rest there and is fine
+    import warnings
+    from robopt.errors import InfeasibleError
+    from robopt.model import thesis_arm
+    from robopt.paths import ArcLengthTable, Bezier
+    from robopt.planning import max_speed
+    from robopt.timeopt import ramped_motion
+    table = ArcLengthTable(Bezier([[1.5, 0.0], [1.5, 0.0], [2.0, 0.5], [2.5, 0.0]]))
+    with pytest.raises(InfeasibleError, match="starts at a stationary point"):
+        max_speed(thesis_arm(), table, torque_max=20.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        m = ramped_motion(thesis_arm(), table, 1.0, ramp=0.2)
+    assert np.all(np.isfinite(m.theta)) and abs(m.sdot[0]) < 1e-12
+    with pytest.raises(InfeasibleError, match="starts at a stationary point"):
+        ramped_motion(thesis_arm(), table, 1.0)  # no ramp: it passes s = 0 at 1 ft/s
+
+
+def test_a_cusp_whose_derivative_is_nan_there_is_found():
+    # sqrt(u**2)**3 = |u|**3: dp/du is NaN exactly at u = 0 in floating point (0 * inf);
+    # the bisection's last step must keep the finite side (before: no stationary point,
+    # V* = 0.148 ft/s through a 180 deg reversal)
+    import warnings
+    from robopt.errors import InfeasibleError
+    from robopt.model import thesis_arm
+    from robopt.paths import ArcLengthTable, ExpressionPath
+    from robopt.planning import max_speed
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        table = ArcLengthTable(ExpressionPath("2+0.3*sqrt(u**2)**3", "0.3*u**2", u_range=(-1, 1.13)))
+        assert table.stationary_u.size == 1 and abs(table.stationary_u[0] - 1 / 2.13) < 1e-12
+        with pytest.raises(InfeasibleError, match="turns 180 deg"):
+            max_speed(thesis_arm(), table, torque_max=20.0)

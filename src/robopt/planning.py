@@ -65,6 +65,26 @@ class SingularPathError(InfeasibleError):
     """The path drives the solved two-link pair through a stretched/folded pose."""
 
 
+class UnreachablePathError(InfeasibleError):
+    """A path sample lies out of the solved pair's reach for the held angles.  The advice
+    (:func:`hold_advice`: a held angle that works) is appended when the message is first
+    read, not when the error is raised: search loops raise and discard many of these."""
+
+    def __init__(self, message, arm=None, points=None, redundancy="tool"):
+        super().__init__(message)
+        self._advice_of = (arm, points, redundancy)
+        self._text = None
+
+    def __str__(self):
+        if self._text is None:
+            arm, points, red = self._advice_of
+            self._text = self.args[0] + (hold_advice(arm, points, red) if arm is not None else "")
+        return self._text
+
+    def __reduce__(self):  # pickled (worker processes) with its full message
+        return (InfeasibleError, (str(self),))
+
+
 def _fmt(x) -> str:
     return f"{float(x):.6g}"
 
@@ -201,11 +221,11 @@ def solve_path_points(arm, points, s, redundancy, hold, elbow, singular_sin):
         bad = (d > hi + tol) | (d < lo - tol)
         if np.any(bad):
             k = int(np.argmax(bad))
-            raise InfeasibleError(
+            raise UnreachablePathError(
                 f"path unreachable at s = {_fmt(s[k])} (sample {k} of {len(s)}), point "
                 f"({_fmt(points[k, 0])}, {_fmt(points[k, 1])}): the solved links "
                 f"{a + 1} and {b + 1} ({redundancy} held) reach distances {_fmt(lo)} to "
-                f"{_fmt(hi)} but it lies {_fmt(d[k])} away{hold_advice(arm, points, redundancy)}")
+                f"{_fmt(hi)} but it lies {_fmt(d[k])} away", arm, points, redundancy)
     # Start on the branch of 2π nearest the initial configuration.
     theta = theta - 2 * np.pi * np.round((theta[0] - theta0) / (2 * np.pi))[None, :]
     _check_angle_bounds(arm, theta, points, s)
@@ -486,10 +506,12 @@ UNBOUNDED_CURVATURE = (
     "a motion that stops there: robopt plan --time-optimal")
 
 
-def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS) -> None:
+def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS, ends: bool = True) -> None:
     """InfeasibleError if the path has corners (:func:`tangent_kinks`): ``what`` cannot be
     done, ``why`` (default: a motion at a constant speed > 0 cannot pass one — the velocity's
-    direction would jump, an unbounded torque)."""
+    direction would jump, an unbounded torque); with ``ends``, also if it starts or ends at
+    a stationary point of unbounded curvature (a motion that passes its ends at speed; not
+    one that rests there)."""
     ks, ang = tangent_kinks(table)
     if ks.size:
         p = table.point_at_s(ks[:1])[0]
@@ -502,6 +524,20 @@ def refuse_kinks(table, what: str, why: str = CONSTANT_SPEED_AT_CORNERS) -> None
         raise InfeasibleError(
             f"{what}: the path has {ks.size} corner{'s' if ks.size != 1 else ''} (the first at "
             f"s = {ks[0]:.6g}, point ({p[0]:.6g}, {p[1]:.6g}), {how}): {why}")
+    # a stationary point of unbounded curvature at an end (or at a closed path's seam): a
+    # motion passing it at a constant speed > 0 needs an unbounded acceleration there too
+    ss = np.asarray(getattr(table, "stationary_s", np.empty(0)), dtype=float)
+    if ends and ss.size:
+        at = np.asarray(table.stationary_unbounded, dtype=bool) & (
+            (ss <= 0.0) | (ss >= table.total))
+        if np.any(at):
+            s0 = float(ss[at][0])
+            p = table.point_at_s(np.array([s0]))[0]
+            raise InfeasibleError(
+                f"{what}: the path {'starts' if s0 <= 0.0 else 'ends'} at a stationary point "
+                f"(s = {s0:.6g}, point ({p[0]:.6g}, {p[1]:.6g}); dp/du = 0: a cusp or a "
+                f"retracted Bézier handle) where the curvature grows without bound: "
+                f"{UNBOUNDED_CURVATURE}")
 
 
 def check_grid(table, samples: int) -> np.ndarray:

@@ -214,7 +214,9 @@ def ramped_motion(arm: Arm, path, speed: float, *, ramp: float | None = None,
     if corners not in ("refuse", "ignore"):
         raise InputError("corners", corners, "must be 'refuse' or 'ignore'", "timeopt")
     if corners == "refuse":
-        refuse_kinks(table, f"no motion at a constant speed of {speed:g}")
+        # with ramps the motion rests at the ends, where a stationary point is harmless
+        refuse_kinks(table, f"no motion at a constant speed of {speed:g}",
+                     ends=not (ramp or ramp_time))
     law = ramp_law(table.total, speed, ramp=ramp, ramp_time=ramp_time, shape=shape)
     if t is None:
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not (

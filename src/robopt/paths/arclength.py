@@ -246,7 +246,9 @@ class ArcLengthTable:
                 if np.all(hi <= np.nextafter(lo, 2.0)):
                     break
             v_lo, v_hi = self._speed(lo), self._speed(hi)
-            root, v = np.where(v_lo <= v_hi, lo, hi), np.minimum(v_lo, v_hi)
+            # a derivative may be NaN exactly at the cusp (sqrt(u**2)): take the finite side
+            root = np.where(np.isnan(v_hi) | (v_lo <= v_hi), lo, hi)
+            v = np.fmin(v_lo, v_hi)
             found.append(root[v <= thr])
         u = np.sort(np.concatenate(found))
         if not u.size:
