@@ -1211,7 +1211,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     result.nfev = nfev
     result.seconds = time.perf_counter() - t_start
     if not result.converged:
-        result.advice = advice(setup, result, tried, target, max(orders))
+        result.advice = advice(setup, result, tried, target, max(orders), time_limit)
         result.message = failure_message(result, tried, result.advice)
     elif result.structural_error > ACCEPT_FT2 * ft * ft:
         # inside the tool's tolerance (rms <= tolerance x the segment) but above the bar
@@ -1243,12 +1243,15 @@ def _finish(result, desired, limit, tolerance):
 # Advice on failure
 # --------------------------------------------------------------------------
 
-def advice(setup: _Setup, result: SynthesisResult, tried, target, top: int | None = None) -> list[str]:
+def advice(setup: _Setup, result: SynthesisResult, tried, target, top: int | None = None,
+           limit: float | None = None) -> list[str]:
     """What to try when the synthesis did not converge (plain sentences); ``top``: the
-    highest order the search was allowed (a budget that ended below it says so)."""
+    highest order the search was allowed (a budget that ended below it says so); ``limit``:
+    the time budget used, s (a longer one is suggested: 60 s, or twice this if longer)."""
     arm, kw = setup.arm, setup.kw
     unit = arm.unit_names["length"]
     out = []
+    longer = max(60, int(np.ceil(2 * limit))) if limit else 60  # s, the suggested budget
     vstar = None
     if kw["torque_max"] is not None:
         from .errors import RobotError
@@ -1287,15 +1290,15 @@ def advice(setup: _Setup, result: SynthesisResult, tried, target, top: int | Non
     if corners >= K:
         # each corner is a rest of the tool: the torques of a motion that stops there
         # carry about one cycle per corner, more than K free frequencies per motor follow
-        more = "allow more terms and time (--max-terms 10 --time-limit 60), or split" if K < 10 \
-            else "allow more time (--time-limit 60), or split"
+        more = (f"allow more terms and time (--max-terms 10 --time-limit {longer}), or split"
+                if K < 10 else f"allow more time (--time-limit {longer}), or split")
         out.insert(0, f"the path has {corners} corner{'s' if corners != 1 else ''} where the tool "
                       f"must come to rest (or turn sharply), as many as or more than the {K} "
                       f"Fourier term{'s' if K != 1 else ''} per motor tried: {more} the path at "
                       f"its corners")
     if top is not None and K < top:
         # the budget ended before the highest order allowed was tried
-        out.append(f"a longer search (--time-limit 60): the time budget ended at K = {K}, "
+        out.append(f"a longer search (--time-limit {longer}): the time budget ended at K = {K}, "
                    f"before K = {top}")
     elif K < 10:
         # orders whose design variables outnumber the residuals of N points are
