@@ -28,6 +28,16 @@ PTS = [(1.9, -0.3), (2.7, -0.3), (2.7, 0.2), (1.9, 0.2)]  # ft: a 0.8 x 0.5 rect
 SQUARE = Polyline(PTS, closed=True)
 
 
+def _cli_on(tmp_path, capsys, path, command, *flags, design="examples/thesis-1984.toml"):
+    """(exit status, stdout, stderr) of ``robopt COMMAND DESIGN --path P --torque-max 20
+    FLAGS`` with ``path`` written to a path file."""
+    f = tmp_path / "path.toml"
+    f.write_text(dumps_path(path))
+    rc = main([command, str(design), "--path", str(f), "--torque-max", "20", *flags])
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
 def test_corners_of_a_rectangle_and_none_on_smooth_paths():
     s, ang = tangent_kinks(ArcLengthTable(SQUARE))
     assert np.allclose(s, [0.8, 1.3, 2.1], atol=1e-9)           # the side lengths, summed
@@ -42,10 +52,8 @@ def test_corners_of_a_rectangle_and_none_on_smooth_paths():
 def test_no_constant_top_speed_through_a_corner(tmp_path, capsys):
     with pytest.raises(InfeasibleError, match=r"3 corners \(the first at s = 0.8, point \(2.7, -0.3\)"):
         max_speed(thesis_arm(), SQUARE, torque_max=20.0)
-    f = tmp_path / "rect.toml"
-    f.write_text(dumps_path(SQUARE))
-    assert main(["maxspeed", "examples/thesis-1984.toml", "--path", str(f), "--torque-max", "20"]) == 1
-    err = capsys.readouterr().err
+    rc, _, err = _cli_on(tmp_path, capsys, SQUARE, "maxspeed")
+    assert rc == 1
     assert "turns 90 deg" in err and "robopt plan --time-optimal" in err and "Traceback" not in err
 
 
@@ -56,11 +64,9 @@ def test_time_optimal_stops_at_every_corner(tmp_path, capsys):
                 for i in range(4))
     assert r.lap_time == pytest.approx(sides, rel=5e-4)
     assert r.peak_ratio <= 1.0 + 1e-3                          # the fine re-check's tolerance
-    f = tmp_path / "rect.toml"
-    f.write_text(dumps_path(SQUARE))
-    assert main(["plan", "examples/thesis-1984.toml", "--path", str(f), "--torque-max", "20",
-                 "--time-optimal", "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
+    rc, out, _ = _cli_on(tmp_path, capsys, SQUARE, "plan", "--time-optimal", "--json")
+    assert rc == 0
+    d = json.loads(out)
     s, sd = np.array(d["s"]), np.array(d["sdot"])
     for sb in (0.8, 1.3, 2.1):
         at = np.isclose(s, sb, rtol=0, atol=1e-12)
@@ -73,34 +79,26 @@ def test_time_optimal_stops_at_every_corner(tmp_path, capsys):
 
 def test_optimised_redundancy_refuses_a_corner_too(tmp_path, capsys):
     # freeing the tool angle does not help: the tip's velocity itself would jump
-    f = tmp_path / "rect.toml"
-    f.write_text(dumps_path(SQUARE))
-    assert main(["maxspeed", "examples/thesis-1984.toml", "--path", str(f), "--torque-max", "20",
-                 "--redundancy", "optimal"]) == 1
-    err = capsys.readouterr().err
+    rc, _, err = _cli_on(tmp_path, capsys, SQUARE, "maxspeed", "--redundancy", "optimal")
+    assert rc == 1
     assert "with optimised redundancy: the path has 3 corners" in err and "Traceback" not in err
 
 
 def test_plan_at_a_given_speed_refuses_a_corner(tmp_path, capsys):
-    f = tmp_path / "rect.toml"
-    f.write_text(dumps_path(SQUARE))
-    assert main(["plan", "examples/thesis-1984.toml", "--path", str(f), "--torque-max", "20",
-                 "--speed", "1"]) == 1
-    err = capsys.readouterr().err
+    rc, _, err = _cli_on(tmp_path, capsys, SQUARE, "plan", "--speed", "1")
+    assert rc == 1
     assert "no motion at a constant speed of 1: the path has 3 corners" in err
     assert "Traceback" not in err
 
 
 def test_moving_web_time_optimal_refuses_a_corner(tmp_path, capsys):
     # the web planner's grid would pass the corners at speed: refused, not a wrong lap
-    f = tmp_path / "rect.toml"
-    f.write_text(dumps_path(Polyline(PTS, closed=True, frame="web")))
     design = tmp_path / "web.toml"
     design.write_text(open("examples/thesis-1984.toml").read().replace(
         "[web]\nspeed = 0.0", "[web]\nspeed = 0.5"))
     assert "speed = 0.5" in design.read_text()
-    assert main(["plan", str(design), "--path", str(f), "--torque-max", "20",
-                 "--time-optimal"]) == 1
-    err = capsys.readouterr().err
+    rc, _, err = _cli_on(tmp_path, capsys, Polyline(PTS, closed=True, frame="web"), "plan",
+                         "--time-optimal", design=design)
+    assert rc == 1
     assert "no time-optimal profile on the moving web: the path has 3 corners" in err
     assert "Traceback" not in err

@@ -22,7 +22,7 @@ from robopt.synthesis import (ACCEPT_FT2, CORNER_MAX_TERMS, MAX_TERMS, SWEEP_COR
 from robopt.synthesis_starts import path_corners
 
 from suites.synthesis_corners import CORNERS, FAST_CORNERS, regular_polygon
-from suites.synthesis_paths import ACCEPT, default_synthesis_accepted
+from suites.synthesis_paths import ACCEPT, assert_resimulation_agrees, default_synthesis_accepted
 
 BY_NAME = {name: (path, arm) for name, path, arm in CORNERS}
 
@@ -63,10 +63,7 @@ def test_corner_suite_is_varied_and_inside_the_workspace():
 def test_default_synthesis_meets_the_acceptance_on_paths_with_many_corners(name):
     path, arm = BY_NAME[name]
     r, e, g = default_synthesis_accepted(arm, path)
-    # chord length and linear interpolation on 40001 samples: ~1e-7 ft per point
-    assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
-    np.testing.assert_allclose(g, r.generated, atol=5e-4)
-    assert r.generated.shape == (21, 2) and r.segments == 20  # reported on the user's segments
+    assert_resimulation_agrees(r, e, g)
     assert not r.warnings  # at or below the bar: nothing to warn about
     if name == "10-vertex concave star":
         # 9 interior corners: the order passes MAX_TERMS via the sweep from the stand-in

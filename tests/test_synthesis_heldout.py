@@ -23,7 +23,7 @@ from robopt.synthesis import solve_segments, synthesize
 
 from reference import EXAMPLES
 from suites.synthesis_heldout import FAST_HELD_OUT, HELD_OUT
-from suites.synthesis_paths import default_synthesis_accepted
+from suites.synthesis_paths import assert_resimulation_agrees, default_synthesis_accepted
 
 BY_NAME = {name: (path, arm) for name, path, arm in HELD_OUT}
 
@@ -46,10 +46,7 @@ def test_held_out_suite_is_varied_and_inside_each_arms_workspace():
 def test_default_synthesis_converges_on_held_out_paths(name):
     path, arm = BY_NAME[name]
     r, e, g = default_synthesis_accepted(arm, path)
-    # chord length and linear interpolation on 40001 samples: ~1e-7 ft per point
-    assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
-    np.testing.assert_allclose(g, r.generated, atol=5e-4)
-    assert r.generated.shape == (21, 2) and r.segments == 20  # reported on the user's segments
+    assert_resimulation_agrees(r, e, g)
 
 
 def test_orders_beyond_the_points_are_solved_on_more_segments():

@@ -398,37 +398,32 @@ def _reaching_guesses(arm, table, samples=201):
     """Starts for a path the design's initial held angles cannot follow (a line from near
     the base out to the reach, a circle beside the base): per resolution whose initial
     angle leaves the reach, the constant held angle that keeps the whole path in reach
-    (:func:`robopt.holds.constant_hold`); if neither resolution has one, a held angle
-    varying along the path (:func:`robopt.holds.varying_hold`, smoothed by a clamped
-    cubic B-spline)."""
-    from .holds import constant_hold, pair_margin, varying_hold
+    (:func:`robopt.holds.reaching_hold`); if neither resolution has one, a held angle
+    varying along the path, smoothed by a clamped cubic B-spline."""
+    from .holds import reaching_hold
     from .planning import path_ik
     from .redundancy import HeldAngle, fit_held_angle, held_angle_ik
     S = table.total
     sg = np.linspace(0.0, S, samples)
     pts = table.point_at_s(sg)
-    out, reached = [], False
-    for red, idx in (("tool", 2), ("first", 0)):
-        h0 = float(np.asarray(arm.theta0, dtype=float)[idx])
-        if pair_margin(arm, pts, [h0], red).min() > 0:
-            reached = True
+    theta0 = np.asarray(arm.theta0, dtype=float)
+    layouts = (("tool", [2], (0, 1)), ("first", [0], (1, 2)))
+    got = {red: reaching_hold(arm, pts, float(theta0[idx[0]]), red) for red, idx, _ in layouts}
+    out = []
+    for red, _, _ in layouts:
+        if got[red] is not None and got[red][0] == "constant":
+            h = got[red][1]
+            for e in (1, -1):
+                def ik(s, red=red, e=e, h=h):
+                    r = path_ik(arm, table, s=s, redundancy=red, hold=h, elbow=e)
+                    return r.theta, r.dtheta, r.ddtheta
+                out.append((f"{red} held at {math.degrees(h):.0f} deg (in reach), elbow {e:+d}", ik))
+    if any(g is None or g[0] == "constant" for g in got.values()):
+        return out  # a constant held angle reaches the whole path
+    for red, held_idx, pair in layouts:
+        if got[red][0] != "varying":
             continue
-        h = constant_hold(arm, pts, red)
-        if h is None:
-            continue
-        reached = True
-        for e in (1, -1):
-            def ik(s, red=red, e=e, h=h):
-                r = path_ik(arm, table, s=s, redundancy=red, hold=h, elbow=e)
-                return r.theta, r.dtheta, r.ddtheta
-            out.append((f"{red} held at {math.degrees(h):.0f} deg (in reach), elbow {e:+d}", ik))
-    if reached:
-        return out
-    for red, held_idx, pair in (("tool", [2], (0, 1)), ("first", [0], (1, 2))):
-        hv = varying_hold(arm, pts, red)
-        if hv is None:
-            continue
-        C = fit_held_angle(hv, sg, 16, S, False, 0.0, "ospline")[None]
+        C = fit_held_angle(got[red][1], sg, 16, S, False, 0.0, "ospline")[None]
         ha = HeldAngle(C, np.zeros(1), S, False, "ospline")
         for e in (1, -1):
             def ik(s, ha=ha, e=e, held_idx=held_idx, pair=pair):

@@ -11,6 +11,8 @@ path at once and picks
 
 * :func:`constant_hold` — the one constant h that keeps the whole path in reach with
   the largest least margin (None if there is none);
+* :func:`reaching_hold` — which of the two a start needs (none if the initial angle
+  reaches every point);
 * :func:`varying_hold` — a held angle varying along the path, h(s_k), in reach at
   every sample with a margin, least varying: a shortest path through the feasible
   (sample, angle) grid by dynamic programming (cost Σ (Δh / half a grid cell)² per
@@ -99,3 +101,21 @@ def varying_hold(arm, points, redundancy: str = "tool", min_sin: float = 0.05,
     for k in range(N - 1, 0, -1):
         idx[k - 1] = (idx[k] - back[k][idx[k]]) % hg.size
     return np.unwrap(hg[idx])
+
+
+def reaching_hold(arm, points, h0: float, redundancy: str = "tool"):
+    """What a start needs when the initial held angle ``h0`` (rad) may leave the reach:
+    None if ``h0`` keeps every point in reach; else ("constant", h) with
+    :func:`constant_hold`'s angle, or ("varying", h (N,)) with :func:`varying_hold`'s
+    (continuous, on the branch of 2π nearest ``h0``), or ("none", None)."""
+    pts = np.asarray(points, dtype=float)
+    if pair_margin(arm, pts, [h0], redundancy).min() > 0:
+        return None
+    h = constant_hold(arm, pts, redundancy)
+    if h is not None:
+        return "constant", h
+    hv = varying_hold(arm, pts, redundancy)
+    if hv is None:
+        return "none", None
+    return "varying", hv - 2 * np.pi * np.round((hv[0] - h0) / (2 * np.pi))
+

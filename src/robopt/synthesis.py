@@ -639,12 +639,8 @@ def rest_to_rest_torques(arm: Arm, table, lap: float, redundancy: str, samples: 
     first link's ("first") initial angle (robopt.planning.path_ik)."""
     from .dynamics import inverse_dynamics
     from .planning import path_ik
-    S = table.total
-    t = np.linspace(0.0, lap, samples)
-    w = 2 * np.pi / lap
-    s = np.clip(S * (t / lap - np.sin(w * t) / (2 * np.pi)), 0.0, S)
-    sd = S / lap * (1 - np.cos(w * t))
-    sdd = S / lap * w * np.sin(w * t)
+    from .synthesis_starts import stop_timing
+    t, s, sd, sdd = stop_timing(table.total, [], lap, samples)  # one piece: the cycloidal law
     hold = arm.theta0[-1] if redundancy == "tool" else arm.theta0[0]
     ik = path_ik(arm, table, s=s, redundancy=redundancy, hold=hold)
     omega = ik.dtheta * sd[:, None]
@@ -1197,8 +1193,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax,
                                        skip=tried_at.get(K, ()))
                     r = run(K, guesses, True, "all starts", order_tol)
-                    if K not in by_k or r.structural_error < by_k[K].structural_error:
-                        by_k[K] = r
+                    keep(K, r)
                     if done(r):
                         break
     finally:
@@ -1218,14 +1213,15 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         # the automatic order aims at: said, not hidden (exit status unchanged)
         unit = arm.unit_names["length"]
         bar = ACCEPT_FT2 * ft * ft
+        top_k = max((t["K"] for t in tried), default=10)
         result.warnings.append(
             f"the structural error F = {result.structural_error:.4g} {unit}^2 is above "
             f"{bar:.3g} {unit}^2, the error the automatic search aims at, though the rms point "
             f"error {result.position_rms:.3g} {unit} is within the tolerance {limit:.3g} {unit} "
             f"({tolerance:g} x the segment length)"
             + (f"; a longer search may lower it (--time-limit {2 * time_limit:g}"
-               + (f" --max-terms {min(10, max(t['K'] for t in tried) + 2)}" if tried and
-                  max(t['K'] for t in tried) < 10 else "") + ")" if time_limit else ""))
+               + (f" --max-terms {min(10, top_k + 2)}" if top_k < 10 else "") + ")"
+               if time_limit else ""))
         result.message = f"converged; warning: {result.warnings[0]}"
     return result
 

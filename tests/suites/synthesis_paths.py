@@ -92,3 +92,14 @@ def default_synthesis_accepted(arm, path, segments=20):
     e, g = resimulated_error(r, path, segments)
     assert e <= ACCEPT
     return r, e, g
+
+
+def assert_resimulation_agrees(r, e, g, segments=20):
+    """The re-simulated error and points (:func:`resimulated_error`) against the result's
+    own: chord length and linear interpolation on 40001 samples, ~1e-7 ft per point; the
+    result reported on the user's ``segments``."""
+    import pytest
+    assert e == pytest.approx(r.structural_error, rel=0.05, abs=2e-6)
+    np.testing.assert_allclose(g, r.generated, atol=5e-4)
+    assert r.generated.shape == (segments + 1, 2) and r.segments == segments
+

@@ -417,26 +417,21 @@ def optimise_redundancy(arm: Arm, path, torque_max=None, *, redundancy="tool", f
 
 def _reaching_starts(arm, table, held_idx, redundancy, sg, B, S, periodic, turns):
     """Starts for a path the design's initial held angle cannot follow (3-link arms):
-    the constant held angle that keeps the whole path in reach
-    (:func:`robopt.holds.constant_hold`), or if there is none one varying along the path
-    (:func:`robopt.holds.varying_hold`); [] when the initial angle reaches every point."""
-    from ..holds import constant_hold, pair_margin, varying_hold
+    the held angle of :func:`robopt.holds.reaching_hold` (constant, or varying along
+    the path); [] when the initial angle reaches every point."""
+    from ..holds import reaching_hold
     if arm.n != 3:
         return []
-    pts = table.point_at_s(sg)
     h0 = float(np.asarray(arm.theta0, dtype=float)[held_idx[0]])
-    if pair_margin(arm, pts, [h0], redundancy).min() > 0:
+    got = reaching_hold(arm, table.point_at_s(sg), h0, redundancy)
+    if got is None or got[0] == "none":
         return []
-    h = constant_hold(arm, pts, redundancy)
-    if h is not None:
+    kind, h = got
+    if kind == "constant":
         C = np.zeros((1, B))
         C[0, 0] = h0 + float(np.angle(np.exp(1j * (h - h0))))
         return [(f"constant {math.degrees(h):.0f} deg (in reach)", turns, C)]
-    hv = varying_hold(arm, pts, redundancy)
-    if hv is None:
-        return []
-    hv = hv - 2 * np.pi * np.round((hv[0] - h0) / (2 * np.pi))
-    return [("varying in reach", turns, fit_held_angle(hv, sg, B, S, periodic, turns[0])[None, :])]
+    return [("varying in reach", turns, fit_held_angle(h, sg, B, S, periodic, turns[0])[None, :])]
 
 
 def _open_lap(arm, table, tb, full_turn, nodes, M, per_knot, min_sin, maxiter, check_samples,
