@@ -59,7 +59,8 @@ class _Result:
 
     def __init__(self, data, arm):
         self.arm = arm.with_(theta0=tuple(np.radians(data["theta0_deg"])))
-        self.x = np.array(data["x"])
+        self.x = None if data["x"] is None else np.array(data["x"])
+        self.pieces = data.get("pieces", [])  # a model in strokes
         self.times = np.array(data["times"])
 
 

@@ -22,7 +22,8 @@ from robopt.synthesis import (ACCEPT_FT2, CORNER_MAX_TERMS, MAX_TERMS, SWEEP_COR
 from robopt.synthesis_starts import path_corners
 
 from suites.synthesis_corners import CORNERS, FAST_CORNERS, regular_polygon
-from suites.synthesis_paths import ACCEPT, assert_resimulation_agrees, default_synthesis_accepted
+from suites.synthesis_paths import (ACCEPT, assert_resimulation_agrees, default_synthesis_accepted,
+                                    resimulated_error)
 
 BY_NAME = {name: (path, arm) for name, path, arm in CORNERS}
 
@@ -66,10 +67,14 @@ def test_default_synthesis_meets_the_acceptance_on_paths_with_many_corners(name)
     assert_resimulation_agrees(r, e, g)
     assert not r.warnings  # at or below the bar: nothing to warn about
     if name == "10-vertex concave star":
-        # 9 interior corners: the order passes MAX_TERMS via the sweep from the stand-in
-        phases = {t["phase"] for t in r.terms_tried}
-        assert "corner sweep" in phases and r.terms > MAX_TERMS
-        assert all(t["K"] <= CORNER_MAX_TERMS for t in r.terms_tried)
+        # 9 interior corners, missed up to K = 3: in strokes (one model each, before the sweep)
+        assert r.pieces and len(r.pieces) == 10 and r.x is None
+        # one model only (--no-strokes): the order passes MAX_TERMS via the sweep from the stand-in
+        one = synthesize(arm, path, strokes=False)
+        phases = {t["phase"] for t in one.terms_tried}
+        assert "corner sweep" in phases and one.terms > MAX_TERMS and not one.pieces
+        assert all(t["K"] <= CORNER_MAX_TERMS for t in one.terms_tried)
+        assert one.converged and resimulated_error(one, path, 20)[0] <= ACCEPT
 
 
 def test_a_smooth_path_keeps_the_old_order_range_and_no_sweep():
@@ -83,7 +88,7 @@ def test_max_terms_caps_the_corner_sweep():
     # sweep runs after K = 3 but tries only its orders <= 6 (of 8, 10, 6, 9, 7: just 6)
     path, arm = BY_NAME["10-vertex concave star"]
     assert path_corners(ArcLengthTable(path)).size >= SWEEP_CORNERS
-    r = synthesize(arm, path, max_terms=6, time_limit=6.0)
+    r = synthesize(arm, path, max_terms=6, time_limit=6.0, strokes=False)
     sweep = [t["K"] for t in r.terms_tried if t["phase"] == "corner sweep"]
     assert sweep == [6] and [k for k in SWEEP_ORDERS if k <= 6] == [6]
     assert all(t["K"] <= 6 for t in r.terms_tried)
@@ -122,7 +127,7 @@ def test_without_stand_in_motions_the_sweep_is_skipped(monkeypatch):
     import robopt.synthesis_starts as starts
     monkeypatch.setattr(starts, "stand_in_motions", lambda *a, **k: [])
     path, arm = BY_NAME["10-vertex concave star"]
-    r = synthesize(arm, path, time_limit=5.0)
+    r = synthesize(arm, path, time_limit=5.0, strokes=False)
     assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
     assert max(t["K"] for t in r.terms_tried) > 3 and np.isfinite(r.structural_error)
 
@@ -134,7 +139,7 @@ def test_many_corners_on_a_two_link_arm():
     arm = Arm(links=(Link(length=1.5, mass=0.5, inertia=0.1, cg=0.75),
                      Link(length=1.2, mass=0.3, inertia=0.05, cg=0.6)), units="ft-slug-s")
     path = Polyline(regular_polygon((1.8, 0.3), 0.3, 8), closed=True)
-    r = synthesize(arm, path, time_limit=3.0)
+    r = synthesize(arm, path, time_limit=3.0, strokes=False)
     assert r.terms_tried and np.isfinite(r.structural_error)
     assert r.x.size == 2 * (1 + 3 * r.terms)
 

@@ -18,7 +18,7 @@ from . import _dop853 as _d
 from .dynamics import forward_dynamics
 from .errors import ConvergenceError, InputError
 from .model import Arm
-from .torque import FourierTorque, TabulatedTorque
+from .torque import FourierTorque, PiecewiseFourierTorque, TabulatedTorque
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_ATOL = 1e-12
@@ -66,7 +66,9 @@ def torque_arrays(model, n: int):
             c[2] = np.diff(v, axis=0) / np.diff(t)[:, None]
             c[3] = v[:-1]
         return 1, np.ascontiguousarray(c.reshape(-1, n)), np.ascontiguousarray(t)
-    raise InputError("torque model", type(model).__name__, "must be a FourierTorque or TabulatedTorque")
+    raise InputError("torque model", type(model).__name__,
+                     "must be a FourierTorque or TabulatedTorque (a PiecewiseFourierTorque is "
+                     "integrated piece by piece)")
 
 
 def integrator_params(arm: Arm) -> np.ndarray:
@@ -86,11 +88,62 @@ def _check_tol(rtol, atol):
 
 def _run(arm, model, t_end, targets, mode, rtol, atol, max_steps):
     _check_tol(rtol, atol)
-    kind, P, brk = torque_arrays(model, arm.n)
     y0 = np.concatenate([arm.theta0, arm.omega0, [0.0]]).astype(float)
+    if isinstance(model, PiecewiseFourierTorque):
+        return _run_pieces(arm, model, y0, float(t_end), np.asarray(targets, dtype=float), mode,
+                           float(rtol), float(atol), int(max_steps))
+    kind, P, brk = torque_arrays(model, arm.n)
     return _d.integrate(y0, float(t_end), np.ascontiguousarray(targets, dtype=float), mode,
                         float(rtol), float(atol), int(max_steps), integrator_params(arm), kind, P, brk,
                         _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
+
+
+def _run_pieces(arm, model, y0, t_end, targets, mode, rtol, atol, max_steps):
+    """The kernel's contract for a :class:`PiecewiseFourierTorque`: each piece
+    integrated on its own clock from the state the piece before ended in (the
+    path length carried on), its samples shifted to the global time."""
+    prm = integrator_params(arm)
+    dim = y0.size
+    out_t = np.full(targets.size, np.nan)
+    out_y = np.full((targets.size, dim), np.nan)
+    y, nfev, nsteps, status, t_reached = y0, 0, 0, _d.STATUS_OK, 0.0
+    starts = model.starts
+    for j, piece in enumerate(model.pieces):
+        t0 = starts[j]
+        last = j == len(model.pieces) - 1
+        if t0 >= t_end:
+            break
+        span = (t_end if last else min(t_end, t0 + model.durations[j])) - t0
+        P = np.asarray(piece.x, dtype=float).reshape(arm.n, -1)
+
+        def go(tg, md, y=y, span=span, P=P):
+            return _d.integrate(y, span, np.ascontiguousarray(tg, dtype=float), md, rtol, atol,
+                                max_steps, prm, 0, P, np.zeros(2), _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
+        todo = np.flatnonzero(np.isnan(out_t))
+        if mode == 0:
+            mine = todo[targets[todo] - t0 <= span] if not last else todo
+            local = np.append(np.maximum(targets[mine] - t0, 0.0), span)
+            t_at, Y, status, nf, ns, _ = go(local, 0)
+            out_t[mine], out_y[mine] = t_at[:-1] + t0, Y[:-1]
+            y_end = Y[-1]
+        else:
+            t_at, Y, status, nf, ns, tr = go(targets[todo], 1)
+            hit = np.isfinite(t_at)
+            out_t[todo[hit]], out_y[todo[hit]] = t_at[hit] + t0, Y[hit]
+            t_reached = t0 + tr
+            if hit.all() or last:
+                nfev, nsteps = nfev + nf, nsteps + ns
+                break
+            if status == _d.STATUS_SHORT or status == _d.STATUS_OK:
+                status = _d.STATUS_OK
+            _, Ye, status, nf2, ns2, _ = go(np.array([span]), 0)
+            nf, ns, y_end = nf + nf2, ns + ns2, Ye[-1]
+        nfev, nsteps = nfev + nf, nsteps + ns
+        if status != _d.STATUS_OK or not np.all(np.isfinite(y_end)):
+            status = status if status != _d.STATUS_OK else _d.STATUS_NONFINITE
+            break
+        y, t_reached = y_end, t0 + span
+    return out_t, out_y, status, nfev, nsteps, t_reached
 
 
 def _finish(arm, model, t, Y, nfev, nsteps) -> Simulation:

@@ -80,6 +80,10 @@ class SynthesisProblem:
     constraint_samples: int = 201
     end_point: bool = False  # equality: the generated path ends exactly at the desired end
     margin: float = 1e-3  # constraints are imposed this fraction inside the bounds
+    #: w of a residual sqrt(w) x the speed (relative to the web) at the path's end, so that
+    #: the motion arrives (nearly) at rest: a stroke ending at a corner (synthesis_strokes);
+    #: not part of the structural error F reported (``points_error``)
+    end_speed_weight: float = 0.0
 
     @property
     def segments(self) -> int:
@@ -120,7 +124,8 @@ class SynthesisProblem:
         ok = np.isfinite(t)
         m1 = self.segments + 1
         if not ok[0]:
-            return np.full(2 * m1 + (m1 if self.speed is not None else 0), 1e3)
+            return np.full(2 * m1 + (m1 if self.speed is not None else 0)
+                           + (1 if self.end_speed_weight > 0 else 0), 1e3)
         last = np.flatnonzero(ok)[-1]
         # Samples never reached (the motion is too slow or stops short) are
         # taken at the last state: F stays finite and continuous there.
@@ -130,6 +135,8 @@ class SynthesisProblem:
         r = (p - self.desired).ravel()
         if self.speed is not None:
             r = np.concatenate([r, math.sqrt(self.speed_weight) * (spd - self.speed)])
+        if self.end_speed_weight > 0:
+            r = np.concatenate([r, [math.sqrt(self.end_speed_weight) * spd[-1]]])
         return r
 
     def error(self, x) -> float:
@@ -238,6 +245,18 @@ class SynthesisResult:
     terms_tried: list = field(default_factory=list)
     advice: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    #: a model in strokes (robopt.synthesis_strokes): PiecewiseFourierTorque.to_dict()
+    #: ({"t_start", "duration", "terms", "x"} per stroke; ``x`` is then None) and the
+    #: strokes' records; empty for one Fourier model
+    pieces: list = field(default_factory=list)
+    strokes: list = field(default_factory=list)
+
+    def torque_model(self):
+        """The motor torque model: a FourierTorque, or a PiecewiseFourierTorque in strokes."""
+        from .torque import FourierTorque, PiecewiseFourierTorque
+        if self.pieces:
+            return PiecewiseFourierTorque.from_dict(self.pieces, self.arm.n)
+        return FourierTorque(tuple(self.x), self.arm.n)
 
     @property
     def segments(self) -> int:
@@ -264,6 +283,10 @@ class SynthesisResult:
             "terms_tried": [dict(k) for k in self.terms_tried],
             "advice": list(self.advice),
             "warnings": list(self.warnings),
+            "model": "strokes" if self.pieces else "fourier",
+            **({"pieces": [dict(p) for p in self.pieces],
+                "strokes": [{k: v for k, v in s.items() if k != "violations"} for s in self.strokes]}
+               if self.pieces else {}),
             "units": {"length": arm.unit_names["length"], "torque": arm.unit_names["torque"],
                       "time": "s", "frequency": "rad/s"},
         }
@@ -963,7 +986,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                rtol: float = 1e-8, polish: bool = False, tolerance: float = 0.1,
                auto: bool = True, end_point: bool = False, max_terms: int | None = None,
                events=None, time_limit: float | str | None = "auto", workers: int = 1,
-               _continue: bool = True) -> SynthesisResult:
+               strokes: bool = True, _continue: bool = True) -> SynthesisResult:
     """Synthesise Fourier torque models that make the end effector trace ``path``.
 
     Parameters
@@ -1010,6 +1033,13 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         constrained phase is slower; ``None``: no limit), and one start's
         unconstrained phase is cut short
         after max(``START_SECONDS``, time_limit / 4) s (its best design kept).
+    strokes : on a path with corners, with the automatic order and starts and no
+        desired speed, when one model misses the target (on a path with
+        ``SWEEP_CORNERS`` or more corners: up to ``SWEEP_AFTER`` terms, before the
+        sweep of high orders), synthesise the path in strokes between its corners,
+        one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
+        ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
+        model only.
     workers : run the starts' unconstrained phases on this many worker
         processes, ``workers`` starts at a time (``concurrent.futures``, forked
         where the platform allows, so nothing is re-imported or re-compiled);
@@ -1059,7 +1089,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     table = ArcLengthTable(path)
     web = getattr(path, "frame", "absolute") == "web"
     from .synthesis_starts import path_corners
-    corners = path_corners(table).size
+    corner_s = path_corners(table)
+    corners = corner_s.size
+    # the path in strokes between its corners when one model misses (auto order and starts,
+    # no desired speed: the strokes rest at the corners)
+    strokes = bool(strokes and corners and terms is None and auto and speed is None)
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS
@@ -1134,6 +1168,34 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def late():
         return deadline is not None and _budget_clock() > deadline
 
+    stroked = False
+
+    def run_strokes():
+        # the path in strokes between its corners, one model each, with a budget of its
+        # own (robopt.synthesis_strokes); kept if it beats the single model
+        nonlocal nfev, stroked
+        from .synthesis_strokes import stroke_budget, synthesize_strokes
+        stroked = True
+        tk = time.perf_counter()
+        budget = stroke_budget(corner_s.size)
+        budget = budget if time_limit is None else min(budget, time_limit)
+        rs, _ = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=_budget_clock() + budget,
+                                   progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
+        if rs is None:
+            return
+        _finish(rs, desired, limit, tolerance)
+        nfev += rs.nfev
+        all_starts.extend(rs.starts)
+        tried.append({"K": int(rs.terms), "phase": f"strokes ({corner_s.size + 1})",
+                      "error": float(rs.structural_error), "position_rms": float(rs.position_rms),
+                      "converged": bool(rs.converged), "starts": len(rs.starts),
+                      "seconds": time.perf_counter() - tk})
+        if events:
+            events({"event": "order", **tried[-1], "elapsed": time.perf_counter() - t_start})
+        best = state["best"]
+        if best is None or (rs.converged, -rs.structural_error) > (best.converged, -best.structural_error):
+            state["best"] = rs
+
     # order_tol: the structural error at which the search stops (starts and orders): rms
     # within 4 x accept of a segment (ORDER_TOL_FACTOR = 16 on the squares), at most
     # 1e-3 ft^2 (the acceptance of issue #12)
@@ -1157,6 +1219,13 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late():
                     break
+                if strokes and not stroked and K > SWEEP_AFTER and corners >= SWEEP_CORNERS:
+                    # many corners, missed up to SWEEP_AFTER terms: the strokes before the
+                    # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
+                    # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)
+                    run_strokes()
+                    if done(state["best"]):
+                        break
                 if not swept and K > SWEEP_AFTER:
                     # many corners: the high orders straight from the smooth stand-in's fits
                     # (measured: the 10-vertex star at K = 8 in 1.2 s from the first one,
@@ -1196,6 +1265,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     keep(K, r)
                     if done(r):
                         break
+        if strokes and not stroked and not done(state["best"]):
+            run_strokes()
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)

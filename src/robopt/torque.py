@@ -116,3 +116,67 @@ class TabulatedTorque:
         if self.kind == "cubic":
             return self._spline(t)
         return np.stack([np.interp(t, self._t, self._v[:, j]) for j in range(self.n_motors)], axis=1)
+
+
+@dataclass(frozen=True)
+class PiecewiseFourierTorque:
+    """A Fourier model per stroke (``robopt.synthesis_strokes``): piece j acts for
+    ``durations[j]`` s, from t_j = durations[0] + ... + durations[j-1], with its
+    own clock t - t_j (each piece is a :class:`FourierTorque` of its own order);
+    the last piece's model continues after its duration.  Torques may jump
+    between pieces (the arm rests, or nearly, at the joins)."""
+
+    pieces: tuple[FourierTorque, ...]
+    durations: tuple[float, ...]
+
+    def __post_init__(self):
+        pieces = tuple(self.pieces)
+        d = tuple(float(v) for v in self.durations)
+        if not pieces or not all(isinstance(p, FourierTorque) for p in pieces):
+            raise InputError("pieces", len(pieces), "needs at least one Fourier model")
+        if len(d) != len(pieces) or not all(np.isfinite(v) and v > 0 for v in d):
+            raise InputError("durations", list(d), f"needs {len(pieces)} finite durations > 0, one per piece")
+        if len({p.n_motors for p in pieces}) != 1:
+            raise InputError("pieces", [p.n_motors for p in pieces], "every piece needs the same motors")
+        object.__setattr__(self, "pieces", pieces)
+        object.__setattr__(self, "durations", d)
+
+    @property
+    def n_motors(self) -> int:
+        return self.pieces[0].n_motors
+
+    @property
+    def starts(self) -> np.ndarray:
+        """(P,) t_j, when each piece begins (s)."""
+        return np.concatenate([[0.0], np.cumsum(self.durations[:-1])])
+
+    def piece_of(self, t) -> np.ndarray:
+        """Index of the piece acting at each time (a join belongs to the piece it starts)."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.pieces) - 1)
+
+    def __call__(self, t) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        j = self.piece_of(t)
+        out = np.empty((t.size, self.n_motors))
+        t0 = self.starts
+        for k in np.unique(j):
+            sel = j == k
+            out[sel] = self.pieces[k](t[sel] - t0[k])
+        return out
+
+    def to_dict(self) -> list[dict]:
+        """The ``pieces`` of a synthesis record: {"t_start", "duration", "terms", "x"} each."""
+        return [{"t_start": float(t0), "duration": d, "terms": p.terms, "x": list(p.x)}
+                for t0, d, p in zip(self.starts, self.durations, self.pieces)]
+
+    @classmethod
+    def from_dict(cls, pieces, n_motors: int, source=None) -> "PiecewiseFourierTorque":
+        """Rebuild from a synthesis record's ``pieces``."""
+        if not isinstance(pieces, (list, tuple)) or not pieces:
+            raise InputError("pieces", pieces, "a non-empty list of {duration, x}", source)
+        try:
+            return cls(tuple(FourierTorque(tuple(p["x"]), n_motors) for p in pieces),
+                       tuple(float(p["duration"]) for p in pieces))
+        except (KeyError, TypeError, ValueError):
+            raise InputError("pieces", "malformed", "each piece needs 'duration' (s) and 'x'", source) from None

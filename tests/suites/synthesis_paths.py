@@ -15,7 +15,7 @@ import numpy as np
 from robopt.kinematics import end_effector
 from robopt.paths import Arc, ArcLengthTable, Circle, Ellipse, ExpressionPath, Line, Polyline, SplinePath
 from robopt.simulate import simulate
-from robopt.torque import FourierTorque
+from robopt.torque import FourierTorque, PiecewiseFourierTorque
 
 
 def rounded_rectangle(center, width, height, radius, samples_per_corner=8):
@@ -61,7 +61,10 @@ def resimulated_error(r, path, segments):
     table = ArcLengthTable(path)
     desired, _, _ = table.equal_arc(segments)
     t_end = 1.05 * float(r.times[-1])
-    sim = simulate(arm, FourierTorque(tuple(r.x), arm.n), t_end=t_end, samples=40001,
+    # one Fourier model, or one per stroke (PiecewiseFourierTorque, rebuilt from r.pieces)
+    model = (PiecewiseFourierTorque.from_dict(r.pieces, arm.n) if getattr(r, "pieces", None)
+             else FourierTorque(tuple(r.x), arm.n))
+    sim = simulate(arm, model, t_end=t_end, samples=40001,
                    rtol=1e-11, atol=1e-13)
     p = end_effector(arm, sim.theta)
     if path.frame == "web":

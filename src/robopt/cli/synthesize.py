@@ -53,6 +53,9 @@ def register(p):
                    help="equality constraint: the generated path ends exactly at the desired end point")
     p.add_argument("--no-auto", action="store_true",
                    help="skip the automatic starts (Fourier fits of exact rest-to-rest torques)")
+    p.add_argument("--no-strokes", action="store_true",
+                   help="one Fourier model for the whole path: never split it into strokes between "
+                        "its corners (one model each) when one model misses")
     p.add_argument("--polish", action="store_true", help="iterate to a tight tolerance (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_record_option(p)
@@ -90,6 +93,13 @@ class Progress:
                     f"{ev['error']:.4g}, {ev['seconds']:.2f} s")
             if not self.live:
                 self.stream.write(line + "\n")
+        elif kind == "stroke":
+            line = (f"  stroke {ev['stroke'] + 1}/{ev['strokes']}: K={ev['terms']}, F {ev['error']:.3g}, "
+                    f"speed at its end {ev['end_speed']:.3g}, {ev['seconds']:.2f} s")
+            if not self.live:
+                self.stream.write(line + "\n")
+            else:
+                self._bar(line)
         elif kind == "order":
             line = (f"K={ev['K']} ({ev['phase']}): best structural error {ev['error']:.4g}, "
                     f"rms {ev['position_rms']:.3g}, {ev['starts']} starts, {ev['seconds']:.2f} s")
@@ -134,6 +144,7 @@ def run(args) -> int:
                        seed=args.seed, torque_max=tmax, polish=args.polish,
                        end_point=args.end_exact, auto=not args.no_auto,
                        max_terms=args.max_terms, t_max=args.t_max, workers=args.workers,
+                       strokes=not args.no_strokes,
                        time_limit="auto" if args.time_limit is None else args.time_limit,
                        progress=bar.iteration if bar else None, events=bar.event if bar else None)
     finally:
@@ -154,9 +165,19 @@ def run(args) -> int:
         if r.start_ik:
             print("The initial configuration does not start on the path: start solved by inverse "
                   "kinematics, THETA = " + ", ".join(f"{v:.4f}" for v in np.degrees(r.arm.theta0)) + " deg")
-        print(f"Optimum design variables X ({r.x.size}):")
-        print("  " + ", ".join(f"{v:.4f}" for v in r.x))
-        print(fourier_text(r.x, arm.n))
+        if r.pieces:
+            print(f"Optimum model in {len(r.pieces)} strokes between the path's corners, one Fourier "
+                  f"model each on its own clock t (s from the stroke's start):")
+            for j, (pc, st) in enumerate(zip(r.pieces, r.strokes), 1):
+                print(f" stroke {j}: t = {pc['t_start']:.4f} .. {pc['t_start'] + pc['duration']:.4f} s, "
+                      f"path length {st['s_start']:.4f} .. {st['s_end']:.4f} {arm.unit_names['length']}, "
+                      f"K = {pc['terms']}, X ({len(pc['x'])}):")
+                print("  " + ", ".join(f"{v:.4f}" for v in pc["x"]))
+                print(fourier_text(pc["x"], arm.n))
+        else:
+            print(f"Optimum design variables X ({r.x.size}):")
+            print("  " + ", ".join(f"{v:.4f}" for v in r.x))
+            print(fourier_text(r.x, arm.n))
         print()
         print(table5_text(r, arm.unit_names['length']))
         print()

@@ -31,6 +31,7 @@ from .pointfiles import (
     write_points_csv,
     write_points_json,
 )
+from .piece import PathPiece
 from .splines import Polyline, SplinePath
 from .dxf import path_from_dxf, read_dxf
 from .svg import composite_from_svg, parse_svg_path, path_from_svg, read_svg_file, svg_path_points
@@ -49,6 +50,7 @@ __all__ = [
     "path_from_dxf",
     "read_dxf",
     "Polyline",
+    "PathPiece",
     "SplinePath",
     "ArcLengthTable",
     "resample_equal_arc",

@@ -53,13 +53,15 @@ def motion_of(p: Parts, frames: int = FRAMES):
         th = np.radians(np.asarray(a["theta_deg"], dtype=float).reshape(t.size, -1))
     else:
         s = p.synthesis
-        if not s or "x" not in s or not s.get("times"):
+        if not s or (s.get("x") is None and not s.get("pieces")) or not s.get("times"):
             raise NoMotion("no analysis series and no synthesised model to simulate")
         from ..simulate import simulate
-        from ..torque import FourierTorque
+        from ..torque import FourierTorque, PiecewiseFourierTorque
         if s.get("theta0_deg"):
             arm = arm.with_(theta0=tuple(np.radians(s["theta0_deg"])))
-        model = FourierTorque(tuple(s["x"]), arm.n)
+        # one Fourier model, or one per stroke between the path's corners
+        model = (PiecewiseFourierTorque.from_dict(s["pieces"], arm.n) if s.get("pieces")
+                 else FourierTorque(tuple(s["x"]), arm.n))
         sim = simulate(arm, model, t_end=float(s["times"][-1]), samples=max(frames, 101))
         t, th = sim.t, sim.theta
     if th.shape[1] != arm.n:

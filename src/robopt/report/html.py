@@ -199,6 +199,12 @@ def page(p: Parts, figs, anim: dict | None, anim_note: str, files: list[str],
             synthesis_rows(s)))
         if s.get("x") is not None:
             out.append("<h3>Design variables X</h3><p>" + ", ".join(num(v) for v in s["x"]) + "</p>")
+        elif s.get("pieces"):
+            out.append(f"<h3>Design variables X, in {len(s['pieces'])} strokes between the path's corners"
+                       "</h3>" + table(["stroke", "t start (s)", "duration (s)", "K", "X"],
+                                       [[j + 1, num(pc["t_start"]), num(pc["duration"]), pc["terms"],
+                                         ", ".join(num(v) for v in pc["x"])]
+                                        for j, pc in enumerate(s["pieces"])]))
         out.append("</section>")
     z = p.sizing
     if z:

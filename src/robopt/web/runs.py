@@ -29,7 +29,6 @@ from ..simulate import simulate
 from ..store import Store
 from ..synthesis import synthesize, thesis_guess
 from ..timeopt import ramped_motion, time_optimal
-from ..torque import FourierTorque
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 ANIM_FRAMES = 241  # samples of the animation series per run
@@ -136,13 +135,14 @@ def run_synthesis(job, store: Store, arm: Arm, path, p: dict, names: dict):
     c1 = time.process_time()
     job.check()
     arm0 = r.arm
-    sim = simulate(arm0, FourierTorque(tuple(r.x), arm.n), t_end=float(r.times[-1]), samples=201)
+    sim = simulate(arm0, r.torque_model(), t_end=float(r.times[-1]), samples=201)
     res = analyse(arm0, sim)
     c2 = time.process_time()
     syn = synthesis_record(r, arm, names.get("path") or "web", p.get("segments", 20), r.terms)
     m = min(len(r.generated), len(r.desired))
     syn["point_errors"] = np.linalg.norm(np.asarray(r.generated[:m]) - np.asarray(r.desired[:m]), axis=1)
-    data = to_dict(res, {"design": arm_to_dict(arm0), "torque_model": {"type": "fourier", "x": list(r.x)},
+    model = ({"type": "strokes", "pieces": r.pieces} if r.pieces else {"type": "fourier", "x": list(r.x)})
+    data = to_dict(res, {"design": arm_to_dict(arm0), "torque_model": model,
                          "synthesis": syn,
                          "cpu_seconds": {"synthesis": c1 - c0, "analysis": c2 - c1}})
     data["anim"] = anim_series(arm0, sim.t, sim.theta)

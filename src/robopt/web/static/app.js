@@ -735,7 +735,12 @@ function slideDesign(rec, res) {
   let txt = `DESIGN DATA (${d.units || ""})\n\n link   length    mass  inertia      cg\n`;
   (d.link || []).forEach((l, i) => { txt += ` ${String(i + 1).padStart(4)} ${fmt(l.length).padStart(8)} ${fmt(l.mass).padStart(7)} ${fmt(l.inertia).padStart(8)} ${fmt(l.cg).padStart(7)}${l.torque_max ? "  Tmax " + l.torque_max : ""}\n`; });
   txt += `\ninitial θ (deg) ${(d.initial && d.initial.theta_deg || []).map((v) => fmt(v)).join(", ")}\nweb speed ${fmt(d.web && d.web.speed)} ${u.speed || ""}\n`;
-  if (res.torque_model) txt += `\nFourier X (${res.torque_model.x.length}):\n ${res.torque_model.x.map((v) => v.toFixed(4)).join(", ")}\n`;
+  if (res.torque_model && Array.isArray(res.torque_model.x)) txt += `\nFourier X (${res.torque_model.x.length}):\n ${res.torque_model.x.map((v) => v.toFixed(4)).join(", ")}\n`;
+  else if (res.torque_model && Array.isArray(res.torque_model.pieces)) {
+    // a model in strokes between the path's corners: one Fourier model each, on its own clock
+    txt += `\nFourier X in ${res.torque_model.pieces.length} strokes (each on its own clock):\n`;
+    res.torque_model.pieces.forEach((p, i) => { txt += ` ${i + 1}: t ${fmt(p.t_start)} + ${fmt(p.duration)} s, K=${p.terms}: ${p.x.map((v) => v.toFixed(4)).join(", ")}\n`; });
+  }
   if (res.lap_time !== undefined) txt += `\n${res.method}\nlap time ${fmt(res.lap_time)} s, path length ${fmt(res.path_length)}\npeak |T| ${res.peak_torque.map((v) => fmt(v)).join(", ")} ${u.torque || ""}\n`;
   if (res.v_max !== undefined) txt += `V* = ${fmt(res.v_max)} ${u.speed || ""}, limited by ${res.limiting_motor.name} (${res.limiting_motor.kind})\n`;
   if (rec.cpu) txt += `\nCPU s: ${Object.entries(rec.cpu).map(([k, v]) => `${k} ${fmt(v, 3)}`).join(", ")}\n`;

@@ -1,0 +1,201 @@
+"""Synthesis in strokes: one Fourier model per stretch between corners (issue #12).
+
+A single Fourier model per motor turns the arm smoothly; a path with more
+sharp corners than its terms can follow (a 10-tooth zig-zag, a {7/3} star, a
+square wave) stays out of its reach at any order the budget allows.  Here the
+path is cut at its corners (:func:`robopt.synthesis_starts.path_corners`) and
+each stroke between two corners is synthesised as a path of its own
+(:class:`robopt.paths.PathPiece`):
+
+- the motion continues from the state the stroke before ended in (the arm's
+  angles and rates there, the path length carried on), so the whole motion is
+  one continuous motion of the arm;
+- each stroke adds the residual ``sqrt(END_SPEED_WEIGHT)`` × its speed at its
+  end (relative to the web on the fabric) to its structural error, so it
+  arrives at the corner nearly at rest and the next stroke can turn (the last
+  one too: without it the optimiser flung the last stroke of a zig-zag through
+  in 27 ms, arriving at 5 ft/s);
+- each stroke's model has its own clock and its own order (K = 1 ..
+  ``STROKE_MAX_TERMS``, automatic as for the whole path, warm-started from the
+  order below and from the stroke before), its starts those of the whole
+  path's synthesis (the exact motions' fits, resting at its ends);
+- on the moving web a stroke begun at time t is drawn where the fabric has
+  carried it by then (the piece moved by V t), so each stroke's problem is an
+  ordinary one from its own t = 0.
+
+Together the strokes' models are one :class:`robopt.torque.PiecewiseFourierTorque`
+(``pieces``: duration, order and X of each).  Everything reported — the
+generated points on the user's m segments, their times and speeds, the
+structural error F — is re-simulated from that model through
+:func:`robopt.simulate.simulate_to_lengths`, not taken from the strokes'
+solves.  Units: the design's (ft, s in the thesis); angles absolute, rad.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import time
+
+import numpy as np
+
+from .kinematics import end_effector, jacobian
+from .torque import FourierTorque, PiecewiseFourierTorque
+
+#: a stroke is solved on this many equal-arc segments at K = 1 (more at higher orders:
+#: :func:`robopt.synthesis.solve_segments`)
+STROKE_SEGMENTS = 8
+#: the strokes' automatic order goes up to this K
+STROKE_MAX_TERMS = 3
+#: s^2: the end-speed residual is 0.1 s x the speed at a corner (0.01 ft/s weighs as 1 mm)
+END_SPEED_WEIGHT = 0.1
+#: s of CPU: one start of one stroke is cut short after this
+STROKE_START_SECONDS = 1.0
+#: a stroke's mean squared point error must be at most this share of the whole path's
+#: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
+STROKE_SHARE = 0.5
+
+#: s of CPU: the strokes' budget, per stroke, and at most
+STROKE_SECONDS = 0.75
+STROKE_SECONDS_MAX = 12.0
+
+
+def stroke_budget(corners: int) -> float:
+    """CPU seconds for the strokes of a path with ``corners`` corners."""
+    return min(STROKE_SECONDS * (corners + 1), STROKE_SECONDS_MAX)
+
+
+def stroke_knots(total: float, corners) -> np.ndarray:
+    """(P + 1,) arc lengths 0, the corners', S: the strokes' ends."""
+    c = np.asarray(corners, dtype=float)
+    c = c[(c > 1e-9 * total) & (c < total * (1 - 1e-9))]
+    return np.concatenate([[0.0], np.sort(c), [total]])
+
+
+def _end_state(problem, x):
+    """(duration, θ (n,), ω (n,)) where the stroke's motion covers its length, or None."""
+    t, Y, reached = problem.generate(x)
+    if not reached or not np.isfinite(t[-1]):
+        return None
+    n = problem.arm.n
+    return float(t[-1]), Y[-1, :n].copy(), Y[-1, n:2 * n].copy()
+
+
+def resimulate(arm, model, desired, length, web: bool, t_max: float, rtol: float, atol: float):
+    """The generated points, times and speeds of ``model`` on the m + 1 desired
+    points (path length k S / m, relative to the web if ``web``), from
+    :func:`robopt.simulate.simulate_to_lengths`: (t, points, speeds, reached)."""
+    from .simulate import simulate_to_lengths
+    targets = np.linspace(0.0, length, desired.shape[0])
+    sim, ok = simulate_to_lengths(arm, model, targets, t_max, rtol=rtol, atol=atol)
+    p = end_effector(arm, sim.theta)
+    v = np.einsum("kij,kj->ki", jacobian(arm, sim.theta), sim.omega)
+    if web:
+        p[:, 1] -= arm.web_speed * sim.t
+        v[:, 1] -= arm.web_speed
+    return sim.t, p, np.hypot(v[:, 0], v[:, 1]), bool(ok)
+
+
+def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=None, events=None,
+                       tmax=None, ftol: float = 1e-2, seed: int = 0):
+    """The whole path as strokes between ``corners`` (arc lengths), one Fourier
+    model each (module docstring).  ``setup`` is the whole path's
+    :class:`robopt.synthesis._Setup` (arm at rest on the path's start, its
+    problem's keywords); ``order_tol`` the structural error aimed at on the user's
+    points; ``deadline`` the budget clock's end (no new start after it).
+
+    Returns (result, strokes): a :class:`robopt.synthesis.SynthesisResult` whose
+    ``pieces`` hold the model (``x`` is None), and one record per stroke
+    (``stroke``, ``s_start``, ``s_end``, ``terms``, ``error``, ``end_speed``,
+    ``seconds``, ``starts``); result None if a stroke found no motion that covers it.
+    """
+    from .paths import ArcLengthTable, PathPiece
+    from .synthesis import (SynthesisResult, _Setup, _budget_clock, _guesses, _problem,
+                            _warm_starts, regenerate, solve_segments, synthesize_problem)
+    t_start = time.perf_counter()
+    arm0, table, path = setup.arm, setup.table, setup.path
+    n = arm0.n
+    knots = stroke_knots(table.total, corners)
+    P = knots.size - 1
+    user_points = setup.kw["desired"].shape[0]
+    per_point = STROKE_SHARE * order_tol / user_points
+    u_knots = table.u_of_s(knots)
+    u_knots[0], u_knots[-1] = 0.0, 1.0
+    base_kw = {k: v for k, v in setup.kw.items() if k not in ("desired", "end_point")}
+    cur, t_glob = arm0, 0.0
+    models, durations, records, all_starts, nfev = [], [], [], [], 0
+    prev_x = {}
+    v0 = arm0.web_speed if setup.web else 0.0
+    for j in range(P):
+        ts = time.perf_counter()
+        last = j == P - 1
+        piece = PathPiece(path, u_knots[j], u_knots[j + 1], offset=(0.0, v0 * t_glob))
+        ptable = ArcLengthTable(piece)
+        kw = dict(base_kw, end_point=bool(last and setup.kw.get("end_point")),
+                  end_speed_weight=END_SPEED_WEIGHT)
+        sub = _Setup(cur, piece, ptable, STROKE_SEGMENTS, setup.web, False,
+                     dict(kw, desired=ptable.equal_arc(STROKE_SEGMENTS)[0]))
+        best = None  # (points error, K, result, problem without the end speed)
+        for K in range(1, STROKE_MAX_TERMS + 1):
+            m = solve_segments(n, K, STROKE_SEGMENTS)
+            problem = _problem(sub, K, m)
+            plain = dataclasses.replace(problem, end_speed_weight=0.0)
+            target = per_point * (m + 1)
+            warm = _warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
+            if K in prev_x:
+                warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
+            guesses = itertools.chain(warm, _guesses(sub, K, [], [], True, 1, seed, tmax))
+            r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
+                                   stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=deadline,
+                                   start_seconds=STROKE_START_SECONDS, target_error=plain.error)
+            nfev += r.nfev
+            for d in r.starts:
+                d["stroke"] = j
+            all_starts.extend(r.starts)
+            e = plain.error(r.x)
+            if _end_state(plain, r.x) is not None and (best is None or e < best[0]):
+                best = (e, K, r, plain)
+            if best is not None and best[0] <= target or _budget_clock() > deadline:
+                break
+        if best is None:
+            return None, records
+        e, K, r, plain = best
+        dur, th, om = _end_state(plain, r.x)
+        sr = regenerate(plain, r.x)
+        records.append({"stroke": j, "s_start": float(knots[j]), "s_end": float(knots[j + 1]),
+                        "terms": int(K), "error": float(e), "end_speed": float(sr.speeds[-1]),
+                        "duration": dur, "seconds": time.perf_counter() - ts,
+                        "starts": len(r.starts), "violations": sr.violations})
+        if events:
+            events({"event": "stroke", **{k: v for k, v in records[-1].items() if k != "violations"},
+                    "strokes": P, "elapsed": time.perf_counter() - t_start})
+        models.append(FourierTorque(tuple(r.x), n))
+        durations.append(dur)
+        prev_x[K] = np.asarray(r.x, dtype=float)
+        cur = cur.with_(theta0=tuple(float(v) for v in th), omega0=tuple(float(v) for v in om))
+        t_glob += dur
+        if _budget_clock() > deadline and not last:
+            return None, records
+    model = PiecewiseFourierTorque(tuple(models), tuple(durations))
+    desired = setup.kw["desired"]
+    t, g, spd, reached = resimulate(arm0, model, desired, table.total, setup.web,
+                                    1.5 * t_glob + 1.0, setup.kw["rtol"], setup.kw["atol"])
+    m1 = g.shape[0]
+    err = float(((g - desired[:m1]) ** 2).sum()) if m1 == desired.shape[0] else float("inf")
+    viol = {}
+    for rec in records:
+        for k, v in rec["violations"].items():
+            viol[k] = max(viol.get(k, 0.0), v)
+    feasible = all(v <= 1e-6 for v in viol.values())
+    converged = bool(reached and m1 == desired.shape[0] and feasible)
+    msg = ("converged" if converged else
+           "the generated path does not reach the desired length" if not reached else
+           "constraint violated at the best design")
+    result = SynthesisResult(x=None, structural_error=err, desired=desired, generated=g, times=t,
+                             speeds=spd, converged=converged, message=msg,
+                             seconds=time.perf_counter() - t_start, nfev=nfev,
+                             initial_error=float(records[0]["error"]) if records else err,
+                             starts=all_starts, violations=viol, reached=reached, arm=arm0,
+                             terms=max(rec["terms"] for rec in records), pieces=model.to_dict(),
+                             strokes=records)
+    return result, records

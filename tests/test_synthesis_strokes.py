@@ -1,0 +1,167 @@
+"""Synthesis in strokes between a path's corners (issue #12, robopt.synthesis_strokes):
+the piecewise Fourier model and its integration, the path's pieces, and the default
+synthesis of the corners suite's 10-tooth zig-zag (20 strokes), which no single
+Fourier model up to K = 10 follows (best F 0.34 ft^2 before the strokes).
+
+The zig-zag's result is checked by the independent re-simulation of
+tests/suites/synthesis_paths.resimulated_error (robopt.simulate on 40001 equal time
+steps, chord lengths, linear interpolation), against issue #12's bar 1e-3 ft^2.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from robopt.errors import InputError
+from robopt.kinematics import end_effector, jacobian
+from robopt.model import thesis_arm
+from robopt.paths import ArcLengthTable, PathPiece, Polyline
+from robopt.simulate import simulate, simulate_to_lengths
+from robopt.synthesis import synthesize, thesis_guess
+from robopt.synthesis_starts import path_corners
+from robopt.synthesis_strokes import END_SPEED_WEIGHT, stroke_knots
+from robopt.torque import FourierTorque, PiecewiseFourierTorque
+
+from suites.synthesis_corners import CORNERS
+from suites.synthesis_paths import ACCEPT, assert_resimulation_agrees, resimulated_error
+
+ZIGZAG = next((path, arm) for name, path, arm in CORNERS if name.startswith("zig-zag 10 teeth"))
+
+
+def _shifted(x, n, t1):
+    """The Fourier model x seen from time t1 on (closed form: a cos b(t + t1) + c sin b(t + t1)
+    = (a cos bt1 + c sin bt1) cos bt + (c cos bt1 - a sin bt1) sin bt)."""
+    P = np.asarray(x, dtype=float).reshape(n, -1).copy()
+    for k in range((P.shape[1] - 1) // 3):
+        a, b, c = P[:, 1 + 3 * k].copy(), P[:, 2 + 3 * k], P[:, 3 + 3 * k].copy()
+        P[:, 1 + 3 * k] = a * np.cos(b * t1) + c * np.sin(b * t1)
+        P[:, 3 + 3 * k] = c * np.cos(b * t1) - a * np.sin(b * t1)
+    return FourierTorque(tuple(P.ravel()), n)
+
+
+def test_a_model_cut_into_pieces_moves_the_arm_as_the_whole():
+    # one K = 2 model, cut at 0.3 s and 0.55 s into three pieces on their own clocks:
+    # the same torques (trigonometric identity), so the same motion to the integrator's
+    # tolerance, sampled by time and by path length
+    arm = thesis_arm()
+    x = 0.5 * thesis_guess(3, 2)
+    whole = FourierTorque(tuple(x), 3)
+    cut = PiecewiseFourierTorque((whole, _shifted(x, 3, 0.3), _shifted(x, 3, 0.55)), (0.3, 0.25, 1.0))
+    assert np.allclose(cut.starts, [0.0, 0.3, 0.55])
+    t = np.linspace(0.0, 1.2, 61)
+    assert np.allclose(cut(t), whole(t), atol=1e-12)
+    a, b = simulate(arm, whole, at=t), simulate(arm, cut, at=t)
+    assert np.abs(a.theta - b.theta).max() < 1e-8 and np.abs(a.path_length - b.path_length).max() < 1e-8
+    lengths = np.linspace(0.0, 0.9 * a.path_length[-1], 11)
+    sa, oka = simulate_to_lengths(arm, whole, lengths, 2.0, rtol=1e-11, atol=1e-13)
+    sb, okb = simulate_to_lengths(arm, cut, lengths, 2.0, rtol=1e-11, atol=1e-13)
+    assert oka and okb and np.abs(sa.t - sb.t).max() < 1e-9
+
+
+def test_piecewise_model_round_trip_and_bad_input():
+    m = FourierTorque(tuple(thesis_guess(3, 1)), 3)
+    pw = PiecewiseFourierTorque((m, m), (0.2, 0.4))
+    again = PiecewiseFourierTorque.from_dict(pw.to_dict(), 3)
+    assert again == pw and [p["terms"] for p in pw.to_dict()] == [1, 1]
+    with pytest.raises(InputError, match="durations"):
+        PiecewiseFourierTorque((m, m), (0.2, -1.0))
+    with pytest.raises(InputError, match="duration"):
+        PiecewiseFourierTorque.from_dict([{"x": list(m.x)}], 3)
+    with pytest.raises(InputError, match="pieces"):
+        PiecewiseFourierTorque.from_dict([], 3)
+
+
+def test_path_pieces_between_corners_add_up_to_the_path():
+    # a polyline's strokes are its sides: lengths exact (closed form), points the parent's
+    pts = [(2.0, 0.0), (2.4, 0.3), (2.4, -0.2), (1.9, -0.4)]
+    path = Polyline(pts)
+    table = ArcLengthTable(path)
+    knots = stroke_knots(table.total, path_corners(table))
+    sides = np.hypot(*np.diff(np.array(pts), axis=0).T)
+    assert np.allclose(np.diff(knots), sides, atol=1e-9)
+    u = table.u_of_s(knots)
+    for j in range(3):
+        piece = PathPiece(path, u[j], u[j + 1], offset=(0.0, 0.25))
+        assert np.isclose(ArcLengthTable(piece).total, sides[j], atol=1e-9)
+        assert np.allclose(piece.start, np.add(pts[j], (0.0, 0.25)), atol=1e-9)
+        assert np.allclose(piece.end, np.add(pts[j + 1], (0.0, 0.25)), atol=1e-9)
+    with pytest.raises(InputError, match="piece"):
+        PathPiece(path, 0.5, 0.5)
+
+
+@pytest.fixture(scope="module")
+def zigzag():
+    path, arm = ZIGZAG
+    return path, synthesize(arm, path)
+
+
+def test_the_zig_zag_is_synthesised_in_strokes_and_meets_the_bar(zigzag):
+    path, r = zigzag
+    assert r.converged and r.pieces and r.x is None
+    assert len(r.pieces) == path_corners(ArcLengthTable(path)).size + 1 == 20
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+    assert any(t["phase"].startswith("strokes") for t in r.terms_tried)
+    # the reported times are the re-simulated model's: the last point is reached as the
+    # last stroke ends (within 1 % of its duration: it arrives nearly at rest, so the
+    # integrators' 1e-8 differences between the strokes' solves and the whole motion's
+    # re-simulation move that instant by ~1e-3 s)
+    last = r.pieces[-1]
+    assert abs(r.times[-1] - (last["t_start"] + last["duration"])) <= 0.01 * last["duration"]
+
+
+def test_the_strokes_arrive_at_the_corners_nearly_at_rest(zigzag):
+    # the end-speed residual: at each join the re-simulated speed is a small fraction of
+    # the stroke's mean speed (length / duration), and the strokes are continuous (one
+    # motion: the joins' states come from the integration itself)
+    path, r = zigzag
+    model = r.torque_model()
+    joins = np.array([p["t_start"] + p["duration"] for p in r.pieces])
+    sim = simulate(r.arm, model, at=joins, rtol=1e-11, atol=1e-13)
+    v = np.einsum("kij,kj->ki", jacobian(r.arm, sim.theta), sim.omega)
+    speed = np.hypot(*v.T)
+    mean = np.array([(s["s_end"] - s["s_start"]) / p["duration"] for s, p in zip(r.strokes, r.pieces)])
+    assert np.all(speed <= 0.2 * mean), (speed / mean).max()
+    # the joins lie on the corners (to the bar's rms, 0.007 ft)
+    table = ArcLengthTable(path)
+    corners = path.point(table.u_of_s(np.array([s["s_end"] for s in r.strokes])))
+    assert np.abs(end_effector(r.arm, sim.theta) - corners).max() < 0.02
+    assert END_SPEED_WEIGHT > 0
+
+
+def test_the_json_record_of_a_model_in_strokes(zigzag):
+    path, r = zigzag
+    d = json.loads(json.dumps(r.to_dict(), default=lambda o: o.tolist()))
+    assert d["model"] == "strokes" and d["x"] is None and len(d["pieces"]) == 20
+    assert [p["terms"] for p in d["pieces"]] == [s["terms"] for s in d["strokes"]]
+    rebuilt = PiecewiseFourierTorque.from_dict(d["pieces"], 3)
+    assert rebuilt == r.torque_model()
+    one = synthesize(thesis_arm(), Polyline([(2.0, 0.0), (2.3, 0.3)]))
+    assert one.to_dict()["model"] == "fourier" and "pieces" not in one.to_dict()
+
+
+def test_cli_prints_each_stroke_and_no_strokes_gives_one_model(zigzag, tmp_path, capsys, monkeypatch):
+    import tomli_w
+
+    import robopt.cli.synthesize as cli_syn
+    from robopt.cli import main
+    from robopt.model import arm_to_dict
+    from robopt.paths import dumps_path
+    path, r = zigzag
+    design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm())))
+    pfile.write_text(dumps_path(path))
+    seen = {}
+
+    def fake(arm, p, **kw):
+        seen.update(kw)
+        return r
+    monkeypatch.setattr(cli_syn, "synthesize", fake)
+    assert main(["synthesize", str(design), "--path", str(pfile), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "in 20 strokes" in out and out.count(" stroke ") >= 20 and seen["strokes"] is True
+    main(["synthesize", str(design), "--path", str(pfile), "--quiet", "--no-strokes"])
+    capsys.readouterr()
+    assert seen["strokes"] is False
