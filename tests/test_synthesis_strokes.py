@@ -165,3 +165,25 @@ def test_cli_prints_each_stroke_and_no_strokes_gives_one_model(zigzag, tmp_path,
     main(["synthesize", str(design), "--path", str(pfile), "--quiet", "--no-strokes"])
     capsys.readouterr()
     assert seen["strokes"] is False
+
+
+def test_report_of_a_model_in_strokes_animates_and_lists_the_strokes(zigzag, tmp_path):
+    # the report re-simulates the pieces for the animation (no analysis series in the
+    # record) and lists each stroke's model; the animation's arm ends where the
+    # synthesis's last generated point is
+    from PIL import Image
+
+    from robopt.model import arm_to_dict
+    from robopt.report import build_report
+    from robopt.report.animation import motion_of
+    from robopt.report.content import parts_of
+    path, r = zigzag
+    syn = json.loads(json.dumps(r.to_dict(), default=lambda o: o.tolist()))
+    rec = {"id": 7, "kind": "synthesis", "status": "done", "result": syn,
+           "design": {"name": "arm", "version": 1, "data": arm_to_dict(thesis_arm())},
+           "cpu": {"synthesis": 1.0}, "summary": {}, "params": {"segments": 20}}
+    text = build_report(rec, tmp_path, frames=6).read_text()
+    assert "in 20 strokes between the path's corners" in text
+    assert Image.open(tmp_path / "animation.gif").n_frames == 6
+    arm, ft, fth, pen = motion_of(parts_of(rec), frames=6)
+    assert np.abs(pen[-1, 1:] - r.generated[-1]).max() < 1e-3

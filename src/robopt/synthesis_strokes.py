@@ -55,14 +55,16 @@ STROKE_START_SECONDS = 1.0
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
 
-#: s of CPU: the strokes' budget, per stroke, and at most
+#: s of CPU: the strokes' budget, per stroke, at least and at most
 STROKE_SECONDS = 0.75
+STROKE_SECONDS_MIN = 6.0
 STROKE_SECONDS_MAX = 12.0
 
 
 def stroke_budget(corners: int) -> float:
-    """CPU seconds for the strokes of a path with ``corners`` corners."""
-    return min(STROKE_SECONDS * (corners + 1), STROKE_SECONDS_MAX)
+    """CPU seconds for the strokes of a path with ``corners`` corners (measured: a
+    straight stroke takes 0.1–0.5 s at K = 1, a half circle's up to 2 s at K = 2–3)."""
+    return min(max(STROKE_SECONDS * (corners + 1), STROKE_SECONDS_MIN), STROKE_SECONDS_MAX)
 
 
 def stroke_knots(total: float, corners) -> np.ndarray:
