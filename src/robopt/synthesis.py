@@ -48,7 +48,7 @@ MAX_STEPS = 40_000
 _worker_cpu = [0.0]
 
 
-def _budget_clock() -> float:
+def budget_clock() -> float:
     """The clock of the time budgets (``time_limit``, a start's cut): this
     process's CPU time plus that of its worker processes' starts, so that what
     is tried depends neither on the load of a shared machine nor on the number
@@ -322,7 +322,7 @@ class _Tracker:
 
     def residuals(self, x):
         if self.stop_at is not None and self.best_x is not None:
-            now = _budget_clock()
+            now = budget_clock()
             # cut short when the budget is spent, or (a hopeless trajectory) when
             # after HOPELESS_SECONDS the start has not even halved its gap to the good
             # error (a warm start near it is not cut for lacking room to halve its error)
@@ -368,8 +368,8 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0):
     c0, w0 = time.process_time(), time.perf_counter()
     tracker = _Tracker(problem)
     # the budget clock of this (forked) process: its CPU plus the inherited offset
-    tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
-    tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
+    tracker.stop_at = None if start_seconds is None else budget_clock() + start_seconds
+    tracker.hopeless_at = None if start_seconds is None else budget_clock() + HOPELESS_SECONDS
     tracker.start_e0, tracker.floor = problem.error(g), floor
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
@@ -498,7 +498,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             # serial order: this start would begin after the ones before it
             _worker_cpu[0] += pending_cpu
             pending_cpu = pre[4]
-        if best is not None and deadline is not None and _budget_clock() > deadline:
+        if best is not None and deadline is not None and budget_clock() > deadline:
             break
         g = np.asarray(g, dtype=float)
         if g.size != problem.size:
@@ -513,13 +513,13 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         if initial is None:
             initial = e0
         tracker.start_best, tracker.best_x, tracker.start_e0 = math.inf, None, e0
-        tracker.stop_at = None if start_seconds is None else _budget_clock() + start_seconds
+        tracker.stop_at = None if start_seconds is None else budget_clock() + start_seconds
         if tracker.stop_at is not None and deadline is not None:
             # a start begun near the end of the budget is cut DEADLINE_GRACE after it
             # (the wall time of the command stays near the budget)
-            now = _budget_clock()
+            now = budget_clock()
             tracker.stop_at = min(tracker.stop_at, max(deadline, now) + DEADLINE_GRACE)
-        tracker.hopeless_at = None if start_seconds is None else _budget_clock() + HOPELESS_SECONDS
+        tracker.hopeless_at = None if start_seconds is None else budget_clock() + HOPELESS_SECONDS
         cut = False
         try:
             if pre is None:
@@ -756,7 +756,7 @@ def _order_of(size: int, n: int) -> int | None:
 
 
 @dataclass
-class _Setup:
+class SynthesisSetup:
     """What every order's problem shares (built once per synthesize call)."""
     arm: Arm
     path: object
@@ -829,7 +829,7 @@ class _Setup:
         return self.motions["ranked"]
 
 
-def _problem(setup: _Setup, terms: int, segments: int | None = None) -> SynthesisProblem:
+def order_problem(setup: SynthesisSetup, terms: int, segments: int | None = None) -> SynthesisProblem:
     m = segments or setup.segments
     desired = setup.table.equal_arc(m)[0] if m != setup.segments else setup.kw["desired"]
     kw = {k: v for k, v in setup.kw.items() if k != "desired"}
@@ -837,9 +837,9 @@ def _problem(setup: _Setup, terms: int, segments: int | None = None) -> Synthesi
                             web=setup.web, **kw)
 
 
-def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False, skip=()):
+def order_guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=False, skip=()):
     """The starts of one order, lazily: user's, warm starts from the order below,
-    the exact motions' fits (:meth:`_Setup.ranked_motions`), today's automatic
+    the exact motions' fits (:meth:`SynthesisSetup.ranked_motions`), today's automatic
     rest-to-rest fits, thesis pattern, random; labels in ``skip`` left out."""
     from .synthesis_starts import fitted_guesses
     seen = []
@@ -874,7 +874,7 @@ def _guesses(setup, terms, user, warm, auto, starts, seed, tmax, planned_only=Fa
 
 def _sweep_guesses(setup, terms, tmax):
     """The corner sweep's starts at order ``terms``: the fits of the first
-    ``SWEEP_STARTS`` smooth stand-in motions (:meth:`_Setup.ranked_motions`)."""
+    ``SWEEP_STARTS`` smooth stand-in motions (:meth:`SynthesisSetup.ranked_motions`)."""
     from .synthesis_starts import STAND_IN_LABEL, fitted_guesses
     stand = [m for m in setup.ranked_motions(tmax) if m[0].startswith(STAND_IN_LABEL)]
     yield from fitted_guesses(stand[:SWEEP_STARTS], terms)
@@ -887,7 +887,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     stage = f"K={terms} "
     user_m = setup.segments
     m = solve_segments(setup.arm.n, terms, user_m, setup.kw["speed"] is not None)
-    problem = _problem(setup, terms, m)
+    problem = order_problem(setup, terms, m)
     par = dict(pool=pool, workers=workers)
     if m != user_m:
         # the order is solved on m = j N segments (the user's N points among them),
@@ -897,15 +897,15 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
         stage = f"K={terms} {m} segments "
         scale = (m + 1) / (user_m + 1)
         cut_ok = None if cut_ok is None else cut_ok * scale
-        par["target_error"] = _problem(setup, terms).error
+        par["target_error"] = order_problem(setup, terms).error
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
                                 start_seconds=start_seconds, cut_ok=cut_ok, **par)
     if (result.structural_error > target and m < 40 and cont
-            and (deadline is None or _budget_clock() < deadline)):
+            and (deadline is None or budget_clock() < deadline)):
         top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
         seeds = [(f"{d['guess']} (its {m}-segment optimum)", np.array(d["x"])) for d in top]
-        finer = synthesize_problem(_problem(setup, terms, 2 * m), seeds, progress=progress,
+        finer = synthesize_problem(order_problem(setup, terms, 2 * m), seeds, progress=progress,
                                    ftol=ftol, stage=f"{stage}{2 * m} segments ", events=events,
                                    deadline=deadline, start_seconds=start_seconds, cut_ok=cut_ok,
                                    **par)
@@ -923,7 +923,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     if m != user_m:
         # reported on the user's N segments, re-generated from the design
         ok = result.message != "the optimiser stopped before convergence"
-        result = regenerate(_problem(setup, terms), result.x, ok, seconds=result.seconds,
+        result = regenerate(order_problem(setup, terms), result.x, ok, seconds=result.seconds,
                             nfev=result.nfev, initial_error=result.initial_error, starts=result.starts)
     return result
 
@@ -951,13 +951,13 @@ WARM_AMPLITUDES = (0.02, 2e-3, 2e-4)
 WARM_GROWTH = 2.0
 
 
-def _warm_starts(setup, best: SynthesisResult):
+def warm_starts(setup, best: SynthesisResult):
     """Starts of order K + 1 from the best design of order K (synthesis_starts):
     the new term as large as it can be without more than doubling the error
     (the motion can be very sensitive to a new frequency)."""
     from .synthesis_starts import extend_design, residual_frequency
     n, K = setup.arm.n, best.terms
-    problem = _problem(setup, K + 1, solve_segments(n, K + 1, setup.segments,
+    problem = order_problem(setup, K + 1, solve_segments(n, K + 1, setup.segments,
                                                     setup.kw["speed"] is not None))
     base = problem.error(extend_design(best.x, n, K, 1.0, amplitude=0.0))
 
@@ -1003,7 +1003,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         best design of the order below (``result.terms_tried``).
     guess : a design vector to start from (tried first; with automatic order at
         the order its size gives); then, with ``auto``, the fits of exact motions
-        along the path, ranked by their Fourier content (:meth:`_Setup.ranked_motions`:
+        along the path, ranked by their Fourier content (:meth:`SynthesisSetup.ranked_motions`:
         :func:`robopt.synthesis_starts.resolved_motions`, resting at corners or on
         the path's own timing, and :func:`robopt.synthesis_starts.planned_motions`), the automatic
         rest-to-rest starts (:func:`automatic_guesses`), the thesis's pattern and
@@ -1126,7 +1126,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             lo = hi = None
     if t_max is None:
         t_max = 20.0
-    setup = _Setup(arm, path, table, segments, web, moved,
+    setup = SynthesisSetup(arm, path, table, segments, web, moved,
                    dict(desired=desired, speed=speed, speed_weight=speed_weight, t_max=t_max,
                         rtol=rtol, atol=rtol * 1e-2, torque_max=tmax, theta_min=lo, theta_max=hi,
                         end_point=end_point))
@@ -1137,7 +1137,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         time_limit = TIME_LIMIT * (4 if bounded else 1)
         if many:
             time_limit += min(CORNER_SECONDS * corners, CORNER_SECONDS_MAX)
-    deadline = None if time_limit is None else _budget_clock() + time_limit
+    deadline = None if time_limit is None else budget_clock() + time_limit
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
     ftol = 1e-8 if polish else 1e-2
     tried, all_starts, nfev = [], [], 0
@@ -1166,7 +1166,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         return r.converged and r.structural_error <= order_tol
 
     def late():
-        return deadline is not None and _budget_clock() > deadline
+        return deadline is not None and budget_clock() > deadline
 
     stroked = False
 
@@ -1179,7 +1179,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         tk = time.perf_counter()
         budget = stroke_budget(corner_s.size)
         budget = budget if time_limit is None else min(budget, time_limit)
-        rs, _ = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=_budget_clock() + budget,
+        rs, _ = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                    progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         if rs is None:
             return
@@ -1204,7 +1204,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     pool = worker_pool(workers)
     try:
         if len(orders) == 1:
-            run(orders[0], _guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
+            run(orders[0], order_guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
         else:
             # pass 1, breadth first: at each order the warm starts (the order
             # below's best design + a new small term) and the first FIRST_STARTS
@@ -1243,8 +1243,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                             break
                     if done(state["best"]):
                         break
-                warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
-                first = itertools.islice(_guesses(setup, K, user if K == orders[0] else [], [], auto,
+                warm = warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                first = itertools.islice(order_guesses(setup, K, user if K == orders[0] else [], [], auto,
                                                   starts, seed, tmax, skip=tried_at.get(K, ())),
                                          FIRST_STARTS)
                 r = run(K, itertools.chain(warm, first), False, "warm" if warm else "starts", order_tol)
@@ -1257,9 +1257,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 for K in orders:
                     if late():
                         break
-                    warm = _warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
+                    warm = warm_starts(setup, by_k[K - 1]) if K - 1 in by_k else []
                     prev = [(f"K={K} pass 1 best", by_k[K].x)] if K in by_k else []
-                    guesses = _guesses(setup, K, user + prev, warm, auto, starts, seed, tmax,
+                    guesses = order_guesses(setup, K, user + prev, warm, auto, starts, seed, tmax,
                                        skip=tried_at.get(K, ()))
                     r = run(K, guesses, True, "all starts", order_tol)
                     keep(K, r)
@@ -1310,7 +1310,7 @@ def _finish(result, desired, limit, tolerance):
 # Advice on failure
 # --------------------------------------------------------------------------
 
-def advice(setup: _Setup, result: SynthesisResult, tried, target, top: int | None = None,
+def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: int | None = None,
            limit: float | None = None) -> list[str]:
     """What to try when the synthesis did not converge (plain sentences); ``top``: the
     highest order the search was allowed (a budget that ended below it says so); ``limit``:

@@ -102,7 +102,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
                        tmax=None, ftol: float = 1e-2, seed: int = 0):
     """The whole path as strokes between ``corners`` (arc lengths), one Fourier
     model each (module docstring).  ``setup`` is the whole path's
-    :class:`robopt.synthesis._Setup` (arm at rest on the path's start, its
+    :class:`robopt.synthesis.SynthesisSetup` (arm at rest on the path's start, its
     problem's keywords); ``order_tol`` the structural error aimed at on the user's
     points; ``deadline`` the budget clock's end (no new start after it).
 
@@ -112,8 +112,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     ``seconds``, ``starts``); result None if a stroke found no motion that covers it.
     """
     from .paths import ArcLengthTable, PathPiece
-    from .synthesis import (SynthesisResult, _Setup, _budget_clock, _guesses, _problem,
-                            _warm_starts, regenerate, solve_segments, synthesize_problem)
+    from .synthesis import (SynthesisResult, SynthesisSetup, budget_clock, order_guesses, order_problem,
+                            warm_starts, regenerate, solve_segments, synthesize_problem)
     t_start = time.perf_counter()
     arm0, table, path = setup.arm, setup.table, setup.path
     n = arm0.n
@@ -135,18 +135,18 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         ptable = ArcLengthTable(piece)
         kw = dict(base_kw, end_point=bool(last and setup.kw.get("end_point")),
                   end_speed_weight=END_SPEED_WEIGHT)
-        sub = _Setup(cur, piece, ptable, STROKE_SEGMENTS, setup.web, False,
+        sub = SynthesisSetup(cur, piece, ptable, STROKE_SEGMENTS, setup.web, False,
                      dict(kw, desired=ptable.equal_arc(STROKE_SEGMENTS)[0]))
         best = None  # (points error, K, result, problem without the end speed)
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, STROKE_SEGMENTS)
-            problem = _problem(sub, K, m)
+            problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
             target = per_point * (m + 1)
-            warm = _warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
+            warm = warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
-            guesses = itertools.chain(warm, _guesses(sub, K, [], [], True, 1, seed, tmax))
+            guesses = itertools.chain(warm, order_guesses(sub, K, [], [], True, 1, seed, tmax))
             r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                    stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=deadline,
                                    start_seconds=STROKE_START_SECONDS, target_error=plain.error)
@@ -157,7 +157,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             e = plain.error(r.x)
             if _end_state(plain, r.x) is not None and (best is None or e < best[0]):
                 best = (e, K, r, plain)
-            if best is not None and best[0] <= target or _budget_clock() > deadline:
+            if best is not None and best[0] <= target or budget_clock() > deadline:
                 break
         if best is None:
             return None, records
@@ -176,7 +176,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         prev_x[K] = np.asarray(r.x, dtype=float)
         cur = cur.with_(theta0=tuple(float(v) for v in th), omega0=tuple(float(v) for v in om))
         t_glob += dur
-        if _budget_clock() > deadline and not last:
+        if budget_clock() > deadline and not last:
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
     desired = setup.kw["desired"]
