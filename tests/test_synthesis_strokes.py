@@ -187,3 +187,41 @@ def test_report_of_a_model_in_strokes_animates_and_lists_the_strokes(zigzag, tmp
     assert Image.open(tmp_path / "animation.gif").n_frames == 6
     arm, ft, fth, pen = motion_of(parts_of(rec), frames=6)
     assert np.abs(pen[-1, 1:] - r.generated[-1]).max() < 1e-3
+
+
+def test_strokes_on_a_two_link_arm_start_from_its_exact_motions():
+    # two links, a 5-tooth zig-zag: the strokes' exact-motion starts (the pair in closed
+    # form) begin where the arm is, the stroke moved by the stroke before's end error;
+    # before that fix only the first stroke had them and the run failed (F 0.032 ft^2)
+    from robopt.model import Arm, Link
+
+    from suites.synthesis_corners import zig_zag
+    arm = Arm(links=(Link(length=1.5, mass=0.5, inertia=0.1, cg=0.75),
+                     Link(length=1.2, mass=0.3, inertia=0.05, cg=0.6)), units="ft-slug-s")
+    path = Polyline(zig_zag((1.4, -0.5), 5, 0.14, 0.25))
+    r = synthesize(arm, path)
+    assert r.converged and len(r.pieces) == 10
+    assert all(p["x"] and len(p["x"]) == 2 * (1 + 3 * p["terms"]) for p in r.pieces)
+    assert sum("closed form" in s["guess"] for s in r.starts if s.get("stroke", 0) > 0) >= 5
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+
+
+def test_on_the_web_from_rest_the_advice_names_the_hook_and_the_rates_that_remove_it():
+    # a zig-zag on a fabric at 1 ft/s whose first stroke runs against the fabric: from rest
+    # the tool starts at 1 ft/s relative to the fabric, 162 deg off the path; the advice
+    # gives the initial joint rates that make the tool move with the fabric: J(θ0) ω = (0, V)
+    import re
+    path = Polyline([[1.9 + 0.1 * k, (0.15 if k % 2 else -0.15)] for k in range(9)], frame="web")
+    arm = thesis_arm().with_(web_speed=1.0)
+    r = synthesize(arm, path, time_limit=1.0)
+    assert not r.converged
+    tip = next(t for t in r.advice if t.startswith("the arm starts at rest while the fabric moves"))
+    assert "162 deg off the path's first direction" in tip
+    theta = np.radians([float(v) for v in re.search(r"theta_deg = ([-\d., e]+), omega", tip).group(1).split(",")])
+    omega = np.array([float(v) for v in re.search(r"omega = ([-\d., e]+) rad/s", tip).group(1).split(",")])
+    assert np.allclose(theta, r.arm.theta0, atol=1e-3)
+    v = jacobian(arm, theta)[0] @ omega
+    assert np.allclose(v, [0.0, 1.0], atol=2e-3)  # the printed 4 digits
+    assert any("in strokes between the corners the budget (1 s) ended" in t for t in r.advice)

@@ -1179,9 +1179,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         tk = time.perf_counter()
         budget = stroke_budget(corner_s.size)
         budget = budget if time_limit is None else min(budget, time_limit)
-        rs, _ = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
-                                   progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
+        rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
+                                      progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         if rs is None:
+            state["strokes"] = (f"; in strokes between the corners the budget ({budget:g} s) ended at "
+                                f"stroke {len(recs) + 1} of {corner_s.size + 1}")
             return
         _finish(rs, desired, limit, tolerance)
         nfev += rs.nfev
@@ -1277,7 +1279,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     result.nfev = nfev
     result.seconds = time.perf_counter() - t_start
     if not result.converged:
-        result.advice = advice(setup, result, tried, target, max(orders), time_limit)
+        result.advice = advice(setup, result, tried, target, max(orders), time_limit,
+                               strokes_note=state.get("strokes"))
         result.message = failure_message(result, tried, result.advice)
     elif result.structural_error > ACCEPT_FT2 * ft * ft:
         # inside the tool's tolerance (rms <= tolerance x the segment) but above the bar
@@ -1311,10 +1314,11 @@ def _finish(result, desired, limit, tolerance):
 # --------------------------------------------------------------------------
 
 def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: int | None = None,
-           limit: float | None = None) -> list[str]:
+           limit: float | None = None, strokes_note: str | None = None) -> list[str]:
     """What to try when the synthesis did not converge (plain sentences); ``top``: the
     highest order the search was allowed (a budget that ended below it says so); ``limit``:
-    the time budget used, s (a longer one is suggested: 60 s, or twice this if longer)."""
+    the time budget used, s (a longer one is suggested: 60 s, or twice this if longer);
+    ``strokes_note``: how the strokes ended when they gave no result."""
     arm, kw = setup.arm, setup.kw
     unit = arm.unit_names["length"]
     out = []
@@ -1354,15 +1358,23 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     K = max(t["K"] for t in tried) if tried else result.terms
     from .synthesis_starts import path_corners
     corners = path_corners(setup.table).size
+    strokes = [t for t in tried if str(t["phase"]).startswith("strokes")]
     if corners >= K:
         # each corner is a rest of the tool: the torques of a motion that stops there
         # carry about one cycle per corner, more than K free frequencies per motor follow
-        more = (f"allow more terms and time (--max-terms 10 --time-limit {longer}), or split"
-                if K < 10 else f"allow more time (--time-limit {longer}), or split")
+        more = (f"allow more terms and time (--max-terms 10 --time-limit {longer})"
+                if K < 10 else f"allow more time (--time-limit {longer})")
+        split = (f"; in strokes between the corners (one model each) the best was "
+                 f"F = {min(t['error'] for t in strokes):.3g} {unit}^2" if strokes else
+                 strokes_note if strokes_note else
+                 ", or let it be synthesised in strokes between its corners (the default; not with "
+                 "--terms, --no-auto, --speed or --no-strokes)")
         out.insert(0, f"the path has {corners} corner{'s' if corners != 1 else ''} where the tool "
                       f"must come to rest (or turn sharply), as many as or more than the {K} "
-                      f"Fourier term{'s' if K != 1 else ''} per motor tried: {more} the path at "
-                      f"its corners")
+                      f"Fourier term{'s' if K != 1 else ''} per motor tried: {more}{split}")
+    hook = _web_start_advice(setup)
+    if hook:
+        out.insert(0, hook)
     if top is not None and K < top:
         # the budget ended before the highest order allowed was tried
         out.append(f"a longer search (--time-limit {longer}): the time budget ended at K = {K}, "
@@ -1374,6 +1386,33 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     out.append(f"more random starts (--starts {min(100, max(6, 2 * len(result.starts)))}) or a longer "
                f"search (--time-limit)")
     return out
+
+
+def _web_start_advice(setup: SynthesisSetup) -> str | None:
+    """On the moving web, from rest: relative to the fabric the tool starts at the web's
+    speed, against it; when that is well off the path's first direction (more than 45
+    degrees) the hook it makes before following the path shifts every later point. Says
+    so, with the initial joint rates that give the tool the fabric's velocity instead
+    (least-norm, absolute rad/s) and the start angles they go with."""
+    arm = setup.arm
+    if not setup.web or arm.web_speed == 0 or np.any(np.asarray(arm.omega0) != 0):
+        return None
+    d = setup.table.path.derivative(np.zeros(1))[0]
+    rel = np.array([0.0, -np.sign(arm.web_speed)])
+    if not np.all(np.isfinite(d)) or np.hypot(*d) == 0:
+        return None
+    angle = float(np.degrees(np.arccos(np.clip(d @ rel / np.hypot(*d), -1.0, 1.0))))
+    if angle <= 45.0:
+        return None
+    J = jacobian(arm, np.asarray(arm.theta0, dtype=float))[0]
+    w = np.linalg.pinv(J) @ np.array([0.0, arm.web_speed])
+    unit = arm.unit_names["length"]
+    return (f"the arm starts at rest while the fabric moves at {arm.web_speed:g} {unit}/s: relative to "
+            f"the fabric the tool starts at that speed, {angle:.0f} deg off the path's first direction, "
+            f"and the hook it makes before following the path shifts the later points; start the arm "
+            f"moving with the fabric (design [initial] theta_deg = "
+            + ", ".join(f"{v:.4g}" for v in np.degrees(arm.theta0)) + ", omega = "
+            + ", ".join(f"{v:.4g}" for v in w) + " rad/s) or begin the path where it runs with the fabric")
 
 
 _KINDS = (("user", "your guess"), ("resolved", "exact motions resting at corners or on the path's own timing"),

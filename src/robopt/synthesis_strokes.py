@@ -136,7 +136,15 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         kw = dict(base_kw, end_point=bool(last and setup.kw.get("end_point")),
                   end_speed_weight=END_SPEED_WEIGHT)
         sub = SynthesisSetup(cur, piece, ptable, STROKE_SEGMENTS, setup.web, False,
-                     dict(kw, desired=ptable.equal_arc(STROKE_SEGMENTS)[0]))
+                             dict(kw, desired=ptable.equal_arc(STROKE_SEGMENTS)[0]))
+        # the starts' exact motions begin exactly where the arm is (they start in its initial
+        # configuration, to 1e-6 rad): the stroke moved by the stroke before's end error
+        # (~1e-4 length units); the problems keep the stroke itself
+        shift = end_effector(cur, np.asarray(cur.theta0))[0] - piece.start
+        moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
+        starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), STROKE_SEGMENTS, setup.web, False,
+                                      dict(kw, desired=moved.point(ptable.u_of_s(
+                                          np.linspace(0.0, ptable.total, STROKE_SEGMENTS + 1)))))
         best = None  # (points error, K, result, problem without the end speed)
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, STROKE_SEGMENTS)
@@ -146,7 +154,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             warm = warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
-            guesses = itertools.chain(warm, order_guesses(sub, K, [], [], True, 1, seed, tmax))
+            guesses = itertools.chain(warm, order_guesses(starts_setup, K, [], [], True, 1, seed, tmax))
             r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                    stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=deadline,
                                    start_seconds=STROKE_START_SECONDS, target_error=plain.error)
