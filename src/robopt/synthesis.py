@@ -732,6 +732,12 @@ SWEEP_CORNERS = 3
 CORNER_MAX_TERMS = 10
 SWEEP_AFTER = 3
 SWEEP_ORDERS = (8, 10, 6, 9, 7)
+#: on a path with SWEEP_CORNERS or more corners whose longest stroke is at most this share
+#: of its length the strokes come before the sweep (short strokes, one model each, beat
+#: the single model); with a longer stroke — the SVG slot's first, 56 % of the path in lines
+#: and a half circle, took 6 s for 9e-4 ft^2 — the sweep comes first, the strokes after
+#: the whole search
+STROKES_FIRST_LONGEST = 0.35
 SWEEP_STARTS = 2
 CORNER_SECONDS = 0.5
 CORNER_SECONDS_MAX = 4.0
@@ -1094,6 +1100,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # the path in strokes between its corners when one model misses (auto order and starts,
     # no desired speed: the strokes rest at the corners)
     strokes = bool(strokes and corners and terms is None and auto and speed is None)
+    short_strokes = bool(corners >= SWEEP_CORNERS and np.diff(np.concatenate(
+        [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS
@@ -1221,7 +1229,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late():
                     break
-                if strokes and not stroked and K > SWEEP_AFTER and corners >= SWEEP_CORNERS:
+                if strokes and not stroked and K > SWEEP_AFTER and short_strokes:
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)

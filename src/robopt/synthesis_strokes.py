@@ -42,9 +42,11 @@ import numpy as np
 from .kinematics import end_effector, jacobian
 from .torque import FourierTorque, PiecewiseFourierTorque
 
-#: a stroke is solved on this many equal-arc segments at K = 1 (more at higher orders:
+#: a stroke is solved on at least this many equal-arc segments at K = 1, and on at least
+#: STROKE_DENSITY per user segment it spans (more at higher orders:
 #: :func:`robopt.synthesis.solve_segments`)
 STROKE_SEGMENTS = 8
+STROKE_DENSITY = 2
 #: the strokes' automatic order goes up to this K
 STROKE_MAX_TERMS = 3
 #: s^2: the end-speed residual is 0.1 s x the speed at a corner (0.01 ft/s weighs as 1 mm)
@@ -135,19 +137,20 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         ptable = ArcLengthTable(piece)
         kw = dict(base_kw, end_point=bool(last and setup.kw.get("end_point")),
                   end_speed_weight=END_SPEED_WEIGHT)
-        sub = SynthesisSetup(cur, piece, ptable, STROKE_SEGMENTS, setup.web, False,
-                             dict(kw, desired=ptable.equal_arc(STROKE_SEGMENTS)[0]))
+        # a long stroke (an arc and lines between two corners) is solved on more points
+        seg = max(STROKE_SEGMENTS, int(np.ceil(STROKE_DENSITY * setup.segments * ptable.total / table.total)))
+        sub = SynthesisSetup(cur, piece, ptable, seg, setup.web, False, dict(kw, desired=ptable.equal_arc(seg)[0]))
         # the starts' exact motions begin exactly where the arm is (they start in its initial
         # configuration, to 1e-6 rad): the stroke moved by the stroke before's end error
         # (~1e-4 length units); the problems keep the stroke itself
         shift = end_effector(cur, np.asarray(cur.theta0))[0] - piece.start
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
-        starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), STROKE_SEGMENTS, setup.web, False,
+        starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
                                       dict(kw, desired=moved.point(ptable.u_of_s(
-                                          np.linspace(0.0, ptable.total, STROKE_SEGMENTS + 1)))))
+                                          np.linspace(0.0, ptable.total, seg + 1)))))
         best = None  # (points error, K, result, problem without the end speed)
         for K in range(1, STROKE_MAX_TERMS + 1):
-            m = solve_segments(n, K, STROKE_SEGMENTS)
+            m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
             target = per_point * (m + 1)
