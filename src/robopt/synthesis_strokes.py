@@ -51,8 +51,10 @@ STROKE_DENSITY = 2
 STROKE_MAX_TERMS = 3
 #: s^2: the end-speed residual is 0.1 s x the speed at a corner (0.01 ft/s weighs as 1 mm)
 END_SPEED_WEIGHT = 0.1
-#: s of CPU: one start of one stroke is cut short after this
+#: s of CPU: one start of one stroke is cut short after this; one stroke takes at most
+#: max(STROKE_CAP_MIN, twice its share of the strokes' budget left)
 STROKE_START_SECONDS = 1.0
+STROKE_CAP_MIN = 1.5
 #: a stroke's mean squared point error must be at most this share of the whole path's
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
@@ -74,6 +76,21 @@ def stroke_knots(total: float, corners) -> np.ndarray:
     c = np.asarray(corners, dtype=float)
     c = c[(c > 1e-9 * total) & (c < total * (1 - 1e-9))]
     return np.concatenate([[0.0], np.sort(c), [total]])
+
+
+def _cheap_first(setup, K, seed, tmax):
+    """A stroke's fresh starts at order K: the rest-to-rest fits first (two exact motions,
+    :func:`robopt.synthesis.automatic_guesses`; absolute paths), then the whole path's
+    starts (:func:`robopt.synthesis.order_guesses`: the exact motions over a grid of held
+    angles, ~0.5 s of CPU per stroke to compute — measured: with them first a path of 8
+    strokes spent 4 s before its first solve)."""
+    from .synthesis import automatic_guesses, order_guesses
+    seen = set()
+    if not setup.web:
+        for label, g in automatic_guesses(setup.arm, setup.table, K, tmax):
+            seen.add(label)
+            yield label, g
+    yield from order_guesses(setup, K, [], [], True, 1, seed, tmax, skip=seen)
 
 
 def _end_state(problem, x):
@@ -149,6 +166,11 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
                                       dict(kw, desired=moved.point(ptable.u_of_s(
                                           np.linspace(0.0, ptable.total, seg + 1)))))
         best = None  # (points error, K, result, problem without the end speed)
+        # one stroke may take at most twice its share of what is left (at least
+        # STROKE_CAP_MIN): a stroke stuck just above its target (the arrow's fourth: 2e-4
+        # against 2.1e-4, 18 starts in 5.6 s) must not starve the strokes after it
+        now = budget_clock()
+        mine = min(deadline, now + max(STROKE_CAP_MIN, 2.0 * (deadline - now) / (P - j)))
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
@@ -157,9 +179,9 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             warm = warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
-            guesses = itertools.chain(warm, order_guesses(starts_setup, K, [], [], True, 1, seed, tmax))
+            guesses = itertools.chain(warm, _cheap_first(starts_setup, K, seed, tmax))
             r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
-                                   stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=deadline,
+                                   stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=mine,
                                    start_seconds=STROKE_START_SECONDS, target_error=plain.error)
             nfev += r.nfev
             for d in r.starts:
@@ -168,7 +190,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             e = plain.error(r.x)
             if _end_state(plain, r.x) is not None and (best is None or e < best[0]):
                 best = (e, K, r, plain)
-            if best is not None and best[0] <= target or budget_clock() > deadline:
+            if best is not None and best[0] <= target or budget_clock() > mine:
                 break
         if best is None:
             return None, records
