@@ -225,3 +225,38 @@ def test_on_the_web_from_rest_the_advice_names_the_hook_and_the_rates_that_remov
     v = jacobian(arm, theta)[0] @ omega
     assert np.allclose(v, [0.0, 1.0], atol=2e-3)  # the printed 4 digits
     assert any("in strokes between the corners the budget (1 s) ended" in t for t in r.advice)
+
+
+def test_strokes_only_on_the_web_each_stroke_drawn_where_the_fabric_has_carried_it():
+    # a zig-zag on a fabric at 0.5 ft/s, strokes straight away (strokes="only"): stroke j
+    # begins at t_j, when the fabric has moved 0.5 t_j ft; the independent re-simulation
+    # measures the points relative to the web from the global time and agrees
+    path = Polyline([[2.25 + (0.06 if k % 2 else -0.06), 0.6 - 0.15 * k] for k in range(9)], frame="web")
+    arm = thesis_arm().with_(web_speed=0.5)
+    r = synthesize(arm, path, strokes="only")
+    assert r.converged and len(r.pieces) == 8 and r.terms_tried[0]["phase"] == "strokes (8)"
+    assert len(r.terms_tried) == 1  # no single model tried
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+    assert r.pieces[-1]["t_start"] > 1.0  # the fabric moved > 0.5 ft meanwhile: the offset matters
+
+
+def test_strokes_only_needs_corners_and_the_automatic_search(tmp_path, capsys):
+    import tomli_w
+
+    from robopt.cli import main
+    from robopt.model import arm_to_dict
+    from robopt.paths import Ellipse, dumps_path
+    with pytest.raises(InputError, match="corners to split at"):
+        synthesize(thesis_arm(), Ellipse(center=(2.2, 0.4), axes=(0.45, 0.8)), strokes="only")
+    with pytest.raises(InputError, match="automatic order"):
+        synthesize(thesis_arm(), ZIGZAG[0], strokes="only", terms=2)
+    with pytest.raises(InputError, match="'only'"):
+        synthesize(thesis_arm(), ZIGZAG[0], strokes="yes")
+    design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm())))
+    pfile.write_text(dumps_path(ZIGZAG[0]))
+    with pytest.raises(SystemExit) as ex:  # argparse's refusal: one line, exit 2
+        main(["synthesize", str(design), "--path", str(pfile), "--strokes-only", "--no-strokes"])
+    assert ex.value.code == 2 and "not allowed with" in capsys.readouterr().err

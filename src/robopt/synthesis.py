@@ -1045,7 +1045,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         sweep of high orders), synthesise the path in strokes between its corners,
         one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
-        model only.
+        model only; ``"only"``: straight to the strokes, without the single model first
+        (which is then the fallback only if a stroke finds no motion in the budget).
     workers : run the starts' unconstrained phases on this many worker
         processes, ``workers`` starts at a time (``concurrent.futures``, forked
         where the platform allows, so nothing is re-imported or re-compiled);
@@ -1099,6 +1100,14 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     corners = corner_s.size
     # the path in strokes between its corners when one model misses (auto order and starts,
     # no desired speed: the strokes rest at the corners)
+    if strokes not in (True, False, "only"):
+        raise InputError("strokes", strokes, "True, False or 'only'")
+    only = strokes == "only"
+    if only and not corners:
+        raise InputError("strokes", "only", "needs a path with corners to split at (this one has none)")
+    if only and (terms is not None or not auto or speed is not None):
+        raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
+                         "(not with --terms, --no-auto or --speed)")
     strokes = bool(strokes and corners and terms is None and auto and speed is None)
     short_strokes = bool(corners >= SWEEP_CORNERS and np.diff(np.concatenate(
         [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
@@ -1182,11 +1191,13 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         # the path in strokes between its corners, one model each, with a budget of its
         # own (robopt.synthesis_strokes); kept if it beats the single model
         nonlocal nfev, stroked
-        from .synthesis_strokes import stroke_budget, synthesize_strokes
+        from .synthesis_strokes import STROKE_SECONDS_MAX, stroke_budget, synthesize_strokes
         stroked = True
         tk = time.perf_counter()
-        budget = stroke_budget(corner_s.size)
-        budget = budget if time_limit is None else min(budget, time_limit)
+        # strokes only: the budget the single model would have had (the default's: 10 s and
+        # 0.5 s per corner, at most 14 s), else the strokes' own
+        budget = (time_limit if time_limit is not None else STROKE_SECONDS_MAX) if only else \
+            stroke_budget(corner_s.size) if time_limit is None else min(stroke_budget(corner_s.size), time_limit)
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         if rs is None:
@@ -1213,7 +1224,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     order_tol = min(ORDER_TOL_FACTOR * target, ACCEPT_FT2 * ft * ft)
     pool = worker_pool(workers)
     try:
-        if len(orders) == 1:
+        if only:
+            run_strokes()  # strokes only: the single model is the fallback if they find no motion
+        if only and state["best"] is not None:
+            pass
+        elif len(orders) == 1:
             run(orders[0], order_guesses(setup, orders[0], user, [], auto, starts, seed, tmax), _continue, "fixed")
         else:
             # pass 1, breadth first: at each order the warm starts (the order

@@ -80,16 +80,20 @@ def stroke_knots(total: float, corners) -> np.ndarray:
 
 def _cheap_first(setup, K, seed, tmax):
     """A stroke's fresh starts at order K: the rest-to-rest fits first (two exact motions,
-    :func:`robopt.synthesis.automatic_guesses`; absolute paths), then the whole path's
+    :func:`robopt.synthesis.automatic_guesses`; on the web the planned motions), then the whole path's
     starts (:func:`robopt.synthesis.order_guesses`: the exact motions over a grid of held
     angles, ~0.5 s of CPU per stroke to compute — measured: with them first a path of 8
     strokes spent 4 s before its first solve)."""
     from .synthesis import automatic_guesses, order_guesses
+    from .synthesis_starts import fitted_guesses
     seen = set()
-    if not setup.web:
-        for label, g in automatic_guesses(setup.arm, setup.table, K, tmax):
-            seen.add(label)
-            yield label, g
+    # on the web the planned motions (constant speed relative to the fabric, ramps from
+    # and to rest on it: 0.04 s for four) instead of the absolute rest-to-rest fits
+    first = (fitted_guesses(setup.exact_motions("planned", tmax), K) if setup.web else
+             automatic_guesses(setup.arm, setup.table, K, tmax))
+    for label, g in first:
+        seen.add(label)
+        yield label, g
     yield from order_guesses(setup, K, [], [], True, 1, seed, tmax, skip=seen)
 
 

@@ -53,9 +53,13 @@ def register(p):
                    help="equality constraint: the generated path ends exactly at the desired end point")
     p.add_argument("--no-auto", action="store_true",
                    help="skip the automatic starts (Fourier fits of exact rest-to-rest torques)")
-    p.add_argument("--no-strokes", action="store_true",
-                   help="one Fourier model for the whole path: never split it into strokes between "
-                        "its corners (one model each) when one model misses")
+    split = p.add_mutually_exclusive_group()
+    split.add_argument("--no-strokes", action="store_true",
+                       help="one Fourier model for the whole path: never split it into strokes between "
+                            "its corners (one model each) when one model misses")
+    split.add_argument("--strokes-only", action="store_true",
+                       help="synthesise the path in strokes between its corners straight away (one Fourier "
+                            "model each), without trying one model for the whole path first")
     p.add_argument("--polish", action="store_true", help="iterate to a tight tolerance (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_record_option(p)
@@ -144,7 +148,7 @@ def run(args) -> int:
                        seed=args.seed, torque_max=tmax, polish=args.polish,
                        end_point=args.end_exact, auto=not args.no_auto,
                        max_terms=args.max_terms, t_max=args.t_max, workers=args.workers,
-                       strokes=not args.no_strokes,
+                       strokes="only" if args.strokes_only else not args.no_strokes,
                        time_limit="auto" if args.time_limit is None else args.time_limit,
                        progress=bar.iteration if bar else None, events=bar.event if bar else None)
     finally:
