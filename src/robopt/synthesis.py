@@ -1185,6 +1185,13 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def late():
         return deadline is not None and budget_clock() > deadline
 
+    def want_strokes():
+        # the strokes when the single model misses the bar itself (1e-3 ft^2), not only the
+        # search's own stricter target: a web triangle at K = 4, F 4e-4, spent 4 s more in
+        # strokes that did not beat it
+        b = state["best"]
+        return strokes and not stroked and (b is None or not (b.converged and b.structural_error <= bar))
+
     stroked = False
 
     def run_strokes():
@@ -1222,6 +1229,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # 1e-3 ft^2 (the acceptance of issue #12)
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
     order_tol = min(ORDER_TOL_FACTOR * target, ACCEPT_FT2 * ft * ft)
+    bar = ACCEPT_FT2 * ft * ft
     pool = worker_pool(workers)
     try:
         if only:
@@ -1244,7 +1252,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late():
                     break
-                if strokes and not stroked and K > SWEEP_AFTER and short_strokes:
+                if K > SWEEP_AFTER and short_strokes and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)
@@ -1290,7 +1298,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     keep(K, r)
                     if done(r):
                         break
-        if strokes and not stroked and not done(state["best"]):
+        if want_strokes() and not done(state["best"]):
             run_strokes()
     finally:
         if pool is not None:
@@ -1309,7 +1317,6 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         # inside the tool's tolerance (rms <= tolerance x the segment) but above the bar
         # the automatic order aims at: said, not hidden (exit status unchanged)
         unit = arm.unit_names["length"]
-        bar = ACCEPT_FT2 * ft * ft
         top_k = max((t["K"] for t in tried), default=10)
         result.warnings.append(
             f"the structural error F = {result.structural_error:.4g} {unit}^2 is above "
