@@ -4,6 +4,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fastapi.testclient import TestClient  # noqa: E402
@@ -113,6 +114,23 @@ def test_synthesis_job_thesis_ellipse_and_run(client, ex):
     assert d.status_code == 200
     assert d.headers["content-disposition"] == f'attachment; filename="robopt-run-{j["run_id"]}.json"'
     assert any(x["id"] == j["run_id"] for x in client.get("/api/runs").json())
+
+
+def test_synthesis_job_in_strokes(client, ex):
+    # a 10-tooth zig-zag (tests/suites/synthesis_corners.py): one model misses it, the run
+    # is synthesised in 20 strokes; the run records the piecewise model and animates it
+    pts = [[1.5 + k * 0.07, -0.9 + (0.25 if k % 2 else 0.0)] for k in range(21)]
+    body = {"kind": "synthesize", "design": ex["designs"]["thesis-1984"],
+            "path": {"type": "polyline", "points": pts}, "params": {"segments": 20}}
+    j = wait(client, client.post("/api/jobs", json=body).json()["id"])
+    assert j["status"] == "done", j["error"]
+    assert j["summary"]["converged"] and j["summary"]["structural_error"] <= 1e-3
+    res = client.get(f"/api/runs/{j['run_id']}").json()["result"]
+    model = res["torque_model"]
+    assert model["type"] == "strokes" and len(model["pieces"]) == 20
+    assert res["synthesis"]["model"] == "strokes" and res["synthesis"]["x"] is None
+    # the animation is the piecewise model's motion: it ends on the last generated point
+    assert np.allclose(res["anim"]["ee"][-1], res["synthesis"]["generated"][-1], atol=2e-3)
 
 
 @pytest.mark.parametrize("kind,params", [
