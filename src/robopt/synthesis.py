@@ -82,7 +82,7 @@ class SynthesisProblem:
     margin: float = 1e-3  # constraints are imposed this fraction inside the bounds
     #: w of a residual sqrt(w) x the speed (relative to the web) at the path's end, so that
     #: the motion arrives (nearly) at rest: a stroke ending at a corner (synthesis_strokes);
-    #: not part of the structural error F reported (``points_error``)
+    #: not part of the structural error F the strokes report (they score a copy without it)
     end_speed_weight: float = 0.0
 
     @property
@@ -1040,9 +1040,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         unconstrained phase is cut short
         after max(``START_SECONDS``, time_limit / 4) s (its best design kept).
     strokes : on a path with corners, with the automatic order and starts and no
-        desired speed, when one model misses the target (on a path with
-        ``SWEEP_CORNERS`` or more corners: up to ``SWEEP_AFTER`` terms, before the
-        sweep of high orders), synthesise the path in strokes between its corners,
+        desired speed, when one model misses the bar (F <= 1e-3 ft^2, converged) — on
+        a path with ``SWEEP_CORNERS`` or more corners and no stroke longer than
+        ``STROKES_FIRST_LONGEST`` of it as soon as ``SWEEP_AFTER`` terms have missed it,
+        before the sweep of high orders, else after the whole search — synthesise the path in strokes between its corners,
         one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
