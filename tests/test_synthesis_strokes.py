@@ -260,3 +260,17 @@ def test_strokes_only_needs_corners_and_the_automatic_search(tmp_path, capsys):
     with pytest.raises(SystemExit) as ex:  # argparse's refusal: one line, exit 2
         main(["synthesize", str(design), "--path", str(pfile), "--strokes-only", "--no-strokes"])
     assert ex.value.code == 2 and "not allowed with" in capsys.readouterr().err
+
+
+def test_strokes_under_torque_bounds_keep_every_stroke_within_them():
+    # |T| <= 12 lb ft on every motor, a 4-tooth zig-zag in strokes: each stroke's constrained
+    # phase keeps its model inside the bound; checked here on the piecewise model itself on
+    # a 20001-point grid (the model is exactly what the motors would play)
+    from suites.synthesis_corners import zig_zag
+    path = Polyline(zig_zag((1.5, -0.9), 4, 0.14, 0.25))
+    r = synthesize(thesis_arm(), path, torque_max=[12.0] * 3, strokes="only")
+    assert r.converged and len(r.pieces) == 8 and r.violations.get("torque", 1.0) == 0.0
+    t = np.linspace(0.0, r.times[-1], 20001)
+    assert np.abs(r.torque_model()(t)).max() <= 12.0
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT

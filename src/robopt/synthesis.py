@@ -1150,8 +1150,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                         end_point=end_point))
     target = (accept * table.total / segments) ** 2 * (segments + 1)
     limit = tolerance * table.total / segments
+    bounded = tmax is not None or lo is not None or end_point
     if time_limit == "auto":
-        bounded = tmax is not None or lo is not None or end_point
         time_limit = TIME_LIMIT * (4 if bounded else 1)
         if many:
             time_limit += min(CORNER_SECONDS * corners, CORNER_SECONDS_MAX)
@@ -1204,8 +1204,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         tk = time.perf_counter()
         # strokes only: the budget the single model would have had (the default's: 10 s and
         # 0.5 s per corner, at most 14 s), else the strokes' own
+        # (with torque or angle bounds each stroke has its constrained phase: twice the budget;
+        # measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
+        own = stroke_budget(corner_s.size) * (2 if bounded else 1)
         budget = (time_limit if time_limit is not None else STROKE_SECONDS_MAX) if only else \
-            stroke_budget(corner_s.size) if time_limit is None else min(stroke_budget(corner_s.size), time_limit)
+            own if time_limit is None else min(own, time_limit)
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         if rs is None:
