@@ -274,3 +274,25 @@ def test_strokes_under_torque_bounds_keep_every_stroke_within_them():
     assert np.abs(r.torque_model()(t)).max() <= 12.0
     e, g = resimulated_error(r, path, 20)
     assert e <= ACCEPT
+
+
+def test_cli_simulate_plays_a_synthesis_record_in_strokes(zigzag, tmp_path, capsys):
+    # robopt simulate --synthesis RESULT.json: the record's pieces from its initial angles;
+    # sampled at the record's times, the end effector is on the record's generated points
+    # (two integrations of the same model at 1e-8 and 1e-10 tolerances)
+    import tomli_w
+
+    from robopt.cli import main
+    from robopt.model import arm_to_dict
+    path, r = zigzag
+    design, rec = tmp_path / "d.toml", tmp_path / "r.json"
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm())))
+    rec.write_text(json.dumps(r.to_dict(), default=lambda o: o.tolist()))
+    times = ",".join(repr(float(t)) for t in r.times)
+    assert main(["simulate", str(design), "--synthesis", str(rec), "--at", times, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["torque_model"]["type"] == "strokes" and len(out["torque_model"]["pieces"]) == 20
+    assert np.abs(np.array(out["ee"]) - r.generated).max() < 1e-6
+    rec.write_text(json.dumps({"x": None, "times": [0, 1]}))
+    assert main(["simulate", str(design), "--synthesis", str(rec)]) == 2
+    assert "'x' or 'pieces'" in capsys.readouterr().err

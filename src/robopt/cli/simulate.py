@@ -10,10 +10,10 @@ import numpy as np
 
 from ..analysis import analyse, fourier_text, printout, to_csv, to_dict
 from ..errors import InputError
-from ..files import read_text
+from ..files import read_json, read_text
 from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
-from ..torque import FourierTorque, TabulatedTorque
+from ..torque import FourierTorque, PiecewiseFourierTorque, TabulatedTorque
 from ..validate import MAX_MAGNITUDE, number
 from .common import emit_json, parse_floats, to_json, write_atomic
 from .runs import add_record_option, record_run
@@ -36,6 +36,10 @@ def register(p):
                           "lb*ft (or N*m) and rad/s")
     src.add_argument("--torque-table", metavar="FILE.csv",
                      help="tabulated torques: CSV with columns t, T12, T23, ... (header optional)")
+    src.add_argument("--synthesis", metavar="RESULT.json",
+                     help="the model a synthesis returned (robopt synthesize --json): its Fourier X, "
+                          "or its strokes' models in turn; starts from its initial angles "
+                          "(theta0_deg) and runs to its last point's time unless --t-end")
     p.add_argument("--interp", choices=("cubic", "linear"), default="cubic",
                    help="interpolation of a torque table (default cubic)")
     p.add_argument("--t-end", type=float, default=None, metavar="S",
@@ -77,6 +81,30 @@ def read_torque_table(filename: str, kind: str, n: int) -> TabulatedTorque:
         raise InputError(exc.field, exc.value, exc.allowed, filename) from None
 
 
+def synthesis_model(filename: str, arm):
+    """(arm at the record's initial angles, model, its last point's time) from a synthesis
+    record (``robopt synthesize --json``): ``pieces`` (a model in strokes) or ``x``."""
+    data = read_json(filename)
+    if not isinstance(data, dict) or (data.get("x") is None and not data.get("pieces")):
+        raise InputError("synthesis", filename, "a synthesis record (robopt synthesize --json) with "
+                         "'x' or 'pieces'", filename)
+    try:
+        model = (PiecewiseFourierTorque.from_dict(data["pieces"], arm.n, source=filename)
+                 if data.get("pieces") else FourierTorque(tuple(float(v) for v in data["x"]), arm.n))
+    except (TypeError, ValueError):
+        raise InputError("x", "malformed", "a list of numbers, n (1 + 3K) of them", filename) from None
+    th = data.get("theta0_deg")
+    if th is not None:
+        if not isinstance(th, list) or len(th) != arm.n:
+            raise InputError("theta0_deg", th, f"{arm.n} angles (deg), one per link", filename)
+        th = [number(v, f"theta0_deg[{j}]", filename, max_abs=MAX_MAGNITUDE) for j, v in enumerate(th)]
+        arm = arm.with_(theta0=tuple(np.radians(th)), omega0=(0.0,) * arm.n)
+    times = data.get("times")
+    end = (number(times[-1], "times", filename, positive=True, max_abs=MAX_MAGNITUDE)
+           if isinstance(times, list) and times else 1.0)
+    return arm, model, end
+
+
 def run(args) -> int:
     arm = load_arm(args.design)
     if args.fourier is not None:
@@ -84,6 +112,18 @@ def run(args) -> int:
         model_text = fourier_text(model.x, arm.n)
         default_end = 1.0
         model_json = {"type": "fourier", "x": list(model.x), "terms": model.terms}
+    elif args.synthesis is not None:
+        arm, model, default_end = synthesis_model(args.synthesis, arm)
+        if isinstance(model, FourierTorque):
+            model_text = fourier_text(model.x, arm.n)
+            model_json = {"type": "fourier", "x": list(model.x), "terms": model.terms,
+                          "file": args.synthesis}
+        else:
+            model_text = "\n".join(f" stroke {j + 1} from t = {t0:.4g} s for {d:.4g} s:\n"
+                                   + fourier_text(pc.x, arm.n)
+                                   for j, (t0, d, pc) in enumerate(zip(model.starts, model.durations,
+                                                                       model.pieces)))
+            model_json = {"type": "strokes", "pieces": model.to_dict(), "file": args.synthesis}
     else:
         model = read_torque_table(args.torque_table, args.interp, arm.n)
         model_text = f" tabulated from {args.torque_table} ({args.interp})"
