@@ -1181,7 +1181,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         return r
 
     def done(r):
-        return r.converged and r.structural_error <= order_tol
+        return r is not None and r.converged and r.structural_error <= order_tol
 
     def late():
         return deadline is not None and budget_clock() > deadline
@@ -1206,7 +1206,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         # 0.5 s per corner, at most 14 s), else the strokes' own
         # (with torque or angle bounds each stroke has its constrained phase: twice the budget;
         # measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
-        own = stroke_budget(corner_s.size) * (2 if bounded else 1)
+        own = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
         budget = (time_limit if time_limit is not None else STROKE_SECONDS_MAX) if only else \
             own if time_limit is None else min(own, time_limit)
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
@@ -1254,8 +1254,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     by_k[K] = r
             swept = not (many and auto and terms is None)
             for K in orders:
-                if late():
-                    break
+                if late() and state["best"] is not None:  # (strokes only that found nothing:
+                    break  # the first order still runs, however late)
                 if K > SWEEP_AFTER and short_strokes and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at

@@ -52,23 +52,28 @@ STROKE_MAX_TERMS = 3
 #: s^2: the end-speed residual is 0.1 s x the speed at a corner (0.01 ft/s weighs as 1 mm)
 END_SPEED_WEIGHT = 0.1
 #: s of CPU: one start of one stroke is cut short after this; one stroke takes at most
-#: max(STROKE_CAP_MIN, twice its share of the strokes' budget left)
+#: max(STROKE_CAP_MIN, STROKE_CAP_SHARE x its share of the strokes' budget left)
 STROKE_START_SECONDS = 1.0
 STROKE_CAP_MIN = 1.5
+STROKE_CAP_SHARE = 1.25
 #: a stroke's mean squared point error must be at most this share of the whole path's
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
 
-#: s of CPU: the strokes' budget, per stroke, at least and at most
+#: s of CPU: the strokes' budget, per stroke (on the web: STROKE_SECONDS_WEB), at least and
+#: at most
 STROKE_SECONDS = 0.75
+STROKE_SECONDS_WEB = 1.5
 STROKE_SECONDS_MIN = 6.0
 STROKE_SECONDS_MAX = 12.0
 
 
-def stroke_budget(corners: int) -> float:
+def stroke_budget(corners: int, web: bool = False) -> float:
     """CPU seconds for the strokes of a path with ``corners`` corners (measured: a
-    straight stroke takes 0.1–0.5 s at K = 1, a half circle's up to 2 s at K = 2–3)."""
-    return min(max(STROKE_SECONDS * (corners + 1), STROKE_SECONDS_MIN), STROKE_SECONDS_MAX)
+    straight stroke takes 0.1–0.5 s at K = 1, a half circle's up to 2 s at K = 2–3; on
+    the web 1.5 s each: the 0.5 ft/s hexagon's six in 9.3 s)."""
+    per = STROKE_SECONDS_WEB if web else STROKE_SECONDS
+    return min(max(per * (corners + 1), STROKE_SECONDS_MIN), STROKE_SECONDS_MAX)
 
 
 def stroke_knots(total: float, corners) -> np.ndarray:
@@ -170,11 +175,12 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
                                       dict(kw, desired=moved.point(ptable.u_of_s(
                                           np.linspace(0.0, ptable.total, seg + 1)))))
         best = None  # (points error, K, result, problem without the end speed)
-        # one stroke may take at most twice its share of what is left (at least
+        # one stroke may take at most 1.25 x its share of what is left (at least
         # STROKE_CAP_MIN): a stroke stuck just above its target (the arrow's fourth: 2e-4
-        # against 2.1e-4, 18 starts in 5.6 s) must not starve the strokes after it
+        # against 2.1e-4, 18 starts in 5.6 s; the web hexagon's first, whose hook from
+        # rest it cannot remove: 15 starts in 3.8 s) must not starve the strokes after it
         now = budget_clock()
-        mine = min(deadline, now + max(STROKE_CAP_MIN, 2.0 * (deadline - now) / (P - j)))
+        mine = min(deadline, now + max(STROKE_CAP_MIN, STROKE_CAP_SHARE * (deadline - now) / (P - j)))
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
