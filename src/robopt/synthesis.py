@@ -738,6 +738,12 @@ SWEEP_ORDERS = (8, 10, 6, 9, 7)
 #: and a half circle, took 6 s for 9e-4 ft^2 — the sweep comes first, the strokes after
 #: the whole search
 STROKES_FIRST_LONGEST = 0.35
+#: ... and with STROKES_EARLY_SHARP or more corners that turn by SHARP_DEG or more, right
+#: after K = STROKES_EARLY_AFTER: the tool must stop dead at each, which no model of the
+#: first orders follows (the suites: no path with 6 such corners met the bar by K = 3)
+STROKES_EARLY_SHARP = 6
+SHARP_DEG = 60.0
+STROKES_EARLY_AFTER = 2
 SWEEP_STARTS = 2
 CORNER_SECONDS = 0.5
 CORNER_SECONDS_MAX = 4.0
@@ -1042,8 +1048,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     strokes : on a path with corners, with the automatic order and starts and no
         desired speed, when one model misses the bar (F <= 1e-3 ft^2, converged) — on
         a path with ``SWEEP_CORNERS`` or more corners and no stroke longer than
-        ``STROKES_FIRST_LONGEST`` of it as soon as ``SWEEP_AFTER`` terms have missed it,
-        before the sweep of high orders, else after the whole search — synthesise the path in strokes between its corners,
+        ``STROKES_FIRST_LONGEST`` of it as soon as ``SWEEP_AFTER`` terms have missed it
+        (``STROKES_EARLY_AFTER`` with ``STROKES_EARLY_SHARP`` corners of ``SHARP_DEG``
+        or more), before the sweep of high orders, else after the whole search — synthesise the path in strokes between its corners,
         one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
@@ -1112,6 +1119,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     strokes = bool(strokes and corners and terms is None and auto and speed is None)
     short_strokes = bool(corners >= SWEEP_CORNERS and np.diff(np.concatenate(
         [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
+    strokes_after = (STROKES_EARLY_AFTER if short_strokes and path_corners(table, SHARP_DEG).size
+                     >= STROKES_EARLY_SHARP else SWEEP_AFTER)
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS
@@ -1256,7 +1265,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
-                if K > SWEEP_AFTER and short_strokes and want_strokes():
+                if K > strokes_after and short_strokes and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)
