@@ -134,8 +134,7 @@ def _run_pieces(arm, model, y0, t_end, targets, mode, rtol, atol, max_steps):
             if hit.all() or last:
                 nfev, nsteps = nfev + nf, nsteps + ns
                 break
-            if status == _d.STATUS_SHORT or status == _d.STATUS_OK:
-                status = _d.STATUS_OK
+            # the piece ended before the lengths left: its end state, by time
             _, Ye, status, nf2, ns2, _ = go(np.array([span]), 0)
             nf, ns, y_end = nf + nf2, ns + ns2, Ye[-1]
         nfev, nsteps = nfev + nf, nsteps + ns
