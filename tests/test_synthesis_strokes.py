@@ -20,7 +20,7 @@ from robopt.paths import ArcLengthTable, PathPiece, Polyline
 from robopt.simulate import simulate, simulate_to_lengths
 from robopt.synthesis import synthesize, thesis_guess
 from robopt.synthesis_starts import path_corners
-from robopt.synthesis_strokes import END_SPEED_WEIGHT, stroke_knots
+from robopt.synthesis_strokes import stroke_knots
 from robopt.torque import FourierTorque, PiecewiseFourierTorque
 
 from suites.synthesis_corners import CORNERS
@@ -124,11 +124,11 @@ def test_the_strokes_arrive_at_the_corners_nearly_at_rest(zigzag):
     speed = np.hypot(*v.T)
     mean = np.array([(s["s_end"] - s["s_start"]) / p["duration"] for s, p in zip(r.strokes, r.pieces)])
     assert np.all(speed <= 0.2 * mean), (speed / mean).max()
-    # the joins lie on the corners (to the bar's rms, 0.007 ft)
+    # the joins lie on the corners: within 0.02 ft, 3 x the bar's rms point error
+    # (sqrt(1e-3 / 21) = 0.007 ft)
     table = ArcLengthTable(path)
     corners = path.point(table.u_of_s(np.array([s["s_end"] for s in r.strokes])))
     assert np.abs(end_effector(r.arm, sim.theta) - corners).max() < 0.02
-    assert END_SPEED_WEIGHT > 0
 
 
 def test_the_json_record_of_a_model_in_strokes(zigzag):
@@ -210,7 +210,8 @@ def test_strokes_on_a_two_link_arm_start_from_its_exact_motions():
 
 def test_on_the_web_from_rest_the_advice_names_the_hook_and_the_rates_that_remove_it():
     # a zig-zag on a fabric at 1 ft/s whose first stroke runs against the fabric: from rest
-    # the tool starts at 1 ft/s relative to the fabric, 162 deg off the path; the advice
+    # the tool starts at 1 ft/s relative to the fabric, along (0, -1), while the first side
+    # runs along (0.1, 0.3): arccos(-0.3 / sqrt(0.1)) = 161.6 deg, printed "162"; the advice
     # gives the initial joint rates that make the tool move with the fabric: J(θ0) ω = (0, V)
     import re
     path = Polyline([[1.9 + 0.1 * k, (0.15 if k % 2 else -0.15)] for k in range(9)], frame="web")

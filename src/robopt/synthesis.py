@@ -253,10 +253,8 @@ class SynthesisResult:
 
     def torque_model(self):
         """The motor torque model: a FourierTorque, or a PiecewiseFourierTorque in strokes."""
-        from .torque import FourierTorque, PiecewiseFourierTorque
-        if self.pieces:
-            return PiecewiseFourierTorque.from_dict(self.pieces, self.arm.n)
-        return FourierTorque(tuple(self.x), self.arm.n)
+        from .torque import model_from_record
+        return model_from_record({"pieces": self.pieces, "x": self.x}, self.arm.n)
 
     @property
     def segments(self) -> int:
@@ -1171,11 +1169,16 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     state = {"best": None}
 
     def run(K, guesses, cont, phase, stop_at=None):
-        nonlocal nfev
         tk = time.perf_counter()
         r = _solve_order(setup, K, guesses, target=stop_at or target, progress=progress, events=events,
                          ftol=ftol, cont=cont, deadline=deadline, start_seconds=start_seconds,
                          cut_ok=order_tol, pool=pool, workers=workers)
+        return account(r, K, phase, tk)
+
+    def account(r, K, phase, tk):
+        # one order's (or the strokes') result: checked on the user's points, counted,
+        # recorded in terms_tried, kept if it beats the best so far
+        nonlocal nfev
         _finish(r, desired, limit, tolerance)
         nfev += r.nfev
         all_starts.extend(r.starts)
@@ -1207,35 +1210,27 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def run_strokes():
         # the path in strokes between its corners, one model each, with a budget of its
         # own (robopt.synthesis_strokes); kept if it beats the single model
-        nonlocal nfev, stroked
+        nonlocal stroked
         from .synthesis_strokes import STROKE_SECONDS_MAX, stroke_budget, synthesize_strokes
         stroked = True
         tk = time.perf_counter()
-        # strokes only: the budget the single model would have had (the default's: 10 s and
-        # 0.5 s per corner, at most 14 s), else the strokes' own
-        # (with torque or angle bounds each stroke has its constrained phase: twice the budget;
-        # measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
-        own = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
-        budget = (time_limit if time_limit is not None else STROKE_SECONDS_MAX) if only else \
-            own if time_limit is None else min(own, time_limit)
+        if only:
+            # the budget the single model would have had (the default's: 10 s and 0.5 s per
+            # corner, at most 14 s)
+            budget = time_limit if time_limit is not None else STROKE_SECONDS_MAX
+        else:
+            # the strokes' own; with torque or angle bounds each stroke has its constrained
+            # phase: twice it (measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
+            budget = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
+            if time_limit is not None:
+                budget = min(budget, time_limit)
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         if rs is None:
             state["strokes"] = (f"; in strokes between the corners the budget ({budget:g} s) ended at "
                                 f"stroke {len(recs) + 1} of {corner_s.size + 1}")
             return
-        _finish(rs, desired, limit, tolerance)
-        nfev += rs.nfev
-        all_starts.extend(rs.starts)
-        tried.append({"K": int(rs.terms), "phase": f"strokes ({corner_s.size + 1})",
-                      "error": float(rs.structural_error), "position_rms": float(rs.position_rms),
-                      "converged": bool(rs.converged), "starts": len(rs.starts),
-                      "seconds": time.perf_counter() - tk})
-        if events:
-            events({"event": "order", **tried[-1], "elapsed": time.perf_counter() - t_start})
-        best = state["best"]
-        if best is None or (rs.converged, -rs.structural_error) > (best.converged, -best.structural_error):
-            state["best"] = rs
+        account(rs, rs.terms, f"strokes ({corner_s.size + 1})", tk)
 
     # order_tol: the structural error at which the search stops (starts and orders): rms
     # within 4 x accept of a segment (ORDER_TOL_FACTOR = 16 on the squares), at most

@@ -39,7 +39,7 @@ import time
 
 import numpy as np
 
-from .kinematics import end_effector, jacobian
+from .kinematics import end_effector
 from .torque import FourierTorque, PiecewiseFourierTorque
 
 #: a stroke is solved on at least this many equal-arc segments at K = 1, and on at least
@@ -103,27 +103,22 @@ def _cheap_first(setup, K, seed, tmax):
 
 
 def _end_state(problem, x):
-    """(duration, θ (n,), ω (n,)) where the stroke's motion covers its length, or None."""
-    t, Y, reached = problem.generate(x)
-    if not reached or not np.isfinite(t[-1]):
-        return None
+    """(duration, θ (n,), ω (n,)) where the stroke's motion covers its length."""
+    t, Y, _ = problem.generate(x)
     n = problem.arm.n
     return float(t[-1]), Y[-1, :n].copy(), Y[-1, n:2 * n].copy()
 
 
-def resimulate(arm, model, desired, length, web: bool, t_max: float, rtol: float, atol: float):
-    """The generated points, times and speeds of ``model`` on the m + 1 desired
-    points (path length k S / m, relative to the web if ``web``), from
+def resimulate(problem, model, t_max: float):
+    """The generated times, points and speeds of ``model`` on ``problem``'s m + 1
+    desired points (path length k S / m; relative to the web as the problem says:
+    :meth:`robopt.synthesis.SynthesisProblem.points`), from
     :func:`robopt.simulate.simulate_to_lengths`: (t, points, speeds, reached)."""
     from .simulate import simulate_to_lengths
-    targets = np.linspace(0.0, length, desired.shape[0])
-    sim, ok = simulate_to_lengths(arm, model, targets, t_max, rtol=rtol, atol=atol)
-    p = end_effector(arm, sim.theta)
-    v = np.einsum("kij,kj->ki", jacobian(arm, sim.theta), sim.omega)
-    if web:
-        p[:, 1] -= arm.web_speed * sim.t
-        v[:, 1] -= arm.web_speed
-    return sim.t, p, np.hypot(v[:, 0], v[:, 1]), bool(ok)
+    targets = np.linspace(0.0, problem.length, problem.desired.shape[0])
+    sim, ok = simulate_to_lengths(problem.arm, model, targets, t_max, rtol=problem.rtol, atol=problem.atol)
+    p, spd = problem.points(sim.t, np.column_stack([sim.theta, sim.omega]))
+    return sim.t, p, spd, bool(ok)
 
 
 def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=None, events=None,
@@ -140,8 +135,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     ``seconds``, ``starts``); result None if a stroke found no motion that covers it.
     """
     from .paths import ArcLengthTable, PathPiece
-    from .synthesis import (SynthesisResult, SynthesisSetup, budget_clock, order_guesses, order_problem,
-                            warm_starts, regenerate, solve_segments, synthesize_problem)
+    from .synthesis import (SynthesisResult, SynthesisSetup, budget_clock, order_problem, solve_segments,
+                            synthesize_problem, warm_starts)
     t_start = time.perf_counter()
     arm0, table, path = setup.arm, setup.table, setup.path
     n = arm0.n
@@ -172,8 +167,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         shift = end_effector(cur, np.asarray(cur.theta0))[0] - piece.start
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
         starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
-                                      dict(kw, desired=moved.point(ptable.u_of_s(
-                                          np.linspace(0.0, ptable.total, seg + 1)))))
+                                      dict(kw, desired=sub.kw["desired"] + shift))
         best = None  # (points error, K, result, problem without the end speed)
         # one stroke may take at most 1.25 x its share of what is left (at least
         # STROKE_CAP_MIN): a stroke stuck just above its target (the arrow's fourth: 2e-4
@@ -197,20 +191,23 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             for d in r.starts:
                 d["stroke"] = j
             all_starts.extend(r.starts)
-            e = plain.error(r.x)
-            if _end_state(plain, r.x) is not None and (best is None or e < best[0]):
-                best = (e, K, r, plain)
+            # r is re-generated from its design (synthesize_problem): its points, speeds and
+            # bound violations are the stroke's; its error without the end-speed residual
+            # is that of its points
+            if r.reached and r.generated.shape == problem.desired.shape:
+                e = float(((r.generated - problem.desired) ** 2).sum())
+                if best is None or e < best[0]:
+                    best = (e, K, r, problem)
             if best is not None and best[0] <= target or budget_clock() > mine:
                 break
         if best is None:
             return None, records
-        e, K, r, plain = best
-        dur, th, om = _end_state(plain, r.x)
-        sr = regenerate(plain, r.x)
+        e, K, r, problem = best
+        dur, th, om = _end_state(problem, r.x)
         records.append({"stroke": j, "s_start": float(knots[j]), "s_end": float(knots[j + 1]),
-                        "terms": int(K), "error": float(e), "end_speed": float(sr.speeds[-1]),
+                        "terms": int(K), "error": e, "end_speed": float(r.speeds[-1]),
                         "duration": dur, "seconds": time.perf_counter() - ts,
-                        "starts": len(r.starts), "violations": sr.violations})
+                        "starts": len(r.starts), "violations": r.violations})
         if events:
             events({"event": "stroke", **{k: v for k, v in records[-1].items() if k != "violations"},
                     "strokes": P, "elapsed": time.perf_counter() - t_start})
@@ -223,8 +220,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
     desired = setup.kw["desired"]
-    t, g, spd, reached = resimulate(arm0, model, desired, table.total, setup.web,
-                                    1.5 * t_glob + 1.0, setup.kw["rtol"], setup.kw["atol"])
+    t, g, spd, reached = resimulate(order_problem(setup, 1), model, 1.5 * t_glob + 1.0)
     m1 = g.shape[0]
     err = float(((g - desired[:m1]) ** 2).sum()) if m1 == desired.shape[0] else float("inf")
     viol = {}

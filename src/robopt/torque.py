@@ -180,3 +180,17 @@ class PiecewiseFourierTorque:
                        tuple(float(p["duration"]) for p in pieces))
         except (KeyError, TypeError, ValueError):
             raise InputError("pieces", "malformed", "each piece needs 'duration' (s) and 'x'", source) from None
+
+
+def model_from_record(record: dict, n_motors: int, source=None):
+    """The torque model of a synthesis record (``SynthesisResult.to_dict``, ``robopt
+    synthesize --json``): its strokes' :class:`PiecewiseFourierTorque` when it has
+    ``pieces``, else the :class:`FourierTorque` of its ``x``."""
+    if record.get("pieces"):
+        return PiecewiseFourierTorque.from_dict(record["pieces"], n_motors, source=source)
+    if record.get("x") is None:
+        raise InputError("synthesis", "no model", "a synthesis record with 'x' or 'pieces'", source)
+    try:
+        return FourierTorque(tuple(float(v) for v in record["x"]), n_motors)
+    except (TypeError, ValueError):
+        raise InputError("x", "malformed", "a list of numbers, n (1 + 3K) of them", source) from None

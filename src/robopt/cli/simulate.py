@@ -13,7 +13,7 @@ from ..errors import InputError
 from ..files import read_json, read_text
 from ..model import arm_to_dict, load_arm
 from ..simulate import DEFAULT_ATOL, DEFAULT_RTOL, simulate
-from ..torque import FourierTorque, PiecewiseFourierTorque, TabulatedTorque
+from ..torque import FourierTorque, TabulatedTorque, model_from_record
 from ..validate import MAX_MAGNITUDE, number
 from .common import emit_json, parse_floats, to_json, write_atomic
 from .runs import add_record_option, record_run
@@ -88,11 +88,7 @@ def synthesis_model(filename: str, arm):
     if not isinstance(data, dict) or (data.get("x") is None and not data.get("pieces")):
         raise InputError("synthesis", filename, "a synthesis record (robopt synthesize --json) with "
                          "'x' or 'pieces'", filename)
-    try:
-        model = (PiecewiseFourierTorque.from_dict(data["pieces"], arm.n, source=filename)
-                 if data.get("pieces") else FourierTorque(tuple(float(v) for v in data["x"]), arm.n))
-    except (TypeError, ValueError):
-        raise InputError("x", "malformed", "a list of numbers, n (1 + 3K) of them", filename) from None
+    model = model_from_record(data, arm.n, source=filename)
     th = data.get("theta0_deg")
     if th is not None:
         if not isinstance(th, list) or len(th) != arm.n:

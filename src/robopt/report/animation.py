@@ -56,12 +56,10 @@ def motion_of(p: Parts, frames: int = FRAMES):
         if not s or (s.get("x") is None and not s.get("pieces")) or not s.get("times"):
             raise NoMotion("no analysis series and no synthesised model to simulate")
         from ..simulate import simulate
-        from ..torque import FourierTorque, PiecewiseFourierTorque
+        from ..torque import model_from_record
         if s.get("theta0_deg"):
             arm = arm.with_(theta0=tuple(np.radians(s["theta0_deg"])))
-        # one Fourier model, or one per stroke between the path's corners
-        model = (PiecewiseFourierTorque.from_dict(s["pieces"], arm.n) if s.get("pieces")
-                 else FourierTorque(tuple(s["x"]), arm.n))
+        model = model_from_record(s, arm.n)  # one Fourier model, or one per stroke
         sim = simulate(arm, model, t_end=float(s["times"][-1]), samples=max(frames, 101))
         t, th = sim.t, sim.theta
     if th.shape[1] != arm.n:
