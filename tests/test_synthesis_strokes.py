@@ -104,12 +104,15 @@ def test_the_zig_zag_is_synthesised_in_strokes_and_meets_the_bar(zigzag):
     assert e <= ACCEPT
     assert_resimulation_agrees(r, e, g)
     assert any(t["phase"].startswith("strokes") for t in r.terms_tried)
-    # the reported times are the re-simulated model's: the last point is reached as the
-    # last stroke ends (within 1 % of its duration: it arrives nearly at rest, so the
-    # integrators' 1e-8 differences between the strokes' solves and the whole motion's
-    # re-simulation move that instant by ~1e-3 s)
+    # the last point is reached as the last stroke ends: the path length there, re-simulated
+    # to 1e-11, is the path's within 1e-4 ft (1.4 % of the bar's rms point error, sqrt(1e-3 /
+    # 21) = 0.007 ft; measured 1e-6). In time only to 0.05 s: the tool creeps in to the end
+    # (0.01-0.02 ft/s), so the 1e-8 re-simulation's ~1e-5 ft in path length moves the
+    # reported instant by a few ms
     last = r.pieces[-1]
-    assert abs(r.times[-1] - (last["t_start"] + last["duration"])) <= 0.01 * last["duration"]
+    end = simulate(r.arm, r.torque_model(), at=[last["t_start"] + last["duration"]], rtol=1e-11, atol=1e-13)
+    assert abs(end.path_length[-1] - ArcLengthTable(path).total) <= 1e-4
+    assert r.times[-1] == pytest.approx(last["t_start"] + last["duration"], abs=0.05)
 
 
 def test_the_strokes_arrive_at_the_corners_nearly_at_rest(zigzag):
@@ -124,6 +127,12 @@ def test_the_strokes_arrive_at_the_corners_nearly_at_rest(zigzag):
     speed = np.hypot(*v.T)
     mean = np.array([(s["s_end"] - s["s_start"]) / p["duration"] for s, p in zip(r.strokes, r.pieces)])
     assert np.all(speed <= 0.2 * mean), (speed / mean).max()
+    # ... and the links are nearly still too: the self-motion (joint rates that leave the
+    # tool still: the Jacobian's null space, times the mean link length 1.17 ft) is a
+    # small fraction of the mean speed as well
+    own = np.array([np.linalg.norm(w - np.linalg.pinv(J) @ (J @ w)) * r.arm.lengths.mean()
+                    for J, w in zip(jacobian(r.arm, sim.theta), sim.omega)])
+    assert np.all(own <= 0.2 * mean), (own / mean).max()
     # the joins lie on the corners: within 0.02 ft, 3 x the bar's rms point error
     # (sqrt(1e-3 / 21) = 0.007 ft)
     table = ArcLengthTable(path)
@@ -225,7 +234,7 @@ def test_on_the_web_from_rest_the_advice_names_the_hook_and_the_rates_that_remov
     assert np.allclose(theta, r.arm.theta0, atol=1e-3)
     v = jacobian(arm, theta)[0] @ omega
     assert np.allclose(v, [0.0, 1.0], atol=2e-3)  # the printed 4 digits
-    assert any("in strokes between the corners the budget (1 s) ended" in t for t in r.advice)
+    assert any("in strokes after a launch the budget (1 s) ended" in t for t in r.advice)
 
 
 def test_strokes_only_on_the_web_each_stroke_drawn_where_the_fabric_has_carried_it():
@@ -235,8 +244,10 @@ def test_strokes_only_on_the_web_each_stroke_drawn_where_the_fabric_has_carried_
     path = Polyline([[2.25 + (0.06 if k % 2 else -0.06), 0.6 - 0.15 * k] for k in range(9)], frame="web")
     arm = thesis_arm().with_(web_speed=0.5)
     r = synthesize(arm, path, strokes="only")
-    assert r.converged and len(r.pieces) == 8 and r.terms_tried[0]["phase"] == "strokes (8)"
-    assert len(r.terms_tried) == 1  # no single model tried
+    # from rest on the moving web the strokes follow a launch (test_synthesis_launch.py)
+    assert r.converged and len(r.pieces) == 9 and r.pieces[0]["launch"]
+    assert r.terms_tried[-1]["phase"] == "launch + strokes (9)"
+    assert not any(t["phase"] in ("starts", "warm", "all starts") for t in r.terms_tried)  # no single model
     e, g = resimulated_error(r, path, 20)
     assert e <= ACCEPT
     assert_resimulation_agrees(r, e, g)

@@ -48,6 +48,13 @@ MAX_STEPS = 40_000
 _worker_cpu = [0.0]
 
 
+#: a stroke's end residual weighs the arm's self-motion at this share of the tool's speed
+#: (measured, corners suite / new web-corners suite: 1.0 median 5.4 s / 7 of 8, the web
+#: letter M out of budget; 0.3 5.3 s / 8 of 8; 0.1 5.8 s, max 12.7 s; none 4.8 s, the
+#: web zig-zag's strokes 1 run in 5 failing)
+SELF_MOTION_SHARE = 0.3
+
+
 def budget_clock() -> float:
     """The clock of the time budgets (``time_limit``, a start's cut): this
     process's CPU time plus that of its worker processes' starts, so that what
@@ -125,7 +132,7 @@ class SynthesisProblem:
         m1 = self.segments + 1
         if not ok[0]:
             return np.full(2 * m1 + (m1 if self.speed is not None else 0)
-                           + (1 if self.end_speed_weight > 0 else 0), 1e3)
+                           + (2 if self.end_speed_weight > 0 else 0), 1e3)
         last = np.flatnonzero(ok)[-1]
         # Samples never reached (the motion is too slow or stops short) are
         # taken at the last state: F stays finite and continuous there.
@@ -136,8 +143,23 @@ class SynthesisProblem:
         if self.speed is not None:
             r = np.concatenate([r, math.sqrt(self.speed_weight) * (spd - self.speed)])
         if self.end_speed_weight > 0:
-            r = np.concatenate([r, [math.sqrt(self.end_speed_weight) * spd[-1]]])
+            r = np.concatenate([r, math.sqrt(self.end_speed_weight) * np.array(
+                [spd[-1], SELF_MOTION_SHARE * self.self_motion_speed(Y[-1])])])
         return r
+
+    def self_motion_speed(self, y) -> float:
+        """The speed of the arm's self-motion in state ``y`` (θ, ω, ...): the part of ω
+        that leaves the tool still (the Jacobian's null space) times the mean link
+        length (length/s; 0 for two links).  A stroke that ends with the tool at rest
+        but the links still turning hands the next one a state no start begins in
+        (measured: a web zig-zag's last stroke, its starts at F 6-7 ft^2 from it)."""
+        n = self.arm.n
+        if n <= 2:
+            return 0.0
+        theta, omega = y[:n], y[n:2 * n]
+        J = jacobian(self.arm, theta)[0]
+        null = omega - np.linalg.pinv(J) @ (J @ omega)
+        return float(np.linalg.norm(null) * self.arm.lengths.mean())
 
     def error(self, x) -> float:
         r = self.residuals(x)
@@ -776,6 +798,9 @@ class SynthesisSetup:
     moved: bool
     kw: dict
     motions: dict = field(default_factory=dict)  # exact motions per kind, fitted per K
+    #: the torque the exact motions' laps are timed for without motor bounds (the thesis
+    #: guess's scale, the design's torque unit); the web's strokes raise it to keep pace
+    peak: float = 20.0
 
     def exact_motions(self, kind, tmax):
         """The exact motions of one kind of start, computed once: "stops" / "natural"
@@ -784,13 +809,14 @@ class SynthesisSetup:
         from .synthesis_starts import planned_motions, resolved_motions, stand_in_motions
         v0 = self.arm.web_speed if self.web else 0.0
         if kind not in self.motions:
-            self.motions[kind] = (planned_motions(self.arm, self.table, self.table.total, tmax)
+            self.motions[kind] = (planned_motions(self.arm, self.table, self.table.total, tmax,
+                                                  peak=self.peak)
                                   if kind == "planned" else
                                   stand_in_motions(self.arm, self.path, self.kw["desired"], tmax,
-                                                   web_speed=v0)
+                                                   peak=self.peak, web_speed=v0)
                                   if kind == "stand-in" else
-                                  resolved_motions(self.arm, self.path, self.table, tmax, kind=kind,
-                                                   web_speed=v0))
+                                  resolved_motions(self.arm, self.path, self.table, tmax, peak=self.peak,
+                                                   kind=kind, web_speed=v0))
         return self.motions[kind]
 
     def ranked_motions(self, tmax):
@@ -1109,6 +1135,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if strokes not in (True, False, "only"):
         raise InputError("strokes", strokes, "True, False or 'only'")
     only = strokes == "only"
+    # on the moving web from rest the strokes begin with a launch that brings the tool to
+    # rest on the fabric, as every later stroke begins (robopt.synthesis_launch; measured:
+    # the 0.8 ft/s pentagon, whose first side is 36 deg off the tool's start, F 1.7e-3 in
+    # strokes from rest, 2.2e-5 after a launch)
+    launch = web_hook_angle(arm, table, web) is not None
     if only and not corners:
         raise InputError("strokes", "only", "needs a path with corners to split at (this one has none)")
     if only and (terms is not None or not auto or speed is not None):
@@ -1207,6 +1238,33 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
 
     stroked = False
 
+    def run_launch(budget):
+        # on the moving web from rest: the launch, then the rest of the path in strokes from
+        # the state it ends in (robopt.synthesis_launch), with the strokes' budget; False if
+        # there is no launch (the strokes then start from rest)
+        from .synthesis_launch import launch_depth, launch_motion, launch_result, rest_of_path
+        from .synthesis_strokes import synthesize_strokes
+        tk = time.perf_counter()
+        launched = launch_motion(arm, launch_depth(table.total / segments, corner_s, order_tol), tmax, lo, hi)
+        if launched is None:
+            return False
+        rest = rest_of_path(path, table, launched)
+        rtable = ArcLengthTable(rest)
+        rsetup = SynthesisSetup(launched.arm, rest, rtable, segments, web, False,
+                                dict(setup.kw, desired=rtable.equal_arc(segments)[0],
+                                     t_max=max(t_max - launched.tau, 1e-3)))
+        rcorners = path_corners(rtable)
+        rs, recs = synthesize_strokes(rsetup, rcorners, order_tol=order_tol,
+                                      deadline=budget_clock() + budget, progress=progress,
+                                      events=events, tmax=tmax, ftol=ftol, seed=seed)
+        if rs is None:
+            state["strokes"] = (f"; in strokes after a launch the budget ({budget:g} s) ended at "
+                                f"stroke {len(recs) + 1} of {rcorners.size + 1}")
+            return True
+        r = launch_result(setup, launched, rs, t_max)
+        account(r, r.terms, f"launch + strokes ({len(r.pieces)})", tk)
+        return True
+
     def run_strokes():
         # the path in strokes between its corners, one model each, with a budget of its
         # own (robopt.synthesis_strokes); kept if it beats the single model
@@ -1224,13 +1282,16 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             budget = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
             if time_limit is not None:
                 budget = min(budget, time_limit)
+        if launch and run_launch(budget):
+            return
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
+        count = corner_s.size + 1
         if rs is None:
             state["strokes"] = (f"; in strokes between the corners the budget ({budget:g} s) ended at "
-                                f"stroke {len(recs) + 1} of {corner_s.size + 1}")
+                                f"stroke {len(recs) + 1} of {count}")
             return
-        account(rs, rs.terms, f"strokes ({corner_s.size + 1})", tk)
+        account(rs, rs.terms, f"strokes ({count})", tk)
 
     # order_tol: the structural error at which the search stops (starts and orders): rms
     # within 4 x accept of a segment (ORDER_TOL_FACTOR = 16 on the squares), at most
@@ -1426,21 +1487,34 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     return out
 
 
-def _web_start_advice(setup: SynthesisSetup) -> str | None:
-    """On the moving web, from rest: relative to the fabric the tool starts at the web's
-    speed, against it; when that is well off the path's first direction (more than 45
-    degrees) the hook it makes before following the path shifts every later point. Says
-    so, with the initial joint rates that give the tool the fabric's velocity instead
-    (least-norm, absolute rad/s) and the start angles they go with."""
-    arm = setup.arm
-    if not setup.web or arm.web_speed == 0 or np.any(np.asarray(arm.omega0) != 0):
+#: degrees: on the moving web, from rest, the failure advice names the hook when the path's
+#: first direction is more than this off the tool's start relative to the fabric
+HOOK_DEG = 45.0
+
+
+def web_hook_angle(arm: Arm, table, web: bool) -> float | None:
+    """On the moving web with the arm at rest (``arm.omega0`` zero), the angle in degrees
+    between the tool's start relative to the fabric (the web's speed, against it: −y for
+    a web moving in +y) and the path's first direction; None off the web, with the web at
+    rest, the arm already moving, or a path without a first direction."""
+    if not web or arm.web_speed == 0 or np.any(np.asarray(arm.omega0) != 0):
         return None
-    d = setup.table.path.derivative(np.zeros(1))[0]
+    d = table.path.derivative(np.zeros(1))[0]
     rel = np.array([0.0, -np.sign(arm.web_speed)])
     if not np.all(np.isfinite(d)) or np.hypot(*d) == 0:
         return None
-    angle = float(np.degrees(np.arccos(np.clip(d @ rel / np.hypot(*d), -1.0, 1.0))))
-    if angle <= 45.0:
+    return float(np.degrees(np.arccos(np.clip(d @ rel / np.hypot(*d), -1.0, 1.0))))
+
+
+def _web_start_advice(setup: SynthesisSetup) -> str | None:
+    """On the moving web, from rest: relative to the fabric the tool starts at the web's
+    speed, against it; when that is well off the path's first direction (more than
+    ``HOOK_DEG``) the hook it makes before following the path shifts every later point.
+    Says so, with the initial joint rates that give the tool the fabric's velocity instead
+    (least-norm, absolute rad/s) and the start angles they go with."""
+    arm = setup.arm
+    angle = web_hook_angle(arm, setup.table, setup.web)
+    if angle is None or angle <= HOOK_DEG:
         return None
     J = jacobian(arm, np.asarray(arm.theta0, dtype=float))[0]
     w = np.linalg.pinv(J) @ np.array([0.0, arm.web_speed])

@@ -21,7 +21,10 @@ each stroke between two corners is synthesised as a path of its own
   path's synthesis (the exact motions' fits, resting at its ends);
 - on the moving web a stroke begun at time t is drawn where the fabric has
   carried it by then (the piece moved by V t), so each stroke's problem is an
-  ordinary one from its own t = 0.
+  ordinary one from its own t = 0; its starts are timed to keep pace with the
+  fabric, which carries the path out of the arm's reach (``stroke_time_left``),
+  and from rest against the path's first direction the strokes follow a launch
+  (:mod:`robopt.synthesis_launch`).
 
 Together the strokes' models are one :class:`robopt.torque.PiecewiseFourierTorque`
 (``pieces``: duration, order and X of each).  Everything reported — the
@@ -76,11 +79,51 @@ def stroke_budget(corners: int, web: bool = False) -> float:
     return min(max(per * (corners + 1), STROKE_SECONDS_MIN), STROKE_SECONDS_MAX)
 
 
+#: on the moving web a stroke is timed to keep pace with the fabric: its starts' laps at
+#: most PACE_SHARE of the time left for it (the time until the first point still to draw
+#: leaves the arm's reach, shared by length: stroke_time_left)
+PACE_SHARE = 0.7
+
+
+def web_exit_times(arm, points) -> np.ndarray:
+    """(N,) the time (s from t = 0) at which each point drawn on the fabric (relative
+    positions at t = 0, moving at ``arm.web_speed`` along y) leaves the arm's reach
+    (|P| <= the sum of the link lengths); inf if it never does, 0 if it starts outside."""
+    V = arm.web_speed
+    R = float(arm.lengths.sum())
+    x, y = points[:, 0], points[:, 1]
+    h = np.sqrt(np.maximum(R * R - x * x, 0.0))
+    with np.errstate(divide="ignore"):
+        t = np.where(V > 0, (h - y) / V, (-h - y) / V) if V != 0 else np.full(x.shape, np.inf)
+    return np.where(np.abs(x) >= R, 0.0, np.maximum(t, 0.0))
+
+
+def stroke_time_left(exits, s_points, s0, t_glob, length) -> float:
+    """The time a stroke of ``length`` begun at path length ``s0`` and time ``t_glob`` may
+    take to keep pace: the tightest (exit time − t_glob) / (length to that point) over the
+    points still to draw, times its length; inf if none leaves the reach."""
+    ahead = s_points > s0 + 1e-12
+    if not np.any(ahead) or not np.any(np.isfinite(exits[ahead])):
+        return float("inf")
+    pace = np.min((exits[ahead] - t_glob) / (s_points[ahead] - s0))
+    return float(max(pace, 0.0) * length)
+
+
 def stroke_knots(total: float, corners) -> np.ndarray:
     """(P + 1,) arc lengths 0, the corners', S: the strokes' ends."""
     c = np.asarray(corners, dtype=float)
     c = c[(c > 1e-9 * total) & (c < total * (1 - 1e-9))]
     return np.concatenate([[0.0], np.sort(c), [total]])
+
+
+def order_deadline(mine, K):
+    """The order K's share of a stroke's budget ending at ``mine``: an equal share of
+    what is left for each order still to try (K = 1 .. STROKE_MAX_TERMS; measured: on the
+    web zig-zag after the launch, strokes whose K = 1 starts took the whole cap never
+    tried K = 2)."""
+    from .synthesis import budget_clock
+    now = budget_clock()
+    return now + max(0.0, mine - now) / (STROKE_MAX_TERMS - K + 1)
 
 
 def _cheap_first(setup, K, seed, tmax):
@@ -151,6 +194,9 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     models, durations, records, all_starts, nfev = [], [], [], [], 0
     prev_x = {}
     v0 = arm0.web_speed if setup.web else 0.0
+    desired_all = setup.kw["desired"]
+    s_points = np.linspace(0.0, table.total, desired_all.shape[0])
+    exits = web_exit_times(arm0, desired_all) if v0 else np.full(s_points.shape, np.inf)
     for j in range(P):
         ts = time.perf_counter()
         last = j == P - 1
@@ -165,9 +211,25 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # configuration, to 1e-6 rad): the stroke moved by the stroke before's end error
         # (~1e-4 length units); the problems keep the stroke itself
         shift = end_effector(cur, np.asarray(cur.theta0))[0] - piece.start
+        # the stroke begins where the stroke before left the tool, |shift| off its start: a
+        # lag that decays linearly over the stroke, sum of |shift|^2 (1 - k/m)^2 ~ |shift|^2
+        # (m + 1) / 3, is as good as it can do (measured: after the web's launch the first
+        # strokes began 5 mm off and spent their whole cap on a target they could not reach)
+        lag = float(shift @ shift) / 3.0
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
         starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
                                       dict(kw, desired=sub.kw["desired"] + shift))
+        left = stroke_time_left(exits, s_points, knots[j], t_glob, ptable.total)
+        if np.isfinite(left) and left > 0 and tmax is None:
+            # keep pace with the fabric: the starts (without motor bounds) timed for a torque
+            # that brings their laps inside PACE_SHARE of the time left (torques ~ 1 / lap^2;
+            # measured: timed for 20 lb ft the web zig-zag's strokes took 0.25-0.6 s each and
+            # its last ones, carried to the edge of the reach, failed; a motion bound to the
+            # time left as well changed nothing)
+            laps = [t[-1] for _, t, _ in starts_setup.exact_motions("planned", None)]
+            if laps and min(laps) > PACE_SHARE * left:
+                starts_setup.peak *= (min(laps) / (PACE_SHARE * left)) ** 2
+                starts_setup.motions.clear()
         best = None  # (points error, K, result, problem without the end speed)
         # one stroke may take at most 1.25 x its share of what is left (at least
         # STROKE_CAP_MIN): a stroke stuck just above its target (the arrow's fourth: 2e-4
@@ -179,13 +241,14 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
-            target = per_point * (m + 1)
+            target = max(per_point, lag) * (m + 1)
             warm = warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
             guesses = itertools.chain(warm, _cheap_first(starts_setup, K, seed, tmax))
             r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
-                                   stage=f"stroke {j + 1}/{P} K={K} ", events=events, deadline=mine,
+                                   stage=f"stroke {j + 1}/{P} K={K} ", events=events,
+                                   deadline=order_deadline(mine, K),
                                    start_seconds=STROKE_START_SECONDS, target_error=plain.error)
             nfev += r.nfev
             for d in r.starts:
@@ -195,10 +258,12 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             # bound violations are the stroke's; its error without the end-speed residual
             # is that of its points
             if r.reached and r.generated.shape == problem.desired.shape:
+                # the orders' points differ in number (solve_segments): compared per point
                 e = float(((r.generated - problem.desired) ** 2).sum())
-                if best is None or e < best[0]:
+                if best is None or e / (m + 1) < best[0] / best[3].desired.shape[0]:
                     best = (e, K, r, problem)
-            if best is not None and best[0] <= target or budget_clock() > mine:
+            if best is not None and best[0] / best[3].desired.shape[0] <= target / (m + 1) \
+                    or budget_clock() > mine:
                 break
         if best is None:
             return None, records

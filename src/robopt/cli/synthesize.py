@@ -170,10 +170,22 @@ def run(args) -> int:
             print("The initial configuration does not start on the path: start solved by inverse "
                   "kinematics, THETA = " + ", ".join(f"{v:.4f}" for v in np.degrees(r.arm.theta0)) + " deg")
         if r.pieces:
-            print(f"Optimum model in {len(r.pieces)} strokes between the path's corners, one Fourier "
-                  f"model each on its own clock t (s from the stroke's start):")
-            for j, (pc, st) in enumerate(zip(r.pieces, r.strokes), 1):
-                print(f" stroke {j}: t = {pc['t_start']:.4f} .. {pc['t_start'] + pc['duration']:.4f} s, "
+            launch = bool(r.strokes and r.strokes[0].get("launch"))
+            strokes = len(r.pieces) - launch
+            print(f"Optimum model in {strokes} strokes between the path's corners, one Fourier "
+                  f"model each on its own clock t (s from the stroke's start)"
+                  + (", after a launch that brings the tool to rest on the moving fabric "
+                     "(constant torques a0)" if launch else "") + ":")
+            if launch:
+                a0 = np.asarray(r.pieces[0]["x"]).reshape(arm.n, -1)[:, 0]
+                bounded = tmax is not None or arm.torque_bounds() is not None
+                print(" the launch plays " + ", ".join(f"{v:.4g}" for v in a0)
+                      + f" {arm.unit_names['torque']} for {1e3 * r.pieces[0]['duration']:.3g} ms"
+                      + ("" if bounded else " (no motor bounds: with --torque-max, or a torque_max "
+                         "on each link, the launch takes longer within them)"))
+            for j, (pc, st) in enumerate(zip(r.pieces, r.strokes), 1 - launch):
+                print(f" {'launch' if st.get('launch') else f'stroke {j}'}: "
+                      f"t = {pc['t_start']:.4f} .. {pc['t_start'] + pc['duration']:.4f} s, "
                       f"path length {st['s_start']:.4f} .. {st['s_end']:.4f} {arm.unit_names['length']}, "
                       f"K = {pc['terms']}, X ({len(pc['x'])}):")
                 print("  " + ", ".join(f"{v:.4f}" for v in pc["x"]))

@@ -200,11 +200,16 @@ def page(p: Parts, figs, anim: dict | None, anim_note: str, files: list[str],
         if s.get("x") is not None:
             out.append("<h3>Design variables X</h3><p>" + ", ".join(num(v) for v in s["x"]) + "</p>")
         elif s.get("pieces"):
-            out.append(f"<h3>Design variables X, in {len(s['pieces'])} strokes between the path's corners"
-                       "</h3>" + table(["stroke", "t start (s)", "duration (s)", "K", "X"],
-                                       [[j + 1, num(pc["t_start"]), num(pc["duration"]), pc["terms"],
-                                         ", ".join(num(v) for v in pc["x"])]
-                                        for j, pc in enumerate(s["pieces"])]))
+            # a launch first (on the moving web from rest): constant torques that bring the
+            # tool to rest on the fabric, then the strokes
+            lift = int(bool(s["pieces"][0].get("launch")))
+            out.append(f"<h3>Design variables X, in {len(s['pieces']) - lift} strokes between the path's corners"
+                       + (", after a launch" if lift else "") + "</h3>"
+                       + table(["stroke", "t start (s)", "duration (s)", "K", "X"],
+                               [["launch" if pc.get("launch") else j + 1 - lift,
+                                 num(pc["t_start"]), num(pc["duration"]), pc["terms"],
+                                 ", ".join(num(v) for v in pc["x"])]
+                                for j, pc in enumerate(s["pieces"])]))
         out.append("</section>")
     z = p.sizing
     if z:

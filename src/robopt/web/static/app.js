@@ -737,9 +737,11 @@ function slideDesign(rec, res) {
   txt += `\ninitial θ (deg) ${(d.initial && d.initial.theta_deg || []).map((v) => fmt(v)).join(", ")}\nweb speed ${fmt(d.web && d.web.speed)} ${u.speed || ""}\n`;
   if (res.torque_model && Array.isArray(res.torque_model.x)) txt += `\nFourier X (${res.torque_model.x.length}):\n ${res.torque_model.x.map((v) => v.toFixed(4)).join(", ")}\n`;
   else if (res.torque_model && Array.isArray(res.torque_model.pieces)) {
-    // a model in strokes between the path's corners: one Fourier model each, on its own clock
-    txt += `\nFourier X in ${res.torque_model.pieces.length} strokes (each on its own clock):\n`;
-    res.torque_model.pieces.forEach((p, i) => { txt += ` ${i + 1}: t ${fmt(p.t_start)} + ${fmt(p.duration)} s, K=${p.terms}: ${p.x.map((v) => v.toFixed(4)).join(", ")}\n`; });
+    // a model in strokes between the path's corners: one Fourier model each, on its own clock;
+    // a launch first (on the moving web from rest): constant torques that bring the tool to rest on the fabric
+    const lift = res.torque_model.pieces[0].launch ? 1 : 0;
+    txt += `\nFourier X in ${res.torque_model.pieces.length - lift} strokes (each on its own clock)${lift ? ", after a launch" : ""}:\n`;
+    res.torque_model.pieces.forEach((p, i) => { txt += ` ${p.launch ? "launch" : i + 1 - lift}: t ${fmt(p.t_start)} + ${fmt(p.duration)} s, K=${p.terms}: ${p.x.map((v) => v.toFixed(4)).join(", ")}\n`; });
   }
   if (res.lap_time !== undefined) txt += `\n${res.method}\nlap time ${fmt(res.lap_time)} s, path length ${fmt(res.path_length)}\npeak |T| ${res.peak_torque.map((v) => fmt(v)).join(", ")} ${u.torque || ""}\n`;
   if (res.v_max !== undefined) txt += `V* = ${fmt(res.v_max)} ${u.speed || ""}, limited by ${res.limiting_motor.name} (${res.limiting_motor.kind})\n`;

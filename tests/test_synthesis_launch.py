@@ -1,0 +1,152 @@
+"""The launch on the moving web (issue #12, robopt.synthesis_launch): from rest, constant
+torques for tau seconds bring the tool to rest on the fabric before the strokes.
+
+The web zig-zag below (a fabric at 1 ft/s, the first side running 162 deg off the tool's
+start relative to the fabric) was the one path of the suites the default synthesis
+missed (exit 1, F 0.20 ft^2: the hook from rest shifted every later point).  Results are
+checked by the independent re-simulation of tests/suites/synthesis_paths.resimulated_error
+(robopt.simulate on 40001 equal time steps, chord lengths, linear interpolation) against
+issue #12's bar 1e-3 ft^2.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from robopt.kinematics import end_effector, jacobian
+from robopt.model import thesis_arm
+from robopt.paths import ArcLengthTable, Line, Polyline
+from robopt.synthesis import start_on_path, synthesize, web_hook_angle
+from robopt.synthesis_launch import LAUNCH_MARGIN, launch_motion
+
+from suites.synthesis_paths import ACCEPT, assert_resimulation_agrees, resimulated_error
+
+WEB_ZIGZAG = Polyline([[1.9 + 0.1 * k, (0.15 if k % 2 else -0.15)] for k in range(9)], frame="web")
+
+
+def _at_start(speed=1.0):
+    arm, _ = start_on_path(thesis_arm().with_(web_speed=speed), np.array([1.9, -0.15]))
+    return arm
+
+
+@pytest.fixture(scope="module")
+def launched():
+    return synthesize(thesis_arm().with_(web_speed=1.0), WEB_ZIGZAG)
+
+
+def test_the_hook_angle_in_closed_form():
+    # the tool's start relative to a fabric moving in +y is (0, -1); the zig-zag's first
+    # side runs along (0.1, 0.3): arccos(-0.3 / sqrt(0.1)) = 161.57 deg; a line along +x
+    # is at 90 deg, one along -y at 0; none off the web, at web speed 0 or already moving
+    arm = thesis_arm().with_(web_speed=1.0)
+    assert web_hook_angle(arm, ArcLengthTable(WEB_ZIGZAG), True) == pytest.approx(
+        np.degrees(np.arccos(-0.3 / np.sqrt(0.1))), abs=1e-9)
+    along_x = ArcLengthTable(Line((1.8, 0.0), (2.5, 0.0), frame="web"))
+    assert web_hook_angle(arm, along_x, True) == pytest.approx(90.0, abs=1e-9)
+    down = ArcLengthTable(Line((2.2, 0.3), (2.2, -0.3), frame="web"))
+    assert web_hook_angle(arm, down, True) == pytest.approx(0.0, abs=1e-6)
+    assert web_hook_angle(arm, along_x, False) is None
+    assert web_hook_angle(thesis_arm(), along_x, True) is None
+    assert web_hook_angle(arm.with_(omega0=(0.1, 0.0, 0.0)), along_x, True) is None
+
+
+def test_the_launch_brings_the_tool_to_rest_on_the_fabric():
+    # constant torques for tau = 2 depth / V: at tau the tool moves with the fabric,
+    # J(θ) ω = (0, V) (to the solver's 1e-6 of the rates), without self-motion (the
+    # least-norm rates J⁺ (0, V), as every stroke ends); relative to the fabric the tool has
+    # drawn about V tau / 2 (its speed falls from V to 0 about linearly; the second-order
+    # terms in tau — velocity forces, the mass matrix's change — are below 1 % at tau
+    # = 13 ms, measured 5e-5)
+    arm = _at_start()
+    depth = 0.0063
+    L = launch_motion(arm, depth)
+    assert L.tau == pytest.approx(2 * depth / 1.0)
+    th, om = np.array(L.arm.theta0), np.array(L.arm.omega0)
+    v = jacobian(arm, th)[0] @ om
+    assert np.allclose(v, [0.0, 1.0], atol=1e-5)
+    assert np.allclose(om, np.linalg.pinv(jacobian(arm, th)[0]) @ [0.0, 1.0], atol=1e-5 * np.abs(om).max())
+    assert L.length == pytest.approx(depth, rel=0.01)
+    # where the launch leaves the tool relative to the fabric: the hook's depth behind
+    # the start (against the web's motion)
+    start = end_effector(arm, np.asarray(arm.theta0))[0]
+    assert np.hypot(*(L.point - start)) == pytest.approx(depth, rel=0.02)
+    assert L.point[1] < start[1]
+
+
+def test_the_self_motion_speed_in_closed_form():
+    # SynthesisProblem.self_motion_speed: the part of ω in the Jacobian's null space times
+    # the mean link length; for the thesis arm stretched along x (all θ = 0) the null space
+    # of J = [[0, 0, 0], [L1, L2, L3]] is everything orthogonal to (L1, L2, L3)
+    from robopt.synthesis import SynthesisProblem
+    arm = thesis_arm()
+    prob = SynthesisProblem(arm=arm, desired=np.zeros((3, 2)), length=1.0)
+    L = arm.lengths
+    null = np.cross(L, [0.0, 0.0, 1.0])  # orthogonal to L
+    y = np.concatenate([np.zeros(3), null, [0.0]])
+    assert prob.self_motion_speed(y) == pytest.approx(np.linalg.norm(null) * L.mean(), rel=1e-9)
+    y = np.concatenate([np.zeros(3), 0.7 * L, [0.0]])  # in the row space: moves the tool only
+    assert prob.self_motion_speed(y) == pytest.approx(0.0, abs=1e-12)
+    from robopt.model import Arm
+    two = SynthesisProblem(arm=Arm(links=arm.links[:2]), desired=np.zeros((3, 2)), length=1.0)
+    assert two.self_motion_speed(np.array([0.0, 0.3, 1.0, 2.0, 0.0])) == 0.0
+
+
+def test_the_launch_keeps_inside_torque_bounds_by_taking_longer():
+    # |T| <= 10 lb ft: the unbounded launch of the same depth needs more (about 1 / tau at
+    # rest), so tau grows until every torque is within (1 - LAUNCH_MARGIN) of the bound
+    arm = _at_start()
+    free = launch_motion(arm, 0.0063)
+    assert np.abs(free.torque).max() > 10.0
+    L = launch_motion(arm, 0.0063, torque_max=np.full(3, 10.0))
+    assert np.abs(L.torque).max() <= (1 - LAUNCH_MARGIN) * 10.0 and L.tau > free.tau
+    v = jacobian(arm, np.array(L.arm.theta0))[0] @ np.array(L.arm.omega0)
+    assert np.allclose(v, [0.0, 1.0], atol=1e-5)
+    assert launch_motion(thesis_arm(), 0.0063) is None  # no fabric moving: nothing to launch
+
+
+def test_the_web_zig_zag_from_rest_meets_the_bar_after_a_launch(launched):
+    r = launched
+    assert r.converged and r.pieces[0].get("launch") and r.strokes[0]["launch"]
+    assert len(r.pieces) == 9  # the launch and the 8 sides
+    assert any(t["phase"].startswith("launch + strokes") for t in r.terms_tried)
+    # the launch plays constant torques: its model has no amplitude
+    x = np.asarray(r.pieces[0]["x"]).reshape(3, 4)
+    assert np.all(x[:, 1] == 0.0) and np.all(x[:, 3] == 0.0)
+    e, g = resimulated_error(r, WEB_ZIGZAG, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+
+
+def test_the_launch_in_the_json_record_and_the_cli_text(launched, tmp_path, capsys):
+    import tomli_w
+
+    from robopt.cli import main
+    from robopt.model import arm_to_dict
+    from robopt.paths import dumps_path
+    from robopt.torque import model_from_record
+    data = json.loads(json.dumps(launched.to_dict(), default=lambda o: o.tolist()))
+    assert data["model"] == "strokes" and data["x"] is None and data["pieces"][0]["launch"] is True
+    model = model_from_record(data, 3)
+    t = np.linspace(0.0, 0.9 * data["pieces"][0]["duration"], 5)
+    assert np.allclose(model(t), np.asarray(data["pieces"][0]["x"]).reshape(3, 4)[:, 0])
+    design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
+    design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm().with_(web_speed=1.0))))
+    pfile.write_text(dumps_path(WEB_ZIGZAG))
+    assert main(["synthesize", str(design), "--path", str(pfile), "--strokes-only"]) == 0
+    out = capsys.readouterr().out
+    assert "after a launch that brings the tool to rest on the moving fabric" in out
+    assert " launch: t = 0.0000 .. " in out and " stroke 8: t = " in out and " stroke 9:" not in out
+    assert "lb*ft for" in out.split(" the launch plays ")[1].split("\n")[0] and "--torque-max" in out
+
+
+def test_the_report_lists_the_launch_before_the_strokes(launched, tmp_path):
+    from robopt.model import arm_to_dict
+    from robopt.report import build_report
+    syn = json.loads(json.dumps(launched.to_dict(), default=lambda o: o.tolist()))
+    rec = {"id": 8, "kind": "synthesis", "status": "done", "result": syn,
+           "design": {"name": "arm", "version": 1, "data": arm_to_dict(thesis_arm().with_(web_speed=1.0))},
+           "cpu": {"synthesis": 1.0}, "summary": {}, "params": {"segments": 20}}
+    text = build_report(rec, tmp_path, frames=4).read_text()
+    assert "in 8 strokes between the path's corners, after a launch" in text
+    assert '<td class="l">launch</td>' in text and '<td class="l">8</td>' in text
