@@ -1150,6 +1150,13 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
     strokes_after = (STROKES_EARLY_AFTER if short_strokes and path_corners(table, SHARP_DEG).size
                      >= STROKES_EARLY_SHARP else SWEEP_AFTER)
+    # on the moving web from rest, a path with any corner: the strokes (after a launch) as soon
+    # as K = 1 has missed the bar (measured on a new web-corners suite of 8: 8 of 8, wall
+    # median 5.7 s, max 13 s, against 12.2 s and 17.7 s with them after K = 3 or after the
+    # whole search; the single model's K = 2, 3 took 9 s on a {5/2} star its strokes finish in 1.2 s)
+    early_web = bool(launch and corners)
+    if early_web:
+        strokes_after = 1
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS
@@ -1321,7 +1328,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
-                if K > strokes_after and short_strokes and want_strokes():
+                if K > strokes_after and (short_strokes or early_web) and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)

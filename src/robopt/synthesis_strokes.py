@@ -63,6 +63,11 @@ STROKE_CAP_SHARE = 1.25
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
 
+#: when the budget ends with at most this many strokes left, they are still solved, at most
+#: STROKE_CAP_MIN each (measured: a 5-tooth web zig-zag whose 10 strokes took 10.0 s ran out at
+#: the 9th, and the whole was lost to the single model's F 0.35)
+STROKES_GRACE = 2
+
 #: s of CPU: the strokes' budget, per stroke (on the web: STROKE_SECONDS_WEB), at least and
 #: at most
 STROKE_SECONDS = 0.75
@@ -237,6 +242,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # rest it cannot remove: 15 starts in 3.8 s) must not starve the strokes after it
         now = budget_clock()
         mine = min(deadline, now + max(STROKE_CAP_MIN, STROKE_CAP_SHARE * (deadline - now) / (P - j)))
+        if now > deadline:
+            mine = now + STROKE_CAP_MIN  # one of the STROKES_GRACE last strokes, after the budget
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
@@ -281,7 +288,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         prev_x[K] = np.asarray(r.x, dtype=float)
         cur = cur.with_(theta0=tuple(float(v) for v in th), omega0=tuple(float(v) for v in om))
         t_glob += dur
-        if budget_clock() > deadline and not last:
+        if budget_clock() > deadline and P - j - 1 > STROKES_GRACE:
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
     desired = setup.kw["desired"]
