@@ -57,16 +57,19 @@ END_SPEED_WEIGHT = 0.1
 #: s of CPU: one start of one stroke is cut short after this; one stroke takes at most
 #: max(STROKE_CAP_MIN, STROKE_CAP_SHARE x its share of the strokes' budget left)
 STROKE_START_SECONDS = 1.0
-STROKE_CAP_MIN = 1.5
+STROKE_CAP_MIN = 2.5  # (1.5 s: the SVG tab's half-circle stroke, 2.1 s at K = 2, missed: F 1.2e-3)
+#: ... on the web (2.5 s there: a web-corners suite's wall median 5.8 s -> 9.9 s, nothing gained)
+STROKE_CAP_MIN_WEB = 1.5
 STROKE_CAP_SHARE = 1.25
 #: a stroke's mean squared point error must be at most this share of the whole path's
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
 
 #: when the budget ends with at most this many strokes left, they are still solved, at most
-#: STROKE_CAP_MIN each (measured: a 5-tooth web zig-zag whose 10 strokes took 10.0 s ran out at
-#: the 9th, and the whole was lost to the single model's F 0.35)
+#: STROKE_GRACE_SECONDS each (measured: a 5-tooth web zig-zag whose 10 strokes took 10.0 s ran
+#: out at the 9th, and the whole was lost to the single model's F 0.35)
 STROKES_GRACE = 2
+STROKE_GRACE_SECONDS = 1.5
 
 #: s of CPU: the strokes' budget, per stroke (on the web: STROKE_SECONDS_WEB), at least and
 #: at most
@@ -241,9 +244,10 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # against 2.1e-4, 18 starts in 5.6 s; the web hexagon's first, whose hook from
         # rest it cannot remove: 15 starts in 3.8 s) must not starve the strokes after it
         now = budget_clock()
-        mine = min(deadline, now + max(STROKE_CAP_MIN, STROKE_CAP_SHARE * (deadline - now) / (P - j)))
+        cap = STROKE_CAP_MIN_WEB if setup.web else STROKE_CAP_MIN
+        mine = min(deadline, now + max(cap, STROKE_CAP_SHARE * (deadline - now) / (P - j)))
         if now > deadline:
-            mine = now + STROKE_CAP_MIN  # one of the STROKES_GRACE last strokes, after the budget
+            mine = now + STROKE_GRACE_SECONDS  # one of the STROKES_GRACE last, after the budget
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
