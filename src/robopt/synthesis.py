@@ -1074,7 +1074,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         a path with ``SWEEP_CORNERS`` or more corners and no stroke longer than
         ``STROKES_FIRST_LONGEST`` of it as soon as ``SWEEP_AFTER`` terms have missed it
         (``STROKES_EARLY_AFTER`` with ``STROKES_EARLY_SHARP`` corners of ``SHARP_DEG``
-        or more), before the sweep of high orders, else after the whole search — synthesise the path in strokes between its corners,
+        or more), before the sweep of high orders, on the moving web with the arm at rest
+        after K = 1 (the strokes then begin with a launch: :mod:`robopt.synthesis_launch`),
+        else after the whole search — synthesise the path in strokes between its corners,
         one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
