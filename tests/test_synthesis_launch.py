@@ -150,3 +150,22 @@ def test_the_report_lists_the_launch_before_the_strokes(launched, tmp_path):
     text = build_report(rec, tmp_path, frames=4).read_text()
     assert "in 8 strokes between the path's corners, after a launch" in text
     assert '<td class="l">launch</td>' in text and '<td class="l">8</td>' in text
+
+
+def test_the_time_each_point_of_the_fabric_leaves_the_reach_in_closed_form():
+    # a point (x, y) on a fabric moving at V in +y leaves the reach R = sum of the link
+    # lengths (3.503 ft) when y + V t = sqrt(R^2 - x^2): t = (sqrt(R^2 - x^2) - y) / V
+    from robopt.synthesis_strokes import stroke_time_left, web_exit_times
+    arm = thesis_arm().with_(web_speed=2.0)
+    R = 3.503
+    pts = np.array([[0.0, 0.0], [2.0, -0.5], [R + 0.1, 0.0]])
+    t = web_exit_times(arm, pts)
+    assert t[0] == pytest.approx(R / 2.0) and t[1] == pytest.approx((np.sqrt(R * R - 4.0) + 0.5) / 2.0)
+    assert t[2] == 0.0  # outside from the start
+    back = web_exit_times(arm.with_(web_speed=-1.0), pts[:2])  # moving in -y: leaves at the bottom
+    assert back[1] == pytest.approx(np.sqrt(R * R - 4.0) - 0.5)
+    assert np.all(np.isinf(web_exit_times(thesis_arm(), pts[:2])))
+    # the pace: points at path lengths 1, 2 leaving at 3 s and 4 s, from s0 = 0 at t = 1 s:
+    # min((3 - 1) / 1, (4 - 1) / 2) = 1.5 s per unit length, x 0.5 for a stroke 0.5 long
+    assert stroke_time_left(np.array([0.0, 3.0, 4.0]), np.array([0.0, 1.0, 2.0]), 0.0, 1.0, 0.5) == 0.75
+    assert stroke_time_left(np.array([np.inf, np.inf]), np.array([0.0, 1.0]), 0.0, 0.0, 1.0) == float("inf")

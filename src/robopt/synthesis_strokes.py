@@ -23,7 +23,7 @@ each stroke between two corners is synthesised as a path of its own
   carried it by then (the piece moved by V t), so each stroke's problem is an
   ordinary one from its own t = 0; its starts are timed to keep pace with the
   fabric, which carries the path out of the arm's reach (``stroke_time_left``),
-  and from rest against the path's first direction the strokes follow a launch
+  and with the arm at rest on the moving web the strokes follow a launch
   (:mod:`robopt.synthesis_launch`).
 
 Together the strokes' models are one :class:`robopt.torque.PiecewiseFourierTorque`
