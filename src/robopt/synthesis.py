@@ -1525,8 +1525,8 @@ def _web_start_advice(setup: SynthesisSetup) -> str | None:
     angle = web_hook_angle(arm, setup.table, setup.web)
     if angle is None or angle <= HOOK_DEG:
         return None
-    J = jacobian(arm, np.asarray(arm.theta0, dtype=float))[0]
-    w = np.linalg.pinv(J) @ np.array([0.0, arm.web_speed])
+    from .synthesis_launch import fabric_rates
+    w = fabric_rates(arm, arm.theta0)
     unit = arm.unit_names["length"]
     return (f"the arm starts at rest while the fabric moves at {arm.web_speed:g} {unit}/s: relative to "
             f"the fabric the tool starts at that speed, {angle:.0f} deg off the path's first direction, "

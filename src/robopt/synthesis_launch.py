@@ -82,10 +82,10 @@ def _end(arm, T, tau):
     return sim.theta[-1], sim.omega[-1], float(sim.path_length[-1])
 
 
-def _rates(arm, theta):
-    """The joint rates at which the tool moves with the fabric, (0, V), without
-    self-motion (least-norm: the state every stroke ends in, ``robopt.synthesis.
-    SynthesisProblem.self_motion_speed``)."""
+def fabric_rates(arm, theta):
+    """The joint rates (n,) (absolute, rad/s) at which the tool moves with the fabric,
+    (0, V), without self-motion (least-norm: the state every stroke ends in,
+    ``robopt.synthesis.SynthesisProblem.self_motion_speed``)."""
     J = jacobian(arm, np.asarray(theta, dtype=float))[0]
     return np.linalg.pinv(J) @ np.array([0.0, arm.web_speed])
 
@@ -93,13 +93,13 @@ def _rates(arm, theta):
 def _solve(arm, tau):
     """Constant torques that reach the fabric's rates at ``tau``, or None."""
     th0 = np.asarray(arm.theta0, dtype=float)
-    w0 = _rates(arm, th0)
+    w0 = fabric_rates(arm, th0)
     T0 = inverse_dynamics(arm, th0, np.zeros(arm.n), w0 / tau)[0]
     scale = max(float(np.abs(T0).max()), 1e-12)
 
     def res(z):
         th, om, _ = _end(arm, z * scale, tau)
-        return (om - _rates(arm, th)) / max(np.abs(w0).max(), 1e-12)
+        return (om - fabric_rates(arm, th)) / max(np.abs(w0).max(), 1e-12)
     try:
         sol = least_squares(res, T0 / scale, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=50)
     except (RobotError, ValueError, np.linalg.LinAlgError):
@@ -144,8 +144,6 @@ def launch_motion(arm, depth: float, torque_max=None, theta_min=None, theta_max=
         tau *= over * 1.05  # at rest the torques go as 1 / tau
     else:
         return None
-    if torque_max is not None and np.any(np.abs(T) > np.asarray(torque_max, dtype=float)):
-        return None
     th, om, length = _end(arm, T, tau)
     if theta_min is not None and np.any(th < theta_min) or theta_max is not None and np.any(th > theta_max):
         return None
@@ -167,45 +165,24 @@ def rest_of_path(path, table, launched: Launch):
 
 def launch_result(setup, launched: Launch, sub, t_max: float):
     """The whole motion — the launch, then ``sub`` (the rest's synthesis result in
-    strokes, or one model) — as one :class:`robopt.synthesis.SynthesisResult` on the user's
-    points of ``setup``, re-simulated from rest (:func:`robopt.synthesis_strokes.resimulate`);
-    ``pieces`` the launch and the rest's models, ``strokes`` a record for each."""
-    from .synthesis import SynthesisResult, order_problem
-    from .synthesis_strokes import resimulate
+    strokes, :func:`robopt.synthesis_strokes.synthesize_strokes`) — as one
+    :class:`robopt.synthesis.SynthesisResult` on the user's points of ``setup``,
+    re-simulated from rest (:func:`robopt.synthesis_strokes.piecewise_result`); ``pieces``
+    the launch and the rest's models, ``strokes`` a record for each."""
+    from .synthesis_strokes import piecewise_result
     from .torque import PiecewiseFourierTorque
-    n = setup.arm.n
-    if sub.pieces:
-        after = PiecewiseFourierTorque.from_dict(sub.pieces, n)
-        models, durations = after.pieces, after.durations
-        records = [dict(rec, stroke=rec["stroke"] + 1, s_start=rec["s_start"] + launched.length,
-                        s_end=rec["s_end"] + launched.length) for rec in sub.strokes]
-    else:
-        dur = float(sub.times[-1]) if sub.times.size and sub.times[-1] > 0 else 1.0
-        models, durations = (FourierTorque(tuple(sub.x), n),), (dur,)
-        records = [{"stroke": 1, "s_start": launched.length, "s_end": setup.table.total,
-                    "terms": int(sub.terms), "error": float(sub.structural_error),
-                    "end_speed": float(sub.speeds[-1]) if sub.speeds.size else 0.0, "duration": dur,
-                    "seconds": float(sub.seconds), "starts": len(sub.starts),
-                    "violations": dict(sub.violations)}]
+    after = PiecewiseFourierTorque.from_dict(sub.pieces, setup.arm.n)
+    records = [dict(rec, stroke=rec["stroke"] + 1, s_start=rec["s_start"] + launched.length,
+                    s_end=rec["s_end"] + launched.length) for rec in sub.strokes]
     start = setup.kw["desired"][0]
     records.insert(0, {"stroke": 0, "launch": True, "s_start": 0.0, "s_end": launched.length,
                        "terms": 1, "error": float(np.sum((launched.point - start) ** 2)),
                        "end_speed": 0.0, "duration": launched.tau, "seconds": 0.0, "starts": 0,
                        "violations": {}})
-    model = PiecewiseFourierTorque((launched.model(),) + tuple(models), (launched.tau,) + tuple(durations))
+    model = PiecewiseFourierTorque((launched.model(),) + after.pieces, (launched.tau,) + after.durations)
     pieces = model.to_dict()
     pieces[0]["launch"] = True
-    desired = setup.kw["desired"]
-    t, g, spd, reached = resimulate(order_problem(setup, 1), model, t_max)
-    m1 = g.shape[0]
-    err = float(((g - desired[:m1]) ** 2).sum()) if m1 == desired.shape[0] else float("inf")
-    feasible = all(v <= 1e-6 for v in sub.violations.values())
-    converged = bool(reached and m1 == desired.shape[0] and feasible and sub.reached)
-    msg = ("converged" if converged else
-           "the generated path does not reach the desired length" if not reached else
-           "constraint violated at the best design")
-    return SynthesisResult(x=None, structural_error=err, desired=desired, generated=g, times=t,
-                           speeds=spd, converged=converged, message=msg, seconds=float(sub.seconds),
-                           nfev=int(sub.nfev), initial_error=float(sub.initial_error),
-                           starts=list(sub.starts), violations=dict(sub.violations), reached=reached,
-                           arm=setup.arm, terms=int(sub.terms), pieces=pieces, strokes=records)
+    return piecewise_result(setup, model, t_max, sub.violations, ok=sub.reached,
+                            seconds=float(sub.seconds), nfev=int(sub.nfev),
+                            initial_error=float(sub.initial_error), starts=list(sub.starts),
+                            terms=int(sub.terms), pieces=pieces, strokes=records)

@@ -186,7 +186,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     ``seconds``, ``starts``); result None if a stroke found no motion that covers it.
     """
     from .paths import ArcLengthTable, PathPiece
-    from .synthesis import (SynthesisResult, SynthesisSetup, budget_clock, order_problem, solve_segments,
+    from .synthesis import (SynthesisSetup, budget_clock, order_problem, solve_segments,
                             synthesize_problem, warm_starts)
     t_start = time.perf_counter()
     arm0, table, path = setup.arm, setup.table, setup.path
@@ -202,9 +202,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     models, durations, records, all_starts, nfev = [], [], [], [], 0
     prev_x = {}
     v0 = arm0.web_speed if setup.web else 0.0
-    desired_all = setup.kw["desired"]
-    s_points = np.linspace(0.0, table.total, desired_all.shape[0])
-    exits = web_exit_times(arm0, desired_all) if v0 else np.full(s_points.shape, np.inf)
+    s_points = np.linspace(0.0, table.total, user_points)
+    exits = web_exit_times(arm0, setup.kw["desired"]) if v0 else np.full(user_points, np.inf)
     for j in range(P):
         ts = time.perf_counter()
         last = j == P - 1
@@ -238,7 +237,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             if laps and min(laps) > PACE_SHARE * left:
                 starts_setup.peak *= (min(laps) / (PACE_SHARE * left)) ** 2
                 starts_setup.motions.clear()
-        best = None  # (points error, K, result, problem without the end speed)
+        best = None  # (mean squared point error, points error, K, result, problem)
         # one stroke may take at most 1.25 x its share of what is left (at least
         # STROKE_CAP_MIN): a stroke stuck just above its target (the arrow's fourth: 2e-4
         # against 2.1e-4, 18 starts in 5.6 s; the web hexagon's first, whose hook from
@@ -252,12 +251,12 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
-            target = max(per_point, lag) * (m + 1)
-            warm = warm_starts(sub, best[2]) if best is not None and best[2].terms == K - 1 else []
+            aim = max(per_point, lag)  # a mean squared point error
+            warm = warm_starts(sub, best[3]) if best is not None and best[3].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
             guesses = itertools.chain(warm, _cheap_first(starts_setup, K, seed, tmax))
-            r = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
+            r = synthesize_problem(problem, guesses, progress=progress, target=aim * (m + 1), ftol=ftol,
                                    stage=f"stroke {j + 1}/{P} K={K} ", events=events,
                                    deadline=order_deadline(mine, K),
                                    start_seconds=STROKE_START_SECONDS, target_error=plain.error)
@@ -271,14 +270,13 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             if r.reached and r.generated.shape == problem.desired.shape:
                 # the orders' points differ in number (solve_segments): compared per point
                 e = float(((r.generated - problem.desired) ** 2).sum())
-                if best is None or e / (m + 1) < best[0] / best[3].desired.shape[0]:
-                    best = (e, K, r, problem)
-            if best is not None and best[0] / best[3].desired.shape[0] <= target / (m + 1) \
-                    or budget_clock() > mine:
+                if best is None or e / (m + 1) < best[0]:
+                    best = (e / (m + 1), e, K, r, problem)
+            if best is not None and best[0] <= aim or budget_clock() > mine:
                 break
         if best is None:
             return None, records
-        e, K, r, problem = best
+        _, e, K, r, problem = best
         dur, th, om = _end_state(problem, r.x)
         records.append({"stroke": j, "s_start": float(knots[j]), "s_end": float(knots[j + 1]),
                         "terms": int(K), "error": e, "end_speed": float(r.speeds[-1]),
@@ -295,24 +293,35 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         if budget_clock() > deadline and P - j - 1 > STROKES_GRACE:
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
-    desired = setup.kw["desired"]
-    t, g, spd, reached = resimulate(order_problem(setup, 1), model, 1.5 * t_glob + 1.0)
-    m1 = g.shape[0]
-    err = float(((g - desired[:m1]) ** 2).sum()) if m1 == desired.shape[0] else float("inf")
     viol = {}
     for rec in records:
         for k, v in rec["violations"].items():
             viol[k] = max(viol.get(k, 0.0), v)
-    feasible = all(v <= 1e-6 for v in viol.values())
-    converged = bool(reached and m1 == desired.shape[0] and feasible)
+    result = piecewise_result(setup, model, 1.5 * t_glob + 1.0, viol,
+                              seconds=time.perf_counter() - t_start, nfev=nfev,
+                              initial_error=float(records[0]["error"]), starts=all_starts,
+                              terms=max(rec["terms"] for rec in records), pieces=model.to_dict(),
+                              strokes=records)
+    return result, records
+
+
+def piecewise_result(setup, model, t_max: float, violations: dict, ok: bool = True, **fields):
+    """A model in pieces (``model``, a :class:`robopt.torque.PiecewiseFourierTorque`) as
+    the :class:`robopt.synthesis.SynthesisResult` of the whole path of ``setup``: its
+    generated points, times, speeds and F re-simulated from rest on the user's points
+    (:func:`resimulate`), converged if it covers the path, ``violations`` (the pieces'
+    worst bound violations) are within 1e-6 and ``ok``; ``fields`` the rest (``pieces``,
+    ``strokes``, ``terms``, ``starts``, ``seconds``, ``nfev``, ``initial_error``)."""
+    from .synthesis import SynthesisResult, order_problem
+    desired = setup.kw["desired"]
+    t, g, spd, reached = resimulate(order_problem(setup, 1), model, t_max)
+    full = g.shape[0] == desired.shape[0]
+    err = float(((g - desired) ** 2).sum()) if full else float("inf")
+    feasible = all(v <= 1e-6 for v in violations.values())
+    converged = bool(reached and full and feasible and ok)
     msg = ("converged" if converged else
            "the generated path does not reach the desired length" if not reached else
            "constraint violated at the best design")
-    result = SynthesisResult(x=None, structural_error=err, desired=desired, generated=g, times=t,
-                             speeds=spd, converged=converged, message=msg,
-                             seconds=time.perf_counter() - t_start, nfev=nfev,
-                             initial_error=float(records[0]["error"]) if records else err,
-                             starts=all_starts, violations=viol, reached=reached, arm=arm0,
-                             terms=max(rec["terms"] for rec in records), pieces=model.to_dict(),
-                             strokes=records)
-    return result, records
+    return SynthesisResult(x=None, structural_error=err, desired=desired, generated=g, times=t,
+                           speeds=spd, converged=converged, message=msg,
+                           violations=dict(violations), reached=reached, arm=setup.arm, **fields)
