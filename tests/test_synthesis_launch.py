@@ -68,7 +68,9 @@ def test_the_launch_brings_the_tool_to_rest_on_the_fabric():
     assert np.allclose(om, np.linalg.pinv(jacobian(arm, th)[0]) @ [0.0, 1.0], atol=1e-5 * np.abs(om).max())
     assert L.length == pytest.approx(depth, rel=0.01)
     # where the launch leaves the tool relative to the fabric: the hook's depth behind
-    # the start (against the web's motion)
+    # the start (against the web's motion); to 2 %, twice the bound above, since the tool
+    # also drifts across by the same second-order terms (measured: 6 um across, 6.2997 mm
+    # behind of 6.3)
     start = end_effector(arm, np.asarray(arm.theta0))[0]
     assert np.hypot(*(L.point - start)) == pytest.approx(depth, rel=0.02)
     assert L.point[1] < start[1]
