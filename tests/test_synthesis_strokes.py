@@ -90,6 +90,42 @@ def test_path_pieces_between_corners_add_up_to_the_path():
         PathPiece(path, 0.5, 0.5)
 
 
+def test_a_piece_keeps_every_corner_of_its_parent_wherever_it_begins(tmp_path):
+    # the rest of a web keyhole after a launch (robopt.synthesis_launch.rest_of_path) lost
+    # its first corner for 158 of 2001 launch lengths: the piece's breakpoint mapped back
+    # to the parent missed the join by an ulp, where both one-sided tangents are the next
+    # segment's. The keyhole as a drawing in mm (LINE, LINE, ARC, LINE; 0.1 ft bottom side,
+    # 0.35 ft slot sides, r 0.15 ft, slot half-width 0.05 ft): its 3 interior corners at
+    # 0.1, 0.45 and 0.45 + r (2 pi - 2 asin(w / r)) ft (closed form), moved by an offset as
+    # the web keyhole was, on a piece of it from every start s0 in [0.001, 0.009] ft
+    import ezdxf
+    from robopt.paths import path_from_dict
+    ft = 304.8
+    cx, cy, r, w, h = 2.6 * ft, -0.8 * ft, 0.15 * ft, 0.05 * ft, 0.35 * ft  # mm
+    a = np.degrees(np.arcsin(w / r))
+    yc = r * np.cos(np.radians(a))
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    msp.add_line((cx + w, cy - yc - h), (cx - w, cy - yc - h))
+    msp.add_arc((cx, cy), r, -90 + a, 270 - a)
+    msp.add_line((cx - w, cy - yc - h), (cx - w, cy - yc))
+    msp.add_line((cx + w, cy - yc), (cx + w, cy - yc - h))
+    doc.saveas(tmp_path / "keyhole.dxf")
+    path = path_from_dict({"type": "dxf", "file": "keyhole.dxf", "offset": [-0.4, 0.8]},
+                          base_dir=str(tmp_path))
+    table = ArcLengthTable(path)
+    want = np.array([0.1, 0.45, 0.45 + 0.15 * (2 * np.pi - 2 * np.radians(a))])
+    assert np.allclose(path_corners(table), want, atol=1e-9)
+    lost = []
+    for s0 in np.linspace(0.001, 0.009, 201):  # (without the fix: 16 of these 201 lost one)
+        u0 = float(table.u_of_s(np.array([s0]))[0])
+        corners = path_corners(ArcLengthTable(PathPiece(path, u0, 1.0, offset=(0.0, 0.005))))
+        if corners.shape != want.shape or not np.allclose(corners, want - s0, atol=1e-9):
+            lost.append(s0)
+    assert not lost, f"{len(lost)} pieces lost a corner, the first from s0 = {lost[0]}"
+
+
 @pytest.fixture(scope="module")
 def zigzag():
     path, arm = ZIGZAG

@@ -36,6 +36,8 @@ class PathPiece(Path):
         if off.shape != (2,) or not np.all(np.isfinite(off)):
             raise InputError("offset", offset, "two finite lengths (x, y)")
         self._set("_offset", off)
+        b = np.asarray(parent.breakpoints, dtype=float)
+        self._set("_inner_breaks", np.sort(b[(b > u0) & (b < u1)]))
 
     @property
     def closed(self):
@@ -43,12 +45,20 @@ class PathPiece(Path):
 
     @property
     def breakpoints(self):
-        b = np.asarray(self._parent.breakpoints, dtype=float)
-        b = b[(b > self._u0) & (b < self._u1)]
-        return (b - self._u0) / (self._u1 - self._u0)
+        return (self._inner_breaks - self._u0) / (self._u1 - self._u0)
 
     def _u(self, v):
-        return np.clip(self._u0 + v * (self._u1 - self._u0), 0.0, 1.0)
+        u = np.clip(self._u0 + v * (self._u1 - self._u0), 0.0, 1.0)
+        # the piece's breakpoints land exactly on the parent's: (b - u0) / (u1 - u0) mapped
+        # back may miss b by an ulp, and one-sided derivatives just past a join are the next
+        # segment's on both sides (measured: a web keyhole's corner 0.1 ft along it, lost
+        # after the launch moved the piece's start by 0.0025 ft)
+        b = self._inner_breaks
+        if b.size:
+            k = np.clip(np.searchsorted(b, u), 1, b.size) - 1
+            for kk in (k, np.minimum(k + 1, b.size - 1)):
+                u = np.where(np.abs(u - b[kk]) <= 8 * np.finfo(float).eps, b[kk], u)
+        return u
 
     def _point(self, v):
         return self._parent._point(self._u(v)) + self._offset
