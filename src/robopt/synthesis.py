@@ -765,6 +765,14 @@ STROKES_EARLY_SHARP = 6
 SHARP_DEG = 60.0
 STROKES_EARLY_AFTER = 2
 SWEEP_STARTS = 2
+#: on the moving web from rest, a smooth path (no corners) that one model misses up to this
+#: K: the launch (robopt.synthesis_launch), then the rest of the path as one stroke from rest
+#: on the fabric (measured on a 1 ft/s web S-curve Bezier whose first direction is 72 deg
+#: off the tool's start: one model up to K = 4 F 0.012 ft^2, exit 1; launched, F 1.5e-5 at
+#: K = 2. After K = 1 or 2 instead: 4.5 s rather than 12.4 s on it, but 3-6 s more on web
+#: paths the single model's K = 2-3 meet, which the stroke does not, e.g. a 1.2 ft/s
+#: Lissajous 3:2, 4.1 s -> 10.6 s; docs/decisions.md)
+SMOOTH_WEB_AFTER = 3
 CORNER_SECONDS = 0.5
 CORNER_SECONDS_MAX = 4.0
 
@@ -1075,9 +1083,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         ``STROKES_FIRST_LONGEST`` of it as soon as ``SWEEP_AFTER`` terms have missed it
         (``STROKES_EARLY_AFTER`` with ``STROKES_EARLY_SHARP`` corners of ``SHARP_DEG``
         or more), before the sweep of high orders, on the moving web with the arm at rest
-        after K = 1 (the strokes then begin with a launch: :mod:`robopt.synthesis_launch`),
-        else after the whole search — synthesise the path in strokes between its corners,
-        one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
+        after K = 1 (the strokes then begin with a launch: :mod:`robopt.synthesis_launch`;
+        a smooth path there, without corners, after K = ``SMOOTH_WEB_AFTER``: the launch,
+        then the rest as one stroke), else after the whole search — synthesise the path
+        in strokes between its corners, one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
         (which is then the fallback only if a stroke finds no motion in the budget).
@@ -1142,12 +1151,15 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # the 0.8 ft/s pentagon, whose first side is 36 deg off the tool's start, F 1.7e-3 in
     # strokes from rest, 2.2e-5 after a launch)
     launch = web_hook_angle(arm, table, web) is not None
+    # ... and a smooth path there (no corner to split at) that one model misses up to
+    # SMOOTH_WEB_AFTER terms: the launch, then the rest as one stroke from rest on the fabric
+    smooth_web = bool(launch and not corners)
     if only and not corners:
         raise InputError("strokes", "only", "needs a path with corners to split at (this one has none)")
     if only and (terms is not None or not auto or speed is not None):
         raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
                          "(not with --terms, --no-auto or --speed)")
-    strokes = bool(strokes and corners and terms is None and auto and speed is None)
+    strokes = bool(strokes and (corners or smooth_web) and terms is None and auto and speed is None)
     short_strokes = bool(corners >= SWEEP_CORNERS and np.diff(np.concatenate(
         [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
     strokes_after = (STROKES_EARLY_AFTER if short_strokes and path_corners(table, SHARP_DEG).size
@@ -1155,10 +1167,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # on the moving web from rest, a path with any corner: the strokes (after a launch) as soon
     # as K = 1 has missed the bar (measured on a new web-corners suite of 8: 8 of 8, wall
     # median 5.7 s, max 13 s, against 12.2 s and 17.7 s with them after K = 3 or after the
-    # whole search; the single model's K = 2, 3 took 9 s on a {5/2} star its strokes finish in 1.2 s)
-    early_web = bool(launch and corners)
+    # whole search; the single model's K = 2, 3 took 9 s on a {5/2} star its strokes finish in 1.2 s);
+    # a smooth path: the launch and its one stroke after K = SMOOTH_WEB_AFTER
+    early_web = launch
     if early_web:
-        strokes_after = 1
+        strokes_after = SMOOTH_WEB_AFTER if smooth_web else 1
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS
@@ -1291,8 +1304,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             budget = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
             if time_limit is not None:
                 budget = min(budget, time_limit)
-        if launch and run_launch(budget):
-            return
+        if launch and run_launch(budget) or smooth_web:
+            return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
         count = corner_s.size + 1
