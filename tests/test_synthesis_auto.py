@@ -214,3 +214,36 @@ def test_warm_start_keeps_the_old_terms_and_adds_a_small_one():
     k = int(np.argmin(np.abs(grid - 9.0)))
     R = np.column_stack([0.3 * np.cos(grid[k] * t + 0.4), 0.1 * np.sin(grid[k] * t)])
     assert residual_frequency(t, R) == pytest.approx(grid[k], rel=1e-12)
+
+
+def test_failure_on_a_path_that_wiggles_between_its_points_says_so():
+    # 300 points of an S (x = 2 + 0.5 s, y = 0.3 sin 2 pi s) digitised with 3 mm / 6 mm of
+    # noise: the spline through them wiggles, 2.2 times the S's length, and no smooth motion
+    # meets the points the structural error takes at equal lengths along it. The advice
+    # comes first and names both lengths: the path's, and that of a smooth curve through
+    # its 21 desired points, within 2 % of the clean S's (quadrature: the noise moves the
+    # 21 points by ~6 mm each); a smooth path that is missed gets no such advice
+    import re
+
+    from scipy.integrate import quad
+
+    from robopt.paths import SplinePath
+    rng = np.random.default_rng(17)
+    s = np.linspace(0.0, 1.0, 300)
+    pts = np.column_stack([2.0 + 0.5 * s + 0.003 * rng.standard_normal(300),
+                           0.3 * np.sin(2 * np.pi * s) + 0.006 * rng.standard_normal(300)])
+    path = SplinePath(pts)
+    clean = quad(lambda t: np.hypot(0.5, 0.6 * np.pi * np.cos(2 * np.pi * t)), 0.0, 1.0)[0]
+    r = synthesize(thesis_arm(), path, max_terms=1, starts=1, auto=False)
+    assert not r.converged
+    tip = r.advice[0]
+    m = re.match(r"the path is ([\d.]+) times as long as a smooth curve through its 21 desired "
+                 r"points \(([\d.]+) against ([\d.]+) ft\): it wiggles between them", tip)
+    assert m, tip
+    total, smooth = float(m.group(2)), float(m.group(3))
+    assert total == pytest.approx(ArcLengthTable(path).total, rel=1e-3)  # 4 digits printed
+    assert smooth == pytest.approx(clean, rel=0.02)
+    assert total / smooth > 2.0 and "smoothing" in tip
+    figure_eight, _ = BY_NAME["figure eight"]
+    r = synthesize(thesis_arm(), figure_eight, max_terms=1, starts=1, auto=False)
+    assert not r.converged and not any("wiggles" in a for a in r.advice)

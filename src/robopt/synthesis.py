@@ -1496,6 +1496,9 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     hook = _web_start_advice(setup)
     if hook:
         out.insert(0, hook)
+    wiggle = _wiggle_advice(setup)
+    if wiggle:
+        out.insert(0, wiggle)
     if top is not None and K < top:
         # the budget ended before the highest order allowed was tried
         out.append(f"a longer search (--time-limit {longer}): the time budget ended at K = {K}, "
@@ -1507,6 +1510,39 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     out.append(f"more random starts (--starts {min(100, max(6, 2 * len(result.starts)))}) or a longer "
                f"search (--time-limit)")
     return out
+
+
+#: the failure advice says the path wiggles between its desired points when it is this many
+#: times as long as a smooth curve through them (:func:`_wiggle_advice`)
+WIGGLE_RATIO = 1.2
+
+
+def _wiggle_advice(setup: SynthesisSetup) -> str | None:
+    """A path much longer than a smooth curve through its desired points (the cubic spline
+    through them; :data:`WIGGLE_RATIO`) wiggles between them: noise in drawn or digitised
+    points.  The structural error takes its points at equal lengths along the generated
+    path, so a smooth motion through the desired points still misses them (measured: 300
+    points of an S with 2-6 mm of noise, 2.2 times the S's length: the spline through its
+    21 desired points, sampled by its own length, misses them by F 0.026 ft^2).  Says so,
+    with how to smooth the points."""
+    from .errors import RobotError
+    from .paths import ArcLengthTable, SplinePath
+    desired = setup.kw["desired"]
+    try:
+        smooth = ArcLengthTable(SplinePath(desired)).total
+    except (RobotError, ValueError):
+        return None
+    total = setup.table.total
+    if not (smooth > 0 and total > WIGGLE_RATIO * smooth):
+        return None
+    unit = setup.arm.unit_names["length"]
+    return (f"the path is {total / smooth:.3g} times as long as a smooth curve through its "
+            f"{desired.shape[0]} desired points ({total:.4g} against {smooth:.4g} {unit}): it "
+            f"wiggles between them (noise in drawn or digitised points?), and the structural "
+            f"error, which takes its points at equal lengths along the generated path, cannot "
+            f"be met by a smooth motion through them; smooth the points (a spline path's or a "
+            f"point file's `smoothing`: about 2 K sigma^2 for K points with noise sigma, "
+            f"docs/paths.md) or draw the path with fewer, cleaner points")
 
 
 #: degrees: on the moving web, from rest, the failure advice names the hook when the path's
