@@ -16,7 +16,7 @@ import pytest
 from robopt.errors import InputError
 from robopt.kinematics import end_effector, jacobian
 from robopt.model import thesis_arm
-from robopt.paths import ArcLengthTable, PathPiece, Polyline
+from robopt.paths import ArcLengthTable, ExpressionPath, PathPiece, Polyline
 from robopt.simulate import simulate, simulate_to_lengths
 from robopt.synthesis import synthesize, thesis_guess
 from robopt.synthesis_starts import path_corners
@@ -344,3 +344,36 @@ def test_cli_simulate_plays_a_synthesis_record_in_strokes(zigzag, tmp_path, caps
     rec.write_text(json.dumps({"x": None, "times": [0, 1]}))
     assert main(["simulate", str(design), "--synthesis", str(rec)]) == 2
     assert "'x' or 'pieces'" in capsys.readouterr().err
+
+
+FINE_WAVE = ExpressionPath("1.8 + 0.8*u", "0.03*sin(16*3.141592653589793*u)")
+
+
+def test_a_waves_bends_are_its_crests():
+    # y = 0.03 sin(16 pi u), x = 1.8 + 0.8 u: the curvature's maxima are the 16 crests, at
+    # x = 1.8 + 0.8 (2k + 1) / 32 where |y| = 0.03 (closed form); between two the tangent
+    # turns 2 atan(0.03 * 16 pi / 0.8) = 124 deg >= BEND_TURN_DEG, but only 62 deg from the
+    # start to the first: the bends are crests 2-16 (to the 4001-sample grid, 3.2e-4 ft).
+    # A circle's constant curvature has no bend
+    from robopt.paths import Circle
+    from robopt.synthesis_starts import path_bends
+    table = ArcLengthTable(FINE_WAVE)
+    p = table.point_at_s(path_bends(table))
+    assert p.shape == (15, 2)
+    assert np.allclose(p[:, 0], 1.8 + 0.8 * (2 * np.arange(1, 16) + 1) / 32, atol=3.2e-4)
+    assert np.allclose(np.abs(p[:, 1]), 0.03, atol=1e-5)
+    assert path_bends(ArcLengthTable(Circle((2.2, 0.0), 0.3))).size == 0
+
+
+def test_a_fine_wave_is_synthesised_in_strokes_resting_at_its_crests():
+    # 8 periods over 0.8 ft, 2.5 user points a period: one model up to K = 6 missed the bar
+    # (F 0.011 ft^2, exit 1; with 40 or 64 segments too); in strokes resting at its 15 bends
+    # it meets it, by the independent re-simulation
+    from robopt.synthesis_starts import path_bends
+    r = synthesize(thesis_arm(), FINE_WAVE)
+    table = ArcLengthTable(FINE_WAVE)
+    assert r.converged and len(r.pieces) == path_bends(table).size + 1 == 16
+    assert np.allclose([s["s_end"] for s in r.strokes[:-1]], path_bends(table), atol=1e-9)
+    e, g = resimulated_error(r, FINE_WAVE, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)

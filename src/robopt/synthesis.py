@@ -773,6 +773,13 @@ SWEEP_STARTS = 2
 #: paths the single model's K = 2-3 meet, which the stroke does not, e.g. a 1.2 ft/s
 #: Lissajous 3:2, 4.1 s -> 10.6 s; docs/decisions.md)
 SMOOTH_WEB_AFTER = 3
+#: a smooth path (no corners) with BENDS_MIN to BENDS_MAX bends (synthesis_starts.path_bends:
+#: a wave's crests) is synthesised in strokes that rest at them after K = STROKES_EARLY_AFTER
+#: (measured: a fine wave, 8 periods of 0.03 ft over 0.8 ft, 15 bends: one model up to K = 6
+#: F 0.011 ft^2, exit 1, with 40 or 64 segments too; in 16 strokes F 6.5e-6 in 8.6 s). More
+#: bends than BENDS_MAX are noise (a digitised sketch: robopt.synthesis._wiggle_advice)
+BENDS_MIN = 8
+BENDS_MAX = 24
 CORNER_SECONDS = 0.5
 CORNER_SECONDS_MAX = 4.0
 
@@ -1138,9 +1145,14 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         user = [("user", g)]
     table = ArcLengthTable(path)
     web = getattr(path, "frame", "absolute") == "web"
-    from .synthesis_starts import path_corners
+    from .synthesis_starts import path_bends, path_corners
     corner_s = path_corners(table)
     corners = corner_s.size
+    # a smooth path with BENDS_MIN or more bends (a fine wave's crests): in strokes that rest
+    # at them after K = STROKES_EARLY_AFTER; splits: where the strokes rest
+    bend_s = path_bends(table) if not corners else np.empty(0)
+    bendy = bool(BENDS_MIN <= bend_s.size <= BENDS_MAX)
+    splits = corner_s if corners else bend_s if bendy else np.empty(0)
     # the path in strokes between its corners when one model misses (auto order and starts,
     # no desired speed: the strokes rest at the corners)
     if strokes not in (True, False, "only"):
@@ -1153,17 +1165,18 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     launch = web_hook_angle(arm, table, web) is not None
     # ... and a smooth path there (no corner to split at) that one model misses up to
     # SMOOTH_WEB_AFTER terms: the launch, then the rest as one stroke from rest on the fabric
-    smooth_web = bool(launch and not corners)
-    if only and not corners:
-        raise InputError("strokes", "only", "needs a path with corners to split at (this one has none)")
+    smooth_web = bool(launch and not splits.size)
+    if only and not splits.size:
+        raise InputError("strokes", "only", "needs a path with corners (or a smooth one with "
+                         f"{BENDS_MIN}-{BENDS_MAX} bends) to split at (this one has none)")
     if only and (terms is not None or not auto or speed is not None):
         raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
                          "(not with --terms, --no-auto or --speed)")
-    strokes = bool(strokes and (corners or smooth_web) and terms is None and auto and speed is None)
+    strokes = bool(strokes and (splits.size or smooth_web) and terms is None and auto and speed is None)
     short_strokes = bool(corners >= SWEEP_CORNERS and np.diff(np.concatenate(
         [[0.0], corner_s, [table.total]])).max() <= STROKES_FIRST_LONGEST * table.total)
     strokes_after = (STROKES_EARLY_AFTER if short_strokes and path_corners(table, SHARP_DEG).size
-                     >= STROKES_EARLY_SHARP else SWEEP_AFTER)
+                     >= STROKES_EARLY_SHARP else 1 if bendy else SWEEP_AFTER)
     # on the moving web from rest, a path with any corner: the strokes (after a launch) as soon
     # as K = 1 has missed the bar (measured on a new web-corners suite of 8: 8 of 8, wall
     # median 5.7 s, max 13 s, against 12.2 s and 17.7 s with them after K = 3 or after the
@@ -1267,7 +1280,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         from .synthesis_launch import launch_depth, launch_motion, launch_result, rest_of_path
         from .synthesis_strokes import synthesize_strokes
         tk = time.perf_counter()
-        launched = launch_motion(arm, launch_depth(table.total / segments, corner_s, order_tol), tmax, lo, hi)
+        launched = launch_motion(arm, launch_depth(table.total / segments, splits, order_tol), tmax, lo, hi)
         if launched is None:
             return False
         rest = rest_of_path(path, table, launched)
@@ -1275,7 +1288,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         rsetup = SynthesisSetup(launched.arm, rest, rtable, segments, web, False,
                                 dict(setup.kw, desired=rtable.equal_arc(segments)[0],
                                      t_max=max(t_max - launched.tau, 1e-3)))
-        rcorners = path_corners(rtable)
+        # the rest's corners, or its share of the bends
+        rcorners = path_corners(rtable) if corners else splits[splits > launched.length] - launched.length
         rs, recs = synthesize_strokes(rsetup, rcorners, order_tol=order_tol,
                                       deadline=budget_clock() + budget, progress=progress,
                                       events=events, tmax=tmax, ftol=ftol, seed=seed)
@@ -1301,16 +1315,20 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         else:
             # the strokes' own; with torque or angle bounds each stroke has its constrained
             # phase: twice it (measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
-            budget = stroke_budget(corner_s.size, web) * (2 if bounded else 1)
+            budget = stroke_budget(splits.size, web) * (2 if bounded else 1)
+            if bendy:
+                # a wave's strokes: most take 0.1-0.4 s from the stroke before's model, a
+                # few 2.5 s (the cap); in 7.5 s a 5-wave seam's ran out at the 6th of 10
+                budget = max(budget, STROKE_SECONDS_MAX * (2 if bounded else 1))
             if time_limit is not None:
                 budget = min(budget, time_limit)
         if launch and run_launch(budget) or smooth_web:
             return  # (a smooth path without its launch: one stroke from rest is the single model)
-        rs, recs = synthesize_strokes(setup, corner_s, order_tol=order_tol, deadline=budget_clock() + budget,
+        rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
-        count = corner_s.size + 1
+        count = splits.size + 1
         if rs is None:
-            state["strokes"] = (f"; in strokes between the corners the budget ({budget:g} s) ended at "
+            state["strokes"] = (f"; in strokes between the {'corners' if corners else 'bends'} the budget ({budget:g} s) ended at "
                                 f"stroke {len(recs) + 1} of {count}")
             return
         account(rs, rs.terms, f"strokes ({count})", tk)
@@ -1343,7 +1361,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
-                if K > strokes_after and (short_strokes or early_web) and want_strokes():
+                if K > strokes_after and (short_strokes or early_web or bendy) and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)

@@ -207,6 +207,35 @@ def path_corners(table, min_turn_deg: float = CORNER_DEG) -> np.ndarray:
     return np.sort(tangent_kinks(table, tol=np.radians(min_turn_deg))[0])
 
 
+#: a smooth path's bends (:func:`path_bends`): local maxima of |curvature| at least
+#: BEND_PEAK times its median along the path, each BEND_TURN_DEG of turning or more after
+#: the bend before it (the path's start the first), and half that before the end
+BEND_PEAK = 2.0
+BEND_TURN_DEG = 100.0
+
+
+def path_bends(table, min_turn_deg: float = BEND_TURN_DEG, samples: int = 4001) -> np.ndarray:
+    """(B,) arc lengths of a smooth path's bends, where its strokes rest (the crests of a
+    wave: the local maxima of |curvature| that stand out, :data:`BEND_PEAK`, with at least
+    ``min_turn_deg`` of turning, integral of |curvature| ds, since the bend before it and
+    half that left to the end), on ``samples`` equal arc lengths; empty on a circle
+    (constant curvature: no maximum stands out) or a gentle curve."""
+    s = np.linspace(0.0, table.total, samples)
+    k = np.abs(table.curvature_at_s(s))
+    if not np.all(np.isfinite(k)):
+        return np.empty(0)
+    turn = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
+    peak = BEND_PEAK * np.median(k)
+    cand = np.flatnonzero((k[1:-1] >= k[:-2]) & (k[1:-1] > k[2:]) & (k[1:-1] > peak)) + 1
+    need = np.radians(min_turn_deg)
+    out, last = [], 0.0
+    for i in cand:
+        if turn[i] - last >= need and turn[-1] - turn[i] >= 0.5 * need:
+            out.append(s[i])
+            last = turn[i]
+    return np.array(out)
+
+
 def stop_timing(total: float, corners, lap: float, samples: int = 201):
     """(t, s, ṡ, s̈): rest to rest on each piece between the corners (cycloidal law
     s = L (τ − sin 2πτ / 2π) per piece), the piece times ∝ sqrt(length) (equal
