@@ -1167,8 +1167,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # SMOOTH_WEB_AFTER terms: the launch, then the rest as one stroke from rest on the fabric
     smooth_web = bool(launch and not splits.size)
     if only and not splits.size:
-        raise InputError("strokes", "only", "needs a path with corners (or a smooth one with "
-                         f"{BENDS_MIN}-{BENDS_MAX} bends) to split at (this one has none)")
+        raise InputError("strokes", "only", "needs a path with corners to split at, or a smooth "
+                         f"one with {BENDS_MIN}-{BENDS_MAX} bends (this one has neither)")
     if only and (terms is not None or not auto or speed is not None):
         raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
                          "(not with --terms, --no-auto or --speed)")
