@@ -141,6 +141,25 @@ def test_a_smooth_web_path_one_model_misses_is_launched_then_drawn_in_one_stroke
     assert_resimulation_agrees(r, e, g)
 
 
+def test_a_web_path_that_starts_at_a_cusp_is_launched_too():
+    # an astroid x = 2.2 + 0.25 cos^3 u, y = 0.25 sin^3 u starts at its cusp (2.45, 0),
+    # where dp/du = 0; its tangent's limit there is (-1, 0) (closed form: p' ~ (-0.75 u,
+    # 0.75 u^2) for small u), 90 deg off the tool's start (0, -1) relative to a fabric moving
+    # in +y. Its first stroke from rest hooked: F 8.5e-4 ft^2 (session 7); with the launch
+    # it meets a quarter of the bar (3.5e-5 measured; 8.5e-4 without it), by the independent
+    # re-simulation
+    from robopt.paths import ExpressionPath
+    path = ExpressionPath("2.2 + 0.25*cos(u)**3", "0.25*sin(u)**3", u_range=(0.0, 2 * np.pi),
+                          frame="web")
+    arm = thesis_arm().with_(web_speed=0.8)
+    assert web_hook_angle(arm, ArcLengthTable(path), True) == pytest.approx(90.0, abs=1e-6)
+    r = synthesize(arm, path)
+    assert r.converged and r.pieces[0]["launch"]
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT / 4
+    assert_resimulation_agrees(r, e, g)
+
+
 def test_the_launch_in_the_json_record_and_the_cli_text(launched, tmp_path, capsys):
     import tomli_w
 

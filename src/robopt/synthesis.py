@@ -1571,11 +1571,15 @@ HOOK_DEG = 45.0
 def web_hook_angle(arm: Arm, table, web: bool) -> float | None:
     """On the moving web with the arm at rest (``arm.omega0`` zero), the angle in degrees
     between the tool's start relative to the fabric (the web's speed, against it: −y for
-    a web moving in +y) and the path's first direction; None off the web, with the web at
-    rest, the arm already moving, or a path without a first direction."""
+    a web moving in +y) and the path's first direction (at a stationary start, a cusp, the
+    tangent's one-sided limit: measured, a web astroid starting at a cusp had no launch and
+    its first stroke's hook cost F 8.5e-4, with it 3.5e-5); None off the web, with the web
+    at rest, the arm already moving, or a path without a first direction."""
     if not web or arm.web_speed == 0 or np.any(np.asarray(arm.omega0) != 0):
         return None
-    d = table.path.derivative(np.zeros(1))[0]
+    # the unit tangent at the start: at a stationary start (a cusp, a retracted Bezier
+    # handle: dp/du = 0) its one-sided limit (ArcLengthTable)
+    d = table.frame_at_s(np.zeros(1))[1][0]
     rel = np.array([0.0, -np.sign(arm.web_speed)])
     if not np.all(np.isfinite(d)) or np.hypot(*d) == 0:
         return None
