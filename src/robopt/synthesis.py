@@ -1292,7 +1292,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         rcorners = path_corners(rtable) if corners else splits[splits > launched.length] - launched.length
         rs, recs = synthesize_strokes(rsetup, rcorners, order_tol=order_tol,
                                       deadline=budget_clock() + budget, progress=progress,
-                                      events=events, tmax=tmax, ftol=ftol, seed=seed)
+                                      events=events, tmax=tmax, ftol=ftol, seed=seed, carry=bendy)
         if rs is None:
             state["strokes"] = (f"; in strokes after a launch the budget ({budget:g} s) ended at "
                                 f"stroke {len(recs) + 1} of {rcorners.size + 1}")
@@ -1325,7 +1325,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         if launch and run_launch(budget) or smooth_web:
             return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
-                                      progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed)
+                                      progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed,
+                                      carry=bendy)
         count = splits.size + 1
         if rs is None:
             state["strokes"] = (f"; in strokes between the {'corners' if corners else 'bends'} the budget ({budget:g} s) ended at "

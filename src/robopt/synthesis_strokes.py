@@ -65,11 +65,16 @@ STROKE_CAP_SHARE = 1.25
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
 
-#: when the budget ends with at most this many strokes left, they are still solved, at most
-#: STROKE_GRACE_SECONDS each (measured: a 5-tooth web zig-zag whose 10 strokes took 10.0 s ran
-#: out at the 9th, and the whole was lost to the single model's F 0.35)
+#: when the budget ends, the strokes left are still solved within GRACE_SECONDS =
+#: STROKES_GRACE x STROKE_GRACE_SECONDS more, each its share, at most STROKE_GRACE_SECONDS,
+#: while the share is at least STROKE_GRACE_MIN (measured: a 5-tooth web zig-zag whose 10
+#: strokes took 10.0 s ran out at the 9th, and the whole was lost to the single model's F
+#: 0.35; session 7: a fine wave's 16 strokes, most 0.1-0.3 s from the stroke before's model,
+#: ran out with 5 left in 1 run of 3 when only the last 2 were allowed)
 STROKES_GRACE = 2
 STROKE_GRACE_SECONDS = 1.5
+GRACE_SECONDS = STROKES_GRACE * STROKE_GRACE_SECONDS
+STROKE_GRACE_MIN = 0.2
 
 #: s of CPU: the strokes' budget, per stroke (on the web: STROKE_SECONDS_WEB), at least and
 #: at most
@@ -124,6 +129,11 @@ def stroke_knots(total: float, corners) -> np.ndarray:
     return np.concatenate([[0.0], np.sort(c), [total]])
 
 
+def _user_points_in(user_points, knots, j, total) -> float:
+    """The user's points stroke j spans (by length; at least 1)."""
+    return max(user_points * (knots[j + 1] - knots[j]) / total, 1.0)
+
+
 def order_deadline(mine, K):
     """The order K's share of a stroke's budget ending at ``mine``: an equal share of
     what is left for each order still to try (K = 1 .. STROKE_MAX_TERMS; measured: on the
@@ -173,12 +183,15 @@ def resimulate(problem, model, t_max: float):
 
 
 def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=None, events=None,
-                       tmax=None, ftol: float = 1e-2, seed: int = 0):
+                       tmax=None, ftol: float = 1e-2, seed: int = 0, carry: bool = False):
     """The whole path as strokes between ``corners`` (arc lengths), one Fourier
     model each (module docstring).  ``setup`` is the whole path's
     :class:`robopt.synthesis.SynthesisSetup` (arm at rest on the path's start, its
     problem's keywords); ``order_tol`` the structural error aimed at on the user's
-    points; ``deadline`` the budget clock's end (no new start after it).
+    points; ``deadline`` the budget clock's end (no new start after it; the strokes left
+    then share ``GRACE_SECONDS`` more); ``carry``: a stroke may use what the strokes
+    before it left unspent of their share of the error (for a smooth path's bends, not
+    at corners).  ``corners`` may be any split points: the strokes rest there.
 
     Returns (result, strokes): a :class:`robopt.synthesis.SynthesisResult` whose
     ``pieces`` hold the model (``x`` is None), and one record per stroke
@@ -195,6 +208,14 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     P = knots.size - 1
     user_points = setup.kw["desired"].shape[0]
     per_point = STROKE_SHARE * order_tol / user_points
+    # with ``carry`` (the strokes of a smooth path, between its bends): what the strokes
+    # before left unspent of their share of the error is this one's too; spent: their errors
+    # (user points x mean squared error). Measured: strokes that each chased per_point took
+    # 2-3 s on a fine wave's hard ones, 13.6-14.3 s in all, F 2.5e-5; with the carry 8.3-8.6
+    # s, F 3.7e-5-9.5e-5. Not at corners, where a stroke that stops early ends off its corner
+    # and the next starts off it: the corners suite's square wave 9.4 s F 6.8e-5 -> 14.9 s
+    # F 4.6e-4 (its strokes ran out), its SVG keyhole 10.4 s F 3.1e-4 -> 12.9 s F 8.6e-4
+    spent = 0.0
     u_knots = table.u_of_s(knots)
     u_knots[0], u_knots[-1] = 0.0, 1.0
     base_kw = {k: v for k, v in setup.kw.items() if k not in ("desired", "end_point")}
@@ -246,12 +267,17 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         cap = STROKE_CAP_MIN_WEB if setup.web else STROKE_CAP_MIN
         mine = min(deadline, now + max(cap, STROKE_CAP_SHARE * (deadline - now) / (P - j)))
         if now > deadline:
-            mine = now + STROKE_GRACE_SECONDS  # one of the STROKES_GRACE last, after the budget
+            # after the budget: each stroke left its share of the grace, at most
+            # STROKE_GRACE_SECONDS (two left: 1.5 s each, as before)
+            mine = now + min(STROKE_GRACE_SECONDS, (deadline + GRACE_SECONDS - now) / (P - j))
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
             aim = max(per_point, lag)  # a mean squared point error
+            if carry:  # with what the strokes before left unspent
+                aim = max(aim, (STROKE_SHARE * order_tol * knots[j + 1] / table.total - spent)
+                          / _user_points_in(user_points, knots, j, table.total))
             warm = warm_starts(sub, best[3]) if best is not None and best[3].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
@@ -277,6 +303,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         if best is None:
             return None, records
         _, e, K, r, problem = best
+        spent += best[0] * _user_points_in(user_points, knots, j, table.total)
         dur, th, om = _end_state(problem, r.x)
         records.append({"stroke": j, "s_start": float(knots[j]), "s_end": float(knots[j + 1]),
                         "terms": int(K), "error": e, "end_speed": float(r.speeds[-1]),
@@ -290,7 +317,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         prev_x[K] = np.asarray(r.x, dtype=float)
         cur = cur.with_(theta0=tuple(float(v) for v in th), omega0=tuple(float(v) for v in om))
         t_glob += dur
-        if budget_clock() > deadline and P - j - 1 > STROKES_GRACE:
+        now = budget_clock()
+        if now > deadline and j < P - 1 and (deadline + GRACE_SECONDS - now) / (P - j - 1) < STROKE_GRACE_MIN:
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
     viol = {}
