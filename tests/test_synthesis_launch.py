@@ -124,18 +124,17 @@ def test_a_smooth_web_path_one_model_misses_is_launched_then_drawn_in_one_stroke
     # a 1 ft/s web S-curve (a cubic Bezier, no corners) whose first direction (0.6, -0.2)
     # is arccos(0.2 / sqrt(0.4)) = 71.6 deg off the tool's start relative to the fabric:
     # one model from rest missed the bar up to K = 4 (F 0.012 ft^2, exit 1, session 7's
-    # private suite); after K = SMOOTH_WEB_AFTER the launch, then the rest as one stroke
+    # private suite); after the whole search the launch, then the rest as one stroke
     from robopt.paths import Bezier
-    from robopt.synthesis import SMOOTH_WEB_AFTER
+    from robopt.synthesis import ACCEPT_FT2
     path = Bezier([[1.8, -0.3], [2.4, -0.5], [1.8, 0.5], [2.4, 0.3]], frame="web")
     arm = thesis_arm().with_(web_speed=1.0)
     assert web_hook_angle(arm, ArcLengthTable(path), True) == pytest.approx(
         np.degrees(np.arccos(0.2 / np.sqrt(0.4))), abs=1e-6)
     r = synthesize(arm, path)
     assert r.converged and len(r.pieces) == 2 and r.pieces[0]["launch"]
-    phases = [t["phase"] for t in r.terms_tried]
-    k = phases.index("launch + strokes (2)")
-    assert [t["K"] for t in r.terms_tried[:k]] == list(range(1, SMOOTH_WEB_AFTER + 1))
+    assert r.terms_tried[-1]["phase"] == "launch + strokes (2)"
+    assert all(t["error"] > ACCEPT_FT2 for t in r.terms_tried[:-1])  # the single model's
     e, g = resimulated_error(r, path, 20)
     assert e <= ACCEPT
     assert_resimulation_agrees(r, e, g)

@@ -765,14 +765,6 @@ STROKES_EARLY_SHARP = 6
 SHARP_DEG = 60.0
 STROKES_EARLY_AFTER = 2
 SWEEP_STARTS = 2
-#: on the moving web from rest, a smooth path (no corners) that one model misses up to this
-#: K: the launch (robopt.synthesis_launch), then the rest of the path as one stroke from rest
-#: on the fabric (measured on a 1 ft/s web S-curve Bezier whose first direction is 72 deg
-#: off the tool's start: one model up to K = 4 F 0.012 ft^2, exit 1; launched, F 1.5e-5 at
-#: K = 2. After K = 1 or 2 instead: 4.5 s rather than 12.4 s on it, but 3-6 s more on web
-#: paths the single model's K = 2-3 meet, which the stroke does not, e.g. a 1.2 ft/s
-#: Lissajous 3:2, 4.1 s -> 10.6 s; docs/decisions.md)
-SMOOTH_WEB_AFTER = 3
 #: a smooth path (no corners) with BENDS_MIN to BENDS_MAX bends (synthesis_starts.path_bends:
 #: a wave's crests) is synthesised in strokes that rest at them after K = STROKES_EARLY_AFTER
 #: (measured: a fine wave, 8 periods of 0.03 ft over 0.8 ft, 15 bends: one model up to K = 6
@@ -1091,8 +1083,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         (``STROKES_EARLY_AFTER`` with ``STROKES_EARLY_SHARP`` corners of ``SHARP_DEG``
         or more), before the sweep of high orders, on the moving web with the arm at rest
         after K = 1 (the strokes then begin with a launch: :mod:`robopt.synthesis_launch`;
-        a smooth path there, without corners, after K = ``SMOOTH_WEB_AFTER``: the launch,
-        then the rest as one stroke), else after the whole search — synthesise the path
+        a smooth path there, with nothing to split at, the launch and the rest as one
+        stroke after the whole search), else after the whole search — synthesise the path
         in strokes between its corners, one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
         ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
@@ -1163,8 +1155,14 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # the 0.8 ft/s pentagon, whose first side is 36 deg off the tool's start, F 1.7e-3 in
     # strokes from rest, 2.2e-5 after a launch)
     launch = web_hook_angle(arm, table, web) is not None
-    # ... and a smooth path there (no corner to split at) that one model misses up to
-    # SMOOTH_WEB_AFTER terms: the launch, then the rest as one stroke from rest on the fabric
+    # ... and a smooth path there (nothing to split at) that one model misses after the whole
+    # search: the launch, then the rest as one stroke from rest on the fabric (measured on a
+    # 1 ft/s web S-curve Bezier whose first direction is 72 deg off the tool's start: one
+    # model up to K = 4 F 0.012 ft^2, exit 1; launched, F 1.5e-5 at K = 2 in 14 s. After K = 1
+    # it took 4.5 s, but cost 3-6 s on web paths whose single model meets the bar at K = 2-3
+    # (a 1.2 ft/s Lissajous 3:2, 4.1 s -> 10.6 s); after K = 3 it took 12.4 s, and took from
+    # the single model the budget its K = 4-5 needed on a web S spline and a web rounded
+    # rectangle (F 7e-7 and 1.1e-4 -> 1.2e-3 and 0.039); docs/decisions.md)
     smooth_web = bool(launch and not splits.size)
     if only and not splits.size:
         raise InputError("strokes", "only", "needs a path with corners to split at, or a smooth "
@@ -1180,11 +1178,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # on the moving web from rest, a path with any corner: the strokes (after a launch) as soon
     # as K = 1 has missed the bar (measured on a new web-corners suite of 8: 8 of 8, wall
     # median 5.7 s, max 13 s, against 12.2 s and 17.7 s with them after K = 3 or after the
-    # whole search; the single model's K = 2, 3 took 9 s on a {5/2} star its strokes finish in 1.2 s);
-    # a smooth path: the launch and its one stroke after K = SMOOTH_WEB_AFTER
-    early_web = launch
+    # whole search; the single model's K = 2, 3 took 9 s on a {5/2} star its strokes finish in 1.2 s)
+    early_web = bool(launch and splits.size)
     if early_web:
-        strokes_after = SMOOTH_WEB_AFTER if smooth_web else 1
+        strokes_after = 1
     # many corners (an absolute path): more orders, a longer budget and the sweep of
     # high orders from the smooth stand-in (docs/synthesis.md, "Paths with many corners")
     many = not web and corners >= SWEEP_CORNERS

@@ -218,15 +218,16 @@ def path_bends(table, min_turn_deg: float = BEND_TURN_DEG, samples: int = 4001) 
     """(B,) arc lengths of a smooth path's bends, where its strokes rest (the crests of a
     wave: the local maxima of |curvature| that stand out, :data:`BEND_PEAK`, with at least
     ``min_turn_deg`` of turning, integral of |curvature| ds, since the bend before it and
-    half that left to the end), on ``samples`` equal arc lengths; empty on a circle
+    half that left to the end), on ``samples`` equal arc lengths (the maxima by
+    ``scipy.signal.find_peaks``); empty on a circle
     (constant curvature: no maximum stands out) or a gentle curve."""
     s = np.linspace(0.0, table.total, samples)
     k = np.abs(table.curvature_at_s(s))
     if not np.all(np.isfinite(k)):
         return np.empty(0)
     turn = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
-    peak = BEND_PEAK * np.median(k)
-    cand = np.flatnonzero((k[1:-1] >= k[:-2]) & (k[1:-1] > k[2:]) & (k[1:-1] > peak)) + 1
+    from scipy.signal import find_peaks
+    cand = find_peaks(k, height=np.nextafter(BEND_PEAK * np.median(k), np.inf))[0]
     need = np.radians(min_turn_deg)
     out, last = [], 0.0
     for i in cand:
