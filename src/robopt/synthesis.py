@@ -766,10 +766,10 @@ SHARP_DEG = 60.0
 STROKES_EARLY_AFTER = 2
 SWEEP_STARTS = 2
 #: a smooth path (no corners) with BENDS_MIN to BENDS_MAX bends (synthesis_starts.path_bends:
-#: a wave's crests) is synthesised in strokes that rest at them after K = STROKES_EARLY_AFTER
-#: (measured: a fine wave, 8 periods of 0.03 ft over 0.8 ft, 15 bends: one model up to K = 6
-#: F 0.011 ft^2, exit 1, with 40 or 64 segments too; in 16 strokes F 6.5e-6 in 8.6 s). More
-#: bends than BENDS_MAX are noise (a digitised sketch: robopt.synthesis._wiggle_advice)
+#: a wave's crests) is synthesised in strokes that rest at them after K = 1 (measured: a fine
+#: wave, 8 periods of 0.03 ft over 0.8 ft, 15 bends: one model up to K = 6 F 0.011 ft^2, exit
+#: 1, with 40 or 64 segments too; in 16 strokes F 6.5e-6 in 8.6 s; after K = 2 15 s). More
+#: bends than BENDS_MAX are noise (a digitised sketch: the failure advice says it wiggles)
 BENDS_MIN = 8
 BENDS_MAX = 24
 CORNER_SECONDS = 0.5
@@ -1085,8 +1085,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         after K = 1 (the strokes then begin with a launch: :mod:`robopt.synthesis_launch`;
         a smooth path there, with nothing to split at, the launch and the rest as one
         stroke after the whole search), else after the whole search — synthesise the path
-        in strokes between its corners, one Fourier model each (:mod:`robopt.synthesis_strokes`; the result's
-        ``pieces``, ``x`` None), kept if it beats the single model.  ``False``: one
+        in strokes between its corners, one Fourier model each
+        (:mod:`robopt.synthesis_strokes`; the result's ``pieces``, ``x`` None), kept if it
+        beats the single model; a smooth path with ``BENDS_MIN`` to ``BENDS_MAX`` bends
+        (:func:`robopt.synthesis_starts.path_bends`) in strokes between them, after K = 1.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
         (which is then the fallback only if a stroke finds no motion in the budget).
     workers : run the starts' unconstrained phases on this many worker
@@ -1140,8 +1142,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     from .synthesis_starts import path_bends, path_corners
     corner_s = path_corners(table)
     corners = corner_s.size
-    # a smooth path with BENDS_MIN or more bends (a fine wave's crests): in strokes that rest
-    # at them after K = STROKES_EARLY_AFTER; splits: where the strokes rest
+    # a smooth path with BENDS_MIN to BENDS_MAX bends (a fine wave's crests): in strokes that
+    # rest at them after K = 1; splits: where the strokes rest
     bend_s = path_bends(table) if not corners else np.empty(0)
     bendy = bool(BENDS_MIN <= bend_s.size <= BENDS_MAX)
     splits = corner_s if corners else bend_s if bendy else np.empty(0)
@@ -1326,8 +1328,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                                       carry=bendy)
         count = splits.size + 1
         if rs is None:
-            state["strokes"] = (f"; in strokes between the {'corners' if corners else 'bends'} the budget ({budget:g} s) ended at "
-                                f"stroke {len(recs) + 1} of {count}")
+            where = "corners" if corners else "bends"
+            state["strokes"] = (f"; in strokes between the {where} the budget ({budget:g} s) ended "
+                                f"at stroke {len(recs) + 1} of {count}")
             return
         account(rs, rs.terms, f"strokes ({count})", tk)
 
