@@ -247,3 +247,17 @@ def test_failure_on_a_path_that_wiggles_between_its_points_says_so():
     figure_eight, _ = BY_NAME["figure eight"]
     r = synthesize(thesis_arm(), figure_eight, max_terms=1, starts=1, auto=False)
     assert not r.converged and not any("wiggles" in a for a in r.advice)
+
+
+def test_the_order_stops_rising_once_the_bar_is_met_and_two_orders_gain_little():
+    # stalled(history, converged, bar): the best F after each order of pass 1; it stops when
+    # the best meets the bar and is more than (1 - STALL_GAIN) of what it was two orders ago
+    from robopt.synthesis import STALL_GAIN, stalled
+    bar = 1e-3
+    settled = [3.5e-4, 3.1e-4, 3.1e-4, 3.1e-4]  # the web circle's: 11 % over K = 1..3, then none
+    assert not stalled(settled[:2], True, bar) and not stalled(settled[:3], True, bar)
+    assert stalled(settled, True, bar)
+    assert not stalled([3.5e-4, 3.1e-4, 3.5e-4 * (1 - STALL_GAIN) * 0.999], True, bar)  # gained 10 %
+    assert stalled([3.5e-4, 3.1e-4, 3.5e-4 * (1 - STALL_GAIN) * 1.001], True, bar)
+    assert not stalled([2e-3, 2e-3, 2e-3], True, bar)  # above the bar: the search goes on
+    assert not stalled(settled, False, bar)  # a best that did not converge

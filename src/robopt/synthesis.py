@@ -1359,6 +1359,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if K not in by_k or r.structural_error < by_k[K].structural_error:
                     by_k[K] = r
             swept = not (many and auto and terms is None)
+            history = []  # the best F after each order of pass 1
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
@@ -1394,9 +1395,12 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 keep(K, r)
                 if done(r):
                     break
+                history.append(state["best"].structural_error)
+                if stalled(history, state["best"].converged, bar):
+                    break
             # pass 2: every other start and the continuation in segments at each
             # order, warm-started from pass 1
-            if not done(state["best"]):
+            if not done(state["best"]) and not stalled(history, state["best"].converged, bar):
                 for K in orders:
                     if late():
                         break
@@ -1529,6 +1533,24 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     out.append(f"more random starts (--starts {min(100, max(6, 2 * len(result.starts)))}) or a longer "
                f"search (--time-limit)")
     return out
+
+
+#: the orders stop rising once the best result meets the bar (converged, F <= ACCEPT_FT2) and
+#: the last two orders of pass 1 lowered it by less than this share (:func:`stalled`)
+STALL_GAIN = 0.1
+
+
+def stalled(history, converged: bool, bar: float) -> bool:
+    """Whether the automatic order's climb has stalled: ``history`` the best structural
+    error after each order of pass 1 (length units squared), ``converged`` whether that best
+    converged; True once it meets ``bar`` and the last two orders lowered it by less than
+    ``STALL_GAIN`` (measured, session 7: web paths whose F settles between the search's own
+    target and the bar — a 1 ft/s web circle at 3.1e-4 over K = 2..6, a 0.6 ft/s web arc
+    wave at 3.7e-4, a 0.5 ft/s web zig-zag at 5.4e-4 — ran on to the time limit, 11.6-12.4 s,
+    for the same F: 7.1, 6.5 and 8.1 s with it; the repo's dev, held-out, third and corners
+    suites gave the same F on every path)."""
+    return bool(converged and len(history) >= 3 and history[-1] <= bar
+                and history[-1] > (1.0 - STALL_GAIN) * history[-3])
 
 
 #: the failure advice says the path wiggles between its desired points when it is this many
