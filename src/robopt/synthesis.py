@@ -31,7 +31,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from . import _dop853 as _d
-from .errors import InfeasibleError, InputError
+from .errors import InfeasibleError, InputError, RobotError
 from .kinematics import end_effector, jacobian
 from .model import Arm
 from .simulate import integrator_params as _params
@@ -701,7 +701,6 @@ def automatic_guesses(arm: Arm, table, terms: int = 1, torque_max=None, peak: fl
     Returns [(label, x), ...]; resolutions that cannot follow the path are skipped.
     """
     from .fourier_fit import fit_fourier
-    from .errors import RobotError
     if arm.n < 3:
         return []
     out = []
@@ -1321,7 +1320,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 budget = max(budget, STROKE_SECONDS_MAX * (2 if bounded else 1))
             if time_limit is not None:
                 budget = min(budget, time_limit)
-        if launch and run_launch(budget) or smooth_web:
+        if (launch and run_launch(budget)) or smooth_web:
             return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed,
@@ -1469,7 +1468,6 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     longer = max(60, int(np.ceil(2 * limit))) if limit else 60  # s, the suggested budget
     vstar = None
     if kw["torque_max"] is not None:
-        from .errors import RobotError
         from .planning import max_speed
         try:
             ms = max_speed(arm, setup.path, torque_max=kw["torque_max"])
@@ -1566,7 +1564,6 @@ def _wiggle_advice(setup: SynthesisSetup) -> str | None:
     points of an S with 2-6 mm of noise, 2.2 times the S's length: the spline through its
     21 desired points, sampled by its own length, misses them by F 0.026 ft^2).  Says so,
     with how to smooth the points."""
-    from .errors import RobotError
     from .paths import ArcLengthTable, SplinePath
     desired = setup.kw["desired"]
     try:

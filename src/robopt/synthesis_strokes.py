@@ -129,9 +129,10 @@ def stroke_knots(total: float, corners) -> np.ndarray:
     return np.concatenate([[0.0], np.sort(c), [total]])
 
 
-def _user_points_in(user_points, knots, j, total) -> float:
-    """The user's points stroke j spans (by length; at least 1)."""
-    return max(user_points * (knots[j + 1] - knots[j]) / total, 1.0)
+def _grace_share(deadline, now, left: int) -> float:
+    """CPU seconds for each of ``left`` strokes still to solve past the budget's end
+    ``deadline``, at ``now``: an equal share of what is left of GRACE_SECONDS."""
+    return (deadline + GRACE_SECONDS - now) / left
 
 
 def order_deadline(mine, K):
@@ -244,6 +245,12 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # (m + 1) / 3, is as good as it can do (measured: after the web's launch the first
         # strokes began 5 mm off and spent their whole cap on a target they could not reach)
         lag = float(shift @ shift) / 3.0
+        # the stroke's aim, a mean squared point error: its share, or its lag; with ``carry``
+        # also what the strokes before left unspent
+        here = max(user_points * (knots[j + 1] - knots[j]) / table.total, 1.0)  # user points in it
+        aim = max(per_point, lag)
+        if carry:
+            aim = max(aim, (STROKE_SHARE * order_tol * knots[j + 1] / table.total - spent) / here)
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
         starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
                                       dict(kw, desired=sub.kw["desired"] + shift))
@@ -269,15 +276,11 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         if now > deadline:
             # after the budget: each stroke left its share of the grace, at most
             # STROKE_GRACE_SECONDS (two left: 1.5 s each, as before)
-            mine = now + min(STROKE_GRACE_SECONDS, (deadline + GRACE_SECONDS - now) / (P - j))
+            mine = now + min(STROKE_GRACE_SECONDS, _grace_share(deadline, now, P - j))
         for K in range(1, STROKE_MAX_TERMS + 1):
             m = solve_segments(n, K, seg)
             problem = order_problem(sub, K, m)
             plain = dataclasses.replace(problem, end_speed_weight=0.0)
-            aim = max(per_point, lag)  # a mean squared point error
-            if carry:  # with what the strokes before left unspent
-                aim = max(aim, (STROKE_SHARE * order_tol * knots[j + 1] / table.total - spent)
-                          / _user_points_in(user_points, knots, j, table.total))
             warm = warm_starts(sub, best[3]) if best is not None and best[3].terms == K - 1 else []
             if K in prev_x:
                 warm = [(f"stroke {j} K={K}: the stroke before's model", prev_x[K])] + warm
@@ -303,7 +306,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         if best is None:
             return None, records
         _, e, K, r, problem = best
-        spent += best[0] * _user_points_in(user_points, knots, j, table.total)
+        spent += best[0] * here
         dur, th, om = _end_state(problem, r.x)
         records.append({"stroke": j, "s_start": float(knots[j]), "s_end": float(knots[j + 1]),
                         "terms": int(K), "error": e, "end_speed": float(r.speeds[-1]),
@@ -318,7 +321,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         cur = cur.with_(theta0=tuple(float(v) for v in th), omega0=tuple(float(v) for v in om))
         t_glob += dur
         now = budget_clock()
-        if now > deadline and j < P - 1 and (deadline + GRACE_SECONDS - now) / (P - j - 1) < STROKE_GRACE_MIN:
+        if now > deadline and not last and _grace_share(deadline, now, P - j - 1) < STROKE_GRACE_MIN:
             return None, records
     model = PiecewiseFourierTorque(tuple(models), tuple(durations))
     viol = {}
