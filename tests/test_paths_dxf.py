@@ -181,7 +181,11 @@ def test_gaps_name_the_entities(tmp_path):
 
 
 @pytest.mark.parametrize("build, needle", [
-    (lambda msp: msp.add_spline([(0, 0), (1, 1), (2, 0), (3, 1)]), "SPLINE"),
+    (lambda msp: msp.add_rational_spline([(0, 0), (1, 1), (2, 0)], [1.0, 0.5, 1.0], degree=2),
+     "non-rational SPLINE"),
+    (lambda msp: msp.add_open_spline([(k, k % 2) for k in range(7)], degree=5), "degree 1, 2 or 3"),
+    (lambda msp: msp.add_open_spline([(0, 0, 0), (1, 1, 0.5), (2, 0, 0), (3, 1, 0)]), "2-D SPLINE"),
+    (lambda msp: msp.add_blockref("NOPE", (0, 0)), "INSERT"),
     (lambda msp: (msp.add_circle((0, 0), 1), msp.add_line((1, 0), (2, 0))), "only entity"),
     (lambda msp: msp.add_text("seam"), "at least one of"),
     (lambda msp: msp.add_line((0, 0), (0, 0)), "positive length"),
@@ -276,3 +280,63 @@ def test_random_seams_survive_shuffling_and_reversal(tmp_path_factory, pieces, h
     backward = np.abs(path.point(u) - turtle.point(1 - u)).max()
     assert min(forward, backward) < 1e-8
     assert len(path.breakpoints) == len(segs) - 1
+
+
+def _spans(tool):
+    """ezdxf's own evaluation of a SPLINE, span by span: (knot interval, points at 9 tau)."""
+    t = np.unique(np.asarray(tool.knots())[tool.degree: len(tool.control_points) + 1])
+    tau = np.linspace(0.0, 1.0, 9)
+    return [np.array([tuple(tool.point(a + x * (b - a)))[:2] for x in tau]) for a, b in zip(t[:-1], t[1:])]
+
+
+def test_a_spline_by_fit_points_becomes_its_exact_bezier_spans(tmp_path):
+    # a cubic SPLINE through 5 fit points (ezdxf computes the control points): one cubic
+    # Bezier per knot span, equal to the B-spline (ezdxf's evaluation) at every span's
+    # parameter to rounding, the spans joined end to end, through the fit points
+    fit = [(2.0, 0.0), (2.2, 0.3), (2.5, 0.1), (2.7, 0.4), (3.0, 0.2)]
+    tool = {}
+    path = path_from_dxf(write(tmp_path, lambda msp: tool.setdefault("e", msp.add_spline(fit))))
+    ref = _spans(tool["e"].construction_tool())
+    assert len(path.segments) == len(ref) == 4 and all(s.kind == "bezier" for s in path.segments)
+    tau = np.linspace(0.0, 1.0, 9)
+    for seg, pts in zip(path.segments, ref):
+        np.testing.assert_allclose(seg.point(tau), pts, atol=1e-12)
+    np.testing.assert_allclose([s.start for s in path.segments] + [path.end], fit, atol=1e-12)
+    assert not path.closed
+
+
+def test_an_unclamped_closed_spline_and_a_degree_one_spline(tmp_path):
+    # a periodic (unclamped, uniform knots) cubic whose first 3 control points repeat at the
+    # end: a closed, smooth loop of 4 spans; degree 1: the control polygon's lines
+    from robopt.paths.dxf import spline_segments
+    cp = [(2.0, 0.0), (2.3, 0.3), (2.6, 0.0), (2.3, -0.3)]
+    def build(msp):
+        e = msp.add_spline()
+        e.dxf.degree = 3
+        e.control_points = cp + cp[:3]
+        e.knots = list(range(11))
+        e.closed = True
+    path = path_from_dxf(write(tmp_path, build))
+    assert path.closed and len(path.segments) == 4
+    doc = ezdxf.readfile(tmp_path / "drawing.dxf")
+    for seg, pts in zip(path.segments, _spans(doc.modelspace()[0].construction_tool())):
+        np.testing.assert_allclose(seg.point(np.linspace(0.0, 1.0, 9)), pts, atol=1e-12)
+    table = ArcLengthTable(path)
+    assert np.all(np.isfinite(table.curvature_at_s(np.linspace(0.0, table.total, 101))))
+    lines = spline_segments(1, np.array(cp), [0, 0, 1, 2, 3, 3])
+    assert [s.kind for s in lines] == ["line"] * 3
+    np.testing.assert_allclose([s.start for s in lines] + [lines[-1].end], cp, atol=1e-15)
+
+
+def test_a_spline_seam_joined_to_lines_is_synthesised(tmp_path):
+    # a seam as a CAD program exports it: LINE, SPLINE, LINE chained end to end (ft); the
+    # default synthesis on it meets issue #12's bar by the independent re-simulation
+    from robopt.model import thesis_arm
+    from suites.synthesis_paths import default_synthesis_accepted
+    def build(msp):
+        msp.add_line((1.8, -0.4), (2.0, -0.4))
+        msp.add_spline([(2.0, -0.4), (2.3, -0.2), (2.2, 0.1), (2.5, 0.3)])
+        msp.add_line((2.5, 0.3), (2.7, 0.3))
+    path = path_from_dxf(write(tmp_path, build))
+    assert [s.kind for s in path.segments][:1] + [s.kind for s in path.segments][-1:] == ["line", "line"]
+    default_synthesis_accepted(thesis_arm(), path)

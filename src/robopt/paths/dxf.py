@@ -1,10 +1,13 @@
 """DXF drawings to an exact :class:`~robopt.paths.composite.CompositePath` (with ezdxf).
 
 Entities used (model space, optionally one layer): ``LINE``, ``ARC``,
-``CIRCLE``, ``ELLIPSE``, ``LWPOLYLINE`` (straight and bulge segments) and
-simple 2-D ``POLYLINE`` (no curve or spline fitting).  Annotation entities
-(text, dimensions, points, hatches, ...) are ignored; any other entity
-(``SPLINE``, ``INSERT``, 3-D entities, ...) is refused by name.
+``CIRCLE``, ``ELLIPSE``, ``LWPOLYLINE`` (straight and bulge segments),
+simple 2-D ``POLYLINE`` (no curve or spline fitting) and ``SPLINE`` (a
+non-rational B-spline of degree 1-3 in the XY plane, by control points or by
+fit points, clamped or not: each knot span becomes the exact line or Bézier
+segment it is; see :func:`spline_segments`).  Annotation entities (text,
+dimensions, points, hatches, ...) are ignored; any other entity (``INSERT``,
+3-D entities, ...) is refused by name.
 
 Chaining rule (by connectivity, starting in drawing order): the first curve
 entity in the file starts the chain, and the path runs in that entity's
@@ -38,10 +41,11 @@ from robopt.validate import MAX_MAGNITUDE, choice, number
 
 from ._checks import MAX_FILE_BYTES, as_bool, as_float, as_str, as_vector
 from .composite import MAX_SEGMENTS, CompositePath
+from .bezier import Bezier
 from .curves import Arc, Circle, EllipticalArc, Line
 
 #: Entities used as path segments.
-CURVE_ENTITIES = ("LINE", "ARC", "CIRCLE", "ELLIPSE", "LWPOLYLINE", "POLYLINE")
+CURVE_ENTITIES = ("LINE", "ARC", "CIRCLE", "ELLIPSE", "LWPOLYLINE", "POLYLINE", "SPLINE")
 
 #: Entities ignored (annotation and layout, no geometry of the path).
 IGNORED_ENTITIES = ("TEXT", "MTEXT", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "POINT",
@@ -116,9 +120,82 @@ def _polyline_segments(e, vertices, closed, mirror):
     return segs
 
 
+def spline_segments(degree, control_points, knots, weights=(), label="SPLINE"):
+    """A non-rational B-spline as its exact pieces: one :class:`~robopt.paths.curves.Line`
+    (degree 1) or :class:`~robopt.paths.bezier.Bezier` (degree 2, 3) per knot span of
+    positive length in its domain [t_p, t_K] (p the degree, K the number of control
+    points; clamped or not).  Each span's polynomial comes from
+    ``scipy.interpolate.PPoly.from_spline`` (power basis about the span's start) and its
+    Bézier control points from the power coefficients in the span's own parameter
+    (cubic: P0 = b0, P1 = b0 + b1/3, P2 = b0 + 2 b1/3 + b2/3, P3 = b0 + b1 + b2 + b3).
+    ``weights`` that are not all equal (a rational spline), another degree, or control
+    points off the XY plane are an :class:`~robopt.errors.InputError` naming ``label``."""
+    from scipy.interpolate import BSpline, PPoly
+    p = int(degree)
+    if not 1 <= p <= 3:
+        raise InputError("entity", label, f"a SPLINE of degree 1, 2 or 3 (degree {p}): convert it to a "
+                         "polyline or arcs")
+    w = np.asarray(weights, dtype=float)
+    if w.size and not np.all(w == w[0]):
+        raise InputError("entity", label, "a non-rational SPLINE (all weights equal; this one's run "
+                         f"{w.min():g}-{w.max():g}): convert it to a polyline or arcs")
+    cp = np.asarray(control_points, dtype=float)
+    t = np.asarray(knots, dtype=float)
+    if cp.ndim != 2 or cp.shape[0] < p + 1 or t.shape != (cp.shape[0] + p + 1,):
+        raise InputError("entity", label, f"a SPLINE with at least {p + 1} control points and "
+                         f"control points + {p + 1} knots")
+    if cp.shape[1] > 2 and np.any(cp[:, 2:] != 0.0):
+        raise InputError("entity", label, "a 2-D SPLINE (z = 0 at every control point)")
+    if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(t)) and np.all(np.diff(t) >= 0.0)):
+        raise InputError("entity", label, "a SPLINE with finite control points and non-decreasing knots")
+    lo, hi = t[p], t[cp.shape[0]]
+    if not hi > lo:
+        raise InputError("entity", label, "a SPLINE whose knots span a domain of positive length")
+    segs = []
+    try:
+        polys = [PPoly.from_spline(BSpline(t, cp[:, j], p, extrapolate=False)) for j in (0, 1)]
+    except (ValueError, ZeroDivisionError, FloatingPointError) as exc:
+        raise InputError("entity", label, f"a SPLINE scipy can evaluate ({exc})") from None
+    x = polys[0].x
+    for i in range(x.size - 1):
+        a, b = x[i], x[i + 1]
+        if not (b > a and a >= lo and b <= hi):
+            continue
+        h = b - a
+        # power coefficients in the span's parameter tau = (x - a) / h: b_j = c[k - j] h^j
+        k = polys[0].c.shape[0] - 1
+        bj = np.array([[P.c[k - j, i] * h ** j for P in polys] for j in range(k + 1)])
+        bj = np.vstack((bj, np.zeros((max(0, p + 1 - bj.shape[0]), 2))))[: p + 1]
+        if p == 1:
+            ctrl = np.array([bj[0], bj[0] + bj[1]])
+        elif p == 2:
+            ctrl = np.array([bj[0], bj[0] + bj[1] / 2, bj[0] + bj[1] + bj[2]])
+        else:
+            ctrl = np.array([bj[0], bj[0] + bj[1] / 3, bj[0] + 2 * bj[1] / 3 + bj[2] / 3, bj.sum(axis=0)])
+        if np.all(ctrl == ctrl[0]):
+            continue  # a span of zero length
+        if segs:  # the spans meet exactly (the B-spline is continuous at its knots)
+            ctrl[0] = segs[-1].end
+        segs.append(Line(ctrl[0], ctrl[1]) if p == 1 else Bezier(ctrl))
+    if not segs:
+        raise InputError("entity", label, "a SPLINE of positive length")
+    return segs
+
+
+def _spline_entity_segments(e):
+    try:
+        tool = e.construction_tool()
+    except Exception as exc:  # ezdxf's own refusal (no control or fit points, bad knots)
+        raise InputError("entity", _label(e), f"a SPLINE ezdxf can evaluate ({exc})") from None
+    return spline_segments(tool.degree, np.array([tuple(v) for v in tool.control_points]),
+                           tool.knots(), tool.weights(), _label(e))
+
+
 def _entity_segments(e):
     """The segments of one curve entity, in its own direction (drawing units)."""
     kind = e.dxftype()
+    if kind == "SPLINE":  # world coordinates: no extrusion to mirror by
+        return _spline_entity_segments(e)
     mirror = _check_planar(e) if kind != "LINE" else 1.0
     if kind == "LINE":
         p0, p1 = e.dxf.start, e.dxf.end
@@ -168,8 +245,8 @@ def _pieces(doc, layer, source):
             continue
         if kind not in CURVE_ENTITIES:
             raise InputError("entity", _label(e),
-                             "one of " + ", ".join(CURVE_ENTITIES) + " (explode blocks, convert splines "
-                             "to polylines or arcs, or put the entity on another layer)", source)
+                             "one of " + ", ".join(CURVE_ENTITIES) + " (explode blocks, convert 3-D "
+                             "entities to polylines or arcs, or put the entity on another layer)", source)
         try:
             segs = _entity_segments(e)
         except InputError as exc:
@@ -241,6 +318,8 @@ def _transform(seg, scale, offset):
     """A segment mapped by ``scale * p + offset`` (scale > 0)."""
     if isinstance(seg, Line):
         return Line(seg.start * scale + offset, seg.end * scale + offset)
+    if isinstance(seg, Bezier):
+        return Bezier(seg.points * scale + offset)
     c = np.asarray(seg.center) * scale + offset
     if isinstance(seg, Arc):
         return Arc(c, seg.radius * scale, seg.start_deg, seg.sweep_deg)
