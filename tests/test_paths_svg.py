@@ -139,11 +139,53 @@ def test_svg_file_refusals(tmp_path):
     bomb.write_text('<!DOCTYPE svg [<!ENTITY a "aaaa">]><svg><path d="M0 0 L1 1"/></svg>')
     with pytest.raises(InputError, match="ENTITY"):
         read_svg_file(bomb)
-    moved = tmp_path / "moved.svg"
-    moved.write_text('<svg><g transform="translate(5,0)"><path d="M0 0 L1 1"/></g></svg>')
-    with pytest.raises(InputError, match="transform"):
-        read_svg_file(moved)
+    for bad in ("translate(5,0", "shear(2)", "scale(1 2 3)", "rotate(x)", "translate(1e999)"):
+        moved = tmp_path / "moved.svg"
+        moved.write_text(f'<svg><g transform="{bad}"><path d="M0 0 L1 1"/></g></svg>')
+        with pytest.raises(InputError, match="transform"):
+            read_svg_file(moved)
     empty = tmp_path / "empty.svg"
     empty.write_text("<svg></svg>")
     with pytest.raises(InputError, match="path"):
         read_svg_file(empty)
+
+
+DRAWN = "M0 0 L1 0 A 0.5 0.3 20 0 1 1 1 Q 0.5 1.5 0 1 C -0.2 0.8 -0.2 0.2 0 0 Z"
+
+
+@pytest.mark.parametrize("outer, inner", [
+    ("translate(5,0)", "rotate(30 1 1) scale(2,1)"),
+    ("scale(-1, 1)", "translate(-2 3)"),                 # a mirror: the arcs turn the other way
+    ("skewX(20)", "rotate(-75)"),
+    ("matrix(0.5 0.2 -0.3 1.4 7 -2)", "scale(3)"),
+])
+def test_svg_transforms_are_applied_exactly(tmp_path, outer, inner):
+    # a path inside a transformed group, itself transformed: each segment of the file's
+    # path is the affine image (SVG 1.1 §7.6: outer @ inner, the rightmost first) of the
+    # same segment drawn untransformed, point for point at the same parameter (lines and
+    # Beziers by their control points, the arc by the SVD of the map), to rounding
+    from robopt.paths.svg import parse_transform
+    (tmp_path / "t.svg").write_text(f'<svg xmlns="http://www.w3.org/2000/svg"><g transform="{outer}">'
+                                    f'<path transform="{inner}" d="{DRAWN}"/></g></svg>')
+    M = parse_transform(outer) @ parse_transform(inner)
+    plain = parse_svg_path(DRAWN)
+    moved = parse_svg_path(read_svg_file(tmp_path / "t.svg")[0])
+    assert len(moved) == 1 and moved[0][2]  # one closed subpath
+    (s0, segs0, _), (s1, segs1, _) = plain[0], moved[0]
+    assert [type(a).__name__ for a in segs0] == [type(b).__name__ for b in segs1]
+    u = np.linspace(0.0, 1.0, 41)
+    for a, b in zip(segs0, segs1):
+        image = (M[:2, :2] @ a.point(u).T).T + M[:2, 2]
+        np.testing.assert_allclose(b.point(u), image, atol=1e-12 * max(1.0, np.abs(M).max()))
+
+
+def test_transform_lists_compose_left_to_right():
+    from robopt.paths.svg import parse_transform
+    # rotate(90 1 0) = translate(1 0) rotate(90) translate(-1 0): (2, 0) -> (1, 1)
+    M = parse_transform("rotate(90 1 0)")
+    np.testing.assert_allclose(M @ [2.0, 0.0, 1.0], [1.0, 1.0, 1.0], atol=1e-15)
+    # translate(5) scale(2): the scale first, (1, 1) -> (7, 2)
+    np.testing.assert_allclose(parse_transform("translate(5) scale(2)") @ [1.0, 1.0, 1.0], [7.0, 2.0, 1.0])
+    np.testing.assert_allclose(parse_transform(" translate(5),scale(2) "), parse_transform("translate(5) scale(2)"))
+    np.testing.assert_allclose(parse_transform("skewY(45)") @ [1.0, 0.0, 1.0], [1.0, 1.0, 1.0])
+    np.testing.assert_allclose(parse_transform(""), np.eye(3))

@@ -84,6 +84,14 @@ def test_paths_preview_import_sketch(client, ex):
     assert r.status_code == 422
     svg = client.post("/api/paths/import", json={"format": "svg", "text": "M 3.5 0 L 2 0.5 L 1.5 0"}).json()
     assert abs(svg["length"] - (1.5811388 + 0.7071068)) < 1e-3
+    # a whole SVG document (as a drawing program saves it): its paths, the groups' transforms
+    # applied — the line M 0 0 L 1 0 moved by translate(3 0) and scaled by 0.5: (1.5, 0) to (2, 0)
+    doc = ('<svg xmlns="http://www.w3.org/2000/svg"><g transform="scale(0.5)">'
+           '<path transform="translate(3 0)" d="M 0 0 L 1 0"/></g></svg>')
+    svg = client.post("/api/paths/import", json={"format": "svg", "text": doc}).json()
+    assert abs(svg["length"] - 0.5) < 1e-12 and abs(svg["points"][0][0] - 1.5) < 1e-12
+    bad = client.post("/api/paths/import", json={"format": "svg", "text": doc.replace("scale(0.5)", "zoom(2)")})
+    assert bad.status_code == 422 and bad.json()["field"] == "transform"
     csv = client.post("/api/paths/import", json={"format": "csv", "text": "x,y\n3.5,0\n3,0.5\n2.5,0\n"}).json()
     assert len(csv["dict"]["points"]) == 3
     bad = client.post("/api/paths/import", json={"format": "csv", "text": "x,y\n1,zz\n"})

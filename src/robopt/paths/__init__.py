@@ -34,7 +34,8 @@ from .pointfiles import (
 from .piece import PathPiece
 from .splines import Polyline, SplinePath
 from .dxf import path_from_dxf, read_dxf
-from .svg import composite_from_svg, parse_svg_path, path_from_svg, read_svg_file, svg_path_points
+from .svg import (composite_from_svg, parse_svg_path, path_from_svg, read_svg_file, svg_document_paths,
+                  svg_path_points)
 
 __all__ = [
     "Path",
@@ -71,6 +72,7 @@ __all__ = [
     "svg_path_points",
     "path_from_svg",
     "read_svg_file",
+    "svg_document_paths",
     "MAX_POINTS",
     "MAX_FILE_BYTES",
 ]

@@ -12,8 +12,13 @@ centre form following the SVG 1.1 specification, appendix F.6.5-F.6.6
 SVG's y axis points down.  :func:`path_from_svg` maps an SVG point
 ``(X, Y)`` to ``(scale * X + offset_x, -scale * Y + offset_y)``: y is
 flipped, so a path that looks counter-clockwise on screen stays
-counter-clockwise in the robot's frame.  Transforms (``transform=``) in SVG
-files are not applied; files using them are refused.
+counter-clockwise in the robot's frame.  In SVG files the ``transform``
+attributes of a ``<path>`` and of the groups around it (``matrix``,
+``translate``, ``scale``, ``rotate``, ``skewX``, ``skewY``; SVG 1.1 §7.6) are
+applied exactly (:func:`parse_transform`): lines and Béziers by their control
+points, elliptical arcs by the singular value decomposition of the map (the
+image of an ellipse under an affine map is an ellipse), so the path is in the
+root's user units, as a drawing program shows it.
 """
 
 from __future__ import annotations
@@ -104,15 +109,23 @@ class _Mapper:
     """Maps SVG user coordinates to path coordinates and builds exact segments.
 
     A point ``(X, Y)`` becomes ``(scale X + ox, -scale Y + oy)`` when ``flip``
-    (y up), else ``(scale X + ox, scale Y + oy)``.
+    (y up), else ``(scale X + ox, scale Y + oy)``; with a ``matrix`` (3, 3), the
+    SVG transform ``matrix @ (X, Y, 1)`` first.
     """
 
-    def __init__(self, scale=1.0, offset=(0.0, 0.0), flip=False):
+    def __init__(self, scale=1.0, offset=(0.0, 0.0), flip=False, matrix=None):
         self.scale = float(scale)
         self.offset = np.asarray(offset, dtype=float)
         self.sign = -1.0 if flip else 1.0
+        self.matrix = None if matrix is None or np.array_equal(matrix, np.eye(3)) else np.asarray(matrix)
+
+    def _user(self, p):
+        if self.matrix is None:
+            return np.asarray(p, dtype=float)
+        return self.matrix[:2, :2] @ np.asarray(p, dtype=float) + self.matrix[:2, 2]
 
     def point(self, p):
+        p = self._user(p)
         q = np.array([p[0], self.sign * p[1]]) * self.scale + self.offset
         if not np.all(np.isfinite(q)):
             raise InputError("d", p.tolist(), "coordinates whose scaled values are finite numbers")
@@ -126,12 +139,116 @@ class _Mapper:
 
     def arc(self, center, rx, ry, phi, theta1, dtheta):
         """Segment for SVG centre parameters (radians); y flip mirrors the angles."""
+        if self.matrix is not None:
+            center, rx, ry, phi, theta1, dtheta = _mapped_ellipse(self.matrix, center, rx, ry, phi,
+                                                                  theta1, dtheta)
+            if not (math.isfinite(rx) and math.isfinite(ry) and rx > 0.0 and ry > 0.0):
+                raise InputError("transform", self.matrix[:2].tolist(),
+                                 "a transform that keeps an arc an ellipse (not singular)")
+            return _Mapper(self.scale, self.offset, self.sign < 0).arc(center, rx, ry, phi, theta1, dtheta)
         c = self.point(center)
         sg = self.sign
         start, sweep = math.degrees(sg * theta1), math.degrees(sg * dtheta)
         if rx == ry:  # a circle: the rotation only shifts the angle
             return Arc(c, rx * self.scale, math.degrees(sg * (theta1 + phi)), sweep)
         return EllipticalArc(c, (rx * self.scale, ry * self.scale), start, sweep, math.degrees(sg * phi))
+
+
+def _mapped_ellipse(M, center, rx, ry, phi, theta1, dtheta):
+    """The ellipse arc c + R(phi) diag(rx, ry) (cos t, sin t), t from theta1 by dtheta
+    (radians), under the affine map M (3, 3), in the same centre form: the linear part
+    A R(phi) diag(rx, ry) = U S V^T (SVD; the reflections of U and V^T moved into the
+    parameter), so the image is c' + R(phi') diag(S) (cos t', sin t') with
+    t' = +-(t - alpha)."""
+    A = M[:2, :2]
+    c, s = math.cos(phi), math.sin(phi)
+    L = A @ np.array([[c, -s], [s, c]]) @ np.diag([rx, ry])
+    U, S, Vt = np.linalg.svd(L)
+    if np.linalg.det(Vt) < 0:  # make V^T a rotation, by -alpha
+        U, Vt = U @ np.diag([1.0, -1.0]), np.diag([1.0, -1.0]) @ Vt
+    alpha = math.atan2(Vt[0, 1], Vt[0, 0])
+    sign = 1.0
+    if np.linalg.det(U) < 0:  # a reflection: U = R(beta) diag(1, -1), the parameter runs backwards
+        U, sign = U @ np.diag([1.0, -1.0]), -1.0
+    beta = math.atan2(U[1, 0], U[0, 0])
+    c2 = A @ np.asarray(center, dtype=float) + M[:2, 2]
+    return c2, float(S[0]), float(S[1]), beta, sign * (theta1 - alpha), sign * dtheta
+
+
+#: SVG 1.1 §7.6 transform functions and their argument counts
+_TRANSFORMS = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3), "skewX": (1,),
+               "skewY": (1,)}
+_TRANSFORM_ITEM = re.compile(r"\s*,?\s*([A-Za-z]+)\s*\(([^)]*)\)\s*")
+
+
+def parse_transform(text, *, source=None):
+    """The 3 x 3 matrix of an SVG ``transform`` attribute (SVG 1.1 §7.6): a list of
+    ``matrix(a b c d e f)``, ``translate(tx [ty])``, ``scale(sx [sy])``,
+    ``rotate(deg [cx cy])``, ``skewX(deg)``, ``skewY(deg)``, composed left to right
+    (the rightmost applies first).  Anything else is an InputError naming the text."""
+    if not isinstance(text, str) or len(text) > 10_000:
+        raise InputError("transform", str(text)[:40], "an SVG transform list (at most 10000 characters)",
+                         source)
+    M, at = np.eye(3), 0
+    allowed = "a list of matrix(6), translate(1-2), scale(1-2), rotate(1 or 3), skewX(1), skewY(1)"
+    while at < len(text) and text[at:].strip(" \t\r\n,"):
+        m = _TRANSFORM_ITEM.match(text, at)
+        if m is None or m.group(1) not in _TRANSFORMS:
+            raise InputError("transform", text[at:at + 30], allowed, source)
+        args = [float(v) for v in _NUMBER.findall(m.group(2))]
+        if len(args) not in _TRANSFORMS[m.group(1)] or not all(math.isfinite(v) for v in args) \
+                or _NUMBER.sub("", m.group(2)).strip(_SEPARATORS):
+            raise InputError("transform", m.group(0).strip(), allowed, source)
+        M = M @ _transform_matrix(m.group(1), args)
+        at = m.end()
+    if not np.all(np.isfinite(M)):
+        raise InputError("transform", text[:40], "a transform of finite numbers", source)
+    return M
+
+
+def _transform_matrix(name, a):
+    if name == "matrix":
+        return np.array([[a[0], a[2], a[4]], [a[1], a[3], a[5]], [0.0, 0.0, 1.0]])
+    if name == "translate":
+        return np.array([[1.0, 0.0, a[0]], [0.0, 1.0, a[1] if len(a) > 1 else 0.0], [0.0, 0.0, 1.0]])
+    if name == "scale":
+        return np.diag([a[0], a[1] if len(a) > 1 else a[0], 1.0])
+    if name == "rotate":
+        t = math.radians(a[0])
+        R = np.array([[math.cos(t), -math.sin(t), 0.0], [math.sin(t), math.cos(t), 0.0], [0.0, 0.0, 1.0]])
+        if len(a) == 3:
+            return _transform_matrix("translate", a[1:]) @ R @ _transform_matrix("translate", [-a[1], -a[2]])
+        return R
+    t = math.tan(math.radians(a[0]))
+    return np.array([[1.0, t, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) if name == "skewX" else \
+        np.array([[1.0, 0.0, 0.0], [t, 1.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _path_data(subpaths):
+    """Path data (absolute M L Q C A Z, numbers as repr) of parsed subpaths in SVG
+    coordinates; an arc of a full turn is written as two halves."""
+    out = []
+
+    def xy(p):
+        return f"{float(p[0])!r} {float(p[1])!r}"
+    for start, segs, closed in subpaths:
+        out.append(f"M {xy(start)}")
+        for seg in segs:
+            if isinstance(seg, Line):
+                out.append(f"L {xy(seg.end)}")
+            elif isinstance(seg, Bezier):
+                out.append(("Q " if len(seg.points) == 3 else "C ") + " ".join(xy(p) for p in seg.points[1:]))
+            else:  # Arc, EllipticalArc (centre form, SVG coordinates)
+                a, b = seg.axes
+                halves = 2 if abs(seg.sweep_deg) >= 359.999 else 1
+                for k in range(1, halves + 1):
+                    end = seg.point(np.array([k / halves]))[0]
+                    large = int(abs(seg.sweep_deg) / halves > 180.0)
+                    out.append(f"A {float(a)!r} {float(b)!r} {float(seg.rotation_deg)!r} {large} "
+                               f"{int(seg.sweep_deg > 0)} {xy(end)}")
+        if closed:
+            out.append("Z")
+    return " ".join(out)
 
 
 def _angle(ux, uy, vx, vy):
@@ -457,14 +574,24 @@ def read_svg_file(filename, *, element_id=None):
     element_id : str or None
         Take only the path with this ``id``.
 
+    The ``transform`` attributes of each path and of the elements around it are
+    applied (:func:`parse_transform`): a transformed path's data is returned
+    rewritten in the root's user units (absolute commands, exact numbers).
+
     Raises
     ------
     InputError
         No path, an entity declaration (refused for safety), malformed XML,
-        or ``transform`` attributes (not applied, so refused).
+        or a ``transform`` attribute that is not an SVG transform list.
     """
     name = os.fspath(filename)
-    text = read_text(name, source=name)
+    return svg_document_paths(read_text(name, source=name), element_id=element_id, source=name)
+
+
+def svg_document_paths(text, *, element_id=None, source=None):
+    """The ``d`` data of the ``<path>`` elements of SVG document text, transforms
+    applied (see :func:`read_svg_file`, which reads a file with it)."""
+    name = source
     if "<!ENTITY" in text:
         raise InputError("file", name, "an SVG file without <!ENTITY declarations", name)
     try:
@@ -472,13 +599,18 @@ def read_svg_file(filename, *, element_id=None):
     except ET.ParseError as exc:
         raise InputError("file", name, f"well-formed SVG/XML ({exc})", name) from None
     found = []
-    for el in root.iter():
+
+    def walk(el, M):
         if el.get("transform") is not None:
-            raise InputError("transform", el.get("transform"),
-                             "no transform attributes (flatten them in the drawing program)", name)
+            M = M @ parse_transform(el.get("transform"), source=name)
         if el.tag.rsplit("}", 1)[-1] == "path" and el.get("d") and \
                 (element_id is None or el.get("id") == element_id):
-            found.append(el.get("d"))
+            d = el.get("d")
+            found.append(d if np.array_equal(M, np.eye(3)) else
+                         _path_data(_parse(d, name, _Mapper(matrix=M), limit=MAX_SEGMENTS)))
+        for child in el:
+            walk(child, M)
+    walk(root, np.eye(3))
     if not found:
         what = f"a <path> with id {element_id!r}" if element_id else "at least one <path d=...>"
         raise InputError("file", name, what, name)

@@ -26,7 +26,8 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .. import __version__
 from ..errors import InputError, RobotError
-from ..paths import points_from_csv_text, points_from_json_text, path_from_svg, Polyline, SplinePath
+from ..paths import (points_from_csv_text, points_from_json_text, path_from_svg, Polyline, SplinePath,
+                     svg_document_paths)
 from ..store import Store, plain
 from . import runs
 from .jobs import JobQueue, QueueFull, error_dict, plain_value
@@ -348,7 +349,10 @@ def create_app(store_path: str | Path = "robopt.db", *, workers: int = 2, max_qu
         """CSV points, JSON points/polylines or SVG path data -> a path (its dict and a preview)."""
         src = "import"
         if body.format == "svg":
-            path = path_from_svg(body.text, scale=body.scale, offset=body.offset, source=src)
+            # path data, or a whole SVG document (its <path> elements, transforms applied)
+            text = body.text.lstrip()
+            d = svg_document_paths(text, source=src) if text.startswith("<") else body.text
+            path = path_from_svg(d, scale=body.scale, offset=body.offset, source=src)
         else:
             pts = (points_from_csv_text(body.text, source=src) if body.format == "csv"
                    else points_from_json_text(body.text, source=src))
