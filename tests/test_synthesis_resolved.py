@@ -165,3 +165,44 @@ def test_failure_on_a_path_with_corners_says_the_tool_must_rest_there():
     assert not r.converged
     assert r.advice[0].startswith("the path has 4 corners where the tool must come to rest")
     assert "the path has 4 corners" in r.message and "--max-terms 10" in r.message
+
+
+def test_a_paths_bearing_sweep_from_the_base():
+    # closed forms: a circle about the base sweeps the whole turn; a circle of radius r
+    # whose centre is d from the base, r < d, sweeps 2 asin(r / d) (to the 401-sample grid:
+    # the extreme bearings fall between samples, within (2 pi / 400)^2 d / (8 r) rad)
+    from robopt.synthesis_starts import bearing_sweep
+    assert bearing_sweep(ArcLengthTable(Circle(center=(0.0, 0.0), radius=2.0))) == pytest.approx(360.0)
+    d, r = np.hypot(2.0, 1.0), 0.5
+    assert bearing_sweep(ArcLengthTable(Circle(center=(2.0, 1.0), radius=r))) == pytest.approx(
+        np.degrees(2 * np.arcsin(r / d)), abs=np.degrees((2 * np.pi / 400) ** 2 * d / (8 * r)))
+
+
+def test_round_the_base_the_held_link_turns_with_the_bearing():
+    # a circle about the base: with the tool's angle held relative to the bearing (follow)
+    # the whole arm turns rigidly, so the relative angles keep their initial values (closed
+    # form) while the first link turns once round; the rates against finite differences
+    circle = Circle(center=(0.0, 0.0), radius=2.0)
+    table = ArcLengthTable(circle)
+    arm, _ = start_on_path(thesis_arm(), table.equal_arc(20)[0][0])
+    s = np.linspace(0.0, table.total, 2001)
+    th, d1, d2, worst = resolved_rates(arm, table, s, (2,), [arm.theta0[2]], follow=True)
+    np.testing.assert_allclose(end_effector(arm, th), table.point_at_s(s), atol=1e-10)
+    rel = np.diff(th, axis=1)
+    np.testing.assert_allclose(rel, np.broadcast_to(rel[0], rel.shape), atol=1e-9)
+    assert th[-1, 0] - th[0, 0] == pytest.approx(2 * np.pi, abs=1e-9)
+    np.testing.assert_allclose(d1, 1.0 / 2.0, atol=1e-9)  # dθ/ds = 1 / radius for every link
+    np.testing.assert_allclose(d2, 0.0, atol=1e-9)
+    assert worst > 0.05
+    # the held angle absolute (follow=False) cannot go round: the pair leaves its reach
+    assert resolved_rates(arm, table, s, (2,), [arm.theta0[2]])[3] == 0.0
+
+
+def test_a_circle_round_the_base_converges_by_default():
+    # session 8: with held absolute angles only, the best start was 10.5 ft^2 and the
+    # default synthesis exited 1 at K = 5 (F 0.121 ft^2); the motion turning with the
+    # bearing is a single rest-to-rest turn, which K = 1 follows (by the re-simulation)
+    path = Circle(center=(0.0, 0.0), radius=2.0)
+    r, e, g = default_synthesis_accepted(thesis_arm(), path)
+    assert "turning with the bearing" in r.starts[0]["guess"]
+    np.testing.assert_allclose(g, r.generated, atol=5e-4)

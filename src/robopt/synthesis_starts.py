@@ -23,6 +23,8 @@ Units: the design's (ft, lb·ft, s; frequencies rad/s).
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from .errors import RobotError
@@ -276,27 +278,70 @@ def held_sets(n: int):
     return out
 
 
-def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION):
+#: a path whose bearing from the base (the polar angle of its points about J1) sweeps
+#: this much or more (deg) also gets resolutions whose held links turn with the bearing
+#: (:func:`bearing_sweep`): round the base a held absolute angle cannot keep the pair in
+#: reach, a held angle relative to the bearing keeps the pose (a circle about the base:
+#: the whole arm turns rigidly)
+BEARING_SWEEP_DEG = 180.0
+
+
+def bearing_sweep(table, samples: int = 401) -> float:
+    """The range (max - min, deg) of the unwrapped bearing of the path's points from the
+    base, atan2(y, x) (the path's own frame; 0 where a point is on the base)."""
+    p = table.point_at_s(np.linspace(0.0, table.total, samples))
+    b = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))
+    return float(np.degrees(b.max() - b.min()))
+
+
+def _bearing(table, s):
+    """(b - b(0), b', b'') (N,) of the bearing b(s) = atan2(y, x) of p(s) from the base
+    (rad, rad per length), unwrapped along s (:func:`_bearing_of`)."""
+    from .planning import path_frames
+    return _bearing_of(*path_frames(table, s))
+
+
+def _bearing_of(p, p1, p2):
+    """(b - b(0), b', b'') (N,) of the bearing b = atan2(y, x) of points p (N, 2) with
+    derivatives p1, p2 in any one variable: b' = (x y' - y x') / r²."""
+    x, y = p[:, 0], p[:, 1]
+    r2 = np.maximum(x * x + y * y, 1e-300)
+    c1 = x * p1[:, 1] - y * p1[:, 0]
+    b1 = c1 / r2
+    b2 = (x * p2[:, 1] - y * p2[:, 0]) / r2 - 2.0 * c1 * (x * p1[:, 0] + y * p1[:, 1]) / r2 ** 2
+    b = np.unwrap(np.arctan2(y, x))
+    return b - b[0], b1, b2
+
+
+def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION, follow=False):
     """Exact θ, θ'(s), θ''(s) (N, n) along the path with the held links moving from
     their initial angles (the arm's θ0) to ``h_end`` over the first ``blend`` of the
-    path (quintic smoothstep), the pair on the initial configuration's branch; and
-    the least |sin| of the pair (0 where a sample is out of reach)."""
+    path (quintic smoothstep) — with ``follow``, plus the turn of the point's bearing
+    from the base since the start (:func:`_bearing`) — the pair on the initial
+    configuration's branch; and the least |sin| of the pair (0 where a sample is out
+    of reach)."""
     from .planning import path_frames
-    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total)
+    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total,
+                                  _bearing(table, s) if follow else None)
     p, p1, p2 = path_frames(table, s)
     r, worst = _from_initial_branch(arm, p, hidx, h, (p1, p2), (h1, h2))
     return r.theta, r.rates[0], r.rates[1], worst
 
 
-def _held_blend(arm, held_index, h_end, s, length):
+def _held_blend(arm, held_index, h_end, s, length, bearing=None):
     """(indices, h, h'(s), h''(s)): the held angles from the arm's θ0 to ``h_end`` by a
-    quintic smoothstep over the first ``length`` of arc length."""
+    quintic smoothstep over the first ``length`` of arc length, plus ``bearing``'s
+    (b - b(0), b', b'') (N,) if given (:func:`_bearing`)."""
     hidx = list(held_index)
     h0 = np.asarray(arm.theta0, dtype=float)[hidx]
     dh = np.asarray(h_end, dtype=float) - h0
     sb = max(length, 1e-12)
     g, g1, g2 = _smoothstep(np.asarray(s) / sb)
-    return hidx, h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
+    h, h1, h2 = h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
+    if bearing is not None:
+        one = np.ones(len(hidx))
+        h, h1, h2 = h + np.outer(bearing[0], one), h1 + np.outer(bearing[1], one), h2 + np.outer(bearing[2], one)
+    return hidx, h, h1, h2
 
 
 def _from_initial_branch(arm, target, hidx, h, target_rates, held_rates):
@@ -351,7 +396,7 @@ def timing_law(kind, path, table, corners, lap, samples=201):
 
 
 def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="stops", samples=201,
-                     web_speed=0.0):
+                     web_speed=0.0, follow=False):
     """(t, T (N, n), least |sin| of the pair): exact torques of the timing ``kind``
     (:func:`timing_law`) with the held angles of :func:`resolved_rates`.  With a
     ``web_speed`` v0 the path is drawn on the web: the tool's target is
@@ -360,7 +405,7 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
     from .dynamics import inverse_dynamics
     t, s, sd, sdd = timing_law(kind, path, table, corners, lap, samples)
     if not web_speed:
-        th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end)
+        th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end, follow=follow)
         om = d1 * sd[:, None]
         al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
         return t, inverse_dynamics(arm, th, om, al), worst
@@ -372,6 +417,9 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
     q = p + np.outer(t, (0.0, web_speed))
     qd = p1 * sd[:, None] + np.array([0.0, web_speed])
     qdd = p2 * sd[:, None] ** 2 + p1 * sdd[:, None]
+    if follow:  # the bearing of the moving target, in time
+        b, b1, b2 = _bearing_of(q, qd, qdd)
+        h, hd, hdd = h + b[:, None], hd + b1[:, None], hdd + b2[:, None]
     r, worst = _from_initial_branch(arm, q, hidx, h, (qd, qdd), (hd, hdd))
     return t, inverse_dynamics(arm, r.theta, r.rates[0], r.rates[1]), worst
 
@@ -405,8 +453,10 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     def ratio_of(T):
         r = float(np.max(np.abs(T) / bound))
         return r if np.isfinite(r) and r > 0 else None
+    # round the base, the held links may also turn with the point's bearing
+    follows = (False, True) if arm.n > 2 and bearing_sweep(table) >= BEARING_SWEEP_DEG else (False,)
     cands = []
-    for name, hidx in held_sets(arm.n).items():
+    for (name, hidx), follow in itertools.product(held_sets(arm.n).items(), follows):
         h0 = np.asarray(arm.theta0, dtype=float)[list(hidx)]
         ends = [h0] + ([h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
                        if hidx else [])  # two links: nothing to hold, one motion
@@ -414,22 +464,22 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
         for k, h in enumerate(ends):
             try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
                 t, T, worst = resolved_torques(unloaded, path, table, corners, 1.0, hidx, h, kind,
-                                               samples=SCORE_SAMPLES)
+                                               samples=SCORE_SAMPLES, follow=follow)
             except (RobotError, ValueError, FloatingPointError):
                 continue
             ratio = ratio_of(T)
             if worst >= min_sin and ratio is not None:
                 scored.append((ratio, k, h))
         scored.sort(key=lambda c: c[0])
-        cands += [(ratio, name, hidx, k, h) for ratio, k, h in scored[:per_set]]
+        cands += [(ratio, name, hidx, k, h, follow) for ratio, k, h in scored[:per_set]]
     cands.sort(key=lambda c: c[0])
     out = []
-    for ratio, name, hidx, k, h in cands:
+    for ratio, name, hidx, k, h, follow in cands:
         lap, found = float(np.sqrt(ratio)), None
         for _ in range(1 if exact else 4):
             try:
                 t, T, worst = resolved_torques(arm, path, table, corners, lap, hidx, h, kind,
-                                               web_speed=web_speed)
+                                               web_speed=web_speed, follow=follow)
             except (RobotError, ValueError, FloatingPointError):
                 break
             r = ratio_of(T)
@@ -442,7 +492,8 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
         lap, t, T = found
         turn = np.degrees(h - np.asarray(arm.theta0, dtype=float)[list(hidx)])
         held = ("two links in closed form" if not hidx else
-                f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ..."))
+                f"{name} held" + (f" to {turn[0]:+.0f} deg" if k else "") + ("" if len(hidx) == 1 else " ...")
+                + (" turning with the bearing from the base" if follow else ""))
         timing = ("natural timing" if kind == "natural" else
                   f"rests at {corners.size} corner(s)" if corners.size else "rest to rest")
         out.append((f"resolved: {held}, {timing}, lap {lap:.3g} s", t, T))
