@@ -261,3 +261,40 @@ def test_the_order_stops_rising_once_the_bar_is_met_and_two_orders_gain_little()
     assert stalled([3.5e-4, 3.1e-4, 3.5e-4 * (1 - STALL_GAIN) * 1.001], True, bar)
     assert not stalled([2e-3, 2e-3, 2e-3], True, bar)  # above the bar: the search goes on
     assert not stalled(settled, False, bar)  # a best that did not converge
+
+
+def test_the_best_start_above_the_target_is_restarted_while_it_gains():
+    # one term cannot trace the figure eight: every order's best start stops above the
+    # target, and is restarted from where it stopped (RESTARTS at most, each after one that
+    # gained RESTART_GAIN or more); the result is the best start of all
+    from robopt.synthesis import RESTART_GAIN, RESTARTS
+    path, _ = BY_NAME["figure eight"]
+    r = synthesize(thesis_arm(), path, terms=1, auto=False, starts=2)
+    labels = [s["guess"] for s in r.starts]
+    first = labels.index("the best so far, restarted")
+    n = 1
+    while first + n < len(labels) and labels[first + n] == "the best so far, restarted":
+        n += 1
+    assert first == 2 and 1 <= n <= RESTARTS  # after the two starts: the thesis pattern and x2
+    assert "the best so far, restarted" not in labels[first + n:]  # (then the continuation)
+    chain = [min(s["error"] for s in r.starts[:first])] + [s["error"] for s in r.starts[first:first + n]]
+    for before, after in zip(chain[:-2], chain[1:-1]):  # every restart but the last gained
+        assert after <= (1 - RESTART_GAIN) * before
+    again = r.starts[first:first + n]
+    assert n == RESTARTS or chain[-1] > (1 - RESTART_GAIN) * min(chain[:-1]) or again[-1]["cut_short"]
+    assert not any(s["cut_short"] for s in again[:-1])  # ... and the last did not, or was cut short
+    on_20 = [s["error"] for s in r.starts if s["segments"] == 20]
+    assert r.structural_error == pytest.approx(min(on_20), rel=1e-12)
+
+
+def test_a_36_gon_converges_by_default():
+    # session 8: a 36-sided polygon (no corner: 10 deg per vertex) met the bar at K = 2 in
+    # one run and not in the next (F 0.40): its K = 2 start stopped by ftol at F 1.22 or
+    # at 3e-6 from the same start point, the trajectory turning on an ulp (MINPACK's sums
+    # depend on memory alignment). The restart of the best start takes it on (1.22 -> 1.16
+    # -> 2.8e-6); the default synthesis meets the bar, by the re-simulation
+    from robopt.paths import Polyline
+    a = np.linspace(0.0, 2 * np.pi, 37)[:-1]
+    path = Polyline(np.column_stack((2.2 + 0.3 * np.cos(a), 0.3 + 0.3 * np.sin(a))), closed=True)
+    r = synthesize(thesis_arm(), path)
+    check_converged(r, path)

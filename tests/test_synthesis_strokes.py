@@ -295,9 +295,9 @@ def test_strokes_only_needs_corners_and_the_automatic_search(tmp_path, capsys):
 
     from robopt.cli import main
     from robopt.model import arm_to_dict
-    from robopt.paths import Ellipse, dumps_path
-    with pytest.raises(InputError, match="corners to split at"):
-        synthesize(thesis_arm(), Ellipse(center=(2.2, 0.4), axes=(0.45, 0.8)), strokes="only")
+    from robopt.paths import Circle, dumps_path
+    with pytest.raises(InputError, match="corners to split at"):  # a circle: no corner, no bend
+        synthesize(thesis_arm(), Circle(center=(2.2, 0.4), radius=0.45), strokes="only")
     with pytest.raises(InputError, match="automatic order"):
         synthesize(thesis_arm(), ZIGZAG[0], strokes="only", terms=2)
     with pytest.raises(InputError, match="'only'"):
@@ -377,3 +377,50 @@ def test_a_fine_wave_is_synthesised_in_strokes_resting_at_its_crests():
     e, g = resimulated_error(r, FINE_WAVE, 20)
     assert e <= ACCEPT
     assert_resimulation_agrees(r, e, g)
+
+
+def rounded_triangle_dxf(tmp_path):
+    """A rounded triangle as a drafter draws it: one closed LWPOLYLINE in cm (INSUNITS 5),
+    circumradius 12 cm, its three corners rounded by 120 deg arcs of 2.5 cm (0.082 ft,
+    less than a segment, 0.128 ft) as bulges tan(120 deg / 4), at (2.0, 0.8) ft."""
+    import ezdxf
+    doc = ezdxf.new()
+    doc.header["$INSUNITS"] = 5
+    pts, b = [], np.tan(np.radians(120.0) / 4)
+    for k in range(3):
+        a = np.pi / 2 + k * 2 * np.pi / 3
+        c = 12.0 * np.array([np.cos(a), np.sin(a)])
+        p1 = c + 2.5 * np.array([np.cos(a - np.pi / 3), np.sin(a - np.pi / 3)])
+        p2 = c + 2.5 * np.array([np.cos(a + np.pi / 3), np.sin(a + np.pi / 3)])
+        pts += [(*p1, 0.0, 0.0, b), (*p2, 0.0, 0.0, 0.0)]
+    doc.modelspace().add_lwpolyline(pts, format="xyseb", close=True)
+    doc.saveas(tmp_path / "tri.dxf")
+    from robopt.paths import path_from_dict
+    return path_from_dict(dict(type="dxf", file="tri.dxf", offset=[2.0, 0.8]), base_dir=str(tmp_path))
+
+
+def test_a_smooth_path_with_few_tight_bends_falls_back_to_strokes_at_them(tmp_path):
+    # session 8: no corner (the arcs are tangent to the sides), 3 bends (the arcs); one
+    # model stuck at F 0.038 ft^2 over K = 2..4, exit 1. Once an order gains less than
+    # STALL_GAIN above the bar, strokes resting at the bends meet it (re-simulated)
+    from robopt.synthesis import stuck
+    from robopt.synthesis_starts import path_bends
+    path = rounded_triangle_dxf(tmp_path)
+    table = ArcLengthTable(path)
+    assert path_corners(table).size == 0 and path_bends(table).size == 3
+    r = synthesize(thesis_arm(), path)
+    assert r.converged and r.terms_tried[-1]["phase"] == "strokes (4)"
+    assert stuck(list(np.minimum.accumulate([t["error"] for t in r.terms_tried[:-1]])), ACCEPT)
+    assert np.allclose([s["s_end"] for s in r.strokes[:-1]], path_bends(table), atol=1e-9)
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+
+
+def test_the_climb_is_stuck_once_an_order_gains_little_above_the_bar():
+    from robopt.synthesis import STALL_GAIN, stuck
+    bar = 1e-3
+    assert not stuck([0.66], bar) and not stuck([0.66, 0.039], bar)  # one order; a big gain
+    assert stuck([0.66, 0.039, 0.039 * (1 - STALL_GAIN) * 1.001], bar)
+    assert not stuck([0.66, 0.039, 0.039 * (1 - STALL_GAIN) * 0.999], bar)  # gained 10 %
+    assert stuck([3.3, 3.2], bar) and not stuck([3e-4, 3e-4], bar)  # above the bar / met (stalled's business)

@@ -771,6 +771,11 @@ SWEEP_STARTS = 2
 #: bends than BENDS_MAX are noise (a digitised sketch: the failure advice says it wiggles)
 BENDS_MIN = 8
 BENDS_MAX = 24
+#: ... but only once K = 1 missed the bar by this factor or more (the fine wave at K = 1: 31 x,
+#: a 5-wave seam 19 x); nearer, the strokes wait as the fallback, as with fewer bends (session
+#: 8: a freehand loop digitised with 0.5 mm of noise, 9 bends, K = 1 at 1.9 x the bar: its
+#: strokes ran 13 s and missed, leaving K = 2 no budget, exit 1; K = 2 meets it in 1 s)
+BENDS_FAR = 5.0
 CORNER_SECONDS = 0.5
 CORNER_SECONDS_MAX = 4.0
 
@@ -943,6 +948,27 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
                                 start_seconds=start_seconds, cut_ok=cut_ok, **par)
+    met = par.get("target_error", problem.error)
+    for _ in range(RESTARTS if not problem.has_constraints() else 0):
+        # the best start above the target, restarted from where it stopped (a fresh
+        # trust region): again while a restart gains RESTART_GAIN
+        if met(result.x) <= target or (deadline is not None and budget_clock() > deadline):
+            break
+        again = synthesize_problem(problem, [("the best so far, restarted", result.x)],
+                                   progress=progress, target=target, ftol=ftol, stage=stage,
+                                   events=events, deadline=deadline, start_seconds=start_seconds,
+                                   cut_ok=cut_ok, target_error=par.get("target_error"))
+        gain = 1.0 - again.structural_error / result.structural_error if result.structural_error > 0 else 0.0
+        again.starts = result.starts + again.starts
+        again.initial_error = result.initial_error
+        again.seconds += result.seconds
+        again.nfev += result.nfev
+        if again.structural_error < result.structural_error:
+            result = again
+        else:
+            result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
+        if gain < RESTART_GAIN or again.starts[-1]["cut_short"]:
+            break  # (a restart cut short was crawling: the next would crawl on)
     if (result.structural_error > target and m < 40 and cont
             and (deadline is None or budget_clock() < deadline)):
         top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
@@ -968,6 +994,16 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
         result = regenerate(order_problem(setup, terms), result.x, ok, seconds=result.seconds,
                             nfev=result.nfev, initial_error=result.initial_error, starts=result.starts)
     return result
+
+
+#: an order's best start that stopped above the target is restarted from where it stopped
+#: (Levenberg-Marquardt's trust region afresh), up to RESTARTS times while each restart
+#: lowers its error by RESTART_GAIN or more and was not cut short (measured, session 8: the 36-gon's K = 2 start
+#: stopped by ftol at F 1.22 or at 3e-6 from one start point, the trajectory turning on an
+#: ulp — MINPACK's sums depend on the arrays' memory alignment; restarted, 1.22 -> 1.16 ->
+#: 2.8e-6)
+RESTARTS = 3
+RESTART_GAIN = 0.01
 
 
 #: an order is solved on enough segments that its residuals number at least
@@ -1145,7 +1181,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # rest at them after K = 1; splits: where the strokes rest
     bend_s = path_bends(table) if not corners else np.empty(0)
     bendy = bool(BENDS_MIN <= bend_s.size <= BENDS_MAX)
-    splits = corner_s if corners else bend_s if bendy else np.empty(0)
+    # ... and off the web one with fewer bends (a rounded polygon whose rounds are tighter
+    # than a segment): in strokes that rest at them only when one model misses, after the
+    # whole search or as soon as its climb is stuck above the bar (stuck)
+    few_bends = bool(not web and 1 <= bend_s.size < BENDS_MIN)
+    splits = corner_s if corners else bend_s if bendy or few_bends else np.empty(0)
     # the path in strokes between its corners when one model misses (auto order and starts,
     # no desired speed: the strokes rest at the corners)
     if strokes not in (True, False, "only"):
@@ -1165,9 +1205,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # the single model the budget its K = 4-5 needed on a web S spline and a web rounded
     # rectangle (F 7e-7 and 1.1e-4 -> 1.2e-3 and 0.039); docs/decisions.md)
     smooth_web = bool(launch and not splits.size)
-    if only and not splits.size:
-        raise InputError("strokes", "only", "needs a path with corners to split at, or a smooth "
-                         f"one with {BENDS_MIN}-{BENDS_MAX} bends (this one has neither)")
+    if only and not splits.size and not smooth_web:
+        raise InputError("strokes", "only", "needs a path with corners to split at, a smooth "
+                         f"one with 1-{BENDS_MAX} bends ({BENDS_MIN}-{BENDS_MAX} on the moving web), "
+                         "or a smooth path on the moving web from rest (the launch, then one stroke); "
+                         "this one is none of these")
     if only and (terms is not None or not auto or speed is not None):
         raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
                          "(not with --terms, --no-auto or --speed)")
@@ -1362,7 +1404,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
-                if K > strokes_after and (short_strokes or early_web or bendy) and want_strokes():
+                # (a path with 8-24 bends only if K = 1 missed the bar by BENDS_FAR or more: a
+                # near miss is noise, which the next order follows better than the strokes)
+                far = bool(history) and history[-1] > BENDS_FAR * bar
+                if K > strokes_after and (short_strokes or early_web or (bendy and far)) and want_strokes():
                     # many corners, missed up to SWEEP_AFTER terms: the strokes before the
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)
@@ -1395,11 +1440,12 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if done(r):
                     break
                 history.append(state["best"].structural_error)
-                if stalled(history, state["best"].converged, bar):
+                if stalled(history, state["best"].converged, bar) or ((few_bends or bendy) and stuck(history, bar)):
                     break
             # pass 2: every other start and the continuation in segments at each
             # order, warm-started from pass 1
-            if not done(state["best"]) and not stalled(history, state["best"].converged, bar):
+            if (not done(state["best"]) and not stalled(history, state["best"].converged, bar)
+                    and not ((few_bends or bendy) and stuck(history, bar))):
                 for K in orders:
                     if late():
                         break
@@ -1549,6 +1595,20 @@ def stalled(history, converged: bool, bar: float) -> bool:
     suites gave the same F on every path)."""
     return bool(converged and len(history) >= 3 and history[-1] <= bar
                 and history[-1] > (1.0 - STALL_GAIN) * history[-3])
+
+
+def stuck(history, bar: float) -> bool:
+    """Whether the automatic order's climb is stuck above the bar: ``history`` the best
+    structural error after each order of pass 1; True once the last order lowered it by
+    less than ``STALL_GAIN`` and it is still above ``bar`` (used where strokes wait as the
+    fallback: a smooth path's bends; measured, session 8: a rounded triangle in cm, corner
+    radius 0.082 ft, 3 bends: K = 2, 3, 4 at F 0.039, 0.038, 0.038 ft^2, exit 1 after
+    11.6 s; in 4 strokes resting at its bends F 2.1e-4 in 5.9 s. Only from K = 3 on, a
+    Lissajous 3:4 stuck at K = 1, 2 (F 3.3, 3.2) climbed to K = 5 first, 15.5 s, against
+    6.4 s; the held-out DXF rounded rectangle, stuck at K = 1, 2 at 2.7, then takes 11 s in
+    strokes for F 2.8e-4 where K = 3 gives 1.7e-5 in 8.8 s: both meet the bar)."""
+    return bool(len(history) >= 2 and history[-1] > bar
+                and history[-1] > (1.0 - STALL_GAIN) * history[-2])
 
 
 #: the failure advice says the path wiggles between its desired points when it is this many

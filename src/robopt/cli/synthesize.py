@@ -58,7 +58,8 @@ def register(p):
                        help="one Fourier model for the whole path: never split it into strokes between "
                             "its corners (one model each) when one model misses")
     split.add_argument("--strokes-only", action="store_true",
-                       help="synthesise the path in strokes between its corners straight away (one Fourier "
+                       help="synthesise the path in strokes between its corners (a smooth path: its bends; "
+                            "on the moving web from rest: after a launch) straight away (one Fourier "
                             "model each), without trying one model for the whole path first")
     p.add_argument("--polish", action="store_true", help="iterate to a tight tolerance (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
