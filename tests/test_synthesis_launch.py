@@ -125,16 +125,21 @@ def test_a_smooth_web_path_one_model_misses_is_launched_then_drawn_in_one_stroke
     # is arccos(0.2 / sqrt(0.4)) = 71.6 deg off the tool's start relative to the fabric:
     # one model from rest missed the bar up to K = 4 (F 0.012 ft^2, exit 1, session 7's
     # private suite), and the launch, then the rest as one stroke, met it (after the whole
-    # search: the same route as strokes="only", which goes there straight away). Since the
-    # restarts of session 8 the single model meets the bar too (K = 3 in 10.6 s), by default
+    # search: the same route as strokes="only", which goes there straight away; since session
+    # 8 the rest in strokes resting at its bends). Since the restarts of session 8 the single
+    # model meets the bar too (K = 3 in 10.6 s), by default
     from robopt.paths import Bezier
     path = Bezier([[1.8, -0.3], [2.4, -0.5], [1.8, 0.5], [2.4, 0.3]], frame="web")
     arm = thesis_arm().with_(web_speed=1.0)
     assert web_hook_angle(arm, ArcLengthTable(path), True) == pytest.approx(
         np.degrees(np.arccos(0.2 / np.sqrt(0.4))), abs=1e-6)
+    from robopt.synthesis_starts import path_bends
+    bends = path_bends(ArcLengthTable(path))
+    assert bends.size == 1  # the S's one bend: the rest is drawn in two strokes resting there
     r = synthesize(arm, path, strokes="only")
-    assert r.converged and len(r.pieces) == 2 and r.pieces[0]["launch"]
-    assert [t["phase"] for t in r.terms_tried] == ["launch + strokes (2)"]  # no single model
+    assert r.converged and len(r.pieces) == 3 and r.pieces[0]["launch"]
+    assert [t["phase"] for t in r.terms_tried] == ["launch + strokes (3)"]  # no single model
+    assert r.strokes[1]["s_end"] == pytest.approx(bends[0], abs=1e-9)
     e, g = resimulated_error(r, path, 20)
     assert e <= ACCEPT
     assert_resimulation_agrees(r, e, g)

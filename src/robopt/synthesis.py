@@ -1205,6 +1205,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # the single model the budget its K = 4-5 needed on a web S spline and a web rounded
     # rectangle (F 7e-7 and 1.1e-4 -> 1.2e-3 and 0.039); docs/decisions.md)
     smooth_web = bool(launch and not splits.size)
+    # ... its rest then in strokes resting at its bends, if it has 1 to BENDS_MAX (session 8: a
+    # 0.7 ft Lissajous 1:2 on the web at 0.53 ft/s, 3 bends, 156 deg off at its start: one
+    # model F 0.39 at K = 5, the launch and one stroke 0.0071, exit 1; in strokes at its bends
+    # after the launch 1.5e-4 in 14 s)
+    web_bends = bend_s if smooth_web and bend_s.size <= BENDS_MAX else np.empty(0)
     if only and not splits.size and not smooth_web:
         raise InputError("strokes", "only", "needs a path with corners to split at, a smooth "
                          f"one with 1-{BENDS_MAX} bends ({BENDS_MIN}-{BENDS_MAX} on the moving web), "
@@ -1328,8 +1333,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         rsetup = SynthesisSetup(launched.arm, rest, rtable, segments, web, False,
                                 dict(setup.kw, desired=rtable.equal_arc(segments)[0],
                                      t_max=max(t_max - launched.tau, 1e-3)))
-        # the rest's corners, or its share of the bends
-        rcorners = path_corners(rtable) if corners else splits[splits > launched.length] - launched.length
+        # the rest's corners, or its share of the bends (a smooth web path's: web_bends)
+        at = splits if splits.size else web_bends
+        rcorners = path_corners(rtable) if corners else at[at > launched.length] - launched.length
         rs, recs = synthesize_strokes(rsetup, rcorners, order_tol=order_tol,
                                       deadline=budget_clock() + budget, progress=progress,
                                       events=events, tmax=tmax, ftol=ftol, seed=seed, carry=bendy)
