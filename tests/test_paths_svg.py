@@ -189,3 +189,13 @@ def test_transform_lists_compose_left_to_right():
     np.testing.assert_allclose(parse_transform(" translate(5),scale(2) "), parse_transform("translate(5) scale(2)"))
     np.testing.assert_allclose(parse_transform("skewY(45)") @ [1.0, 0.0, 1.0], [1.0, 1.0, 1.0])
     np.testing.assert_allclose(parse_transform(""), np.eye(3))
+
+
+def test_deeply_nested_groups_keep_document_order(tmp_path):
+    # 3000 nested groups, each translate(1 0): no recursion limit; the paths in document order
+    deep = "".join('<g transform="translate(1 0)">' for _ in range(3000))
+    (tmp_path / "deep.svg").write_text(f'<svg><path d="M 0 0 L 1 0"/>{deep}<path d="M 0 0 L 1 0"/>'
+                                       + "</g>" * 3000 + '<path d="M 0 5 L 1 5"/></svg>')
+    first, moved, last = read_svg_file(tmp_path / "deep.svg")
+    assert first == "M 0 0 L 1 0" and last == "M 0 5 L 1 5"
+    assert parse_svg_path(moved)[0][1][0].end.tolist() == [3001.0, 0.0]

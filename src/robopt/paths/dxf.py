@@ -148,6 +148,9 @@ def spline_segments(degree, control_points, knots, weights=(), label="SPLINE"):
         raise InputError("entity", label, "a 2-D SPLINE (z = 0 at every control point)")
     if not (np.all(np.isfinite(cp)) and np.all(np.isfinite(t)) and np.all(np.diff(t) >= 0.0)):
         raise InputError("entity", label, "a SPLINE with finite control points and non-decreasing knots")
+    if cp.shape[0] > MAX_SEGMENTS:
+        raise InputError("entity", label, f"a SPLINE of at most {MAX_SEGMENTS} control points "
+                         f"(this one has {cp.shape[0]})")
     lo, hi = t[p], t[cp.shape[0]]
     if not hi > lo:
         raise InputError("entity", label, "a SPLINE whose knots span a domain of positive length")

@@ -599,8 +599,9 @@ def svg_document_paths(text, *, element_id=None, source=None):
     except ET.ParseError as exc:
         raise InputError("file", name, f"well-formed SVG/XML ({exc})", name) from None
     found = []
-
-    def walk(el, M):
+    stack = [(root, np.eye(3))]  # document order, depth first (no recursion: any nesting depth)
+    while stack:
+        el, M = stack.pop()
         if el.get("transform") is not None:
             M = M @ parse_transform(el.get("transform"), source=name)
         if el.tag.rsplit("}", 1)[-1] == "path" and el.get("d") and \
@@ -608,9 +609,7 @@ def svg_document_paths(text, *, element_id=None, source=None):
             d = el.get("d")
             found.append(d if np.array_equal(M, np.eye(3)) else
                          _path_data(_parse(d, name, _Mapper(matrix=M), limit=MAX_SEGMENTS)))
-        for child in el:
-            walk(child, M)
-    walk(root, np.eye(3))
+        stack.extend((child, M) for child in reversed(list(el)))
     if not found:
         what = f"a <path> with id {element_id!r}" if element_id else "at least one <path d=...>"
         raise InputError("file", name, what, name)
