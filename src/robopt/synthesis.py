@@ -1126,6 +1126,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         (:func:`robopt.synthesis_starts.path_bends`) in strokes between them, after K = 1.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
         (which is then the fallback only if a stroke finds no motion in the budget).
+        Since session 8 also: an absolute smooth path with 1 to ``BENDS_MIN`` - 1 bends (or
+        8-24 bends whose K = 1 missed the bar by less than ``BENDS_FAR`` times) in strokes
+        between its bends as the fallback — after the whole search, or once the climb is
+        :func:`stuck` — and a smooth web path's rest after its launch in strokes between its
+        1-24 bends.
     workers : run the starts' unconstrained phases on this many worker
         processes, ``workers`` starts at a time (``concurrent.futures``, forked
         where the platform allows, so nothing is re-imported or re-compiled);
@@ -1213,7 +1218,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     if only and not splits.size and not smooth_web:
         raise InputError("strokes", "only", "needs a path with corners to split at, a smooth "
                          f"one with 1-{BENDS_MAX} bends ({BENDS_MIN}-{BENDS_MAX} on the moving web), "
-                         "or a smooth path on the moving web from rest (the launch, then one stroke); "
+                         "or a smooth path on the moving web from rest (the launch, then strokes at its bends); "
                          "this one is none of these")
     if only and (terms is not None or not auto or speed is not None):
         raise InputError("strokes", "only", "works with the automatic order and starts and no desired speed "
@@ -1609,10 +1614,10 @@ def stuck(history, bar: float) -> bool:
     less than ``STALL_GAIN`` and it is still above ``bar`` (used where strokes wait as the
     fallback: a smooth path's bends; measured, session 8: a rounded triangle in cm, corner
     radius 0.082 ft, 3 bends: K = 2, 3, 4 at F 0.039, 0.038, 0.038 ft^2, exit 1 after
-    11.6 s; in 4 strokes resting at its bends F 2.1e-4 in 5.9 s. Only from K = 3 on, a
-    Lissajous 3:4 stuck at K = 1, 2 (F 3.3, 3.2) climbed to K = 5 first, 15.5 s, against
-    6.4 s; the held-out DXF rounded rectangle, stuck at K = 1, 2 at 2.7, then takes 11 s in
-    strokes for F 2.8e-4 where K = 3 gives 1.7e-5 in 8.8 s: both meet the bar)."""
+    11.6 s; in 4 strokes resting at its bends F 2.1e-4 in 5.9 s. Waiting for a third order
+    instead, a Lissajous 3:4 stuck at K = 1, 2 (F 3.3, 3.2) climbed to K = 5 first: 15.5 s
+    against 6.4 s. The price: the held-out DXF rounded rectangle, stuck at K = 1, 2 at 2.7,
+    takes 11 s in strokes for F 2.8e-4 where K = 3 gives 1.7e-5 in 8.8 s; both meet the bar)."""
     return bool(len(history) >= 2 and history[-1] > bar
                 and history[-1] > (1.0 - STALL_GAIN) * history[-2])
 
