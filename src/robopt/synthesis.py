@@ -959,14 +959,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
                                    events=events, deadline=deadline, start_seconds=start_seconds,
                                    cut_ok=cut_ok, target_error=par.get("target_error"))
         gain = 1.0 - again.structural_error / result.structural_error if result.structural_error > 0 else 0.0
-        again.starts = result.starts + again.starts
-        again.initial_error = result.initial_error
-        again.seconds += result.seconds
-        again.nfev += result.nfev
-        if again.structural_error < result.structural_error:
-            result = again
-        else:
-            result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
+        result = _merged(result, again)
         if gain < RESTART_GAIN or again.starts[-1]["cut_short"]:
             break  # (a restart cut short was crawling: the next would crawl on)
     if (result.structural_error > target and m < 40 and cont
@@ -980,19 +973,26 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
         again = synthesize_problem(problem, [(f"from {2 * m} segments", finer.x)],
                                    progress=progress, ftol=ftol, stage=stage, events=events,
                                    start_seconds=start_seconds, cut_ok=cut_ok)
-        again.starts = result.starts + finer.starts + again.starts
-        again.initial_error = result.initial_error
-        again.seconds += result.seconds + finer.seconds
-        again.nfev += result.nfev + finer.nfev
-        if again.structural_error < result.structural_error:
-            result = again
-        else:
-            result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
+        result = _merged(result, again, finer)
     if m != user_m:
         # reported on the user's N segments, re-generated from the design
         ok = result.message != "the optimiser stopped before convergence"
         result = regenerate(order_problem(setup, terms), result.x, ok, seconds=result.seconds,
                             nfev=result.nfev, initial_error=result.initial_error, starts=result.starts)
+    return result
+
+
+def _merged(result, again, *between):
+    """The better of an order's ``result`` and a further solve ``again`` of the same
+    problem (``between``: solves of other problems in the middle, e.g. on finer segments),
+    carrying all their starts, seconds and evaluations; ``again`` is the one updated."""
+    again.starts = result.starts + [d for r in between for d in r.starts] + again.starts
+    again.initial_error = result.initial_error
+    again.seconds += result.seconds + sum(r.seconds for r in between)
+    again.nfev += result.nfev + sum(r.nfev for r in between)
+    if again.structural_error < result.structural_error:
+        return again
+    result.starts, result.seconds, result.nfev = again.starts, again.seconds, again.nfev
     return result
 
 
@@ -1126,7 +1126,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         (:func:`robopt.synthesis_starts.path_bends`) in strokes between them, after K = 1.  ``False``: one
         model only; ``"only"``: straight to the strokes, without the single model first
         (which is then the fallback only if a stroke finds no motion in the budget).
-        Since session 8 also: an absolute smooth path with 1 to ``BENDS_MIN`` - 1 bends (or
+        Also: an absolute smooth path with 1 to ``BENDS_MIN`` - 1 bends (or
         8-24 bends whose K = 1 missed the bar by less than ``BENDS_FAR`` times) in strokes
         between its bends as the fallback — after the whole search, or once the climb is
         :func:`stuck` — and a smooth web path's rest after its launch in strokes between its
@@ -1412,6 +1412,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     by_k[K] = r
             swept = not (many and auto and terms is None)
             history = []  # the best F after each order of pass 1
+
+            def climb_over():
+                # stalled at the bar, or stuck above it where strokes at bends wait
+                return (stalled(history, state["best"].converged, bar)
+                        or ((few_bends or bendy) and stuck(history, bar)))
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
@@ -1451,12 +1456,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if done(r):
                     break
                 history.append(state["best"].structural_error)
-                if stalled(history, state["best"].converged, bar) or ((few_bends or bendy) and stuck(history, bar)):
+                if climb_over():
                     break
             # pass 2: every other start and the continuation in segments at each
             # order, warm-started from pass 1
-            if (not done(state["best"]) and not stalled(history, state["best"].converged, bar)
-                    and not ((few_bends or bendy) and stuck(history, bar))):
+            if not done(state["best"]) and not climb_over():
                 for K in orders:
                     if late():
                         break

@@ -321,27 +321,29 @@ def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION, follo
     configuration's branch; and the least |sin| of the pair (0 where a sample is out
     of reach)."""
     from .planning import path_frames
-    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total,
-                                  _bearing(table, s) if follow else None)
+    hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total)
+    if follow:
+        h, h1, h2 = _plus_bearing((h, h1, h2), _bearing(table, s))
     p, p1, p2 = path_frames(table, s)
     r, worst = _from_initial_branch(arm, p, hidx, h, (p1, p2), (h1, h2))
     return r.theta, r.rates[0], r.rates[1], worst
 
 
-def _held_blend(arm, held_index, h_end, s, length, bearing=None):
+def _plus_bearing(held, bearing):
+    """The held angles and their two derivatives, each (N, H), plus the bearing's turn and
+    its derivatives in the same variable, each (N,) (:func:`_bearing_of`)."""
+    return tuple(a + b[:, None] for a, b in zip(held, bearing))
+
+
+def _held_blend(arm, held_index, h_end, s, length):
     """(indices, h, h'(s), h''(s)): the held angles from the arm's θ0 to ``h_end`` by a
-    quintic smoothstep over the first ``length`` of arc length, plus ``bearing``'s
-    (b - b(0), b', b'') (N,) if given (:func:`_bearing`)."""
+    quintic smoothstep over the first ``length`` of arc length."""
     hidx = list(held_index)
     h0 = np.asarray(arm.theta0, dtype=float)[hidx]
     dh = np.asarray(h_end, dtype=float) - h0
     sb = max(length, 1e-12)
     g, g1, g2 = _smoothstep(np.asarray(s) / sb)
-    h, h1, h2 = h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
-    if bearing is not None:
-        one = np.ones(len(hidx))
-        h, h1, h2 = h + np.outer(bearing[0], one), h1 + np.outer(bearing[1], one), h2 + np.outer(bearing[2], one)
-    return hidx, h, h1, h2
+    return hidx, h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
 
 
 def _from_initial_branch(arm, target, hidx, h, target_rates, held_rates):
@@ -418,8 +420,7 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
     qd = p1 * sd[:, None] + np.array([0.0, web_speed])
     qdd = p2 * sd[:, None] ** 2 + p1 * sdd[:, None]
     if follow:  # the bearing of the moving target, in time
-        b, b1, b2 = _bearing_of(q, qd, qdd)
-        h, hd, hdd = h + b[:, None], hd + b1[:, None], hdd + b2[:, None]
+        h, hd, hdd = _plus_bearing((h, hd, hdd), _bearing_of(q, qd, qdd))
     r, worst = _from_initial_branch(arm, q, hidx, h, (qd, qdd), (hd, hdd))
     return t, inverse_dynamics(arm, r.theta, r.rates[0], r.rates[1]), worst
 

@@ -164,11 +164,9 @@ def spline_segments(degree, control_points, knots, weights=(), label="SPLINE"):
         a, b = x[i], x[i + 1]
         if not (b > a and a >= lo and b <= hi):
             continue
-        h = b - a
-        # power coefficients in the span's parameter tau = (x - a) / h: b_j = c[k - j] h^j
-        k = polys[0].c.shape[0] - 1
-        bj = np.array([[P.c[k - j, i] * h ** j for P in polys] for j in range(k + 1)])
-        bj = np.vstack((bj, np.zeros((max(0, p + 1 - bj.shape[0]), 2))))[: p + 1]
+        # power coefficients in the span's parameter tau = (x - a) / h: b_j = c[p - j] h^j
+        # (PPoly.from_spline of degree p has p + 1 rows, highest power first)
+        bj = np.stack([P.c[::-1, i] for P in polys], axis=1) * ((b - a) ** np.arange(p + 1))[:, None]
         if p == 1:
             ctrl = np.array([bj[0], bj[0] + bj[1]])
         elif p == 2:
