@@ -81,6 +81,36 @@ def test_workers_give_the_serial_result():
         synthesize(thesis_arm(), path, workers=0)
 
 
+def test_jacobian_threads_give_the_serial_numbers(monkeypatch):
+    # each column of the finite-difference Jacobian is its own simulation: in
+    # threads (the compiled integrator releases the GIL) the Jacobian is the
+    # serial one bit for bit, and so is a start's whole Levenberg-Marquardt run
+    from scipy.optimize._numdiff import approx_derivative
+    from robopt import synthesis as S
+    from robopt.model import thesis_arm
+    from robopt.paths import Ellipse
+    arm, path = thesis_arm(), Ellipse((2.0, 0.5), (0.4, 0.25))
+    table = ArcLengthTable(path)
+    prob = S.SynthesisProblem(arm=arm, desired=table.equal_arc(10)[0], length=table.total, terms=2)
+    x = np.tile([8.0, 2.0, 3.0, 1.0, 0.5, 6.0, 0.2], 3)
+    f0 = prob.residuals(x)
+    monkeypatch.setenv("ROBOPT_THREADS", "2")
+    pmap = S.jacobian_map()
+    assert pmap is not None
+    serial = approx_derivative(prob.residuals, x, rel_step=1e-7, f0=f0)
+    assert np.array_equal(approx_derivative(prob.residuals, x, rel_step=1e-7, f0=f0, workers=pmap), serial)
+    kw = dict(segments=10, terms=1, auto=False, starts=2, _continue=False)
+    r2 = synthesize(arm, path, **kw)
+    monkeypatch.setenv("ROBOPT_THREADS", "1")
+    assert S.jacobian_map() is None
+    r1 = synthesize(arm, path, **kw)
+    assert [s["error"] for s in r2.starts] == [s["error"] for s in r1.starts]
+    assert np.array_equal(r2.x, r1.x) and r2.structural_error == r1.structural_error
+    monkeypatch.setenv("ROBOPT_THREADS", "two")
+    with pytest.raises(InputError, match="ROBOPT_THREADS.*'two'.*1 to 64"):
+        synthesize(arm, path, **kw)
+
+
 def test_exit_1_says_the_torques_cannot_follow_the_path_with_the_planners_top_speed(tmp_path, capsys):
     # 0.05 lb*ft per motor and a constant speed of 2 ft/s asked along the line:
     # the exact planner's top constant speed V* (robopt.planning.max_speed, closed

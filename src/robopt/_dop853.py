@@ -11,6 +11,9 @@ it against ``solve_ivp(method="DOP853")``.
 State y = (θ_0..θ_{n−1}, ω_0..ω_{n−1}, s) with s the end effector's path
 length relative to the web (ṡ = |v_P − (0, v0)|), in the design's units.
 
+``integrate`` releases the GIL (``nogil``): the columns of a finite-difference
+Jacobian are integrated in threads (``robopt.synthesis.jacobian_map``).
+
 Torque models (``kind``): 0 Fourier, ``P`` (n, 1 + 3K) rows (a0, a1, b1, c1, …);
 1 piecewise polynomial (SciPy PPoly layout), ``P`` (4·(m−1), n), ``brk`` (m,),
 held constant outside [brk[0], brk[-1]].
@@ -144,7 +147,7 @@ def _dense(F, y_old, x, out):
         out[d] = _dense1(F, y_old, x, d)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, kind, P, brk,
               A, B, C, E3, E5, D):
     """Integrate from t = 0 and report the state at ``targets``.

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -57,9 +59,10 @@ SELF_MOTION_SHARE = 0.3
 
 def budget_clock() -> float:
     """The clock of the time budgets (``time_limit``, a start's cut): this
-    process's CPU time plus that of its worker processes' starts, so that what
-    is tried depends neither on the load of a shared machine nor on the number
-    of workers; reported times (``seconds``) are wall-clock."""
+    process's CPU time (all its threads: the Jacobian's, :func:`jacobian_map`) plus
+    that of its worker processes' starts, so that what is tried depends neither on
+    the load of a shared machine nor on the number of workers or threads; reported
+    times (``seconds``) are wall-clock."""
     return time.process_time() + _worker_cpu[0]
 
 
@@ -320,6 +323,47 @@ def thesis_guess(n: int, terms: int = 1) -> np.ndarray:
     return x.ravel()
 
 
+#: threads that evaluate the columns of a finite-difference Jacobian (the compiled
+#: integrator releases the GIL): at most this many, and no more than the machine's
+#: cores; ``ROBOPT_THREADS`` sets it (1: serial).  1 inside worker processes
+#: (``workers``), whose starts already share the cores.  The Jacobian is the same
+#: numbers in any case: each column is its own simulation.
+JACOBIAN_THREADS = 2
+_thread_pool = {"pid": None, "pool": None, "threads": 1, "worker": False}
+
+
+def jacobian_threads() -> int:
+    """The number of threads for a Jacobian's columns in this process."""
+    if _thread_pool["worker"]:
+        return 1
+    env = os.environ.get("ROBOPT_THREADS", "").strip()
+    if env:
+        try:
+            threads = int(env)
+        except ValueError:
+            threads = 0
+        if not 1 <= threads <= 64:
+            raise InputError("ROBOPT_THREADS", env, "a whole number of threads from 1 to 64 "
+                             "(1: the Jacobian's columns one after another)", source="environment")
+        return threads
+    return max(1, min(JACOBIAN_THREADS, os.cpu_count() or 1))
+
+
+def jacobian_map():
+    """A map-like callable that evaluates a Jacobian's columns in threads (SciPy's
+    ``workers``), or None for serial evaluation; one pool per process (a forked
+    child builds its own)."""
+    threads = jacobian_threads()
+    if threads <= 1:
+        return None
+    pid = os.getpid()
+    if _thread_pool["pid"] != pid or _thread_pool["threads"] != threads:
+        from concurrent.futures import ThreadPoolExecutor
+        _thread_pool.update(pid=pid, threads=threads,
+                            pool=ThreadPoolExecutor(max_workers=threads, thread_name_prefix="robopt-jac"))
+    return _thread_pool["pool"].map
+
+
 class _OutOfTime(Exception):
     """A start's time budget is spent (caught in synthesize_problem)."""
 
@@ -339,25 +383,35 @@ class _Tracker:
     start_e0: float = math.inf  # the start's initial error
     hopeless_at: float | None = None  # budget-clock time of the start's progress check
     floor: float = 0.0  # the error that is good enough: progress is the share of e0 - floor gained
+    # the Jacobian's columns are evaluated in threads (jacobian_map): the bookkeeping
+    # below is done under this lock, the simulation outside it
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
-    def residuals(self, x):
-        if self.stop_at is not None and self.best_x is not None:
-            now = budget_clock()
-            # cut short when the budget is spent, or (a hopeless trajectory) when
-            # after HOPELESS_SECONDS the start has not even halved its gap to the good
-            # error (a warm start near it is not cut for lacking room to halve its error)
-            if now > self.stop_at or (
-                    self.hopeless_at is not None and now > self.hopeless_at
-                    and self.start_e0 > self.floor
-                    and self.start_best - self.floor > HOPELESS_RATIO * (self.start_e0 - self.floor)):
-                raise _OutOfTime()
-        self.nfev += 1
+    def residuals(self, x, report: str | None = None):
+        """The residuals at x, counted and kept if best; with ``report`` (a label) the
+        progress is reported every x.size + 1 evaluations (one Jacobian's worth)."""
+        with self.lock:
+            if self.stop_at is not None and self.best_x is not None:
+                now = budget_clock()
+                # cut short when the budget is spent, or (a hopeless trajectory) when
+                # after HOPELESS_SECONDS the start has not even halved its gap to the good
+                # error (a warm start near it is not cut for lacking room to halve its error)
+                if now > self.stop_at or (
+                        self.hopeless_at is not None and now > self.hopeless_at
+                        and self.start_e0 > self.floor
+                        and self.start_best - self.floor > HOPELESS_RATIO * (self.start_e0 - self.floor)):
+                    raise _OutOfTime()
+            self.nfev += 1
+            count = self.nfev
         r = self.problem.residuals(x)
         e = float(r @ r)
-        if e < self.best:
-            self.best = e
-        if e <= self.start_best:
-            self.start_best, self.best_x = e, np.array(x, dtype=float)
+        with self.lock:
+            if e < self.best:
+                self.best = e
+            if e <= self.start_best:
+                self.start_best, self.best_x = e, np.array(x, dtype=float)
+            if report is not None and count % (np.size(x) + 1) == 0:
+                self.report(report)
         return r
 
     def report(self, label=""):
@@ -372,12 +426,10 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     # evaluations where trust-region reflective needs ~5000 (docs/decisions.md).
     # ftol is the relative reduction of F per iteration below which it stops.
     def fun(x):
-        r = tracker.residuals(x)
-        if tracker.nfev % (x.size + 1) == 0:
-            tracker.report()
-        return r
+        return tracker.residuals(x, "")
+    kw = {} if (pmap := jacobian_map()) is None else {"workers": pmap}
     res = least_squares(fun, x0, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
-                        gtol=1e-12, max_nfev=max_nfev)
+                        gtol=1e-12, max_nfev=max_nfev, **kw)
     return res.x, float(2 * res.cost), res.status > 0
 
 
@@ -434,9 +486,7 @@ def _augmented_lagrangian(tracker, problem, x0, max_nfev, xtol, ftol, tol, outer
     rho = 10.0
     for _ in range(outer):
         def fun(z, lam=lam, rho=rho):
-            r = tracker.residuals(z)
-            if tracker.nfev % (z.size + 1) == 0:
-                tracker.report("equality")
+            r = tracker.residuals(z, "equality")
             return np.concatenate([r, np.sqrt(rho) * (problem.equality_values(z) + lam / rho)])
         res = least_squares(fun, x, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
                             gtol=1e-12, max_nfev=max_nfev)
@@ -790,7 +840,12 @@ def worker_pool(workers: int):
     from concurrent.futures import ProcessPoolExecutor
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_mark_worker)
+
+
+def _mark_worker():
+    # a worker process's Jacobians are serial: its starts already share the cores
+    _thread_pool["worker"] = True
 
 
 def _order_of(size: int, n: int) -> int | None:
@@ -948,20 +1003,9 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
                                 start_seconds=start_seconds, cut_ok=cut_ok, **par)
-    met = par.get("target_error", problem.error)
-    for _ in range(RESTARTS if not problem.has_constraints() else 0):
-        # the best start above the target, restarted from where it stopped (a fresh
-        # trust region): again while a restart gains RESTART_GAIN
-        if met(result.x) <= target or (deadline is not None and budget_clock() > deadline):
-            break
-        again = synthesize_problem(problem, [("the best so far, restarted", result.x)],
-                                   progress=progress, target=target, ftol=ftol, stage=stage,
-                                   events=events, deadline=deadline, start_seconds=start_seconds,
-                                   cut_ok=cut_ok, target_error=par.get("target_error"))
-        gain = 1.0 - again.structural_error / result.structural_error if result.structural_error > 0 else 0.0
-        result = _merged(result, again)
-        if gain < RESTART_GAIN or again.starts[-1]["cut_short"]:
-            break  # (a restart cut short was crawling: the next would crawl on)
+    result = restarted(problem, result, target=target, deadline=deadline, progress=progress,
+                       ftol=ftol, stage=stage, events=events, start_seconds=start_seconds,
+                       cut_ok=cut_ok, target_error=par.get("target_error"))
     if (result.structural_error > target and m < 40 and cont
             and (deadline is None or budget_clock() < deadline)):
         top = sorted(result.starts, key=lambda d: d["error"])[:CONTINUATION_STARTS]
@@ -979,6 +1023,25 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
         ok = result.message != "the optimiser stopped before convergence"
         result = regenerate(order_problem(setup, terms), result.x, ok, seconds=result.seconds,
                             nfev=result.nfev, initial_error=result.initial_error, starts=result.starts)
+    return result
+
+
+def restarted(problem, result, *, target, deadline, target_error=None, **kw):
+    """``result`` (a solve of ``problem``) if it meets ``target`` (on ``target_error``,
+    default the problem's error), else its best design restarted from where it stopped
+    (a fresh trust region), up to RESTARTS times while a restart gains RESTART_GAIN and
+    was not cut short; ``kw``: :func:`synthesize_problem`'s other keywords."""
+    met = target_error or problem.error
+    for _ in range(RESTARTS if not problem.has_constraints() else 0):
+        if (result.x is None or met(result.x) <= target
+                or (deadline is not None and budget_clock() > deadline)):
+            break
+        again = synthesize_problem(problem, [("the best so far, restarted", result.x)], target=target,
+                                   deadline=deadline, target_error=target_error, **kw)
+        gain = 1.0 - again.structural_error / result.structural_error if result.structural_error > 0 else 0.0
+        result = _merged(result, again)
+        if gain < RESTART_GAIN or again.starts[-1]["cut_short"]:
+            break  # (a restart cut short was crawling: the next would crawl on)
     return result
 
 
