@@ -324,11 +324,14 @@ def thesis_guess(n: int, terms: int = 1) -> np.ndarray:
 
 
 #: threads that evaluate the columns of a finite-difference Jacobian (the compiled
-#: integrator releases the GIL): at most this many, and no more than the machine's
-#: cores; ``ROBOPT_THREADS`` sets it (1: serial).  1 inside worker processes
-#: (``workers``), whose starts already share the cores.  The Jacobian is the same
-#: numbers in any case: each column is its own simulation.
-JACOBIAN_THREADS = 2
+#: integrator releases the GIL): ``ROBOPT_THREADS`` sets it, default this many (serial, at
+#: most the machine's cores); 1 inside worker processes (``workers``), whose
+#: starts already share the cores.  The Jacobian is the same numbers in any case: each
+#: column is its own simulation.  Not the default (measured, session 9, 2-core VM): 2 threads
+#: took the rounded triangle in cm from 17.7-21.9 s to 14.2-14.9 s wall, but the corners
+#: suite's 10-vertex star, whose strokes' simulations are short, from 3.3-3.5 s to
+#: 4.3-4.7 s wall and 5.6-6.1 s of CPU, which the CPU-time budgets count
+JACOBIAN_THREADS = 1
 _thread_pool = {"pid": None, "pool": None, "threads": 1, "worker": False}
 
 
@@ -337,16 +340,16 @@ def jacobian_threads() -> int:
     if _thread_pool["worker"]:
         return 1
     env = os.environ.get("ROBOPT_THREADS", "").strip()
-    if env:
-        try:
-            threads = int(env)
-        except ValueError:
-            threads = 0
-        if not 1 <= threads <= 64:
-            raise InputError("ROBOPT_THREADS", env, "a whole number of threads from 1 to 64 "
-                             "(1: the Jacobian's columns one after another)", source="environment")
-        return threads
-    return max(1, min(JACOBIAN_THREADS, os.cpu_count() or 1))
+    if not env:
+        return max(1, min(JACOBIAN_THREADS, os.cpu_count() or 1))
+    try:
+        threads = int(env)
+    except ValueError:
+        threads = 0
+    if not 1 <= threads <= 64:
+        raise InputError("ROBOPT_THREADS", env, "a whole number of threads from 1 to 64 "
+                         "(1: the Jacobian's columns one after another)", source="environment")
+    return threads  # (asked for: as many, whatever the cores)
 
 
 def jacobian_map():
