@@ -217,3 +217,25 @@ def test_the_time_each_point_of_the_fabric_leaves_the_reach_in_closed_form():
     # min((3 - 1) / 1, (4 - 1) / 2) = 1.5 s per unit length, x 0.5 for a stroke 0.5 long
     assert stroke_time_left(np.array([0.0, 3.0, 4.0]), np.array([0.0, 1.0, 2.0]), 0.0, 1.0, 0.5) == 0.75
     assert stroke_time_left(np.array([np.inf, np.inf]), np.array([0.0, 1.0]), 0.0, 0.0, 1.0) == float("inf")
+
+
+def test_the_failure_advice_counts_the_strokes_after_a_launch():
+    # session 9: a web path that the launch and its strokes missed was told "let it be
+    # synthesised in strokes between its corners (the default ...)" — what it had just done
+    from types import SimpleNamespace
+    from robopt.synthesis import SynthesisSetup, advice
+    arm = thesis_arm().with_(web_speed=1.0)
+    table = ArcLengthTable(WEB_ZIGZAG)
+    desired = table.equal_arc(20)[0]
+    arm, _ = start_on_path(arm, desired[0])
+    setup = SynthesisSetup(arm, WEB_ZIGZAG, table, 20, True, True,
+                           dict(desired=desired, speed=None, speed_weight=1.0, t_max=20.0, rtol=1e-8,
+                                atol=1e-10, torque_max=None, theta_min=None, theta_max=None, end_point=False))
+    result = SimpleNamespace(reached=True, times=np.array([0.0, 1.0]), terms=3, starts=[{}] * 5)
+    tried = [{"K": 1, "phase": "starts", "error": 0.37}, {"K": 3, "phase": "launch + strokes (9)", "error": 0.0034},
+             {"K": 2, "phase": "warm", "error": 0.35}]
+    text = " ".join(advice(setup, result, tried, 1e-5, 6, 10.0))
+    assert "in strokes between the corners (one model each, after a launch) the best was F = 0.0034 ft^2" in text
+    assert "let it be synthesised in strokes" not in text
+    tried[1]["phase"] = "warm"  # no strokes tried: the advice says they are the default
+    assert "let it be synthesised in strokes" in " ".join(advice(setup, result, tried, 1e-5, 6, 10.0))

@@ -1627,14 +1627,16 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     K = max(t["K"] for t in tried) if tried else result.terms
     from .synthesis_starts import path_corners
     corners = path_corners(setup.table).size
-    strokes = [t for t in tried if str(t["phase"]).startswith("strokes")]
+    # (on the moving web from rest the strokes follow a launch: "launch + strokes (n)")
+    strokes = [t for t in tried if "strokes" in str(t["phase"])]
     if corners >= K:
         # each corner is a rest of the tool: the torques of a motion that stops there
         # carry about one cycle per corner, more than K free frequencies per motor follow
         more = (f"allow more terms and time (--max-terms 10 --time-limit {longer})"
                 if K < 10 else f"allow more time (--time-limit {longer})")
-        split = (f"; in strokes between the corners (one model each) the best was "
-                 f"F = {min(t['error'] for t in strokes):.3g} {unit}^2" if strokes else
+        split = (f"; in strokes between the corners (one model each"
+                 + (", after a launch" if any(str(t["phase"]).startswith("launch") for t in strokes) else "")
+                 + f") the best was F = {min(t['error'] for t in strokes):.3g} {unit}^2" if strokes else
                  strokes_note if strokes_note else
                  ", or let it be synthesised in strokes between its corners (the default; not with "
                  "--terms, --no-auto, --speed or --no-strokes)")
