@@ -1006,7 +1006,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     result = synthesize_problem(problem, guesses, progress=progress, target=target, ftol=ftol,
                                 stage=stage, events=events, deadline=deadline,
                                 start_seconds=start_seconds, cut_ok=cut_ok, **par)
-    result = restarted(problem, result, target=target, deadline=deadline, progress=progress,
+    result = _restarted(problem, result, target=target, deadline=deadline, progress=progress,
                        ftol=ftol, stage=stage, events=events, start_seconds=start_seconds,
                        cut_ok=cut_ok, target_error=par.get("target_error"))
     if (result.structural_error > target and m < 40 and cont
@@ -1029,7 +1029,7 @@ def _solve_order(setup, terms, guesses, *, target, progress, events, ftol, cont,
     return result
 
 
-def restarted(problem, result, *, target, deadline, target_error=None, **kw):
+def _restarted(problem, result, *, target, deadline, target_error=None, **kw):
     """``result`` (a solve of ``problem``) if it meets ``target`` (on ``target_error``,
     default the problem's error), else its best design restarted from where it stopped
     (a fresh trust region), up to RESTARTS times while a restart gains RESTART_GAIN and
