@@ -417,6 +417,33 @@ def test_a_smooth_path_with_few_tight_bends_falls_back_to_strokes_at_them(tmp_pa
     assert_resimulation_agrees(r, e, g)
 
 
+def test_without_strokes_a_stuck_climb_goes_on():
+    # session 9: a pocket 0.7 x 0.55 ft with 0.12 ft rounds (a smooth path with 3 bends):
+    # one model at F 0.0206, 0.0195 ft^2 for K = 1, 2 — stuck (STALL_GAIN) above the bar.
+    # The stuck rule stops the climb only where strokes at the bends wait; with
+    # --no-strokes it stopped at K = 2 after 4 s (exit 1, budget unspent), where K = 4
+    # meets the bar
+    from robopt.paths import path_from_dict
+    from robopt.synthesis import stuck
+    from robopt.synthesis_starts import path_bends
+    cx, cy, X, Y, r = 1.9, 1.1, 0.35, 0.275, 0.12
+    line = lambda a, b: dict(type="line", start=list(a), end=list(b))
+    arc = lambda c, st: dict(type="arc", center=list(c), radius=r, start_deg=st, sweep_deg=90.0)
+    path = path_from_dict(dict(type="composite", closed=True, segments=[
+        line((cx + X, cy), (cx + X, cy + Y - r)), arc((cx + X - r, cy + Y - r), 0.0),
+        line((cx + X - r, cy + Y), (cx - X + r, cy + Y)), arc((cx - X + r, cy + Y - r), 90.0),
+        line((cx - X, cy + Y - r), (cx - X, cy - Y + r)), arc((cx - X + r, cy - Y + r), 180.0),
+        line((cx - X + r, cy - Y), (cx + X - r, cy - Y)), arc((cx + X - r, cy - Y + r), 270.0),
+        line((cx + X, cy - Y + r), (cx + X, cy))]))
+    table = ArcLengthTable(path)
+    assert path_corners(table).size == 0 and 1 <= path_bends(table).size < 8
+    r = synthesize(thesis_arm(), path, strokes=False)
+    errors = [t["error"] for t in r.terms_tried]
+    assert [t["K"] for t in r.terms_tried[:2]] == [1, 2] and stuck(errors[:2], ACCEPT)
+    assert max(t["K"] for t in r.terms_tried) >= 3
+    assert not any("strokes" in str(t["phase"]) for t in r.terms_tried)
+
+
 def test_the_climb_is_stuck_once_an_order_gains_little_above_the_bar():
     from robopt.synthesis import STALL_GAIN, stuck
     bar = 1e-3

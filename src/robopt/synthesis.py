@@ -1479,10 +1479,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             swept = not (many and auto and terms is None)
             history = []  # the best F after each order of pass 1
 
+            settled = []  # the strokes at bends, run once the climb was stuck, met the bar
+
             def climb_over():
-                # stalled at the bar, or stuck above it where strokes at bends wait
-                return (stalled(history, state["best"].converged, bar)
-                        or ((few_bends or bendy) and stuck(history, bar)))
+                # stalled at the bar, or the strokes at bends run once it was stuck met it
+                return stalled(history, state["best"].converged, bar) or bool(settled)
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
@@ -1522,6 +1523,19 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if done(r):
                     break
                 history.append(state["best"].structural_error)
+                if (few_bends or bendy) and want_strokes() and stuck(history, bar):
+                    # stuck above the bar where strokes at bends wait: the strokes now, and
+                    # if they miss the bar too the climb goes on with the budget left (not
+                    # with --no-strokes, nor once they have run; session 9: a 0.5 ft pocket
+                    # with 0.12 ft rounds stopped at K = 2 after 4 s with --no-strokes, exit
+                    # 1, its budget unspent, where K = 4 meets the bar; by default its
+                    # strokes missed it in 1 run of 3, F 1.9e-3, and nothing followed)
+                    run_strokes()
+                    b = state["best"]
+                    if b.converged and b.structural_error <= bar:
+                        settled.append(True)
+                        break
+                    continue
                 if climb_over():
                     break
             # pass 2: every other start and the continuation in segments at each
