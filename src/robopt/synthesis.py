@@ -1526,7 +1526,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if (few_bends or bendy) and want_strokes() and stuck(history, bar):
                     # stuck above the bar where strokes at bends wait: the strokes now, and
                     # if they miss the bar too the climb goes on with the budget left (not
-                    # with --no-strokes, nor once they have run; session 9: a 0.5 ft pocket
+                    # with --no-strokes, nor once they have run; session 9: a 0.7 x 0.55 ft pocket
                     # with 0.12 ft rounds stopped at K = 2 after 4 s with --no-strokes, exit
                     # 1, its budget unspent, where K = 4 meets the bar; by default its
                     # strokes missed it in 1 run of 3, F 1.9e-3, and nothing followed)
