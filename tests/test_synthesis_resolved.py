@@ -193,7 +193,7 @@ def test_round_the_base_the_held_link_turns_with_the_bearing():
     assert th[-1, 0] - th[0, 0] == pytest.approx(2 * np.pi, abs=1e-9)
     np.testing.assert_allclose(d1, 1.0 / 2.0, atol=1e-9)  # dθ/ds = 1 / radius for every link
     np.testing.assert_allclose(d2, 0.0, atol=1e-9)
-    assert worst > 0.05
+    assert worst > 0.05  # clear of singular poses (resolved_motions' min_sin)
     # the held angle absolute (follow=False) cannot go round: the pair leaves its reach
     assert resolved_rates(arm, table, s, (2,), [arm.theta0[2]])[3] == 0.0
 
@@ -205,4 +205,5 @@ def test_a_circle_round_the_base_converges_by_default():
     path = Circle(center=(0.0, 0.0), radius=2.0)
     r, e, g = default_synthesis_accepted(thesis_arm(), path)
     assert "turning with the bearing" in r.starts[0]["guess"]
+    # the points' agreement bound of suites.synthesis_paths.assert_resimulation_agrees
     np.testing.assert_allclose(g, r.generated, atol=5e-4)

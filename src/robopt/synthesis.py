@@ -1380,12 +1380,15 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def late():
         return deadline is not None and budget_clock() > deadline
 
+    def meets_bar():
+        b = state["best"]
+        return b is not None and b.converged and b.structural_error <= bar
+
     def want_strokes():
         # the strokes when the single model misses the bar itself (1e-3 ft^2), not only the
         # search's own stricter target: a web triangle at K = 4, F 4e-4, spent 4 s more in
         # strokes that did not beat it
-        b = state["best"]
-        return strokes and not stroked and (b is None or not (b.converged and b.structural_error <= bar))
+        return strokes and not stroked and not meets_bar()
 
     stroked = False
 
@@ -1479,11 +1482,11 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             swept = not (many and auto and terms is None)
             history = []  # the best F after each order of pass 1
 
-            settled = []  # the strokes at bends, run once the climb was stuck, met the bar
+            settled = False  # the strokes at bends, run once the climb was stuck, met the bar
 
             def climb_over():
                 # stalled at the bar, or the strokes at bends run once it was stuck met it
-                return stalled(history, state["best"].converged, bar) or bool(settled)
+                return stalled(history, state["best"].converged, bar) or settled
             for K in orders:
                 if late() and state["best"] is not None:  # (strokes only that found nothing:
                     break  # the first order still runs, however late)
@@ -1531,9 +1534,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     # 1, its budget unspent, where K = 4 meets the bar; by default its
                     # strokes missed it in 1 run of 3, F 1.9e-3, and nothing followed)
                     run_strokes()
-                    b = state["best"]
-                    if b.converged and b.structural_error <= bar:
-                        settled.append(True)
+                    settled = meets_bar()
+                    if settled:
                         break
                     continue
                 if climb_over():

@@ -294,13 +294,6 @@ def bearing_sweep(table, samples: int = 401) -> float:
     return float(np.degrees(b.max() - b.min()))
 
 
-def _bearing(table, s):
-    """(b - b(0), b', b'') (N,) of the bearing b(s) = atan2(y, x) of p(s) from the base
-    (rad, rad per length), unwrapped along s (:func:`_bearing_of`)."""
-    from .planning import path_frames
-    return _bearing_of(*path_frames(table, s))
-
-
 def _bearing_of(p, p1, p2):
     """(b - b(0), b', b'') (N,) of the bearing b = atan2(y, x) of points p (N, 2) with
     derivatives p1, p2 in any one variable: b' = (x y' - y x') / r²."""
@@ -317,14 +310,14 @@ def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION, follo
     """Exact θ, θ'(s), θ''(s) (N, n) along the path with the held links moving from
     their initial angles (the arm's θ0) to ``h_end`` over the first ``blend`` of the
     path (quintic smoothstep) — with ``follow``, plus the turn of the point's bearing
-    from the base since the start (:func:`_bearing`) — the pair on the initial
+    from the base since the start (:func:`_bearing_of`, in s) — the pair on the initial
     configuration's branch; and the least |sin| of the pair (0 where a sample is out
     of reach)."""
     from .planning import path_frames
     hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total)
-    if follow:
-        h, h1, h2 = _plus_bearing((h, h1, h2), _bearing(table, s))
     p, p1, p2 = path_frames(table, s)
+    if follow:
+        h, h1, h2 = _plus_bearing((h, h1, h2), _bearing_of(p, p1, p2))
     r, worst = _from_initial_branch(arm, p, hidx, h, (p1, p2), (h1, h2))
     return r.theta, r.rates[0], r.rates[1], worst
 

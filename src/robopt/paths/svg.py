@@ -591,26 +591,25 @@ def read_svg_file(filename, *, element_id=None):
 def svg_document_paths(text, *, element_id=None, source=None):
     """The ``d`` data of the ``<path>`` elements of SVG document text, transforms
     applied (see :func:`read_svg_file`, which reads a file with it)."""
-    name = source
     if "<!ENTITY" in text:
-        raise InputError("file", name, "an SVG file without <!ENTITY declarations", name)
+        raise InputError("file", source, "an SVG file without <!ENTITY declarations", source)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:
-        raise InputError("file", name, f"well-formed SVG/XML ({exc})", name) from None
+        raise InputError("file", source, f"well-formed SVG/XML ({exc})", source) from None
     found = []
     stack = [(root, np.eye(3))]  # document order, depth first (no recursion: any nesting depth)
     while stack:
         el, M = stack.pop()
         if el.get("transform") is not None:
-            M = M @ parse_transform(el.get("transform"), source=name)
+            M = M @ parse_transform(el.get("transform"), source=source)
         if el.tag.rsplit("}", 1)[-1] == "path" and el.get("d") and \
                 (element_id is None or el.get("id") == element_id):
             d = el.get("d")
             found.append(d if np.array_equal(M, np.eye(3)) else
-                         _path_data(_parse(d, name, _Mapper(matrix=M), limit=MAX_SEGMENTS)))
+                         _path_data(_parse(d, source, _Mapper(matrix=M), limit=MAX_SEGMENTS)))
         stack.extend((child, M) for child in reversed(list(el)))
     if not found:
         what = f"a <path> with id {element_id!r}" if element_id else "at least one <path d=...>"
-        raise InputError("file", name, what, name)
+        raise InputError("file", source, what, source)
     return found
