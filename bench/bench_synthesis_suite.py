@@ -142,7 +142,7 @@ def main(argv):
         suites.append(("probe set", PROBE))
     with tempfile.TemporaryDirectory() as tmp:
         for label, suite in suites:
-            rows = [run_one(nm, p, arm, tmp, extra) for nm, p, arm in suite if not names or nm in names]
+            rows = [run_one(nm, p, arm, tmp, extra) for nm, p, arm in suite if not names or any(s in nm for s in names)]
             summary(label, rows)
 
 

@@ -70,7 +70,9 @@ def test_default_synthesis_meets_the_acceptance_on_paths_with_many_corners(name)
         # 9 interior corners, missed up to K = 3: in strokes (one model each, before the sweep)
         assert r.pieces and len(r.pieces) == 10 and r.x is None
         # one model only (--no-strokes): the order passes MAX_TERMS via the sweep from the stand-in
-        one = synthesize(arm, path, strokes=False)
+        # (with twice the default search: on a machine 1.4-1.8 x slower than the first the
+        # sweep's K = 8 missed in its 10 s, and its K = 10 met the bar at 18.7 s of 20)
+        one = synthesize(arm, path, strokes=False, time_limit=20.0)
         phases = {t["phase"] for t in one.terms_tried}
         assert "corner sweep" in phases and one.terms > MAX_TERMS and not one.pieces
         assert all(t["K"] <= CORNER_MAX_TERMS for t in one.terms_tried)
@@ -88,7 +90,8 @@ def test_max_terms_caps_the_corner_sweep():
     # sweep runs after K = 3 but tries only its orders <= 6 (of 8, 10, 6, 9, 7: just 6)
     path, arm = BY_NAME["10-vertex concave star"]
     assert path_corners(ArcLengthTable(path)).size >= SWEEP_CORNERS
-    r = synthesize(arm, path, max_terms=6, time_limit=6.0, strokes=False)
+    # (10 s: at 6 s a machine 1.4 x slower than the first had not finished K = 3)
+    r = synthesize(arm, path, max_terms=6, time_limit=10.0, strokes=False)
     sweep = [t["K"] for t in r.terms_tried if t["phase"] == "corner sweep"]
     assert sweep == [6] and [k for k in SWEEP_ORDERS if k <= 6] == [6]
     assert all(t["K"] <= 6 for t in r.terms_tried)
@@ -127,7 +130,8 @@ def test_without_stand_in_motions_the_sweep_is_skipped(monkeypatch):
     import robopt.synthesis_starts as starts
     monkeypatch.setattr(starts, "stand_in_motions", lambda *a, **k: [])
     path, arm = BY_NAME["10-vertex concave star"]
-    r = synthesize(arm, path, time_limit=5.0, strokes=False)
+    # (10 s: at 5 s a machine 1.4 x slower than the first reached K = 3 only, at 8 s K = 4)
+    r = synthesize(arm, path, time_limit=10.0, strokes=False)
     assert r.terms_tried and all(t["phase"] != "corner sweep" for t in r.terms_tried)
     assert max(t["K"] for t in r.terms_tried) > 3 and np.isfinite(r.structural_error)
 

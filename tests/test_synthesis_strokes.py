@@ -368,9 +368,11 @@ def test_a_waves_bends_are_its_crests():
 def test_a_fine_wave_is_synthesised_in_strokes_resting_at_its_crests():
     # 8 periods over 0.8 ft, 2.5 user points a period: one model up to K = 6 missed the bar
     # (F 0.011 ft^2, exit 1; with 40 or 64 segments too); in strokes resting at its 15 bends
-    # it meets it, by the independent re-simulation
+    # it meets it, by the independent re-simulation. (With 4 x the default search: by
+    # default its 16 strokes take 10-12 s of CPU of their 12 on a machine 1.4-1.8 x slower
+    # than the first, and ran out in 1 run of 3; with 2 x they missed in 1 run of 2)
     from robopt.synthesis_starts import path_bends
-    r = synthesize(thesis_arm(), FINE_WAVE)
+    r = synthesize(thesis_arm(), FINE_WAVE, time_limit=40.0)
     table = ArcLengthTable(FINE_WAVE)
     assert r.converged and len(r.pieces) == path_bends(table).size + 1 == 16
     assert np.allclose([s["s_end"] for s in r.strokes[:-1]], path_bends(table), atol=1e-9)
@@ -417,14 +419,13 @@ def test_a_smooth_path_with_few_tight_bends_falls_back_to_strokes_at_them(tmp_pa
     assert_resimulation_agrees(r, e, g)
 
 
-def test_without_strokes_a_stuck_climb_goes_on():
+def test_without_strokes_a_stuck_climb_goes_on(monkeypatch):
     # session 9: a pocket 0.7 x 0.55 ft with 0.12 ft rounds (a smooth path with 3 bends):
     # one model at F 0.0206, 0.0195 ft^2 for K = 1, 2 — stuck (STALL_GAIN) above the bar.
     # The stuck rule stops the climb only where strokes at the bends wait; with
     # --no-strokes it stopped at K = 2 after 4 s (exit 1, budget unspent), where K = 4
     # meets the bar
     from robopt.paths import path_from_dict
-    from robopt.synthesis import stuck
     from robopt.synthesis_starts import path_bends
     cx, cy, X, Y, r = 1.9, 1.1, 0.35, 0.275, 0.12
     line = lambda a, b: dict(type="line", start=list(a), end=list(b))
@@ -437,10 +438,15 @@ def test_without_strokes_a_stuck_climb_goes_on():
         line((cx + X, cy - Y + r), (cx + X, cy))]))
     table = ArcLengthTable(path)
     assert path_corners(table).size == 0 and 1 <= path_bends(table).size < 8
-    r = synthesize(thesis_arm(), path, strokes=False)
-    errors = [t["error"] for t in r.terms_tried]
-    assert [t["K"] for t in r.terms_tried[:2]] == [1, 2] and stuck(errors[:2], ACCEPT)
-    assert max(t["K"] for t in r.terms_tried) >= 3
+    # session 10: on a machine 1.4 x slower its K = 2 reached 0.10 (not stuck), so the climb
+    # is made stuck from K = 2 on whatever the orders reach (the rule, not the search's luck)
+    import robopt.synthesis as synthesis
+    monkeypatch.setattr(synthesis, "stuck", lambda history, bar: len(history) >= 2 and history[-1] > bar)
+    # (by default that runs the strokes at once: the rounded triangle's test above); with
+    # --no-strokes nothing waits: the climb goes on to K = 3
+    r = synthesize(thesis_arm(), path, strokes=False, max_terms=3)
+    assert r.terms_tried[1]["error"] > ACCEPT  # K = 2 misses (0.0195-0.10 ft^2 measured)
+    assert [t["K"] for t in r.terms_tried[:3]] == [1, 2, 3]
     assert not any("strokes" in str(t["phase"]) for t in r.terms_tried)
 
 

@@ -371,6 +371,19 @@ class _OutOfTime(Exception):
     """A start's time budget is spent (caught in synthesize_problem)."""
 
 
+class _Reached(_OutOfTime):
+    """A start's error meets the target (caught with _OutOfTime; not cut short)."""
+
+
+#: ftol of ``polish``: a polished start iterates on past the target (see _Tracker.stop_below)
+POLISH_FTOL = 1e-8
+#: a start ends at the first design whose error is this share of its target (the order
+#: climb's is at most issue #12's bar, 1e-3 ft^2: measured, ending at the target itself the
+#: thesis ellipse stopped at F 7.6e-4, just under it; a stroke's is its share of the whole
+#: path's error: the strokes end at it, ``stop_share`` 1)
+STOP_SHARE = 0.25
+
+
 @dataclass
 class _Tracker:
     problem: SynthesisProblem
@@ -386,6 +399,12 @@ class _Tracker:
     start_e0: float = math.inf  # the start's initial error
     hopeless_at: float | None = None  # budget-clock time of the start's progress check
     floor: float = 0.0  # the error that is good enough: progress is the share of e0 - floor gained
+    #: the start ends at the first design whose error is at most this (the target), unless
+    #: polishing.  Why: Levenberg-Marquardt's walk on past the target down a flat valley is
+    #: chaotic — the thesis ellipse from the thesis guess took 2178 evaluations to F 2.8e-7
+    #: on one machine, 246-1422 (F 3e-5-5e-7) with the guess moved by 1e-15-1e-12 — and
+    #: what it costs decided, through the CPU budgets, what was tried after it
+    stop_below: float | None = None
     # the Jacobian's columns are evaluated in threads (jacobian_map): the bookkeeping
     # below is done under this lock, the simulation outside it
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -415,6 +434,8 @@ class _Tracker:
                 self.start_best, self.best_x = e, np.array(x, dtype=float)
             if report is not None and count % (np.size(x) + 1) == 0:
                 self.report(report)
+            if self.stop_below is not None and e <= self.stop_below:
+                raise _Reached()
         return r
 
     def report(self, label=""):
@@ -436,7 +457,7 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     return res.x, float(2 * res.cost), res.status > 0
 
 
-def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0):
+def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0, stop_below=None):
     """One start's unconstrained phase (run in a worker process with ``workers``):
     (x, e, ok, cut_short, cpu seconds).  The same computation as in the serial
     loop; a start cut short keeps the best design it evaluated."""
@@ -445,16 +466,19 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0):
     # the budget clock of this (forked) process: its CPU plus the inherited offset
     tracker.stop_at = None if start_seconds is None else budget_clock() + start_seconds
     tracker.hopeless_at = None if start_seconds is None else budget_clock() + HOPELESS_SECONDS
-    tracker.start_e0, tracker.floor = problem.error(g), floor
+    tracker.start_e0, tracker.floor, tracker.stop_below = problem.error(g), floor, stop_below
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
         cut = False
+    except _Reached:
+        x, e, ok, cut = tracker.best_x, float(tracker.start_best), True, False
     except _OutOfTime:
         x, e, ok, cut = tracker.best_x, math.nan, False, True
     return x, e, ok, cut, time.process_time() - c0, tracker.nfev, time.perf_counter() - w0
 
 
-def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds, floor=0.0):
+def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_seconds, floor=0.0,
+                stop_below=None):
     """Yield (label, g, precomputed) per start: with a pool, the unconstrained
     phases of ``workers`` starts at a time run in the worker processes and
     ``precomputed`` is their (x, e, ok, cut, cpu, nfev, wall seconds); without, None."""
@@ -471,7 +495,8 @@ def _lm_batches(problem, guesses, pool, workers, max_nfev, xtol, ftol, start_sec
             for label, g in batch:
                 yield label, g, None
             continue
-        futures = [pool.submit(_lm_start, problem, g, max_nfev, xtol, ftol, start_seconds, floor)
+        futures = [pool.submit(_lm_start, problem, g, max_nfev, xtol, ftol, start_seconds, floor,
+                               stop_below)
                    for _, g in batch]
         results = [f.result() for f in futures]
         for (label, g), res in zip(batch, results):
@@ -529,7 +554,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
                        deadline: float | None = None,
                        start_seconds: float | None = None,
                        cut_ok: float | None = None, pool=None, workers: int = 1,
-                       target_error=None) -> SynthesisResult:
+                       target_error=None, stop_share: float = STOP_SHARE) -> SynthesisResult:
     """Minimise the structural error from each guess in turn; keep the best.
 
     ``guesses`` is an iterable of (label, x), consumed lazily.  Stops early once
@@ -545,6 +570,9 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
     the serial loop, so the result is the same (up to the CPU-time budgets).
     ``target_error(x)``: the error compared with ``target`` (default: this
     problem's; an order solved on finer segments passes the user's points' error).
+    ``stop_share``: each start ends at its first design whose error (this problem's, an
+    upper bound of ``target_error``) is at most this share of ``target``, unless polishing
+    (``ftol`` <= POLISH_FTOL: :attr:`_Tracker.stop_below`).
     """
     t0 = time.perf_counter()
     tracker = _Tracker(problem, progress, t0, stage=stage)
@@ -563,8 +591,11 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             best = (x, e, ok, feasible)
         return feasible
 
+    # each start ends once its error is STOP_SHARE of the target (not when polishing:
+    # _Tracker.stop_below)
+    stop_below = None if target is None or ftol <= POLISH_FTOL else stop_share * target
     batches = _lm_batches(problem, guesses, pool if workers > 1 else None, workers, max_nfev, xtol,
-                          ftol, start_seconds, good)
+                          ftol, start_seconds, good, stop_below)
     pending_cpu = 0.0  # CPU of worker starts taken so far from the current results
     for index, (label, g, pre) in enumerate(batches, 1):
         if pre is not None:
@@ -593,17 +624,22 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             now = budget_clock()
             tracker.stop_at = min(tracker.stop_at, max(deadline, now) + DEADLINE_GRACE)
         tracker.hopeless_at = None if start_seconds is None else budget_clock() + HOPELESS_SECONDS
+        tracker.stop_below = stop_below
         cut = False
         try:
             if pre is None:
-                x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+                try:
+                    x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
+                except _Reached:
+                    x, e, ok = tracker.best_x, float(tracker.start_best), True
             else:
                 x, e, ok, cut, _, worker_nfev, worker_wall = pre
                 ts -= worker_wall  # the start's seconds: its wall time in the worker
                 tracker.nfev += worker_nfev
                 if cut:
                     raise _OutOfTime()
-            tracker.stop_at = tracker.hopeless_at = None  # the constrained phases are never cut short
+            # the constrained phases are never cut short, nor end at the target
+            tracker.stop_at = tracker.hopeless_at = tracker.stop_below = None
             if problem.has_equalities():
                 x, e, ok = _augmented_lagrangian(tracker, problem, x, max_nfev, xtol, ftol, 0.5 * EQ_TOL)
             if _violated(problem, x):
@@ -623,7 +659,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
             ok = bool(good is not None and e <= good or target is not None and target_error is not None
                       and target_error(x) <= target)
             cut = True
-        tracker.stop_at = tracker.hopeless_at = None
+        tracker.stop_at = tracker.hopeless_at = tracker.stop_below = None
         feasible = keep(x, e, ok)
         seconds = time.perf_counter() - ts
         starts.append({"guess": label, "terms": problem.terms, "segments": problem.segments,
@@ -1340,13 +1376,18 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     target = (accept * table.total / segments) ** 2 * (segments + 1)
     limit = tolerance * table.total / segments
     bounded = tmax is not None or lo is not None or end_point
+    auto_limit = TIME_LIMIT * (4 if bounded else 1)
+    if many:
+        auto_limit += min(CORNER_SECONDS * corners, CORNER_SECONDS_MAX)
+    # the user's own --time-limit scales the strokes' budget (run_strokes)
+    limit_scale = 1.0
     if time_limit == "auto":
-        time_limit = TIME_LIMIT * (4 if bounded else 1)
-        if many:
-            time_limit += min(CORNER_SECONDS * corners, CORNER_SECONDS_MAX)
+        time_limit = auto_limit
+    elif time_limit is not None:
+        limit_scale = time_limit / auto_limit
     deadline = None if time_limit is None else budget_clock() + time_limit
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
-    ftol = 1e-8 if polish else 1e-2
+    ftol = POLISH_FTOL if polish else 1e-2
     tried, all_starts, nfev = [], [], 0
     state = {"best": None}
 
@@ -1435,13 +1476,18 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         else:
             # the strokes' own; with torque or angle bounds each stroke has its constrained
             # phase: twice it (measured: the zig-zag at |T| <= 20 lb ft in strokes, 14.9 s)
-            budget = stroke_budget(splits.size, web) * (2 if bounded else 1)
+            # (a smooth web path's strokes after its launch rest at its bends, web_bends:
+            # session 10, counted as none a 4-period web wave's 8 had 6 s and ran out)
+            budget = stroke_budget(max(splits.size, web_bends.size), web) * (2 if bounded else 1)
             if bendy:
                 # a wave's strokes: most take 0.1-0.4 s from the stroke before's model, a
                 # few 2.5 s (the cap); in 7.5 s a 5-wave seam's ran out at the 6th of 10
                 budget = max(budget, STROKE_SECONDS_MAX * (2 if bounded else 1))
-            if time_limit is not None:
-                budget = min(budget, time_limit)
+            # a --time-limit of the user's scales it (a longer search lets the strokes finish;
+            # session 10: at the default the budget ended at the 10th of a 6-tooth gear's 12
+            # strokes and at the 12th of a fine wave's 16 on a machine 1.4 x slower than before)
+            # (a shorter one caps it, as before)
+            budget = budget * limit_scale if limit_scale > 1 else min(budget, time_limit)
         if (launch and run_launch(budget)) or smooth_web:
             return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
@@ -1526,7 +1572,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                 if done(r):
                     break
                 history.append(state["best"].structural_error)
-                if (few_bends or bendy) and want_strokes() and stuck(history, bar):
+                if (few_bends or bendy or web_bends.size) and want_strokes() and stuck(history, bar):
                     # stuck above the bar where strokes at bends wait: the strokes now, and
                     # if they miss the bar too the climb goes on with the budget left (not
                     # with --no-strokes, nor once they have run; session 9: a 0.7 x 0.55 ft pocket
@@ -1589,10 +1635,15 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
 def _finish(result, desired, limit, tolerance):
     m1 = result.generated.shape[0]
     result.position_rms = float(np.sqrt(((result.generated - desired[:m1]) ** 2).sum(axis=1).mean()))
+    misses = (f"the generated path misses the desired points by {result.position_rms:.4g} rms "
+              f"(tolerance {limit:.4g} = {tolerance:g} x the segment length)")
     if result.converged and (m1 < desired.shape[0] or result.position_rms > limit):
         result.converged = False
-        result.message = (f"the generated path misses the desired points by {result.position_rms:.4g} rms "
-                          f"(tolerance {limit:.4g} = {tolerance:g} x the segment length)")
+        result.message = misses
+    elif (not result.converged and m1 == desired.shape[0] and result.position_rms > limit
+          and result.message == "the optimiser stopped before convergence"):
+        # (a start cut short by the budget: say by how much it misses, too)
+        result.message = f"{misses}; the optimiser stopped before convergence"
 
 
 # --------------------------------------------------------------------------
@@ -1638,9 +1689,10 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
     if kw["speed"] is not None and kw["speed_weight"] > 0:
         out.append(f"lower the speed weight (--speed-weight {kw['speed_weight'] / 10:g}): the speed term "
                    f"competes with the points")
-    if setup.segments < 80:
-        out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
     K = max(t["K"] for t in tried) if tried else result.terms
+    if setup.segments < 80 and not (top is not None and K < top):
+        # (not when the budget ended first: more segments make each solve slower)
+        out.append(f"more segments (--segments {2 * setup.segments}) constrain the motion more")
     from .synthesis_starts import path_corners
     corners = path_corners(setup.table).size
     # (on the moving web from rest the strokes follow a launch: "launch + strokes (n)")
@@ -1659,6 +1711,11 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
         out.insert(0, f"the path has {corners} corner{'s' if corners != 1 else ''} where the tool "
                       f"must come to rest (or turn sharply), as many as or more than the {K} "
                       f"Fourier term{'s' if K != 1 else ''} per motor tried: {more}{split}")
+    elif strokes_note:
+        # a smooth path's strokes at its bends that ran out (the default strokes' budget does
+        # not grow with --time-limit: with --strokes-only they have the whole of it)
+        out.insert(0, f"{strokes_note.lstrip('; ')}: a longer search gives them more "
+                      f"(--time-limit {longer}; with --strokes-only all of it)")
     hook = _web_start_advice(setup)
     if hook:
         out.insert(0, hook)

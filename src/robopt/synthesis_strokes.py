@@ -61,6 +61,9 @@ STROKE_CAP_MIN = 2.5  # (1.5 s: the SVG tab's half-circle stroke, 2.1 s at K = 2
 #: ... on the web (2.5 s there: a web-corners suite's wall median 5.8 s -> 9.9 s, nothing gained)
 STROKE_CAP_MIN_WEB = 1.5
 STROKE_CAP_SHARE = 1.25
+#: a stroke's start ends at its aim (robopt.synthesis.STOP_SHARE; measured: 0.25 of it
+#: made the 10-tooth zig-zag's strokes 2-5 take 2-3.5 s each, and the budget ran out)
+STROKE_STOP_SHARE = 1.0
 #: a stroke's mean squared point error must be at most this share of the whole path's
 #: allowed mean (the strokes' errors add up; the last points of one are the first of the next)
 STROKE_SHARE = 0.5
@@ -288,7 +291,8 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
             r = synthesize_problem(problem, guesses, progress=progress, target=aim * (m + 1), ftol=ftol,
                                    stage=f"stroke {j + 1}/{P} K={K} ", events=events,
                                    deadline=order_deadline(mine, K),
-                                   start_seconds=STROKE_START_SECONDS, target_error=plain.error)
+                                   start_seconds=STROKE_START_SECONDS, target_error=plain.error,
+                                   stop_share=STROKE_STOP_SHARE)
             nfev += r.nfev
             for d in r.starts:
                 d["stroke"] = j
