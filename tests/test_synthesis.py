@@ -45,6 +45,19 @@ def test_thesis_curves_from_the_thesis_guess(name, segments, bound):
     assert np.all(np.diff(r.times) > 0) and r.times[0] == 0.0
 
 
+def test_a_start_ends_at_a_quarter_of_its_target_unless_polishing():
+    # session 10: the start from the thesis guess ends at its first design with F at most
+    # STOP_SHARE x the order's target (here the bar, 1e-3 ft^2: 16 x (0.01 x 4.88 / 20)^2 x 21
+    # = 2.0e-3 is above it); --polish iterates on, to a smaller F with more evaluations
+    from robopt.synthesis import ACCEPT_FT2, STOP_SHARE
+    path = load_path(PATHS / "ellipse.toml")
+    r = synthesize(thesis_arm(), path, guess=thesis_guess(3))
+    p = synthesize(thesis_arm(), path, guess=thesis_guess(3), polish=True)
+    assert r.converged and r.terms == 1 and r.structural_error <= STOP_SHARE * ACCEPT_FT2
+    assert not r.starts[0]["cut_short"]
+    assert p.converged and p.structural_error < 0.1 * r.structural_error and p.nfev > r.nfev
+
+
 def test_printed_errors_match_the_issue():
     # The issue quotes 6.8e-4, 2.1e-3, 2.3e-3 for figs. 20–22 (2 significant digits).
     for curve, v in (("fig20_half_circle", 6.8e-4), ("fig21_horizontal_line", 2.1e-3),

@@ -181,7 +181,10 @@ def test_the_launch_in_the_json_record_and_the_cli_text(launched, tmp_path, caps
     design, pfile = tmp_path / "d.toml", tmp_path / "p.toml"
     design.write_text(tomli_w.dumps(arm_to_dict(thesis_arm().with_(web_speed=1.0))))
     pfile.write_text(dumps_path(WEB_ZIGZAG))
-    assert main(["synthesize", str(design), "--path", str(pfile), "--strokes-only"]) == 0
+    # (--time-limit 30: the strokes' budget; at the default 10 s the same command exited 1 in
+    # 1 run of 4 on a machine 1.4-1.8 x slower than the first: the text is tested here)
+    assert main(["synthesize", str(design), "--path", str(pfile), "--strokes-only",
+                 "--time-limit", "30"]) == 0
     out = capsys.readouterr().out
     assert "after a launch that brings the tool to rest on the moving fabric" in out
     assert " launch: t = 0.0000 .. " in out and " stroke 8: t = " in out and " stroke 9:" not in out

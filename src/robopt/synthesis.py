@@ -379,8 +379,8 @@ class _Reached(_OutOfTime):
 POLISH_FTOL = 1e-8
 #: a start ends at the first design whose error is this share of its target (the order
 #: climb's is at most issue #12's bar, 1e-3 ft^2: measured, ending at the target itself the
-#: thesis ellipse stopped at F 7.6e-4, just under it; a stroke's is its share of the whole
-#: path's error: the strokes end at it, ``stop_share`` 1)
+#: thesis ellipse stopped at F 7.6e-4, just under it; a stroke's target is its share of the
+#: whole path's error, and it ends there: synthesis_strokes.STROKE_STOP_SHARE)
 STOP_SHARE = 0.25
 
 
@@ -399,8 +399,8 @@ class _Tracker:
     start_e0: float = math.inf  # the start's initial error
     hopeless_at: float | None = None  # budget-clock time of the start's progress check
     floor: float = 0.0  # the error that is good enough: progress is the share of e0 - floor gained
-    #: the start ends at the first design whose error is at most this (the target), unless
-    #: polishing.  Why: Levenberg-Marquardt's walk on past the target down a flat valley is
+    #: the start ends at the first design whose error is at most this (STOP_SHARE x its
+    #: target), unless polishing.  Why: Levenberg-Marquardt's walk on past the target down a flat valley is
     #: chaotic — the thesis ellipse from the thesis guess took 2178 evaluations to F 2.8e-7
     #: on one machine, 246-1422 (F 3e-5-5e-7) with the guess moved by 1e-15-1e-12 — and
     #: what it costs decided, through the CPU budgets, what was tried after it
@@ -1712,8 +1712,8 @@ def advice(setup: SynthesisSetup, result: SynthesisResult, tried, target, top: i
                       f"must come to rest (or turn sharply), as many as or more than the {K} "
                       f"Fourier term{'s' if K != 1 else ''} per motor tried: {more}{split}")
     elif strokes_note:
-        # a smooth path's strokes at its bends that ran out (the default strokes' budget does
-        # not grow with --time-limit: with --strokes-only they have the whole of it)
+        # a smooth path's strokes at its bends that ran out (a --time-limit above the
+        # default's scales their budget; with --strokes-only they have the whole of it)
         out.insert(0, f"{strokes_note.lstrip('; ')}: a longer search gives them more "
                       f"(--time-limit {longer}; with --strokes-only all of it)")
     hook = _web_start_advice(setup)
