@@ -241,3 +241,18 @@ def test_api_rejects_bad_bounds_and_counts():
                       ({"speed_weight": float("nan")}, "speed_weight")):
         with pytest.raises(InputError, match=field):
             synthesize(arm, path, **({"segments": 10} | kw))
+
+
+def test_the_budget_clock_runs_at_the_cpu_time_over_the_machine_factor():
+    # session 10: budget seconds are the tuning machine's; a slower machine's clock runs
+    # slower by the measured factor (within [1, MACHINE_FACTOR_MAX]), so its budgets buy the
+    # same work
+    import time
+    from robopt.synthesis import MACHINE_FACTOR_MAX, budget_clock, machine_factor
+    f = machine_factor()
+    assert 1.0 <= f <= MACHINE_FACTOR_MAX and machine_factor() == f  # measured once
+    c0, b0 = time.process_time(), budget_clock()
+    while time.process_time() - c0 < 0.2:
+        pass
+    c1, b1 = time.process_time(), budget_clock()
+    assert (b1 - b0) == pytest.approx((c1 - c0) / f, abs=1e-4)  # (the calls themselves: ~1e-5 s)

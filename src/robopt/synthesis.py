@@ -57,13 +57,48 @@ _worker_cpu = [0.0]
 SELF_MOTION_SHARE = 0.3
 
 
+#: CPU seconds of the reference workload (:func:`machine_factor`) on the machine the budgets
+#: were tuned on (sessions 1-9, an Intel Xeon VM, no longer at hand: estimated from the AMD
+#: EPYC VM of session 10, 1.11e-3 s while it ran the thesis ellipse from the thesis guess 2.9 x
+#: slower per evaluation, 0.695 ms against 0.239 ms)
+REFERENCE_SECONDS = 3.8e-4
+#: the factor is at least 1 (a faster machine keeps the budgets' CPU seconds) and at most this
+MACHINE_FACTOR_MAX = 3.0
+_machine = []
+
+
+def machine_factor() -> float:
+    """How much slower this machine simulates than the one the budgets were tuned on: the
+    least CPU time of 7 runs of a reference simulation (the thesis arm, 1 s of a one-term
+    model, rtol 1e-8: ~1100 evaluations of the dynamics) over REFERENCE_SECONDS, within
+    [1, MACHINE_FACTOR_MAX]; measured once per process (~5 ms).  Session 10: the same code on
+    a second machine, 1.4-1.8 x slower, tried less in the same CPU seconds and missed where
+    the first met the bar; the budgets now buy the same work."""
+    if not _machine:
+        from .model import thesis_arm
+        arm = thesis_arm()
+        P = np.array([[10.0, 10.0, 10.0, 5.0]] * 3)
+        y0 = np.concatenate([arm.theta0, arm.omega0, [0.0]]).astype(float)
+        args = (y0, 1.0, np.linspace(0.0, 1.0, 21), 0, 1e-8, 1e-10, MAX_STEPS, _params(arm), 0, P,
+                np.zeros(2), _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
+        _d.integrate(*args)  # (the compiled kernel loaded)
+        best = math.inf
+        for _ in range(7):
+            c0 = time.process_time()
+            _d.integrate(*args)
+            best = min(best, time.process_time() - c0)
+        _machine.append(min(max(best / REFERENCE_SECONDS, 1.0), MACHINE_FACTOR_MAX))
+    return _machine[0]
+
+
 def budget_clock() -> float:
     """The clock of the time budgets (``time_limit``, a start's cut): this
     process's CPU time (all its threads: the Jacobian's, :func:`jacobian_map`) plus
     that of its worker processes' starts, so that what is tried depends neither on
-    the load of a shared machine nor on the number of workers or threads; reported
-    times (``seconds``) are wall-clock."""
-    return time.process_time() + _worker_cpu[0]
+    the load of a shared machine nor on the number of workers or threads, over
+    :func:`machine_factor`, so that it does not depend on the machine's speed either
+    (budget seconds are the tuning machine's); reported times (``seconds``) are wall-clock."""
+    return (time.process_time() + _worker_cpu[0]) / machine_factor()
 
 
 @dataclass(frozen=True)
