@@ -70,9 +70,9 @@ _machine = []
 def machine_factor() -> float:
     """How much slower this machine simulates than the one the budgets were tuned on: the
     least CPU time of 7 runs of a reference simulation (the thesis arm, 1 s of a one-term
-    model, rtol 1e-8: ~1100 evaluations of the dynamics) over REFERENCE_SECONDS, within
-    [1, MACHINE_FACTOR_MAX]; measured once per process (~5 ms).  Session 10: the same code on
-    a second machine, 1.4-1.8 x slower, tried less in the same CPU seconds and missed where
+    model, rtol 1e-8: ~2000 evaluations of the dynamics) over REFERENCE_SECONDS, within
+    [1, MACHINE_FACTOR_MAX]; measured once per process (~10 ms).  Session 10: the same code on
+    a second machine, 1.4-2.9 x slower, tried less in the same CPU seconds and missed where
     the first met the bar; the budgets now buy the same work."""
     if not _machine:
         from .model import thesis_arm
@@ -407,7 +407,8 @@ class _OutOfTime(Exception):
 
 
 class _Reached(_OutOfTime):
-    """A start's error meets the target (caught with _OutOfTime; not cut short)."""
+    """A start's error meets STOP_SHARE of its target (caught in _least_squares: a normal
+    stop, not cut short)."""
 
 
 #: ftol of ``polish``: a polished start iterates on past the target (see _Tracker.stop_below)
@@ -435,8 +436,8 @@ class _Tracker:
     hopeless_at: float | None = None  # budget-clock time of the start's progress check
     floor: float = 0.0  # the error that is good enough: progress is the share of e0 - floor gained
     #: the start ends at the first design whose error is at most this (STOP_SHARE x its
-    #: target), unless polishing.  Why: Levenberg-Marquardt's walk on past the target down a flat valley is
-    #: chaotic — the thesis ellipse from the thesis guess took 2178 evaluations to F 2.8e-7
+    #: target), unless polishing.  Why: Levenberg-Marquardt's walk on past the target down a
+    #: flat valley is chaotic — the thesis ellipse from the thesis guess took 2178 evaluations to F 2.8e-7
     #: on one machine, 246-1422 (F 3e-5-5e-7) with the guess moved by 1e-15-1e-12 — and
     #: what it costs decided, through the CPU budgets, what was tried after it
     stop_below: float | None = None
@@ -487,8 +488,11 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     def fun(x):
         return tracker.residuals(x, "")
     kw = {} if (pmap := jacobian_map()) is None else {"workers": pmap}
-    res = least_squares(fun, x0, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
-                        gtol=1e-12, max_nfev=max_nfev, **kw)
+    try:
+        res = least_squares(fun, x0, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
+                            gtol=1e-12, max_nfev=max_nfev, **kw)
+    except _Reached:  # (the start met STOP_SHARE of its target: stopped normally)
+        return tracker.best_x, float(tracker.start_best), True
     return res.x, float(2 * res.cost), res.status > 0
 
 
@@ -505,8 +509,6 @@ def _lm_start(problem, g, max_nfev, xtol, ftol, start_seconds, floor=0.0, stop_b
     try:
         x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
         cut = False
-    except _Reached:
-        x, e, ok, cut = tracker.best_x, float(tracker.start_best), True, False
     except _OutOfTime:
         x, e, ok, cut = tracker.best_x, math.nan, False, True
     return x, e, ok, cut, time.process_time() - c0, tracker.nfev, time.perf_counter() - w0
@@ -663,10 +665,7 @@ def synthesize_problem(problem: SynthesisProblem, guesses, *, progress=None, max
         cut = False
         try:
             if pre is None:
-                try:
-                    x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
-                except _Reached:
-                    x, e, ok = tracker.best_x, float(tracker.start_best), True
+                x, e, ok = _least_squares(tracker, g, max_nfev, xtol, ftol)
             else:
                 x, e, ok, cut, _, worker_nfev, worker_wall = pre
                 ts -= worker_wall  # the start's seconds: its wall time in the worker
@@ -1522,7 +1521,10 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             # session 10: at the default the budget ended at the 10th of a 6-tooth gear's 12
             # strokes and at the 12th of a fine wave's 16 on a machine 1.4 x slower than before)
             # (a shorter one caps it, as before)
-            budget = budget * limit_scale if limit_scale > 1 else min(budget, time_limit)
+            if limit_scale > 1:
+                budget *= limit_scale
+            elif time_limit is not None:
+                budget = min(budget, time_limit)
         if (launch and run_launch(budget)) or smooth_web:
             return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
