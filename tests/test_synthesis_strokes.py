@@ -365,6 +365,23 @@ def test_a_waves_bends_are_its_crests():
     assert path_bends(ArcLengthTable(Circle((2.2, 0.0), 0.3))).size == 0
 
 
+def test_local_maxima_are_scipy_find_peaks_with_a_height():
+    # robopt.synthesis_starts.local_maxima stands in for scipy.signal.find_peaks(x,
+    # height=h)[0] (its import cost 0.5 s a run): the same indices, on random samples rounded
+    # to a few values so that plateaus (their middle, rounded down), plateaus at the ends and
+    # equal neighbours occur, and on the edge cases
+    from scipy.signal import find_peaks
+    from robopt.synthesis_starts import local_maxima
+    rng = np.random.default_rng(12)
+    for n in (1, 2, 3, 4, 7, 50, 400):
+        for _ in range(40):
+            x = np.round(rng.random(n) * 4) / 4
+            for h in (-1.0, 0.5, 0.75, 1.0):
+                assert np.array_equal(local_maxima(x, h), find_peaks(x, height=h)[0]), (x, h)
+    assert local_maxima(np.array([0.0, 1.0, 1.0, 1.0, 1.0, 0.0]), 0.0).tolist() == [2]
+    assert local_maxima(np.array([0.0, 1.0, 1.0]), 0.0).size == 0  # (a plateau at the end)
+
+
 def test_a_fine_wave_is_synthesised_in_strokes_resting_at_its_crests():
     # 8 periods over 0.8 ft, 2.5 user points a period: one model up to K = 6 missed the bar
     # (F 0.011 ft^2, exit 1; with 40 or 64 segments too); in strokes resting at its 15 bends

@@ -216,20 +216,34 @@ BEND_PEAK = 2.0
 BEND_TURN_DEG = 100.0
 
 
+def local_maxima(x, height: float) -> np.ndarray:
+    """Indices of the local maxima of a finite 1-D ``x`` that are at least ``height``: a
+    sample (or the middle of a run of equal samples, rounded down) with a lower one on
+    either side, the ends excluded — ``scipy.signal.find_peaks(x, height=height)[0]``
+    (tested equal), without the 0.5 s its import adds to every run (docs/decisions.md)."""
+    x = np.asarray(x, dtype=float)
+    first = np.concatenate([[0], np.flatnonzero(np.diff(x)) + 1])  # runs of equal samples
+    last = np.concatenate([first[1:], [x.size]]) - 1
+    v = x[first]
+    inner = np.arange(1, first.size - 1)
+    peak = inner[(v[inner] > v[inner - 1]) & (v[inner] > v[inner + 1])]
+    mid = (first[peak] + last[peak]) // 2
+    return mid[x[mid] >= height]
+
+
 def path_bends(table, min_turn_deg: float = BEND_TURN_DEG, samples: int = 4001) -> np.ndarray:
     """(B,) arc lengths of a smooth path's bends, where its strokes rest (the crests of a
     wave: the local maxima of |curvature| that stand out, :data:`BEND_PEAK`, with at least
     ``min_turn_deg`` of turning, integral of |curvature| ds, since the bend before it and
     half that left to the end), on ``samples`` equal arc lengths (the maxima by
-    ``scipy.signal.find_peaks``); empty on a circle
+    :func:`local_maxima`); empty on a circle
     (constant curvature: no maximum stands out) or a gentle curve."""
     s = np.linspace(0.0, table.total, samples)
     k = np.abs(table.curvature_at_s(s))
     if not np.all(np.isfinite(k)):
         return np.empty(0)
     turn = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
-    from scipy.signal import find_peaks
-    cand = find_peaks(k, height=np.nextafter(BEND_PEAK * np.median(k), np.inf))[0]
+    cand = local_maxima(k, np.nextafter(BEND_PEAK * np.median(k), np.inf))
     need = np.radians(min_turn_deg)
     out, last = [], 0.0
     for i in cand:
