@@ -1420,6 +1420,12 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     elif time_limit is not None:
         limit_scale = time_limit / auto_limit
     deadline = None if time_limit is None else budget_clock() + time_limit
+    # once a result meets the bar (1e-3 ft^2), the rest of the search (a lower error, down to
+    # the search's own target order_tol) ends at time_limit seconds of this machine's CPU,
+    # not the tuning machine's: the machine factor buys a slow machine the time to reach the
+    # bar, not to polish past it (session 11, factor ~2.7: a web heart met the bar at 18.6 s
+    # and searched on to 31.3 s, a web pennant 10.9 -> 23.6 s, a zig-zag 7.4 -> 18.9 s)
+    polish_deadline = None if time_limit is None else budget_clock() + time_limit / machine_factor()
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
     ftol = POLISH_FTOL if polish else 1e-2
     tried, all_starts, nfev = [], [], 0
@@ -1435,7 +1441,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     def account(r, K, phase, tk):
         # one order's (or the strokes') result: checked on the user's points, counted,
         # recorded in terms_tried, kept if it beats the best so far
-        nonlocal nfev
+        nonlocal nfev, deadline
         _finish(r, desired, limit, tolerance)
         nfev += r.nfev
         all_starts.extend(r.starts)
@@ -1447,6 +1453,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         best = state["best"]
         if best is None or (r.converged, -r.structural_error) > (best.converged, -best.structural_error):
             state["best"] = r
+            if deadline is not None and meets_bar():
+                deadline = min(deadline, polish_deadline)
         return r
 
     def done(r):
