@@ -310,6 +310,24 @@ def test_strokes_only_needs_corners_and_the_automatic_search(tmp_path, capsys):
     assert ex.value.code == 2 and "not allowed with" in capsys.readouterr().err
 
 
+def test_a_stroke_that_meets_its_share_of_the_bar_tries_no_higher_order():
+    # session 11: a stroke aims at its share of the search's own target (order_tol, here
+    # 16 (1e-3 S / 20)^2 x 21 = 3.0e-7 ft^2 with accept 1e-3) and, before, climbed to K = 2
+    # and 3 for it (measured on this L: the second stroke at K = 2; a 5-point star's last
+    # stroke spent 15 s on K = 2 and 3 that no start reached, its whole path already at
+    # F 1.0e-4); once its best meets its share of the bar (1e-3 ft^2, and the rms tolerance:
+    # synthesize's stroke_bar) it ends at that order: every start here is K = 1
+    path = Polyline([(2.0, -0.3), (2.3, -0.3), (2.3, 0.0)])
+    r = synthesize(thesis_arm(), path, strokes="only", accept=1e-3)
+    order_tol = 16 * (1e-3 * ArcLengthTable(path).total / 20) ** 2 * 21
+    assert r.converged and len(r.pieces) == 2
+    assert order_tol < r.structural_error <= ACCEPT  # (the aim not met: the rule ended it)
+    assert {s["terms"] for s in r.starts} == {1}
+    e, g = resimulated_error(r, path, 20)
+    assert e <= ACCEPT
+    assert_resimulation_agrees(r, e, g)
+
+
 def test_strokes_under_torque_bounds_keep_every_stroke_within_them():
     # |T| <= 12 lb ft on every motor, a 4-tooth zig-zag in strokes: each stroke's constrained
     # phase keeps its model inside the bound; checked here on the piecewise model itself on

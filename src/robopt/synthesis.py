@@ -1495,7 +1495,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
         rcorners = path_corners(rtable) if corners else at[at > launched.length] - launched.length
         rs, recs = synthesize_strokes(rsetup, rcorners, order_tol=order_tol,
                                       deadline=budget_clock() + budget, progress=progress,
-                                      events=events, tmax=tmax, ftol=ftol, seed=seed, carry=bendy)
+                                      events=events, tmax=tmax, ftol=ftol, seed=seed, carry=bendy,
+                                      bar=stroke_bar)
         if rs is None:
             state["strokes"] = (f"; in strokes after a launch the budget ({budget:g} s) ended at "
                                 f"stroke {len(recs) + 1} of {rcorners.size + 1}")
@@ -1537,7 +1538,7 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
             return  # (a smooth path without its launch: one stroke from rest is the single model)
         rs, recs = synthesize_strokes(setup, splits, order_tol=order_tol, deadline=budget_clock() + budget,
                                       progress=progress, events=events, tmax=tmax, ftol=ftol, seed=seed,
-                                      carry=bendy)
+                                      carry=bendy, bar=stroke_bar)
         count = splits.size + 1
         if rs is None:
             where = "corners" if corners else "bends"
@@ -1552,6 +1553,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     ft = 0.3048 if arm.unit_names["length"] == "m" else 1.0
     order_tol = min(ORDER_TOL_FACTOR * target, ACCEPT_FT2 * ft * ft)
     bar = ACCEPT_FT2 * ft * ft
+    # what a converged result must also meet: the rms point error within the tolerance
+    # (limit); the strokes take no higher order once theirs meet their share of both
+    stroke_bar = min(bar, limit ** 2 * (segments + 1))
     pool = worker_pool(workers)
     try:
         if only:

@@ -187,7 +187,8 @@ def resimulate(problem, model, t_max: float):
 
 
 def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=None, events=None,
-                       tmax=None, ftol: float = 1e-2, seed: int = 0, carry: bool = False):
+                       tmax=None, ftol: float = 1e-2, seed: int = 0, carry: bool = False,
+                       bar: float | None = None):
     """The whole path as strokes between ``corners`` (arc lengths), one Fourier
     model each (module docstring).  ``setup`` is the whole path's
     :class:`robopt.synthesis.SynthesisSetup` (arm at rest on the path's start, its
@@ -195,7 +196,9 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     points; ``deadline`` the budget clock's end (no new start after it; the strokes left
     then share ``GRACE_SECONDS`` more); ``carry``: a stroke may use what the strokes
     before it left unspent of their share of the error (for a smooth path's bends, not
-    at corners).  ``corners`` may be any split points: the strokes rest there.
+    at corners).  ``corners`` may be any split points: the strokes rest there.  ``bar``
+    (optional, >= ``order_tol``): a stroke whose best meets its share of this error tries
+    no higher order (they were for the stricter ``order_tol``).
 
     Returns (result, strokes): a :class:`robopt.synthesis.SynthesisResult` whose
     ``pieces`` hold the model (``x`` is None), and one record per stroke
@@ -251,9 +254,16 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # the stroke's aim, a mean squared point error: its share, or its lag; with ``carry``
         # also what the strokes before left unspent
         here = max(user_points * (knots[j + 1] - knots[j]) / table.total, 1.0)  # user points in it
-        aim = max(per_point, lag)
-        if carry:
-            aim = max(aim, (STROKE_SHARE * order_tol * knots[j + 1] / table.total - spent) / here)
+        def aim_of(tol):
+            a = max(STROKE_SHARE * tol / user_points, lag)
+            if carry:
+                a = max(a, (STROKE_SHARE * tol * knots[j + 1] / table.total - spent) / here)
+            return a
+        aim = aim_of(order_tol)
+        # ... and its share of the bar: once met, no higher order is tried for the aim (session
+        # 11: a 5-point star's last stroke met it at K = 1 in 3 s, then spent 15 s on K = 2
+        # and 3 for an aim 5 x lower that no start reached; the whole path F 1.0e-4)
+        bar_aim = aim if bar is None else max(aim, aim_of(bar))
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
         starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
                                       dict(kw, desired=sub.kw["desired"] + shift))
@@ -305,7 +315,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
                 e = float(((r.generated - problem.desired) ** 2).sum())
                 if best is None or e / (m + 1) < best[0]:
                     best = (e / (m + 1), e, K, r, problem)
-            if best is not None and best[0] <= aim or budget_clock() > mine:
+            if best is not None and best[0] <= bar_aim or budget_clock() > mine:
                 break
         if best is None:
             return None, records
