@@ -214,14 +214,15 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
     knots = stroke_knots(table.total, corners)
     P = knots.size - 1
     user_points = setup.kw["desired"].shape[0]
-    per_point = STROKE_SHARE * order_tol / user_points
-    # with ``carry`` (the strokes of a smooth path, between its bends): what the strokes
-    # before left unspent of their share of the error is this one's too; spent: their errors
-    # (user points x mean squared error). Measured: strokes that each chased per_point took
-    # 2-3 s on a fine wave's hard ones, 13.6-14.3 s in all, F 2.5e-5; with the carry 8.3-8.6
-    # s, F 3.7e-5-9.5e-5. Not at corners, where a stroke that stops early ends off its corner
-    # and the next starts off it: the corners suite's square wave 9.4 s F 6.8e-5 -> 14.9 s
-    # F 4.6e-4 (its strokes ran out), its SVG keyhole 10.4 s F 3.1e-4 -> 12.9 s F 8.6e-4
+    # a stroke's aim (aim_of, below): its share of the error per point, STROKE_SHARE x tol /
+    # user_points, or its lag; with ``carry`` (the strokes of a smooth path, between its
+    # bends) what the strokes before left unspent of their share of the error is this
+    # one's too; spent: their errors (user points x mean squared error). Measured: strokes
+    # that each chased their share took 2-3 s on a fine wave's hard ones, 13.6-14.3 s in
+    # all, F 2.5e-5; with the carry 8.3-8.6 s, F 3.7e-5-9.5e-5. Not at corners, where a
+    # stroke that stops early ends off its corner and the next starts off it: the corners
+    # suite's square wave 9.4 s F 6.8e-5 -> 14.9 s F 4.6e-4 (its strokes ran out), its SVG
+    # keyhole 10.4 s F 3.1e-4 -> 12.9 s F 8.6e-4
     spent = 0.0
     u_knots = table.u_of_s(knots)
     u_knots[0], u_knots[-1] = 0.0, 1.0
