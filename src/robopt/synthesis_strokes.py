@@ -255,16 +255,18 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # the stroke's aim, a mean squared point error: its share, or its lag; with ``carry``
         # also what the strokes before left unspent
         here = max(user_points * (knots[j + 1] - knots[j]) / table.total, 1.0)  # user points in it
-        def aim_of(tol):
+        def aim_of(tol, carried):
             a = max(STROKE_SHARE * tol / user_points, lag)
-            if carry:
+            if carried:
                 a = max(a, (STROKE_SHARE * tol * knots[j + 1] / table.total - spent) / here)
             return a
-        aim = aim_of(order_tol)
-        # ... and its share of the bar: once met, no higher order is tried for the aim (session
-        # 11: a 5-point star's last stroke met it at K = 1 in 3 s, then spent 15 s on K = 2
-        # and 3 for an aim 5 x lower that no start reached; the whole path F 1.0e-4)
-        bar_aim = aim if bar is None else max(aim, aim_of(bar))
+        aim = aim_of(order_tol, carry)
+        # ... and its share of the bar with what the strokes before left of theirs (at corners
+        # too): once met, no higher order is tried for the aim (session 11: a 5-point star's
+        # last stroke met it at K = 1 in 3 s, then spent 15 s on K = 2 and 3 for an aim 5 x
+        # lower that no start reached, the path at F 1.0e-4; the corners suite's square wave,
+        # its 11th stroke 8.5 s at K = 2 and 3 above its own share, the path at F 2.0e-4)
+        bar_aim = aim if bar is None else max(aim, aim_of(bar, True))
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
         starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
                                       dict(kw, desired=sub.kw["desired"] + shift))
