@@ -262,19 +262,20 @@ def test_past_the_bar_the_search_ends_at_the_time_limit_of_this_machine(monkeypa
     # session 11: the machine factor lengthens the CPU budgets of a slow machine so that it
     # reaches the bar (1e-3 ft^2); once a result meets it, the rest of the search (down to
     # its own target order_tol) ends at time_limit seconds of this machine's CPU.  With a
-    # factor of 50 the 1 s limit would otherwise be 50 s: K = 1 of this open Lissajous meets
-    # the bar above order_tol (the premise: the climb would go on to K = 2, which it
-    # reaches in K's suite, F 1.1e-4) in more than 1 s of CPU, so nothing follows it
+    # factor of 50 the 0.2 s limit would otherwise be 10 s: K = 1 of this open Lissajous
+    # meets the bar above order_tol (the premise: the climb would go on to K = 2, which it
+    # reaches in K's suite, F 1.1e-4) in more than 0.2 s of CPU (its exact motions alone
+    # take longer on any machine), so nothing follows it
     import time
     from robopt.paths import ArcLengthTable, ExpressionPath
     import robopt.synthesis as S
     monkeypatch.setattr(S, "machine_factor", lambda: 50.0)
     path = ExpressionPath("1.6 + 0.35*sin(3*u + 0.3)", "-1.5 + 0.25*sin(2*u)", (0.0, np.pi))
     c0 = time.process_time()
-    r = synthesize(thesis_arm(), path, time_limit=1.0)
+    r = synthesize(thesis_arm(), path, time_limit=0.2)
     cpu = time.process_time() - c0
     table = ArcLengthTable(path)
     order_tol = min(S.ORDER_TOL_FACTOR * (0.01 * table.total / 20) ** 2 * 21, S.ACCEPT_FT2)
     assert [t["K"] for t in r.terms_tried] == [1]
     assert r.converged and order_tol < r.structural_error <= S.ACCEPT_FT2
-    assert cpu > 1.0 and cpu < 20.0  # (not 50 s of budget)
+    assert 0.2 < cpu < 10.0  # (not the 10 s of budget)
