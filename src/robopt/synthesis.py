@@ -1423,8 +1423,8 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
     # once a result meets the bar (1e-3 ft^2), the rest of the search (a lower error, down to
     # the search's own target order_tol) ends at time_limit seconds of this machine's CPU,
     # not the tuning machine's: the machine factor buys a slow machine the time to reach the
-    # bar, not to polish past it (session 11, factor ~2.7: a web heart met the bar at 18.6 s
-    # and searched on to 31.3 s, a web pennant 10.9 -> 23.6 s, a zig-zag 7.4 -> 18.9 s)
+    # bar, not to polish past it (session 11, factor ~2.7: a web pennant met the bar at
+    # 10.9 s and searched on to 23.6 s, a zig-zag with rounded tips 7.4 -> 18.9 s)
     polish_deadline = None if time_limit is None else budget_clock() + time_limit / machine_factor()
     start_seconds = None if time_limit is None else max(START_SECONDS, time_limit / 4)
     ftol = POLISH_FTOL if polish else 1e-2
