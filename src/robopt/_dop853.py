@@ -344,3 +344,14 @@ def integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, kind, P, brk
     if status == STATUS_OK and k_next < M_t:
         status = STATUS_SHORT
     return out_t, out_y, status, nfev, nsteps, t
+
+
+_NO_BREAK = np.zeros(2)
+
+
+def integrate_fourier(y0, t_end, targets, mode, rtol, atol, max_steps, prm, P):
+    """:func:`integrate` of a Fourier torque model P (n, 1 + 3K), this module's DOP853
+    tableau (the call that synthesis and the pieces of a piecewise model share)."""
+    return integrate(y0, t_end, targets, mode, rtol, atol, max_steps, prm, 0, P, _NO_BREAK,
+                     A, B, C, E3, E5, D)
+

@@ -117,8 +117,8 @@ def _run_pieces(arm, model, y0, t_end, targets, mode, rtol, atol, max_steps):
         P = np.asarray(piece.x, dtype=float).reshape(arm.n, -1)
 
         def go(tg, md, y=y, span=span, P=P):
-            return _d.integrate(y, span, np.ascontiguousarray(tg, dtype=float), md, rtol, atol,
-                                max_steps, prm, 0, P, np.zeros(2), _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
+            return _d.integrate_fourier(y, span, np.ascontiguousarray(tg, dtype=float), md, rtol,
+                                        atol, max_steps, prm, P)
         todo = np.flatnonzero(np.isnan(out_t))
         if mode == 0:
             mine = todo[targets[todo] - t0 <= span] if not last else todo

@@ -79,13 +79,12 @@ def machine_factor() -> float:
         arm = thesis_arm()
         P = np.array([[10.0, 10.0, 10.0, 5.0]] * 3)
         y0 = np.concatenate([arm.theta0, arm.omega0, [0.0]]).astype(float)
-        args = (y0, 1.0, np.linspace(0.0, 1.0, 21), 0, 1e-8, 1e-10, MAX_STEPS, _params(arm), 0, P,
-                np.zeros(2), _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
-        _d.integrate(*args)  # (the compiled kernel loaded)
+        args = (y0, 1.0, np.linspace(0.0, 1.0, 21), 0, 1e-8, 1e-10, MAX_STEPS, _params(arm), P)
+        _d.integrate_fourier(*args)  # (the compiled kernel loaded)
         best = math.inf
         for _ in range(7):
             c0 = time.process_time()
-            _d.integrate(*args)
+            _d.integrate_fourier(*args)
             best = min(best, time.process_time() - c0)
         _machine.append(min(max(best / REFERENCE_SECONDS, 1.0), MACHINE_FACTOR_MAX))
     return _machine[0]
@@ -147,9 +146,8 @@ class SynthesisProblem:
         """Steps iv–vii: (times (m+1,), states (m+1, 2n+1), reached: bool)."""
         n = self.arm.n
         P = np.asarray(x, dtype=float).reshape(n, 1 + 3 * self.terms)
-        t, Y, status, _, _, _ = _d.integrate(self._y0, self.t_max, self._targets, 1, self.rtol,
-                                             self.atol, MAX_STEPS, self._prm, 0, P, np.zeros(2),
-                                             _d.A, _d.B, _d.C, _d.E3, _d.E5, _d.D)
+        t, Y, status, _, _, _ = _d.integrate_fourier(self._y0, self.t_max, self._targets, 1,
+                                                     self.rtol, self.atol, MAX_STEPS, self._prm, P)
         return t, Y, status == _d.STATUS_OK
 
     def points(self, t, Y):
