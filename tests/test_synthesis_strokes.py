@@ -253,24 +253,46 @@ def test_strokes_on_a_two_link_arm_start_from_its_exact_motions():
     assert_resimulation_agrees(r, e, g)
 
 
+#: a zig-zag on a fabric at 1 ft/s whose first side runs against the fabric
+ZIGZAG_WEB = Polyline([[1.9 + 0.1 * k, (0.15 if k % 2 else -0.15)] for k in range(9)], frame="web")
+ZIGZAG_WEB_ARM = thesis_arm().with_(web_speed=1.0)
+
+
 def test_on_the_web_from_rest_the_advice_names_the_hook_and_the_rates_that_remove_it():
     # a zig-zag on a fabric at 1 ft/s whose first stroke runs against the fabric: from rest
     # the tool starts at 1 ft/s relative to the fabric, along (0, -1), while the first side
     # runs along (0.1, 0.3): arccos(-0.3 / sqrt(0.1)) = 161.6 deg, printed "162"; the advice
     # gives the initial joint rates that make the tool move with the fabric: J(θ0) ω = (0, V)
+    # (a failure that does not depend on the machine's speed: one model of one term for
+    # the zig-zag's 7 corners, no strokes; session 12: with strokes the default search now
+    # finishes it within a 1 s budget)
     import re
-    path = Polyline([[1.9 + 0.1 * k, (0.15 if k % 2 else -0.15)] for k in range(9)], frame="web")
-    arm = thesis_arm().with_(web_speed=1.0)
-    r = synthesize(arm, path, time_limit=1.0)
+    r = synthesize(ZIGZAG_WEB_ARM, ZIGZAG_WEB, time_limit=1.0, strokes=False, max_terms=1)
     assert not r.converged
     tip = next(t for t in r.advice if t.startswith("the arm starts at rest while the fabric moves"))
     assert "162 deg off the path's first direction" in tip
     theta = np.radians([float(v) for v in re.search(r"theta_deg = ([-\d., e]+), omega", tip).group(1).split(",")])
     omega = np.array([float(v) for v in re.search(r"omega = ([-\d., e]+) rad/s", tip).group(1).split(",")])
     assert np.allclose(theta, r.arm.theta0, atol=1e-3)
-    v = jacobian(arm, theta)[0] @ omega
+    v = jacobian(ZIGZAG_WEB_ARM, theta)[0] @ omega
     assert np.allclose(v, [0.0, 1.0], atol=2e-3)  # the printed 4 digits
-    assert any("in strokes after a launch the budget (1 s) ended" in t for t in r.advice)
+
+
+def test_when_the_strokes_after_the_launch_run_out_the_advice_says_at_which(monkeypatch):
+    # the strokes after the web's launch end without a motion for the whole rest (their
+    # budget spent at the third of the rest's 8 strokes: stubbed, so that it does not depend
+    # on the machine's speed): the run is not converged and the advice says where it ended
+    import robopt.synthesis_strokes as SS
+    calls = []
+
+    def ran_out(setup, corners, **kw):
+        calls.append(corners.size)
+        return None, [{}, {}]
+    monkeypatch.setattr(SS, "synthesize_strokes", ran_out)
+    r = synthesize(ZIGZAG_WEB_ARM, ZIGZAG_WEB, time_limit=1.0, max_terms=1)
+    assert calls and not r.converged
+    assert any(f"in strokes after a launch the budget (1 s) ended at stroke 3 of {calls[0] + 1}" in t
+               for t in r.advice)
 
 
 def test_strokes_only_on_the_web_each_stroke_drawn_where_the_fabric_has_carried_it():

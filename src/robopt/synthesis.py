@@ -183,6 +183,52 @@ class SynthesisProblem:
                 [spd[-1], SELF_MOTION_SHARE * self.self_motion_speed(Y[-1])])])
         return r
 
+    def residuals_many(self, X) -> list:
+        """:meth:`residuals` of each row of X (B, size), bit for bit the same numbers: the
+        simulations one by one, the points of all of them in one pass (a finite-difference
+        Jacobian's columns, :class:`_ColumnBatch`: the per-call NumPy overhead of
+        :meth:`points` and :meth:`self_motion_speed` paid once per Jacobian)."""
+        X = np.asarray(X, dtype=float)
+        m1 = self.segments + 1
+        gens = [self.generate(x)[:2] for x in X]
+        live = [k for k, (t, _) in enumerate(gens) if np.isfinite(t[0])]
+        fail = np.full(2 * m1 + (m1 if self.speed is not None else 0)
+                       + (2 if self.end_speed_weight > 0 else 0), 1e3)
+        out = [fail.copy() for _ in gens]
+        if not live:
+            return out
+        T = np.stack([gens[k][0] for k in live])            # (B, m1)
+        Y = np.stack([gens[k][1] for k in live])            # (B, m1, 2n + 1)
+        ok = np.isfinite(T)
+        last = m1 - 1 - np.argmax(ok[:, ::-1], axis=1)
+        rows = np.arange(len(live))
+        T = np.where(ok, T, T[rows, last][:, None])
+        Y = np.where(ok[:, :, None], Y, Y[rows, last][:, None, :])
+        p, spd = self.points(T.reshape(-1), Y.reshape(-1, Y.shape[2]))
+        p, spd = p.reshape(len(live), m1, 2), spd.reshape(len(live), m1)
+        if self.end_speed_weight > 0:
+            null, mean_length = self._self_motions(Y[:, -1]), self.arm.lengths.mean()
+        for i, k in enumerate(live):
+            r = (p[i] - self.desired).ravel()
+            if self.speed is not None:
+                r = np.concatenate([r, math.sqrt(self.speed_weight) * (spd[i] - self.speed)])
+            if self.end_speed_weight > 0:
+                sm = 0.0 if null is None else float(np.sqrt(null[i].dot(null[i])) * mean_length)
+                r = np.concatenate([r, math.sqrt(self.end_speed_weight) * np.array(
+                    [spd[i, -1], SELF_MOTION_SHARE * sm])])
+            out[k] = r
+        return out
+
+    def _self_motions(self, ys):
+        """(B, n) the self-motion parts of the rates in states ``ys`` (B, 2n + 1) (see
+        :meth:`self_motion_speed`), or None for two links."""
+        n = self.arm.n
+        if n <= 2:
+            return None
+        theta, omega = ys[:, :n], ys[:, n:2 * n]
+        J = jacobian(self.arm, theta)
+        return omega - (np.linalg.pinv(J) @ (J @ omega[:, :, None]))[:, :, 0]
+
     def self_motion_speed(self, y) -> float:
         """The speed of the arm's self-motion in state ``y`` (θ, ω, ...): the part of ω
         that leaves the tool still (the Jacobian's null space) times the mean link
@@ -443,20 +489,24 @@ class _Tracker:
     # below is done under this lock, the simulation outside it
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
+    def _check_time(self):
+        """_OutOfTime when the start is cut short (called under the lock): its budget is
+        spent, or (a hopeless trajectory) after HOPELESS_SECONDS it has not even halved its
+        gap to the good error (a warm start near it is not cut for lacking room to halve
+        its error)."""
+        if self.stop_at is not None and self.best_x is not None:
+            now = budget_clock()
+            if now > self.stop_at or (
+                    self.hopeless_at is not None and now > self.hopeless_at
+                    and self.start_e0 > self.floor
+                    and self.start_best - self.floor > HOPELESS_RATIO * (self.start_e0 - self.floor)):
+                raise _OutOfTime()
+
     def residuals(self, x, report: str | None = None):
         """The residuals at x, counted and kept if best; with ``report`` (a label) the
         progress is reported every x.size + 1 evaluations (one Jacobian's worth)."""
         with self.lock:
-            if self.stop_at is not None and self.best_x is not None:
-                now = budget_clock()
-                # cut short when the budget is spent, or (a hopeless trajectory) when
-                # after HOPELESS_SECONDS the start has not even halved its gap to the good
-                # error (a warm start near it is not cut for lacking room to halve its error)
-                if now > self.stop_at or (
-                        self.hopeless_at is not None and now > self.hopeless_at
-                        and self.start_e0 > self.floor
-                        and self.start_best - self.floor > HOPELESS_RATIO * (self.start_e0 - self.floor)):
-                    raise _OutOfTime()
+            self._check_time()
             self.nfev += 1
             count = self.nfev
         r = self.problem.residuals(x)
@@ -472,11 +522,49 @@ class _Tracker:
                 raise _Reached()
         return r
 
+    def residuals_many(self, xs, report: str | None = None):
+        """:meth:`residuals` of each x in turn, the same bookkeeping in the same order, the
+        residuals computed together (:meth:`SynthesisProblem.residuals_many`): the time is
+        checked once before them (a Jacobian's columns are one unit of work), a stop at
+        the target raised at the same column as one by one."""
+        xs = [np.asarray(x, dtype=float) for x in xs]
+        if not xs:
+            return []
+        with self.lock:
+            self._check_time()
+        rs = self.problem.residuals_many(xs)
+        with self.lock:
+            for x, r in zip(xs, rs):
+                self.nfev += 1
+                e = float(r @ r)
+                if e < self.best:
+                    self.best = e
+                if e <= self.start_best:
+                    self.start_best, self.best_x = e, np.array(x, dtype=float)
+                if report is not None and self.nfev % (np.size(x) + 1) == 0:
+                    self.report(report)
+                if self.stop_below is not None and e <= self.stop_below:
+                    raise _Reached()
+        return rs
+
     def report(self, label=""):
         self.iteration += 1
         if self.progress:
             text = f"{self.stage}{' ' + label if label else ''}"
             self.progress(self.iteration, self.best, time.perf_counter() - self.start, text)
+
+
+class _ColumnBatch:
+    """SciPy's ``workers`` map for a finite-difference Jacobian's columns: ``fun`` (SciPy's
+    wrapper of :meth:`_Tracker.residuals`) is not called one column at a time; the tracker
+    evaluates them together (:meth:`_Tracker.residuals_many`, bit for bit the same
+    numbers; measured: a 21-column Jacobian 7.0 -> 4.0 ms, the rest the simulations)."""
+
+    def __init__(self, tracker):
+        self.tracker = tracker
+
+    def __call__(self, fun, iterable):
+        return self.tracker.residuals_many(list(iterable), "")
 
 
 def _least_squares(tracker, x0, max_nfev, xtol, ftol):
@@ -485,7 +573,8 @@ def _least_squares(tracker, x0, max_nfev, xtol, ftol):
     # ftol is the relative reduction of F per iteration below which it stops.
     def fun(x):
         return tracker.residuals(x, "")
-    kw = {} if (pmap := jacobian_map()) is None else {"workers": pmap}
+    pmap = jacobian_map()
+    kw = {"workers": pmap if pmap is not None else _ColumnBatch(tracker)}
     try:
         res = least_squares(fun, x0, method="lm", diff_step=1e-7, xtol=xtol, ftol=ftol,
                             gtol=1e-12, max_nfev=max_nfev, **kw)

@@ -320,16 +320,16 @@ def _bearing_of(p, p1, p2):
     return b - b[0], b1, b2
 
 
-def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION, follow=False):
+def resolved_rates(arm, table, s, held_index, h_end, blend=BLEND_FRACTION, follow=False, frames=None):
     """Exact θ, θ'(s), θ''(s) (N, n) along the path with the held links moving from
     their initial angles (the arm's θ0) to ``h_end`` over the first ``blend`` of the
     path (quintic smoothstep) — with ``follow``, plus the turn of the point's bearing
     from the base since the start (:func:`_bearing_of`, in s) — the pair on the initial
     configuration's branch; and the least |sin| of the pair (0 where a sample is out
-    of reach)."""
+    of reach); ``frames``: the path's (p, p', p'') at s if already known."""
     from .planning import path_frames
     hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, blend * table.total)
-    p, p1, p2 = path_frames(table, s)
+    p, p1, p2 = path_frames(table, s) if frames is None else frames
     if follow:
         h, h1, h2 = _plus_bearing((h, h1, h2), _bearing_of(p, p1, p2))
     r, worst = _from_initial_branch(arm, p, hidx, h, (p1, p2), (h1, h2))
@@ -357,17 +357,21 @@ def _from_initial_branch(arm, target, hidx, h, target_rates, held_rates):
     """The kernel :func:`robopt.ik.held_pair_ik` on the elbow branch that starts at the
     arm's initial configuration (ValueError if neither does), and the least |sin| of the
     pair (0 where a sample is out of reach)."""
-    from .ik import held_pair_ik
+    from .ik import held_pair_ik, pair_angles
     best = None
+    # the branch from the first sample alone (the kernel is sample by sample: its angles
+    # there are the whole motion's), the motion solved on that one
+    h = np.broadcast_to(np.asarray(h, dtype=float), (np.shape(target)[0], len(hidx)))
     for elbow in (1, -1):
-        r = held_pair_ik(arm, target, hidx, h, elbow=elbow, target_rates=target_rates,
-                         held_rates=held_rates)
-        d = np.abs(np.angle(np.exp(1j * (r.theta[0] - np.asarray(arm.theta0))))).max()
+        th0, _ = pair_angles(arm, np.asarray(target)[:1], hidx, h[:1], elbow=elbow)
+        d = np.abs(np.angle(np.exp(1j * (th0[0] - np.asarray(arm.theta0))))).max()
         if best is None or d < best[0]:
-            best = (d, r)
-    d, r = best
+            best = (d, elbow)
+    d, elbow = best
     if d > 1e-6:
         raise ValueError("the resolution does not start at the arm's initial configuration")
+    r = held_pair_ik(arm, target, hidx, h, elbow=elbow, target_rates=target_rates,
+                     held_rates=held_rates)
     return r, 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
 
 
@@ -405,16 +409,23 @@ def timing_law(kind, path, table, corners, lap, samples=201):
 
 
 def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="stops", samples=201,
-                     web_speed=0.0, follow=False):
+                     web_speed=0.0, follow=False, timing=None):
     """(t, T (N, n), least |sin| of the pair): exact torques of the timing ``kind``
     (:func:`timing_law`) with the held angles of :func:`resolved_rates`.  With a
     ``web_speed`` v0 the path is drawn on the web: the tool's target is
     p(s(t)) + (0, v0 t), solved in time (``robopt.ik.held_pair_ik`` with rates in t),
-    so that at a corner the tool rests on the moving fabric."""
+    so that at a corner the tool rests on the moving fabric.  ``timing``: this timing's
+    (t, s, ṡ, s̈) and the path's (p, p', p'') at s, if already known (:func:`shared_timing`:
+    the same for every held angle tried)."""
     from .dynamics import inverse_dynamics
-    t, s, sd, sdd = timing_law(kind, path, table, corners, lap, samples)
+    if timing is None:
+        t, s, sd, sdd = timing_law(kind, path, table, corners, lap, samples)
+        frames = None
+    else:
+        (t, s, sd, sdd), frames = timing
     if not web_speed:
-        th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end, follow=follow)
+        th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end, follow=follow,
+                                           frames=frames)
         om = d1 * sd[:, None]
         al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
         return t, inverse_dynamics(arm, th, om, al), worst
@@ -430,6 +441,15 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
         h, hd, hdd = _plus_bearing((h, hd, hdd), _bearing_of(q, qd, qdd))
     r, worst = _from_initial_branch(arm, q, hidx, h, (qd, qdd), (hd, hdd))
     return t, inverse_dynamics(arm, r.theta, r.rates[0], r.rates[1]), worst
+
+
+def shared_timing(kind, path, table, corners, lap, samples):
+    """(timing, frames) for :func:`resolved_torques`'s ``timing``: the timing law
+    (:func:`timing_law`) and the path's (p, p', p'') at its arc lengths (computed once
+    for all the held angles a resolution tries: the same numbers each time)."""
+    from .planning import path_frames
+    law = timing_law(kind, path, table, corners, lap, samples)
+    return law, path_frames(table, law[1])
 
 
 def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRID,
@@ -464,6 +484,10 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
     # round the base, the held links may also turn with the point's bearing
     follows = (False, True) if arm.n > 2 and bearing_sweep(table) >= BEARING_SWEEP_DEG else (False,)
     cands = []
+    try:
+        scoring = shared_timing(kind, path, table, corners, 1.0, SCORE_SAMPLES)
+    except (RobotError, ValueError, FloatingPointError):
+        return []
     for (name, hidx), follow in itertools.product(held_sets(arm.n).items(), follows):
         h0 = np.asarray(arm.theta0, dtype=float)[list(hidx)]
         ends = [h0] + ([h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
@@ -472,7 +496,7 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
         for k, h in enumerate(ends):
             try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
                 t, T, worst = resolved_torques(unloaded, path, table, corners, 1.0, hidx, h, kind,
-                                               samples=SCORE_SAMPLES, follow=follow)
+                                               samples=SCORE_SAMPLES, follow=follow, timing=scoring)
             except (RobotError, ValueError, FloatingPointError):
                 continue
             ratio = ratio_of(T)

@@ -268,7 +268,7 @@ def synthesize_strokes(setup, corners, *, order_tol: float, deadline, progress=N
         # its 11th stroke 8.5 s at K = 2 and 3 above its own share, the path at F 2.0e-4)
         bar_aim = aim if bar is None else max(aim, aim_of(bar, True))
         moved = PathPiece(path, u_knots[j], u_knots[j + 1], offset=np.array([0.0, v0 * t_glob]) + shift)
-        starts_setup = SynthesisSetup(cur, moved, ArcLengthTable(moved), seg, setup.web, False,
+        starts_setup = SynthesisSetup(cur, moved, ptable.translated(moved), seg, setup.web, False,
                                       dict(kw, desired=sub.kw["desired"] + shift))
         left = stroke_time_left(exits, s_points, knots[j], t_glob, ptable.total)
         if np.isfinite(left) and left > 0 and tmax is None:

@@ -171,12 +171,12 @@ class ProfiledMotion(Motion):
 def _motion_from_law(arm, table, t, s, sd, sdd, speed, *, redundancy, hold, elbow, web_speed,
                      singular_sin):
     v0 = web_speed_of(arm, table, web_speed)
-    pts = table.point_at_s(s) + np.stack([np.zeros_like(t), v0 * t], axis=1)
+    p0, p1, p2 = table.frame_at_s(s)  # (one inversion of the arc length for all three)
+    pts = p0 + np.stack([np.zeros_like(t), v0 * t], axis=1)
     theta, elbow, min_sin, free, held = solve_path_points(arm, pts, s, redundancy, hold, elbow,
                                                       singular_sin)
-    p1 = table.tangent_at_s(s)
     vel = p1 * sd[:, None] + np.array([0.0, v0])
-    acc = table.second_at_s(s) * (sd * sd)[:, None] + p1 * sdd[:, None]
+    acc = p2 * (sd * sd)[:, None] + p1 * sdd[:, None]
     omega, alpha = path_rates(arm, theta, free, vel, acc)
     ik = PathIK(s, pts, theta, omega, alpha, free, elbow, redundancy, held, min_sin)
     return ProfiledMotion(t, s, float(speed), v0, pts, theta, omega, alpha, ik, sd, sdd)

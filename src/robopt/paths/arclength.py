@@ -37,6 +37,8 @@ stationary over a whole interval is refused.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from numpy.polynomial.legendre import leggauss
 from scipy.interpolate import CubicSpline, PchipInterpolator
@@ -196,6 +198,23 @@ class ArcLengthTable:
         self.stationary_s[stat == 1.0] = self.total
         self._limits = self._stationary_limits() if stat.size else None
         self.stationary_unbounded = (self._unbounded() if stat.size else np.zeros(0, dtype=bool))
+
+    def translated(self, path) -> "ArcLengthTable":
+        """This table for ``path``, a translate of this table's path: the same derivatives
+        in u (a :class:`robopt.paths.PathPiece` of the same parent and parameters with
+        another offset), so the same arc lengths, stationary points and frames; a copy
+        sharing them (the length is not integrated again), its points ``path``'s.
+        InputError if ``path``'s derivatives at its nodes are not this one's."""
+        if not isinstance(path, Path):
+            raise InputError("path", type(path).__name__, "a robopt.paths Path")
+        u = self.u[::max(1, self.u.size // 40)]  # (a check at some 40 of the nodes)
+        for k in (1, 2):
+            if not np.array_equal(path.derivative(u, k), self.path.derivative(u, k)):
+                raise InputError("path", repr(path), f"a translate of {self.path!r} (the same "
+                                 f"derivatives d{k}p/du{k} at the table's nodes)")
+        out = copy.copy(self)
+        out.path = path
+        return out
 
     # -- construction checks --------------------------------------------------------
     def _check_finite(self):

@@ -1,0 +1,123 @@
+"""The same numbers, computed together: a Jacobian's columns in one pass, a stroke's
+translated arc-length table, the exact motions' shared timing, the fits' shared columns.
+
+Each speed-up of session 12 is checked here against the computation it replaced, for
+equality to the last bit (np.array_equal), on varied problems: the speed-ups must not
+change a single search (the searches are chaotic: an ulp re-rolls what is tried next)."""
+
+import numpy as np
+import pytest
+from scipy.optimize import least_squares
+
+from robopt import synthesis as S
+from robopt.errors import InputError
+from robopt.fourier_fit import fit_fourier, fit_motor
+from robopt.model import Arm, thesis_arm
+from robopt.paths import ArcLengthTable, Ellipse, ExpressionPath, PathPiece, Polyline
+from robopt.synthesis import start_on_path
+from robopt.synthesis_starts import resolved_motions
+
+
+def _problems():
+    """Problems of every residual layout: plain, end speed (a stroke's), speed on the web."""
+    arm = thesis_arm()
+    table = ArcLengthTable(Ellipse((2.0, 0.5), (0.4, 0.25)))
+    yield S.SynthesisProblem(arm=arm, desired=table.equal_arc(12)[0], length=table.total, terms=1)
+    yield S.SynthesisProblem(arm=arm, desired=table.equal_arc(9)[0], length=table.total, terms=2,
+                             end_speed_weight=0.3)
+    yield S.SynthesisProblem(arm=arm.with_(web_speed=0.5), desired=table.equal_arc(15)[0],
+                             length=table.total, terms=3, web=True, speed=1.5)
+    two = Arm(links=arm.links[:2], units="ft-slug-s", theta0=(0.0, 0.0), omega0=(0.0, 0.0))
+    yield S.SynthesisProblem(arm=two, desired=table.equal_arc(10)[0], length=table.total, terms=1,
+                             end_speed_weight=0.3)
+
+
+def _designs(problem, rng, count=6):
+    base = np.tile(np.r_[[8.0], np.tile([2.0, 3.0, 1.0], problem.terms)], problem.arm.n)
+    for _ in range(count):
+        yield base * rng.uniform(0.3, 1.7, base.size) * rng.choice([-1.0, 1.0], base.size)
+    yield base * 100.0  # a motion that leaves the path (samples never reached)
+
+
+def test_the_residuals_of_many_designs_are_each_ones_own_to_the_bit():
+    rng = np.random.default_rng(12)
+    compared = 0
+    for prob in _problems():
+        for x0 in _designs(prob, rng):
+            # a finite-difference Jacobian's columns: x0 moved by 1e-7 in each coordinate
+            X = [x0 + np.eye(x0.size)[i] * 1e-7 * max(1.0, abs(x0[i])) for i in range(x0.size)]
+            many = prob.residuals_many(X)
+            assert len(many) == len(X)
+            for x, r in zip(X, many):
+                one = prob.residuals(x)
+                assert r.shape == one.shape and np.array_equal(r, one)
+                compared += 1
+    assert compared > 200
+
+
+def test_a_search_with_the_columns_together_is_the_search_one_by_one():
+    # the whole Levenberg-Marquardt run: the same iterates, the same end (serial: SciPy's
+    # own map over the tracker's one-by-one residuals)
+    prob = next(iter(_problems()))
+    x0 = S.thesis_guess(3, 1) * 1.1
+    runs = []
+    for batched in (True, False):
+        tracker = S._Tracker(prob)
+        kw = {"workers": S._ColumnBatch(tracker)} if batched else {}
+        res = least_squares(lambda x, tr=tracker: tr.residuals(x, ""), x0, method="lm",
+                            diff_step=1e-7, gtol=1e-12, max_nfev=300, **kw)
+        runs.append((res.x, res.cost, tracker.nfev, tracker.best))
+    (xa, ca, na, ba), (xb, cb, nb, bb) = runs
+    assert np.array_equal(xa, xb) and ca == cb and na == nb and ba == bb
+    assert na > 50  # (a search of some length, not one step)
+
+
+def test_a_translated_table_is_the_table_of_the_translate():
+    path = ExpressionPath("2.0 + (0.28 + 0.035*tanh(3*sin(6*u)))*cos(u)",
+                          "-0.3 + (0.28 + 0.035*tanh(3*sin(6*u)))*sin(u)", u_range=(0.0, 2 * np.pi))
+    poly = Polyline([(1.8, -0.2), (2.2, -0.2), (2.2, 0.3), (1.9, 0.1)])
+    for parent in (path, poly):
+        for u0, u1 in ((0.0, 0.3), (0.21, 0.66)):
+            piece = PathPiece(parent, u0, u1, offset=(0.0, 0.1))
+            moved = PathPiece(parent, u0, u1, offset=(0.003, 0.0998))
+            a, b = ArcLengthTable(piece).translated(moved), ArcLengthTable(moved)
+            s = np.linspace(0.0, b.total, 97)
+            assert a.total == b.total and a.path is moved
+            assert np.array_equal(a.u_of_s(s), b.u_of_s(s))
+            assert all(np.array_equal(p, q) for p, q in zip(a.frame_at_s(s), b.frame_at_s(s)))
+            assert np.array_equal(a.equal_arc(20)[0], b.equal_arc(20)[0])
+            assert np.array_equal(a.breakpoints_s, b.breakpoints_s)
+            assert np.array_equal(a.stationary_s, b.stationary_s)
+    # not a translate: refused, naming the path
+    with pytest.raises(InputError, match="translate"):
+        ArcLengthTable(PathPiece(path, 0.0, 0.3)).translated(PathPiece(path, 0.0, 0.31))
+
+
+def test_the_exact_motions_with_a_shared_timing_are_those_timed_one_by_one(monkeypatch):
+    # resolved_motions scores every held angle on one timing law and frame (shared_timing);
+    # recomputed for each, as before, the motions are the same to the bit
+    import robopt.synthesis_starts as SS
+    path = Ellipse((2.0, 0.3), (0.35, 0.2))
+    table = ArcLengthTable(path)
+    arm, _ = start_on_path(thesis_arm(), path.point(np.array([0.0]))[0])
+    shared = {k: resolved_motions(arm, path, table, kind=k) for k in ("stops", "natural")}
+    original = SS.resolved_torques
+
+    def one_by_one(*a, timing=None, **kw):
+        return original(*a, **kw)
+    monkeypatch.setattr(SS, "resolved_torques", one_by_one)
+    for kind, motions in shared.items():
+        again = SS.resolved_motions(arm, path, table, kind=kind)
+        assert len(motions) == len(again) >= 2
+        for (la, ta, Ta), (lb, tb, Tb) in zip(motions, again):
+            assert la == lb and np.array_equal(ta, tb) and np.array_equal(Ta, Tb)
+
+
+def test_a_motions_fit_shares_its_columns_and_is_each_motors_own_fit():
+    t = np.linspace(0.0, 0.8, 201)
+    T = np.column_stack([3 * np.sin(7 * t) + 0.5 * np.cos(19 * t), np.exp(-t) * 4 - 1,
+                         np.where(t < 0.4, 2.0, -2.0) * np.sin(11 * t)])
+    for K in (1, 2, 3):
+        x = fit_fourier(t, T, K)
+        per = np.concatenate([fit_motor(t, T[:, j], K) for j in range(3)])
+        assert np.array_equal(x, per)
