@@ -15,7 +15,6 @@ from robopt.fourier_fit import fit_fourier, fit_motor
 from robopt.model import Arm, thesis_arm
 from robopt.paths import ArcLengthTable, Ellipse, ExpressionPath, PathPiece, Polyline
 from robopt.synthesis import start_on_path
-from robopt.synthesis_starts import resolved_motions
 
 
 def _problems():
@@ -93,24 +92,63 @@ def test_a_translated_table_is_the_table_of_the_translate():
         ArcLengthTable(PathPiece(path, 0.0, 0.3)).translated(PathPiece(path, 0.0, 0.31))
 
 
-def test_the_exact_motions_with_a_shared_timing_are_those_timed_one_by_one(monkeypatch):
-    # resolved_motions scores every held angle on one timing law and frame (shared_timing);
-    # recomputed for each, as before, the motions are the same to the bit
-    import robopt.synthesis_starts as SS
-    path = Ellipse((2.0, 0.3), (0.35, 0.2))
-    table = ArcLengthTable(path)
-    arm, _ = start_on_path(thesis_arm(), path.point(np.array([0.0]))[0])
-    shared = {k: resolved_motions(arm, path, table, kind=k) for k in ("stops", "natural")}
-    original = SS.resolved_torques
+def test_the_held_angles_scored_together_are_each_scored_alone():
+    # resolved_motions scores every held end angle of a resolution on one shared timing law
+    # and frame, all the ends' samples in one inverse-kinematics and dynamics pass
+    # (scored_ends); one end at a time, each timed again (resolved_torques), the torques and
+    # the least |sin| are the same to the bit — on three and four links, turning with the
+    # bearing or not, and with ends that no branch starts from (None both ways)
+    from robopt.model import Link
+    from robopt.synthesis_starts import (SCORE_SAMPLES, held_sets, path_corners, resolved_torques,
+                                         scored_ends, shared_timing)
+    four = Arm(links=(Link(length=1.0, mass=0.3, inertia=0.1, cg=0.5),
+                      Link(length=0.9, mass=0.25, inertia=0.08, cg=0.45),
+                      Link(length=0.8, mass=0.2, inertia=0.06, cg=0.4),
+                      Link(length=0.6, mass=0.1, inertia=0.03, cg=0.3)), units="ft-slug-s")
+    cases = [(thesis_arm(), Ellipse((2.0, 0.3), (0.35, 0.2)), "natural"),
+             (thesis_arm(), Polyline([(1.8, -0.2), (2.2, -0.2), (2.2, 0.3), (1.9, 0.1)]), "stops"),
+             (four, ExpressionPath("0.9*cos(u)", "0.9*sin(u) + 0.2", u_range=(0.0, 2 * np.pi)), "stops")]
+    compared = missing = 0
+    for arm0, path, kind in cases:
+        table = ArcLengthTable(path)
+        arm, _ = start_on_path(arm0, path.point(np.array([0.0]))[0])
+        corners = path_corners(table)
+        scoring = shared_timing(kind, path, table, corners, 1.0, SCORE_SAMPLES)
+        for hidx in held_sets(arm.n).values():
+            h0 = np.asarray(arm.theta0)[list(hidx)]
+            ends = [h0 + a for a in np.linspace(0.0, 2 * np.pi, 24, endpoint=False)]
+            for follow in (False, True):
+                together = scored_ends(arm, table, scoring, hidx, ends, follow)
+                for h, got in zip(ends, together):
+                    try:
+                        _, T, worst = resolved_torques(arm, path, table, corners, 1.0, hidx, h, kind,
+                                                       samples=SCORE_SAMPLES, follow=follow)
+                    except ValueError:
+                        assert got is None
+                        missing += 1
+                        continue
+                    assert got is not None and np.array_equal(got[0], T) and got[1] == worst
+                    compared += 1
+    assert compared > 300
 
-    def one_by_one(*a, timing=None, **kw):
-        return original(*a, **kw)
-    monkeypatch.setattr(SS, "resolved_torques", one_by_one)
-    for kind, motions in shared.items():
-        again = SS.resolved_motions(arm, path, table, kind=kind)
-        assert len(motions) == len(again) >= 2
-        for (la, ta, Ta), (lb, tb, Tb) in zip(motions, again):
-            assert la == lb and np.array_equal(ta, tb) and np.array_equal(Ta, Tb)
+
+def test_the_pairs_motions_in_blocks_are_each_unwrapped_on_its_own():
+    # pair_angles with blocks=B: B motions one after another, the same angles as B calls
+    from robopt.ik import pair_angles
+    rng = np.random.default_rng(3)
+    L = np.array([1.5, 1.17, 0.833])
+    for _ in range(20):
+        B, N = int(rng.integers(2, 6)), int(rng.integers(3, 40))
+        # targets that wind round the base (the unwrap matters)
+        a = np.cumsum(rng.uniform(0.0, 0.9, (B, N)), axis=1)
+        target = np.stack([2.2 * np.cos(a), 2.2 * np.sin(a)], axis=-1)
+        held = rng.uniform(-np.pi, np.pi, (B, N, 1))
+        one = [pair_angles(L, target[b], (2,), held[b]) for b in range(B)]
+        th, reach = pair_angles(L, target.reshape(-1, 2), (2,), held.reshape(-1, 1), blocks=B)
+        assert np.array_equal(th, np.concatenate([o[0] for o in one]))
+        assert np.array_equal(reach, np.concatenate([o[1] for o in one]))
+    with pytest.raises(InputError, match="blocks"):
+        pair_angles(L, np.ones((5, 2)), (2,), np.zeros((5, 1)), blocks=2)
 
 
 def test_a_motions_fit_shares_its_columns_and_is_each_motors_own_fit():

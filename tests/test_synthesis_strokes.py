@@ -405,6 +405,35 @@ def test_a_waves_bends_are_its_crests():
     assert path_bends(ArcLengthTable(Circle((2.2, 0.0), 0.3))).size == 0
 
 
+def test_a_wave_of_equally_tight_crests_and_troughs_bends_at_its_maxima():
+    # a pie-crust edge: a closed spline through 60 points of r = 0.22 (1 + 0.08 sin 10u), six
+    # per wave — its |curvature| 21-31 /ft nearly all along (median 21, so no maximum is
+    # 2 x the median), 5.4 turns at its median curvature (>= WAVY_TURNS = 3): its bends are
+    # the maxima above the median at least BEND_TURN_DEG of turning apart, so it is solved
+    # in strokes like a wave (session 12: one model K = 6 missed the bar, F 1.2e-3 in 24 s)
+    from robopt.paths import Circle, SplinePath
+    from robopt.synthesis_starts import BEND_TURN_DEG, path_bends
+    u = 2 * np.pi * np.arange(60) / 60
+    r = 0.22 * (1 + 0.08 * np.sin(10 * u))
+    table = ArcLengthTable(SplinePath(np.column_stack([2.7 + r * np.cos(u), 0.9 + r * np.sin(u)]),
+                                      closed=True))
+    s = np.linspace(0.0, table.total, 4001)
+    k = np.abs(table.curvature_at_s(s))
+    assert k.max() < 2 * np.median(k) and np.median(k) * table.total > 3 * 2 * np.pi  # the premise
+    bends = path_bends(table)
+    # the turning between bends (and from the start) at least BEND_TURN_DEG; some 1680 deg
+    # in all, so at most 16 bends, and at least 8 (a strokes' path: BENDS_MIN)
+    turn = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
+    at = np.interp(bends, s, turn)
+    assert 8 <= bends.size <= 16
+    assert np.all(np.diff(np.concatenate([[0.0], at])) >= np.radians(BEND_TURN_DEG) - 1e-9)
+    assert np.all(np.interp(bends, s, k) >= np.median(k))
+    # a circle (constant curvature, one turn) and an ellipse keep theirs: none, and its two ends
+    assert path_bends(ArcLengthTable(Circle((2.2, 0.0), 0.3))).size == 0
+    from robopt.paths import Ellipse
+    assert path_bends(ArcLengthTable(Ellipse((2.2, 0.0), (0.4, 0.15)))).size == 1
+
+
 def test_local_maxima_are_scipy_find_peaks_with_a_height():
     # robopt.synthesis_starts.local_maxima stands in for scipy.signal.find_peaks(x,
     # height=h)[0] (its import cost 0.5 s a run): the same indices, on random samples rounded

@@ -663,7 +663,7 @@ class PairIK:
     elbow: int
 
 
-def pair_angles(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1):
+def pair_angles(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1, blocks=1):
     """Closed-form angles of the solved pair with links ``held_index`` at ``held``.
 
     Any n − 2 links may be held (absolute angles: the tip is Σ L_i u(θ_i) whatever
@@ -671,7 +671,9 @@ def pair_angles(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1)
     increasing order — reach the rest of the way; ``elbow`` +1 puts θ_b − θ_a in
     [0, π] (as :func:`analytic_two_link`).  Out-of-reach targets are clipped to the
     stretched/folded pose (``reach`` < 0 flags them).  Returns ``(theta (N, n),
-    reach (N,))``, the pair's columns unwrapped along the samples.
+    reach (N,))``, the pair's columns unwrapped along the samples — with ``blocks`` B,
+    the samples are B motions of N / B samples one after another, each unwrapped on its
+    own (the numbers of B calls, in one).
     """
     L = _lengths(lengths_or_arm)
     n = L.size
@@ -692,7 +694,13 @@ def pair_angles(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1)
     phi = e * np.arccos(np.clip(c, -1.0, 1.0))
     theta[:, a] = np.arctan2(q[:, 1], q[:, 0]) - np.arctan2(Lb * np.sin(phi), La + Lb * np.cos(phi))
     theta[:, b] = theta[:, a] + phi
-    theta[:, [a, b]] = np.unwrap(theta[:, [a, b]], axis=0)
+    if blocks == 1:
+        theta[:, [a, b]] = np.unwrap(theta[:, [a, b]], axis=0)
+    else:
+        if N % blocks:
+            raise InputError("blocks", blocks, f"a divisor of the {N} samples", "ik")
+        theta[:, [a, b]] = np.unwrap(theta[:, [a, b]].reshape(blocks, N // blocks, 2),
+                                     axis=1).reshape(N, 2)
     return theta, reach
 
 
@@ -762,7 +770,7 @@ def pair_rates(lengths_or_arm, theta, pair, target_rates, held_rates=()):
 
 
 def held_pair_ik(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1,
-                 target_rates=(), held_rates=()) -> PairIK:
+                 target_rates=(), held_rates=(), blocks=1) -> PairIK:
     """The one inverse-kinematics kernel of the planners: held angles at any link
     indices, the pair in closed form on either branch, rates up to jerk.
 
@@ -776,6 +784,7 @@ def held_pair_ik(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1
     target_rates : the target's first, second, third derivatives — zero to
         three (N, 2) arrays (with respect to s, or to t: the kernel does not care).
     held_rates : the held angles' derivatives of the same orders, each (N, n − 2).
+    blocks : the samples are this many motions one after another (:func:`pair_angles`).
 
     Returns
     -------
@@ -785,7 +794,7 @@ def held_pair_ik(lengths_or_arm, target, held_index, held, *, pair=None, elbow=1
     L = _lengths(lengths_or_arm)
     hidx = tuple(int(i) for i in held_index)
     a, b = _pair_of(L.size, list(hidx), pair)
-    theta, reach = pair_angles(L, target, hidx, held, pair=(a, b), elbow=elbow)
+    theta, reach = pair_angles(L, target, hidx, held, pair=(a, b), elbow=elbow, blocks=blocks)
     N = theta.shape[0]
     rates = ()
     if len(target_rates):

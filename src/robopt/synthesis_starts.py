@@ -214,6 +214,10 @@ def path_corners(table, min_turn_deg: float = CORNER_DEG) -> np.ndarray:
 #: the bend before it (the path's start the first), and half that before the end
 BEND_PEAK = 2.0
 BEND_TURN_DEG = 100.0
+#: ... or, where none stands out, the maxima above the median on a path that turns at
+#: least WAVY_TURNS full turns at its median |curvature| (median |k| x length / 2 pi; of
+#: suites J, K and L only the pie-crust edge, 5.4; all others 1.95 or less)
+WAVY_TURNS = 3.0
 
 
 def local_maxima(x, height: float) -> np.ndarray:
@@ -237,7 +241,8 @@ def path_bends(table, min_turn_deg: float = BEND_TURN_DEG, samples: int = 4001) 
     ``min_turn_deg`` of turning, integral of |curvature| ds, since the bend before it and
     half that left to the end), on ``samples`` equal arc lengths (the maxima by
     :func:`local_maxima`); empty on a circle
-    (constant curvature: no maximum stands out) or a gentle curve."""
+    (constant curvature: no maximum stands out) or a gentle curve; on a wave of equally
+    tight crests and troughs (:data:`WAVY_TURNS`) the maxima above the median."""
     s = np.linspace(0.0, table.total, samples)
     k = np.abs(table.curvature_at_s(s))
     if not np.all(np.isfinite(k)):
@@ -245,6 +250,11 @@ def path_bends(table, min_turn_deg: float = BEND_TURN_DEG, samples: int = 4001) 
     turn = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
     cand = local_maxima(k, np.nextafter(BEND_PEAK * np.median(k), np.inf))
     need = np.radians(min_turn_deg)
+    if not cand.size and np.median(k) * table.total >= WAVY_TURNS * 2 * np.pi:
+        # a wave whose every crest and trough is as tight (a pie-crust edge of arcs: |k|
+        # 21-31 /ft along 1.58 ft, median 21; one model K = 6 F 1.2e-3 in 24 s): no bend
+        # stands out, its maxima above the median are the bends
+        cand = local_maxima(k, np.median(k))
     out, last = [], 0.0
     for i in cand:
         if turn[i] - last >= need and turn[-1] - turn[i] >= 0.5 * need:
@@ -452,6 +462,68 @@ def shared_timing(kind, path, table, corners, lap, samples):
     return law, path_frames(table, law[1])
 
 
+def scored_ends(arm, table, scoring, held_index, ends, follow=False):
+    """[(T (N, n), least |sin| of the pair) or None, ...]: :func:`resolved_torques` on the
+    path at rest (no web) with ``timing=scoring`` (:func:`shared_timing`) for each held end
+    angle in ``ends`` — the same numbers, the ends' samples in one inverse-kinematics and
+    dynamics pass (each end's motion unwrapped on its own, its branch from its first
+    sample); None where one by one it raises (no branch starts at the arm's initial
+    configuration).  A pass that raises is redone one end at a time."""
+    from .dynamics import inverse_dynamics
+    from .errors import RobotError
+    from .ik import held_pair_ik, pair_angles
+    (t, s, sd, sdd), (p, p1, p2) = scoring
+    N, G = s.size, len(ends)
+    if not G:
+        return []
+    blends = [_held_blend(arm, held_index, h, s, BLEND_FRACTION * table.total) for h in ends]
+    hidx = blends[0][0]
+    if follow:
+        bearing = _bearing_of(p, p1, p2)
+        blends = [(hidx,) + _plus_bearing(b[1:], bearing) for b in blends]
+
+    def one(k):
+        try:
+            return resolved_torques(arm, None, table, None, 1.0, held_index, ends[k], samples=N,
+                                    follow=follow, timing=scoring)[1:]
+        except (RobotError, ValueError, FloatingPointError):
+            return None
+    H = np.stack([b[1] for b in blends])            # (G, N, held)
+    theta0 = np.asarray(arm.theta0)
+    try:
+        # the branch of each end from its first sample (as _from_initial_branch)
+        first = {e: pair_angles(arm, np.repeat(p[:1], G, axis=0), hidx, H[:, 0], elbow=e, blocks=G)[0]
+                 for e in (1, -1)}
+        d = {e: np.abs(np.angle(np.exp(1j * (first[e] - theta0)))).max(axis=1) for e in (1, -1)}
+    except (RobotError, ValueError, FloatingPointError):
+        return [one(k) for k in range(G)]
+    elbow = np.where(d[-1] < d[1], -1, 1)
+    dist = np.where(elbow == -1, d[-1], d[1])
+    out = [None] * G
+    for e in (1, -1):
+        ks = [k for k in range(G) if elbow[k] == e and not dist[k] > 1e-6]
+        if not ks:
+            continue
+        B = len(ks)
+        try:
+            r = held_pair_ik(arm, np.tile(p, (B, 1)), hidx, np.concatenate([H[k] for k in ks]),
+                             elbow=e, target_rates=(np.tile(p1, (B, 1)), np.tile(p2, (B, 1))),
+                             held_rates=(np.concatenate([blends[k][2] for k in ks]),
+                                         np.concatenate([blends[k][3] for k in ks])), blocks=B)
+            sdt, sddt = np.tile(sd, B), np.tile(sdd, B)
+            d1, d2 = r.rates
+            T = inverse_dynamics(arm, r.theta, d1 * sdt[:, None], d2 * sdt[:, None] ** 2 + d1 * sddt[:, None])
+        except (RobotError, ValueError, FloatingPointError):
+            for k in ks:
+                out[k] = one(k)
+            continue
+        for i, k in enumerate(ks):
+            blk = slice(i * N, (i + 1) * N)
+            worst = 0.0 if np.any(r.reach[blk] <= 0) else float(r.sin_pair[blk].min())
+            out[k] = (T[blk], worst)
+    return out
+
+
 def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRID,
                      min_sin=0.05, per_set=2, kind="stops", web_speed=0.0):
     """[(label, t, T), ...]: exact motions that start at rest in the arm's initial
@@ -493,12 +565,11 @@ def resolved_motions(arm, path, table, torque_max=None, peak=20.0, grid=HOLD_GRI
         ends = [h0] + ([h0 + a for a in np.linspace(0, 2 * np.pi, grid, endpoint=False)[1:]]
                        if hidx else [])  # two links: nothing to hold, one motion
         scored = []
-        for k, h in enumerate(ends):
-            try:  # scored on the fabric at rest: the inertial torques at a 1 s lap
-                t, T, worst = resolved_torques(unloaded, path, table, corners, 1.0, hidx, h, kind,
-                                               samples=SCORE_SAMPLES, follow=follow, timing=scoring)
-            except (RobotError, ValueError, FloatingPointError):
+        # scored on the fabric at rest: the inertial torques at a 1 s lap
+        for k, (h, res) in enumerate(zip(ends, scored_ends(unloaded, table, scoring, hidx, ends, follow))):
+            if res is None:
                 continue
+            T, worst = res
             ratio = ratio_of(T)
             if worst >= min_sin and ratio is not None:
                 scored.append((ratio, k, h))
