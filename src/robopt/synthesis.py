@@ -1680,7 +1680,9 @@ def synthesize(arm: Arm, path, *, segments: int = 20, terms: int | None = None, 
                     # sweep of high orders (measured: the 10-tooth zig-zag in 8.6 s at
                     # F 9e-5, where no single model up to K = 10 came below 0.3 ft^2)
                     run_strokes()
-                    if done(state["best"]):
+                    # (past the deadline with the bar met: no order after them; session 12,
+                    # the gear's strokes met it at 21 s and a K = 2 warm start took 0.7 s more)
+                    if done(state["best"]) or (late() and meets_bar()):
                         break
                 if not swept and K > SWEEP_AFTER:
                     # many corners: the high orders straight from the smooth stand-in's fits
