@@ -467,6 +467,25 @@ def test_a_fine_wave_is_synthesised_in_strokes_resting_at_its_crests():
     assert_resimulation_agrees(r, e, g)
 
 
+def test_strokes_that_meet_the_bar_past_the_deadline_end_the_search(monkeypatch):
+    # the fine wave's strokes meet the bar (1e-3 ft^2) but, with accept 1e-3, not the search's
+    # own target (16 (1e-3 S / 20)^2 x 21 = 5.4e-7 ft^2): before, the climb went on with a
+    # warm start of the single model after them, whatever the time (its first start always
+    # runs). The budget clock is moved past every deadline as soon as the strokes end: the
+    # search ends with them
+    from robopt import synthesis as S
+    real, after = S.budget_clock, []
+    monkeypatch.setattr(S, "budget_clock", lambda: real() + (1e6 if after else 0.0))
+
+    def events(e):
+        if e.get("event") == "order" and str(e.get("phase", "")).startswith("strokes"):
+            after.append(e["error"])
+    r = synthesize(thesis_arm(), FINE_WAVE, time_limit=20.0, accept=1e-3, events=events)
+    assert after and r.converged and r.structural_error <= ACCEPT
+    assert 16 * (1e-3 * ArcLengthTable(FINE_WAVE).total / 20) ** 2 * 21 < r.structural_error
+    assert r.terms_tried[-1]["phase"].startswith("strokes")
+
+
 def rounded_triangle_dxf(tmp_path):
     """A rounded triangle as a drafter draws it: one closed LWPOLYLINE in cm (INSUNITS 5),
     circumradius 12 cm, its three corners rounded by 120 deg arcs of 2.5 cm (0.082 ft,
