@@ -151,11 +151,35 @@ def test_the_pairs_motions_in_blocks_are_each_unwrapped_on_its_own():
         pair_angles(L, np.ones((5, 2)), (2,), np.zeros((5, 1)), blocks=2)
 
 
-def test_a_motions_fit_shares_its_columns_and_is_each_motors_own_fit():
+def test_a_motions_fit_shares_its_columns_and_its_refinement_its_model_terms():
+    # the frequency grid's cos/sin columns computed once per motion, and the refinement's
+    # model and Jacobian sharing cos(b t), sin(b t) at the same design: the same numbers
+    # (the grid frequency chosen, the model, the Jacobian). (Whole fits are not compared to
+    # the bit: a degenerate third term, or a refinement stopped at its evaluation cap, turns
+    # the ulps that NumPy's SIMD loops give with another memory alignment into different
+    # designs — run to run, in the code before as well)
+    from robopt.fourier_fit import (_jacobian, _model, _Terms, best_frequency, frequency_grid,
+                                    grid_columns)
     t = np.linspace(0.0, 0.8, 201)
     T = np.column_stack([3 * np.sin(7 * t) + 0.5 * np.cos(19 * t), np.exp(-t) * 4 - 1,
                          np.where(t < 0.4, 2.0, -2.0) * np.sin(11 * t)])
+    grid = frequency_grid(t)
+    cols = grid_columns(t, grid)
+    assert np.array_equal(cols[0], np.cos(np.outer(t, grid)))
+    assert np.array_equal(cols[1], np.sin(np.outer(t, grid)))
+    for j in range(3):
+        b = []
+        for _ in range(3):
+            g = best_frequency(t, T[:, j], b, grid, cols)
+            assert g == best_frequency(t, T[:, j], b, grid)
+            b.append(g)
+    rng = np.random.default_rng(5)
     for K in (1, 2, 3):
-        x = fit_fourier(t, T, K)
-        per = np.concatenate([fit_motor(t, T[:, j], K) for j in range(3)])
-        assert np.array_equal(x, per)
+        terms = _Terms(t, K)
+        for _ in range(5):
+            p = rng.normal(size=1 + 3 * K) * 3
+            m, J = _model(p, t, K, terms), _jacobian(p, t, K, terms)   # (J from the cache)
+            assert np.array_equal(m, _model(p.copy(), t, K)) and np.array_equal(J, _jacobian(p.copy(), t, K))
+    # and a whole well-posed fit (one term) agrees with each motor's own to rounding
+    x = fit_fourier(t, T, 1)
+    assert np.allclose(x, np.concatenate([fit_motor(t, T[:, j], 1) for j in range(3)]), rtol=1e-9, atol=1e-12)
