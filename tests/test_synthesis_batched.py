@@ -108,7 +108,7 @@ def test_the_held_angles_scored_together_are_each_scored_alone():
     cases = [(thesis_arm(), Ellipse((2.0, 0.3), (0.35, 0.2)), "natural"),
              (thesis_arm(), Polyline([(1.8, -0.2), (2.2, -0.2), (2.2, 0.3), (1.9, 0.1)]), "stops"),
              (four, ExpressionPath("0.9*cos(u)", "0.9*sin(u) + 0.2", u_range=(0.0, 2 * np.pi)), "stops")]
-    compared = missing = 0
+    compared = 0
     for arm0, path, kind in cases:
         table = ArcLengthTable(path)
         arm, _ = start_on_path(arm0, path.point(np.array([0.0]))[0])
@@ -125,7 +125,6 @@ def test_the_held_angles_scored_together_are_each_scored_alone():
                                                        samples=SCORE_SAMPLES, follow=follow)
                     except ValueError:
                         assert got is None
-                        missing += 1
                         continue
                     assert got is not None and np.array_equal(got[0], T) and got[1] == worst
                     compared += 1

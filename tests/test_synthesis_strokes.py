@@ -428,7 +428,8 @@ def test_a_wave_of_equally_tight_crests_and_troughs_bends_at_its_maxima():
     assert 8 <= bends.size <= 16
     assert np.all(np.diff(np.concatenate([[0.0], at])) >= np.radians(BEND_TURN_DEG) - 1e-9)
     assert np.all(np.interp(bends, s, k) >= np.median(k))
-    # a circle (constant curvature, one turn) and an ellipse keep theirs: none, and its two ends
+    # a circle (constant curvature, one turn) and an ellipse keep theirs: none, and one — the
+    # far end of its major axis (the near one is its start, with no turning before it)
     assert path_bends(ArcLengthTable(Circle((2.2, 0.0), 0.3))).size == 0
     from robopt.paths import Ellipse
     assert path_bends(ArcLengthTable(Ellipse((2.2, 0.0), (0.4, 0.15)))).size == 1

@@ -163,31 +163,14 @@ class SynthesisProblem:
 
     def residuals(self, x) -> np.ndarray:
         """Step viii as a residual vector: F = ‖r‖² (shape 2(m+1) or 3(m+1))."""
-        t, Y, _ = self.generate(x)
-        ok = np.isfinite(t)
-        m1 = self.segments + 1
-        if not ok[0]:
-            return np.full(2 * m1 + (m1 if self.speed is not None else 0)
-                           + (2 if self.end_speed_weight > 0 else 0), 1e3)
-        last = np.flatnonzero(ok)[-1]
-        # Samples never reached (the motion is too slow or stops short) are
-        # taken at the last state: F stays finite and continuous there.
-        t = np.where(ok, t, t[last])
-        Y = np.where(ok[:, None], Y, Y[last])
-        p, spd = self.points(t, Y)
-        r = (p - self.desired).ravel()
-        if self.speed is not None:
-            r = np.concatenate([r, math.sqrt(self.speed_weight) * (spd - self.speed)])
-        if self.end_speed_weight > 0:
-            r = np.concatenate([r, math.sqrt(self.end_speed_weight) * np.array(
-                [spd[-1], SELF_MOTION_SHARE * self.self_motion_speed(Y[-1])])])
-        return r
+        return self.residuals_many([x])[0]
 
     def residuals_many(self, X) -> list:
-        """:meth:`residuals` of each row of X (B, size), bit for bit the same numbers: the
-        simulations one by one, the points of all of them in one pass (a finite-difference
-        Jacobian's columns, :class:`_ColumnBatch`: the per-call NumPy overhead of
-        :meth:`points` and :meth:`self_motion_speed` paid once per Jacobian)."""
+        """:meth:`residuals` of each row of X (B, size): the simulations one by one, the
+        points of all of them in one pass (a finite-difference Jacobian's columns,
+        :class:`_ColumnBatch`: the per-call NumPy overhead of :meth:`points` and of the
+        self-motion paid once per Jacobian; the numbers of each row are those of a batch
+        of one, to the bit)."""
         X = np.asarray(X, dtype=float)
         m1 = self.segments + 1
         gens = [self.generate(x)[:2] for x in X]
@@ -199,6 +182,8 @@ class SynthesisProblem:
             return out
         T = np.stack([gens[k][0] for k in live])            # (B, m1)
         Y = np.stack([gens[k][1] for k in live])            # (B, m1, 2n + 1)
+        # Samples never reached (the motion is too slow or stops short) are
+        # taken at the last state: F stays finite and continuous there.
         ok = np.isfinite(T)
         last = m1 - 1 - np.argmax(ok[:, ::-1], axis=1)
         rows = np.arange(len(live))
@@ -207,27 +192,27 @@ class SynthesisProblem:
         p, spd = self.points(T.reshape(-1), Y.reshape(-1, Y.shape[2]))
         p, spd = p.reshape(len(live), m1, 2), spd.reshape(len(live), m1)
         if self.end_speed_weight > 0:
-            null, mean_length = self._self_motions(Y[:, -1]), self.arm.lengths.mean()
+            sms = self._self_motion_speeds(Y[:, -1])
         for i, k in enumerate(live):
             r = (p[i] - self.desired).ravel()
             if self.speed is not None:
                 r = np.concatenate([r, math.sqrt(self.speed_weight) * (spd[i] - self.speed)])
             if self.end_speed_weight > 0:
-                sm = 0.0 if null is None else float(np.sqrt(null[i].dot(null[i])) * mean_length)
                 r = np.concatenate([r, math.sqrt(self.end_speed_weight) * np.array(
-                    [spd[i, -1], SELF_MOTION_SHARE * sm])])
+                    [spd[i, -1], SELF_MOTION_SHARE * sms[i]])])
             out[k] = r
         return out
 
-    def _self_motions(self, ys):
-        """(B, n) the self-motion parts of the rates in states ``ys`` (B, 2n + 1) (see
-        :meth:`self_motion_speed`), or None for two links."""
+    def _self_motion_speeds(self, ys) -> list:
+        """[:meth:`self_motion_speed` of each state in ``ys`` (B, 2n + 1)], in one pass."""
         n = self.arm.n
         if n <= 2:
-            return None
+            return [0.0] * len(ys)
         theta, omega = ys[:, :n], ys[:, n:2 * n]
         J = jacobian(self.arm, theta)
-        return omega - (np.linalg.pinv(J) @ (J @ omega[:, :, None]))[:, :, 0]
+        null = omega - (np.linalg.pinv(J) @ (J @ omega[:, :, None]))[:, :, 0]
+        mean_length = self.arm.lengths.mean()
+        return [float(np.sqrt(v.dot(v)) * mean_length) for v in null]
 
     def self_motion_speed(self, y) -> float:
         """The speed of the arm's self-motion in state ``y`` (θ, ω, ...): the part of ω
@@ -235,13 +220,7 @@ class SynthesisProblem:
         length (length/s; 0 for two links).  A stroke that ends with the tool at rest
         but the links still turning hands the next one a state no start begins in
         (measured: a web zig-zag's last stroke, its starts at F 6-7 ft^2 from it)."""
-        n = self.arm.n
-        if n <= 2:
-            return 0.0
-        theta, omega = y[:n], y[n:2 * n]
-        J = jacobian(self.arm, theta)[0]
-        null = omega - np.linalg.pinv(J) @ (J @ omega)
-        return float(np.linalg.norm(null) * self.arm.lengths.mean())
+        return self._self_motion_speeds(np.asarray(y, dtype=float)[None, :])[0]
 
     def error(self, x) -> float:
         r = self.residuals(x)
@@ -510,17 +489,22 @@ class _Tracker:
             self.nfev += 1
             count = self.nfev
         r = self.problem.residuals(x)
-        e = float(r @ r)
         with self.lock:
-            if e < self.best:
-                self.best = e
-            if e <= self.start_best:
-                self.start_best, self.best_x = e, np.array(x, dtype=float)
-            if report is not None and count % (np.size(x) + 1) == 0:
-                self.report(report)
-            if self.stop_below is not None and e <= self.stop_below:
-                raise _Reached()
+            self._keep(x, r, count, report)
         return r
+
+    def _keep(self, x, r, count, report):
+        """The bookkeeping of the ``count``-th evaluation, r at x (under the lock): the
+        best errors and design, the progress report, the stop at the target."""
+        e = float(r @ r)
+        if e < self.best:
+            self.best = e
+        if e <= self.start_best:
+            self.start_best, self.best_x = e, np.array(x, dtype=float)
+        if report is not None and count % (np.size(x) + 1) == 0:
+            self.report(report)
+        if self.stop_below is not None and e <= self.stop_below:
+            raise _Reached()
 
     def residuals_many(self, xs, report: str | None = None):
         """:meth:`residuals` of each x in turn, the same bookkeeping in the same order, the
@@ -536,15 +520,7 @@ class _Tracker:
         with self.lock:
             for x, r in zip(xs, rs):
                 self.nfev += 1
-                e = float(r @ r)
-                if e < self.best:
-                    self.best = e
-                if e <= self.start_best:
-                    self.start_best, self.best_x = e, np.array(x, dtype=float)
-                if report is not None and self.nfev % (np.size(x) + 1) == 0:
-                    self.report(report)
-                if self.stop_below is not None and e <= self.stop_below:
-                    raise _Reached()
+                self._keep(x, r, self.nfev, report)
         return rs
 
     def report(self, label=""):

@@ -363,26 +363,45 @@ def _held_blend(arm, held_index, h_end, s, length):
     return hidx, h0[None, :] + np.outer(g, dh), np.outer(g1 / sb, dh), np.outer(g2 / sb ** 2, dh)
 
 
+def _initial_branches(arm, firsts, hidx, held_firsts):
+    """(elbow (G,), distance (G,)): for each of G motions, from its first target
+    ``firsts`` (G, 2) and held angles ``held_firsts`` (G, H) alone (the kernel is sample by
+    sample: its angles there are the whole motion's), the elbow branch nearest the arm's
+    initial configuration (+1 unless -1 is strictly nearer) and the largest angle (rad)
+    between them — more than 1e-6: no branch starts there."""
+    from .ik import pair_angles
+    theta0 = np.asarray(arm.theta0)
+    G = len(firsts)
+    d = {e: np.abs(np.angle(np.exp(1j * (pair_angles(arm, firsts, hidx, held_firsts, elbow=e,
+                                                      blocks=G)[0] - theta0)))).max(axis=1)
+         for e in (1, -1)}
+    elbow = np.where(d[-1] < d[1], -1, 1)
+    return elbow, np.where(elbow == -1, d[-1], d[1])
+
+
+def _least_sin(r, blk=slice(None)):
+    """The least |sin| of the pair over the samples ``blk`` of a
+    :class:`robopt.ik.PairIK` ``r`` (0 where a sample is out of reach)."""
+    return 0.0 if np.any(r.reach[blk] <= 0) else float(r.sin_pair[blk].min())
+
+
 def _from_initial_branch(arm, target, hidx, h, target_rates, held_rates):
     """The kernel :func:`robopt.ik.held_pair_ik` on the elbow branch that starts at the
-    arm's initial configuration (ValueError if neither does), and the least |sin| of the
-    pair (0 where a sample is out of reach)."""
-    from .ik import held_pair_ik, pair_angles
-    best = None
-    # the branch from the first sample alone (the kernel is sample by sample: its angles
-    # there are the whole motion's), the motion solved on that one
+    arm's initial configuration (ValueError if neither does, :func:`_initial_branches`),
+    and the least |sin| of the pair (:func:`_least_sin`)."""
+    from .ik import held_pair_ik
     h = np.broadcast_to(np.asarray(h, dtype=float), (np.shape(target)[0], len(hidx)))
-    for elbow in (1, -1):
-        th0, _ = pair_angles(arm, np.asarray(target)[:1], hidx, h[:1], elbow=elbow)
-        d = np.abs(np.angle(np.exp(1j * (th0[0] - np.asarray(arm.theta0))))).max()
-        if best is None or d < best[0]:
-            best = (d, elbow)
-    d, elbow = best
-    if d > 1e-6:
+    elbow, d = _initial_branches(arm, np.asarray(target)[:1], hidx, h[:1])
+    if d[0] > 1e-6:
         raise ValueError("the resolution does not start at the arm's initial configuration")
-    r = held_pair_ik(arm, target, hidx, h, elbow=elbow, target_rates=target_rates,
+    r = held_pair_ik(arm, target, hidx, h, elbow=int(elbow[0]), target_rates=target_rates,
                      held_rates=held_rates)
-    return r, 0.0 if np.any(r.reach <= 0) else float(r.sin_pair.min())
+    return r, _least_sin(r)
+
+
+def _rates_in_time(d1, d2, sd, sdd):
+    """(θ̇, θ̈) (N, n) from θ'(s), θ''(s) (N, n) and the timing's ṡ, s̈ (N,)."""
+    return d1 * sd[:, None], d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
 
 
 def natural_timing(path, table, lap: float, ramp_fraction: float = 0.25, samples: int = 241):
@@ -436,8 +455,7 @@ def resolved_torques(arm, path, table, corners, lap, held_index, h_end, kind="st
     if not web_speed:
         th, d1, d2, worst = resolved_rates(arm, table, s, held_index, h_end, follow=follow,
                                            frames=frames)
-        om = d1 * sd[:, None]
-        al = d2 * sd[:, None] ** 2 + d1 * sdd[:, None]
+        om, al = _rates_in_time(d1, d2, sd, sdd)
         return t, inverse_dynamics(arm, th, om, al), worst
     from .planning import path_frames
     hidx, h, h1, h2 = _held_blend(arm, held_index, h_end, s, BLEND_FRACTION * table.total)
@@ -471,8 +489,8 @@ def scored_ends(arm, table, scoring, held_index, ends, follow=False):
     configuration).  A pass that raises is redone one end at a time."""
     from .dynamics import inverse_dynamics
     from .errors import RobotError
-    from .ik import held_pair_ik, pair_angles
-    (t, s, sd, sdd), (p, p1, p2) = scoring
+    from .ik import held_pair_ik
+    (_, s, sd, sdd), (p, p1, p2) = scoring
     N, G = s.size, len(ends)
     if not G:
         return []
@@ -489,16 +507,10 @@ def scored_ends(arm, table, scoring, held_index, ends, follow=False):
         except (RobotError, ValueError, FloatingPointError):
             return None
     H = np.stack([b[1] for b in blends])            # (G, N, held)
-    theta0 = np.asarray(arm.theta0)
-    try:
-        # the branch of each end from its first sample (as _from_initial_branch)
-        first = {e: pair_angles(arm, np.repeat(p[:1], G, axis=0), hidx, H[:, 0], elbow=e, blocks=G)[0]
-                 for e in (1, -1)}
-        d = {e: np.abs(np.angle(np.exp(1j * (first[e] - theta0)))).max(axis=1) for e in (1, -1)}
+    try:  # the branch of each end from its first sample (as _from_initial_branch)
+        elbow, dist = _initial_branches(arm, np.repeat(p[:1], G, axis=0), hidx, H[:, 0])
     except (RobotError, ValueError, FloatingPointError):
         return [one(k) for k in range(G)]
-    elbow = np.where(d[-1] < d[1], -1, 1)
-    dist = np.where(elbow == -1, d[-1], d[1])
     out = [None] * G
     for e in (1, -1):
         ks = [k for k in range(G) if elbow[k] == e and not dist[k] > 1e-6]
@@ -510,17 +522,14 @@ def scored_ends(arm, table, scoring, held_index, ends, follow=False):
                              elbow=e, target_rates=(np.tile(p1, (B, 1)), np.tile(p2, (B, 1))),
                              held_rates=(np.concatenate([blends[k][2] for k in ks]),
                                          np.concatenate([blends[k][3] for k in ks])), blocks=B)
-            sdt, sddt = np.tile(sd, B), np.tile(sdd, B)
-            d1, d2 = r.rates
-            T = inverse_dynamics(arm, r.theta, d1 * sdt[:, None], d2 * sdt[:, None] ** 2 + d1 * sddt[:, None])
+            T = inverse_dynamics(arm, r.theta, *_rates_in_time(*r.rates, np.tile(sd, B), np.tile(sdd, B)))
         except (RobotError, ValueError, FloatingPointError):
             for k in ks:
                 out[k] = one(k)
             continue
         for i, k in enumerate(ks):
             blk = slice(i * N, (i + 1) * N)
-            worst = 0.0 if np.any(r.reach[blk] <= 0) else float(r.sin_pair[blk].min())
-            out[k] = (T[blk], worst)
+            out[k] = (T[blk], _least_sin(r, blk))
     return out
 
 
